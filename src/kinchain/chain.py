@@ -3,7 +3,8 @@
 A chain of ``n`` joints is ``T_0_n(q) = base @ prod_i (pre_i @ J_i(q_i + offset_i) @ post_i)``
 where ``J_i`` is a rotation about (revolute) or a translation along (prismatic) the local z
 axis and ``pre_i``, ``post_i`` are constant transforms. Standard DH, modified DH and URDF are
-all written in this form by the builders below, and :mod:`kinchain._kernels` evaluates it.
+all written in this form by the builders below, and :func:`pack` lays it out for the compiled
+kernels (:mod:`kinchain._ckernels`; the IK loop's own copy in :mod:`kinchain.ik._chain`).
 """
 
 from __future__ import annotations
@@ -15,10 +16,10 @@ from typing import Literal
 import numpy as np
 
 from . import transforms as tf
-from ._kernels import NJ
 
 JointKind = Literal["revolute", "prismatic"]
 KIND_CODE = {"revolute": 0.0, "prismatic": 1.0}
+NJ = 26  # numbers per joint in the packed chain (see pack)
 
 
 @dataclass(frozen=True)
@@ -103,9 +104,24 @@ def _replace_post(j: Joint, post: np.ndarray) -> Joint:
 
 
 def pack(base: np.ndarray, joints: Sequence[Joint], tool: np.ndarray) -> np.ndarray:
-    """Pack a chain into the flat ``params`` vector of :mod:`kinchain._kernels`.
+    """Pack a chain into the flat float64 ``params`` vector the compiled kernels read.
 
-    The tool is folded into the last joint's ``post`` so frame n is the end effector.
+    Layout for ``n`` joints (``NJ = 26`` numbers per joint), 3x4 transforms as rows 0..2 of
+    the 4x4, row-major::
+
+        params[0:12]                 base transform
+        params[12 + NJ*i + 0 : +12]  fixed transform ``pre_i`` applied before joint i
+        params[12 + NJ*i + 12: +24]  fixed transform ``post_i`` applied after joint i
+        params[12 + NJ*i + 24]       joint kind: 0 revolute (about local z), 1 prismatic (along z)
+        params[12 + NJ*i + 25]       joint offset added to q_i
+        params[F + 12*i : +12]       fast section, F = 12 + NJ*n: M_i = post_{i-1} @ pre_i
+                                     (M_0 = base @ pre_0), and at i = n: post_{n-1} @ tool
+
+    so that frame i is ``T_0_i = base @ prod_{k<=i} pre_k @ J_k(q_k + offset_k) @ post_k``
+    with ``J = Rz`` (revolute) or ``Tz`` (prismatic); joint i moves about/along the z axis of
+    ``T_0_{i-1} @ pre_i``. FK and the end-effector Jacobian use the fast section: one 3x4
+    product per joint. The tool is folded into the last joint's ``post`` so frame n is the
+    end effector. The length is ``24 + 38 n``.
     """
     n = len(joints)
     fast = 12 + NJ * n

@@ -17,17 +17,13 @@ from typing import TYPE_CHECKING, Any, Literal, cast
 import numpy as np
 from numpy.typing import ArrayLike
 
-from . import _kernels as K
+from . import _ckernels as C
 from . import _validate as V
 from .chain import DHRow, Joint, pack
 from .errors import InputError
 
 if TYPE_CHECKING:
     from .ik.result import IKResult
-
-
-_F64 = np.dtype(np.float64)
-_ORIGIN = np.zeros(3)  # the default Jacobian point (private: never handed out)
 
 
 def _readonly(a: ArrayLike) -> np.ndarray:
@@ -51,7 +47,6 @@ class Robot:
     convention: str = ""
     dh: tuple[DHRow, ...] | None = None
     _params: np.ndarray = field(init=False, repr=False)
-    _one: tuple[int] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         for key in ("name", "description", "source", "convention"):
@@ -75,7 +70,6 @@ class Robot:
         object.__setattr__(self, "base", _readonly(V.transform(self.base, "base")))
         object.__setattr__(self, "tool", _readonly(V.transform(self.tool, "tool")))
         object.__setattr__(self, "_params", pack(self.base, self.joints, self.tool))
-        object.__setattr__(self, "_one", (len(self.joints),))
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -199,38 +193,25 @@ class Robot:
         transforms"; report f(q) = prod A_i). Joint values outside the limits are evaluated
         as given; check them with :meth:`within_limits`.
         """
-        # lean path for one float64 configuration: no batching machinery, finiteness checked
-        # by the kernel (a ValueError there falls through to the full message)
-        if type(q) is np.ndarray and q.dtype is _F64 and q.shape == self._one:
-            try:
-                return K.fk_one(self._params, q)
-            except ValueError:
-                pass
-        return self._run(q, K.FK, (4, 4))
+        # lean path: the kernel takes a C-contiguous float64 array of finite values and
+        # returns None for anything else, which _run converts or explains
+        out = C.fk(self._params, q)
+        return self._run(C.fk, q) if out is None else out
 
-    def _run(self, q: ArrayLike, kernels: tuple, tail: tuple[int, ...], *args: Any) -> Any:
-        """Evaluate a kernel on ``q`` ``(..., dof)``: one configuration without batching
-        machinery, a small batch on one thread, a large one in one parallel call. Shape and
-        dtype are checked here; the kernels check finiteness and raise ValueError, turned into
-        an InputError naming the value."""
-        one, few, many = kernels
-        n = self.dof
-        fast = type(q) is np.ndarray and q.dtype is _F64 and q.shape == (n,)
-        Q = cast(np.ndarray, q) if fast else V.joints(q, n, finite=False)
-        try:
-            if Q.ndim == 1:
-                return one(self._params, Q, *args)
-            Q2 = np.ascontiguousarray(Q.reshape(-1, n))
-            batch = many if Q2.shape[0] >= K.PARALLEL_MIN else few
-            out = batch(self._params, Q2, *args)
-        except ValueError:
-            V.joints(q, n)  # raises the full message
-            raise
-        return out.reshape(Q.shape[:-1] + tail)
+    def _run(self, kernel: Any, q: ArrayLike, *args: Any) -> np.ndarray:
+        """Evaluate a C kernel on ``q`` ``(..., dof)`` converted to a C-contiguous float64
+        array; a non-finite value (the kernel returns None) raises an InputError naming it."""
+        Q = np.require(V.joints(q, self.dof, finite=False), requirements=("C", "A"))
+        out = kernel(self._params, Q, *args)
+        if out is None:
+            V.joints(q, self.dof)  # raises the full message
+            raise AssertionError("the kernel refused finite joint values")
+        return cast(np.ndarray, out)
 
     def frames(self, q: ArrayLike) -> np.ndarray:
         """Frames ``Ts_base_link`` ``(..., dof + 1, 4, 4)``: 0 is the base, n the end effector."""
-        return self._run(q, K.FRAMES, (self.dof + 1, 4, 4))
+        out = C.frames(self._params, q)  # lean path, as in fk
+        return self._run(C.frames, q) if out is None else out
 
     def jacobian(
         self,
@@ -254,12 +235,8 @@ class Robot:
         """
         n = self.dof
         if link is None and point is None and type(frame) is str and frame == "base":  # lean
-            if type(q) is np.ndarray and q.dtype is _F64 and q.shape == self._one:
-                try:
-                    return K.jacobian_ee_one(self._params, q)
-                except ValueError:
-                    pass
-            return self._run(q, K.JACOBIAN, (6, n), n, _ORIGIN, False)
+            out = C.jacobian(self._params, q)
+            return self._run(C.jacobian, q) if out is None else out
         integral = isinstance(link, (int, np.integer)) and not isinstance(link, (bool, np.bool_))
         k = n if link is None else int(link) if integral else -1
         if not 0 <= k <= n:
@@ -272,7 +249,7 @@ class Robot:
         if not isinstance(frame, str) or frame not in ("base", "local"):
             raise InputError(f"frame must be 'base' or 'local', got {frame!r}")
         local = frame == "local"
-        return self._run(q, K.JACOBIAN, (6, n), k, p, local)
+        return self._run(C.jacobian, q, k, np.ascontiguousarray(p), local)
 
     def ik(
         self,

@@ -23,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from .._kernels import _fk_into, _jacobian_core, _store
+from ._chain import _fk_into, _jacobian_core, _store
 
 DLS, PINV, TRANSPOSE = 0, 1, 2
 CONVERGED, BUDGET, STALLED, AT_LIMIT = 0, 1, 2, 3

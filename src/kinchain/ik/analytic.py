@@ -12,7 +12,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .. import _validate as V
-from .._kernels import rotation_defects
+from .._ckernels import rotation_defects
 from ..errors import InputError, UnreachableError
 from ..rotations import euler_zyz_from_matrix
 

@@ -1,0 +1,106 @@
+"""The C kernels: their sin/cos, the SIMD batch path against single calls, the parallel path,
+and agreement with the numba copy of the chain that the IK loop evaluates."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import kinchain
+from conftest import random_q
+from kinchain import _ckernels as C
+from kinchain.chain import Joint
+from kinchain.ik import _chain as NB
+
+EYE = np.eye(4)
+ONE_JOINT = kinchain.Robot(
+    "rz", (Joint("j", "revolute", EYE, EYE, 0.0, -1e308, 1e308, 0.0),), EYE, EYE
+)
+
+
+def special_angles() -> np.ndarray:
+    rng = np.random.default_rng(0)
+    quarter = np.arange(-64, 65) * (np.pi / 4)
+    return np.concatenate(
+        [
+            [0.0, -0.0, 5e-324, 1e-300, -1e-20, 1e-8, np.pi, -np.pi, 2 * np.pi],
+            quarter,
+            np.nextafter(quarter, np.inf),
+            np.nextafter(quarter, -np.inf),
+            rng.uniform(-10, 10, 20_000),
+            rng.uniform(-1e6, 1e6, 20_000),
+            [1e6, -1e6, np.nextafter(1e6, np.inf), 1e7, -3e9, 1e15, 1e300, -1e308],
+        ]
+    )
+
+
+def test_sin_and_cos_are_within_two_ulp_of_one_of_the_c_library():
+    x = special_angles()
+    T = ONE_JOINT.fk(x[:, None])  # Rz(x): [[c, -s], [s, c]]
+    np.testing.assert_allclose(T[:, 0, 0], np.cos(x), rtol=0, atol=2 * np.spacing(1.0))
+    np.testing.assert_allclose(T[:, 1, 0], np.sin(x), rtol=0, atol=2 * np.spacing(1.0))
+    np.testing.assert_array_equal(T[:, 0, 1], -T[:, 1, 0])
+    np.testing.assert_array_equal(T[:, 1, 1], T[:, 0, 0])
+    assert np.all(T[:, 0, 0] ** 2 + T[:, 1, 0] ** 2 - 1 <= 4 * np.spacing(1.0))
+
+
+def test_beyond_a_million_radians_the_c_library_is_used_exactly():
+    x = np.array([1e6 * (1 + 2**-40), 1e7, -3e9, 1e300])
+    T = ONE_JOINT.fk(x[:, None])
+    np.testing.assert_array_equal(T[:, 0, 0], np.cos(x))
+    np.testing.assert_array_equal(T[:, 1, 0], np.sin(x))
+
+
+@pytest.mark.parametrize("n", [1, 7, 8, 9, 255, 256, 257, 1001])
+def test_every_batch_size_gives_the_single_call_results_bit_for_bit(n):
+    robot = kinchain.load("panda")
+    Q = random_q(robot, n, seed=n)
+    point = np.array([0.01, -0.02, 0.1])
+    batches = (
+        robot.fk(Q),
+        robot.frames(Q),
+        robot.jacobian(Q),
+        robot.jacobian(Q, frame="local", link=4, point=point),
+    )
+    for k in range(n):
+        np.testing.assert_array_equal(batches[0][k], robot.fk(Q[k]))
+        np.testing.assert_array_equal(batches[1][k], robot.frames(Q[k]))
+        np.testing.assert_array_equal(batches[2][k], robot.jacobian(Q[k]))
+        single = robot.jacobian(Q[k], frame="local", link=4, point=point)
+        np.testing.assert_array_equal(batches[3][k], single)
+
+
+def test_the_c_kernels_agree_with_the_numba_chain_of_the_ik_loop(builtin):
+    Q = random_q(builtin, 50, seed=11)
+    n = builtin.dof
+    T = np.empty((4, 4))
+    for q in Q:
+        NB._fk_into(builtin._params, q, T)
+        np.testing.assert_allclose(builtin.fk(q), T, rtol=0, atol=1e-15)
+        J = np.empty((1, 6, n))
+        NB._jacobian_core(builtin._params, q, 0, n, n, np.zeros(3), False, J, 0, np.empty((n, 6)))
+        np.testing.assert_allclose(builtin.jacobian(q), J[0], rtol=0, atol=1e-15)
+
+
+@pytest.mark.parametrize("where", [0, 300, 4999])
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_a_non_finite_value_in_a_parallel_batch_is_named(where, bad):
+    robot = kinchain.load("minibot7r")
+    Q = random_q(robot, 5000, seed=1)
+    Q[where, 3] = bad
+    for f in (robot.fk, robot.frames, robot.jacobian):
+        with pytest.raises(
+            kinchain.InputError, match=rf"must be finite, got {bad} at index \({where}, 3\)"
+        ):
+            f(Q)
+
+
+def test_kernels_return_none_for_input_they_do_not_take():
+    p = kinchain.load("planar2r")._params
+    for q in ([0.1, 0.2], np.array([1, 2]), np.array([0.1, 0.2], dtype=">f8"), np.zeros(3),
+              np.zeros((4, 2))[:, ::-1], np.array([np.nan, 0.0])):  # fmt: skip
+        assert C.fk(p, q) is None and C.frames(p, q) is None and C.jacobian(p, q) is None
+
+
+def test_threads_reports_the_openmp_team_size():
+    assert C.threads() >= 1
