@@ -16,6 +16,7 @@ is wall / N (that call uses all cores, the per-target loops use one).
 
 from __future__ import annotations
 
+import time
 import warnings
 from dataclasses import dataclass, field
 
@@ -107,16 +108,18 @@ class Outcome:
 
 # ----------------------------------------------------------------------------- kinchain
 def kinchain_batch(robot, tg: Targets, repeats: int) -> Outcome:
-    """One batched call ``robot.ik(T_batch, seed=1)`` (all cores); time per target = wall/N."""
+    """One batched call ``robot.ik(T_batch, seed=1)`` (all cores); time per target = wall/N,
+    and how many cores it kept busy (process CPU time / wall time)."""
     seed = RESTART_SEEDS["kinchain"]
     # warm-up on the same batch: kinchain picks a one-thread or a parallel kernel by batch
     # size, and each is loaded from numba's cache (or compiled) on its first use
     robot.ik(tg.T, seed=seed)
-    walls = []
+    walls, cpus = [], []
     for _ in range(repeats):
-        t0 = clock()
+        c0, t0 = time.process_time(), clock()
         res = robot.ik(tg.T, seed=seed)
         walls.append(clock() - t0)
+        cpus.append(time.process_time() - c0)
     tab = dh_numpy.DHTable.from_robot(robot)
     T_got = np.array([dh_numpy.fk(tab, q) for q in res.q])
     ok, pe, re = check(T_got, tg.T, res.q, robot.lower, robot.upper)
@@ -127,7 +130,12 @@ def kinchain_batch(robot, tg: Targets, repeats: int) -> Outcome:
         np.asarray(res.success),
         None,
         walls,
-        extra=dict(iterations=float(np.mean(res.iterations))),
+        extra={
+            "iterations": float(np.mean(res.iterations)),
+            "cores busy (process CPU time / wall time of the batched call)": float(
+                np.median(np.array(cpus) / np.array(walls))
+            ),
+        },
     )
 
 

@@ -41,9 +41,12 @@ def describe(peer_versions: dict[str, str], source_at_start: str | None = None) 
             "during the run"
         )
 
+    from kinchain import _ckernels
+
     lines = [
-        f"CPU: {cpu_model()}; cores: {os.cpu_count()} (numba threads: {numba.get_num_threads()}, "
-        f"threading layer: {_layer()})",
+        f"CPU: {cpu_model()}; cores: {os.cpu_count()} (FK/Jacobian kernels, C + OpenMP: "
+        f"{_ckernels.threads()} threads; IK kernels, numba: {numba.get_num_threads()} threads, "
+        f"threading layer {_layer()})",
         f"OS: {platform.platform()}",
         f"Python {platform.python_version()} ({sys.executable}); numpy {np.__version__}; "
         f"numba {numba.__version__}; kinchain {kinchain.__version__}",

@@ -62,7 +62,8 @@ def settings(args) -> dict:
         cap_pin=20_000 if quick else args.batch,
         cap_slow=500 if quick else 2_000,  # RTB DHRobot, ikpy FK
         cap_ets_jac=5_000 if quick else 20_000,
-        ik_targets=args.ik_targets if args.ik_targets else (200 if quick else 1000),
+        ik_targets=args.ik_targets if args.ik_targets else (200 if quick else 10_000),
+        pin_ik_targets=200 if quick else 1000,  # Pinocchio's CLIK loop is slow (~1-3 ms)
         ikpy_targets=100,
         ik_batch_repeats=3 if quick else 5,
         startup_runs=5,
@@ -197,8 +198,9 @@ def bench_robot(
     log(f"{name}: IK, kinchain per-target loop")
     outs["kinchain_loop"] = ikp.kinchain_loop(robot, tg)
     if "pin" in by:
-        log(f"{name}: IK, Pinocchio CLIK")
-        outs["pin"] = ikp.pin_clik(robot, by["pin"], tg)
+        m = min(cfg["pin_ik_targets"], len(tg.T))
+        log(f"{name}: IK, Pinocchio CLIK ({m} targets)")
+        outs["pin"] = ikp.pin_clik(robot, by["pin"], ikp.Targets(tg.Q[:m], tg.T[:m]))
     if "rtb_ets" in by:
         log(f"{name}: IK, RTB ik_LM")
         outs["rtb_ets"] = ikp.rtb_lm(robot, by["rtb_ets"], tg)
@@ -305,21 +307,21 @@ def bench_analytic(cfg: dict, table: Table, checks: list[str]) -> None:
 
 def bench_startup(cfg: dict, table: Table, notes: list[str]) -> None:
     log("import + first FK in fresh processes")
-    snip, floor, parts = startup.measure(cfg["startup_runs"])
+    snip, floor, bare, parts = startup.measure(cfg["startup_runs"])
     table.add(
         "import kinchain + first FK, fresh process (wall)",
         {
             "kinchain": tm.fmt_time_stat(snip),
             "numpy": f"`import numpy` alone: {tm.fmt_time_stat(floor)}",
         },
-        "target < 0.5 s",
+        f"target < 0.5 s (the interpreter alone: {tm.fmt_time_stat(bare)})",
     )
     notes.append(
         f'startup: `python -c "{startup.SNIPPET}"`, median of {cfg["startup_runs"]} after one '
         f"warm-up run; wall time includes interpreter start and exit. In-process breakdown "
         f"(median): import numpy {tm.fmt_time(parts[0])}, import kinchain "
         f"{tm.fmt_time(parts[1])}, kinchain.load {tm.fmt_time(parts[2])}, first fk "
-        f"{tm.fmt_time(parts[3])} (numba loads the cached machine code)"
+        f"{tm.fmt_time(parts[3])}"
     )
 
 
@@ -347,14 +349,14 @@ def main(argv: list[str] | None = None) -> int:
     )
     ap.add_argument(
         "--robots",
-        default="minibot7r,panda",
-        help="comma-separated built-in robots (default minibot7r,panda)",
+        default="minibot7r,panda,iiwa14,ur5",
+        help="comma-separated built-in robots (default minibot7r,panda,iiwa14,ur5)",
     )
     ap.add_argument(
         "--ik-targets",
         type=int,
         default=None,
-        help="IK targets per robot (default 1000, 200 with --quick; ikpy: 100)",
+        help="IK targets per robot (default 10000, 200 with --quick; Pinocchio: 1000, ikpy: 100)",
     )
     ap.add_argument(
         "--batch",

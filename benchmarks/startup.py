@@ -1,8 +1,8 @@
-"""Row 7: import kinchain + the first FK call, in a fresh interpreter (cold process, warm disk
-and warm numba cache): ``python -c "import kinchain, numpy; r = kinchain.load('minibot7r');
-r.fk(r.home)"``, one untimed warm-up run (it fills numba's on-disk cache if it is stale), then
-the median of ``runs`` timed runs. The wall time includes interpreter start and exit, as a user
-running a script sees it; ``python -c "import numpy"`` is timed the same way as the floor.
+"""Row 7: import kinchain + the first FK call, in a fresh interpreter (cold process, warm disk):
+``python -c "import kinchain, numpy; r = kinchain.load('minibot7r'); r.fk(r.home)"``, one
+untimed warm-up run (it warms the page cache), then the median of ``runs`` timed runs. The wall
+time includes interpreter start and exit, as a user running a script sees it;
+``python -c "import numpy"`` and ``python -c "pass"`` are timed the same way as floors.
 """
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ from timing import Stat, clock
 
 SNIPPET = "import kinchain, numpy; r = kinchain.load('minibot7r'); r.fk(r.home)"
 FLOOR = "import numpy"
+BARE = "pass"
 # in-process breakdown, printed by the child: import numpy | import kinchain | load | first fk
 BREAKDOWN = (
     "import time; c = time.perf_counter; t0 = c()\n"
@@ -48,18 +49,20 @@ def _run(code: str, env: dict) -> float:
     return clock() - t0
 
 
-def measure(runs: int = 5) -> tuple[Stat, Stat, list[float]]:
-    """(snippet wall times, `import numpy` wall times, median in-process breakdown [s])."""
+def measure(runs: int = 5) -> tuple[Stat, Stat, Stat, list[float]]:
+    """(snippet wall times, `import numpy` wall times, bare interpreter wall times, median
+    in-process breakdown [s])."""
     env = _env()
-    _run(SNIPPET, env)  # warm-up: fills numba's cache, warms the page cache
+    _run(SNIPPET, env)  # warm-up: warms the page cache
     _run(FLOOR, env)
-    snip, floor, parts = [], [], []
+    snip, floor, bare, parts = [], [], [], []
     for _ in range(runs):
         snip.append(_run(SNIPPET, env))
         floor.append(_run(FLOOR, env))
+        bare.append(_run(BARE, env))
         out = subprocess.run(
             [sys.executable, "-c", BREAKDOWN], env=env, check=True, capture_output=True, text=True
         ).stdout.split()
         parts.append([float(v) for v in out])
     med = [sorted(col)[len(col) // 2] for col in zip(*parts)]
-    return Stat(tuple(snip)), Stat(tuple(floor)), med
+    return Stat(tuple(snip)), Stat(tuple(floor)), Stat(tuple(bare)), med

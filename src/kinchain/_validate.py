@@ -34,6 +34,17 @@ def as_float_array(x: ArrayLike, what: str, finite: bool = True) -> np.ndarray:
     arrays holding anything but real numbers. ``finite=False`` skips the NaN/inf scan, for
     callers whose kernel checks it anyway.
     """
+    arr = x if type(x) is np.ndarray and x.dtype == np.float64 else _to_float64(x, what)
+    if finite and not np.isfinite(arr).all():
+        bad = np.argwhere(~np.isfinite(arr))[0]
+        raise InputError(
+            f"{what} must be finite, got {arr[tuple(bad)]} at index {tuple(int(i) for i in bad)}"
+        )
+    return arr
+
+
+def _to_float64(x: ArrayLike, what: str) -> np.ndarray:
+    """The conversion of :func:`as_float_array`, refusing what is not real numbers."""
     allowed = "a real number or an array of real numbers (float, int or bool)"
     if x is None or isinstance(x, (str, bytes)):
         raise InputError(f"{what} must be {allowed}, got {_describe(x)}")
@@ -54,15 +65,9 @@ def as_float_array(x: ArrayLike, what: str, finite: bool = True) -> np.ndarray:
     elif kind not in NUMERIC_KINDS:
         raise InputError(f"{what} must be {allowed}, got an array of dtype {raw.dtype}")
     try:
-        arr = np.asarray(raw, dtype=np.float64)
+        return np.asarray(raw, dtype=np.float64)
     except (TypeError, ValueError, OverflowError) as exc:
         raise InputError(f"{what} must be {allowed}: {exc}") from None
-    if finite and not np.isfinite(arr).all():
-        bad = np.argwhere(~np.isfinite(arr))[0]
-        raise InputError(
-            f"{what} must be finite, got {arr[tuple(bad)]} at index {tuple(int(i) for i in bad)}"
-        )
-    return arr
 
 
 def joints(q: ArrayLike, dof: int, what: str = "q", finite: bool = True) -> np.ndarray:

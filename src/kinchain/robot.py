@@ -47,6 +47,7 @@ class Robot:
     convention: str = ""
     dh: tuple[DHRow, ...] | None = None
     _params: np.ndarray = field(init=False, repr=False)
+    _limits_home: tuple[np.ndarray, np.ndarray, np.ndarray] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         for key in ("name", "description", "source", "convention"):
@@ -70,6 +71,10 @@ class Robot:
         object.__setattr__(self, "base", _readonly(V.transform(self.base, "base")))
         object.__setattr__(self, "tool", _readonly(V.transform(self.tool, "tool")))
         object.__setattr__(self, "_params", pack(self.base, self.joints, self.tool))
+        lower, upper, home = (
+            _readonly([getattr(j, key) for j in self.joints]) for key in ("lower", "upper", "home")
+        )
+        object.__setattr__(self, "_limits_home", (lower, upper, home))
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -167,17 +172,17 @@ class Robot:
     @property
     def lower(self) -> np.ndarray:
         """Lower joint limits ``(dof,)`` (rad or m), read-only."""
-        return _readonly([j.lower for j in self.joints])
+        return self._limits_home[0]
 
     @property
     def upper(self) -> np.ndarray:
         """Upper joint limits ``(dof,)`` (rad or m), read-only."""
-        return _readonly([j.upper for j in self.joints])
+        return self._limits_home[1]
 
     @property
     def home(self) -> np.ndarray:
         """Home configuration ``(dof,)`` (rad or m), read-only."""
-        return _readonly([j.home for j in self.joints])
+        return self._limits_home[2]
 
     def within_limits(self, q: ArrayLike, tol: float = 0.0) -> np.ndarray:
         """Boolean ``(...)``: all joints of ``q`` ``(..., dof)`` in [lower - tol, upper + tol]."""
@@ -278,8 +283,7 @@ class Robot:
         reached in the null space without degrading the target) and ``posture_gain``.
         An unreachable target gives ``success=False`` and says why in ``.message``.
         """
-        from .ik import closed_form, decoupled, solve
-
+        closed_form, decoupled, solve = _ik_modules()
         if not isinstance(method, str) or method not in solve.METHODS:
             raise InputError(f"unknown IK method {method!r}; choose one of {list(solve.METHODS)}")
         if method == "analytic":
@@ -351,6 +355,14 @@ def _check_rows(rows: Any) -> tuple[DHRow, ...]:
             V.real(r.lower, f"{who}: lower", finite=False)
             V.real(r.upper, f"{who}: upper", finite=False)
     return out
+
+
+@functools.cache
+def _ik_modules() -> tuple[Any, Any, Any]:
+    """The IK modules, imported on the first solve: they bring numba, which FK never needs."""
+    from .ik import closed_form, decoupled, solve
+
+    return closed_form, decoupled, solve
 
 
 @functools.cache

@@ -22,6 +22,7 @@ METHODS = ("auto", "dls", "pinv", "transpose", "decoupled", "analytic")
 NUMERIC = {"auto": K.DLS, "dls": K.DLS, "pinv": K.PINV, "transpose": K.TRANSPOSE}
 DEFAULT_ITERS = {"auto": 30, "dls": 100, "pinv": 200, "transpose": 20000}
 DEFAULT_RESTARTS = {"auto": 200, "dls": 0, "pinv": 0, "transpose": 0}
+ALL_AXES = np.ones(6)
 POSITION_ONLY = np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
 PARALLEL_MIN = 4  # fewer targets than this are solved on one thread
 
@@ -38,7 +39,7 @@ def parse_targets(
     if arr.ndim >= 2 and arr.shape[-2:] == (4, 4):
         poses = V.transforms(arr, "target")
         batch = arr.shape[:-2]
-        w = np.ones(6)
+        w = ALL_AXES
     elif arr.ndim >= 1 and arr.shape[-1] == 3:
         batch = arr.shape[:-1]
         poses = np.broadcast_to(np.eye(4), batch + (4, 4)).copy()
@@ -68,8 +69,13 @@ def sampling_bounds(robot: Robot) -> tuple[np.ndarray, np.ndarray]:
 
 def beyond_reach(robot: Robot, positions: np.ndarray, tol: float) -> np.ndarray:
     """Which positions (N, 3) lie farther from the first joint's origin than :func:`reach`."""
-    origin = (robot.base @ robot.joints[0].pre)[:3, 3]
-    return np.linalg.norm(positions - origin, axis=-1) > reach(robot) + tol
+    return np.linalg.norm(positions - _first_origin(robot), axis=-1) > reach(robot) + tol
+
+
+@functools.lru_cache(maxsize=64)
+def _first_origin(robot: Robot) -> np.ndarray:
+    """Origin of the first joint's frame in the base frame (the centre of the reach)."""
+    return (robot.base @ robot.joints[0].pre)[:3, 3]
 
 
 @functools.lru_cache(maxsize=64)
@@ -151,8 +157,11 @@ def solve(
         q, status, it, pe, re = run(np.arange(N), Q0, nrest, int(seed))
     else:
         q, status, it, pe, re = _run_with_deadline(run, Q0, nrest, int(seed), float(timeout))
-    far = beyond_reach(robot, poses[:, :3, 3], tol_position)
-    status = np.where((status != 0) & far & (W_user[:, :3] > 0).all(axis=1), UNREACHABLE, status)
+    failed = np.flatnonzero(status != CONVERGED)
+    if failed.size:  # say "unreachable" where the position lies beyond the chain's reach
+        far = beyond_reach(robot, poses[failed, :3, 3], tol_position)
+        far &= (W_user[failed, :3] > 0).all(axis=1)
+        status[failed[far]] = UNREACHABLE
     return _result(q, status, it, pe, re, batch)
 
 
