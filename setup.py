@@ -1,4 +1,5 @@
-"""Build of the C kernels (kinchain._ckernels); everything else is in pyproject.toml.
+"""Build of the C kernels (kinchain._ckernels, sources in src/kinchain/_c); everything else
+is in pyproject.toml.
 
 OpenMP (all cores for large batches) is used when the compiler supports it; without it the
 kernels run on one thread and give the same results.
@@ -43,7 +44,7 @@ setup(
     ext_modules=[
         Extension(
             "kinchain._ckernels",
-            ["src/kinchain/_ckernels.c"],
+            [f"src/kinchain/_c/{name}.c" for name in ("module", "kinematics", "ik")],
             include_dirs=[numpy.get_include()],
             define_macros=[("NPY_TARGET_VERSION", "NPY_1_22_API_VERSION")],
         )

@@ -111,8 +111,7 @@ def kinchain_batch(robot, tg: Targets, repeats: int) -> Outcome:
     """One batched call ``robot.ik(T_batch, seed=1)`` (all cores); time per target = wall/N,
     and how many cores it kept busy (process CPU time / wall time)."""
     seed = RESTART_SEEDS["kinchain"]
-    # warm-up on the same batch: kinchain picks a one-thread or a parallel kernel by batch
-    # size, and each is loaded from numba's cache (or compiled) on its first use
+    # warm-up on the same batch (page cache, CPU frequency, the OpenMP thread team)
     robot.ik(tg.T, seed=seed)
     walls, cpus = [], []
     for _ in range(repeats):

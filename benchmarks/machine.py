@@ -7,7 +7,6 @@ import platform
 import subprocess
 import sys
 
-import numba
 import numpy as np
 
 
@@ -44,12 +43,11 @@ def describe(peer_versions: dict[str, str], source_at_start: str | None = None) 
     from kinchain import _ckernels
 
     lines = [
-        f"CPU: {cpu_model()}; cores: {os.cpu_count()} (FK/Jacobian kernels, C + OpenMP: "
-        f"{_ckernels.threads()} threads; IK kernels, numba: {numba.get_num_threads()} threads, "
-        f"threading layer {_layer()})",
+        f"CPU: {cpu_model()}; cores: {os.cpu_count()} (kinchain's C kernels: OpenMP, "
+        f"{_ckernels.threads()} threads; OMP_NUM_THREADS={os.environ.get('OMP_NUM_THREADS', '-')})",
         f"OS: {platform.platform()}",
         f"Python {platform.python_version()} ({sys.executable}); numpy {np.__version__}; "
-        f"numba {numba.__version__}; kinchain {kinchain.__version__}",
+        f"kinchain {kinchain.__version__} (C kernels built by {_compiler()})",
         "peers: " + (", ".join(f"{k} {v}" for k, v in peer_versions.items()) or "none installed"),
         f"kinchain source: {source}",
         f"OPENBLAS_CORETYPE={os.environ.get('OPENBLAS_CORETYPE', '(unset)')}",
@@ -80,8 +78,7 @@ def source_state() -> str:
     return f"{pkg} at git {head}" + (" + uncommitted changes" if dirty else " (clean)")
 
 
-def _layer() -> str:
-    try:
-        return numba.threading_layer()
-    except ValueError:  # no parallel region has run yet
-        return "not initialised"
+def _compiler() -> str:
+    import sysconfig
+
+    return (sysconfig.get_config_var("CC") or "the default C compiler").split()[0]

@@ -209,20 +209,20 @@ def bench_robot(
         log(f"{name}: IK, ikpy ({m} targets)")
         outs["ikpy"] = ikp.ikpy_frame(robot, by["ikpy"], tg, m)
     ik_rows(name, len(tg.T), outs, table)
-    # diagnostic: the single-target loop with numba limited to one thread
-    import numba
+    # diagnostic: the single-target loop with the C kernels limited to one thread
+    from kinchain import _ckernels
 
     k = min(200, len(tg.T))
-    nt = numba.get_num_threads()
-    numba.set_num_threads(1)
+    nt = _ckernels.threads()
+    _ckernels.set_threads(1)
     try:
         one = ikp.kinchain_loop(robot, ikp.Targets(tg.Q[:k], tg.T[:k]))
     finally:
-        numba.set_num_threads(nt)
+        _ckernels.set_threads(nt)
     same = ikp.kinchain_loop(robot, ikp.Targets(tg.Q[:k], tg.T[:k]))
     notes.append(
         f"{name}: diagnostic, kinchain per-target IK loop on the first {k} targets: "
-        f"numba.set_num_threads(1) mean {tm.fmt_time(one.mean)} / median "
+        f"one thread mean {tm.fmt_time(one.mean)} / median "
         f"{tm.fmt_time(one.median)}; default {nt} threads right after: mean "
         f"{tm.fmt_time(same.mean)} / median {tm.fmt_time(same.median)}"
     )

@@ -1,5 +1,5 @@
 """The C kernels: their sin/cos, the SIMD batch path against single calls, the parallel path,
-and agreement with the numba copy of the chain that the IK loop evaluates."""
+the thread count, and IK results that do not depend on it."""
 
 from __future__ import annotations
 
@@ -10,7 +10,6 @@ import kinchain
 from conftest import random_q
 from kinchain import _ckernels as C
 from kinchain.chain import Joint
-from kinchain.ik import _chain as NB
 
 EYE = np.eye(4)
 ONE_JOINT = kinchain.Robot(
@@ -70,18 +69,6 @@ def test_every_batch_size_gives_the_single_call_results_bit_for_bit(n):
         np.testing.assert_array_equal(batches[3][k], single)
 
 
-def test_the_c_kernels_agree_with_the_numba_chain_of_the_ik_loop(builtin):
-    Q = random_q(builtin, 50, seed=11)
-    n = builtin.dof
-    T = np.empty((4, 4))
-    for q in Q:
-        NB._fk_into(builtin._params, q, T)
-        np.testing.assert_allclose(builtin.fk(q), T, rtol=0, atol=1e-15)
-        J = np.empty((1, 6, n))
-        NB._jacobian_core(builtin._params, q, 0, n, n, np.zeros(3), False, J, 0, np.empty((n, 6)))
-        np.testing.assert_allclose(builtin.jacobian(q), J[0], rtol=0, atol=1e-15)
-
-
 @pytest.mark.parametrize("where", [0, 300, 4999])
 @pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
 def test_a_non_finite_value_in_a_parallel_batch_is_named(where, bad):
@@ -104,3 +91,20 @@ def test_kernels_return_none_for_input_they_do_not_take():
 
 def test_threads_reports_the_openmp_team_size():
     assert C.threads() >= 1
+
+
+def test_batched_ik_gives_the_same_answers_on_one_thread_and_on_all():
+    robot = kinchain.load("minibot7r")
+    T = robot.fk(random_q(robot, 64, seed=5))
+    threads = C.threads()
+    try:
+        C.set_threads(1)
+        one = robot.ik(T, seed=3)
+    finally:
+        C.set_threads(threads)
+    every = robot.ik(T, seed=3)
+    np.testing.assert_array_equal(one.q, every.q)
+    np.testing.assert_array_equal(one.iterations, every.iterations)
+    assert one.success.all()
+    with pytest.raises(ValueError, match="threads must be >= 1"):
+        C.set_threads(0)

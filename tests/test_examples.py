@@ -21,7 +21,7 @@ REPO = Path(__file__).resolve().parents[1]
 EXAMPLES = sorted((REPO / "examples").glob("*.py"))
 EXTRA_PNGS: dict[str, list[str]] = {}  # example stem -> further PNG names it must write
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
-TIMEOUT = 600  # seconds; a cold numba cache compiles the kernels first (about a minute)
+TIMEOUT = 300  # seconds, for the slowest example on a loaded machine
 
 
 def test_examples_exist():

@@ -1,9 +1,9 @@
-"""Type stub of the C kernels (src/kinchain/_ckernels.c): each returns None for joint values
-it does not take (not a finite, C-contiguous, native float64 array of shape (..., n))."""
+"""Type stub of the C kernels (sources in src/kinchain/_c). fk, frames and jacobian return
+None for joint values they do not take (not a finite, C-contiguous, native float64 array of
+shape (..., n))."""
 
 import numpy as np
 
-PARALLEL_MIN: int
 LANES: int
 
 def fk(params: np.ndarray, q: object, /) -> np.ndarray | None: ...
@@ -19,3 +19,18 @@ def jacobian(
 def rotation_defects(T: np.ndarray, /) -> np.ndarray: ...
 def rigid_defects(T: np.ndarray, /) -> np.ndarray: ...
 def threads() -> int: ...
+def set_threads(n: int, /) -> None: ...
+def ik_solve(
+    params: np.ndarray,
+    targets: np.ndarray,
+    weights: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    slo: np.ndarray,
+    shi: np.ndarray,
+    q0s: np.ndarray,
+    opts: np.ndarray,
+    seed: int,
+    posture: np.ndarray,
+    /,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]: ...

@@ -359,7 +359,7 @@ def _check_rows(rows: Any) -> tuple[DHRow, ...]:
 
 @functools.cache
 def _ik_modules() -> tuple[Any, Any, Any]:
-    """The IK modules, imported on the first solve: they bring numba, which FK never needs."""
+    """The IK modules, imported on the first solve (FK-only users never load them)."""
     from .ik import closed_form, decoupled, solve
 
     return closed_form, decoupled, solve

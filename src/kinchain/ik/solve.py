@@ -7,24 +7,23 @@ import time
 from typing import TYPE_CHECKING
 
 import numpy as np
-from numba import parallel_chunksize
 from numpy.typing import ArrayLike
 
+from .. import _ckernels as C
 from .. import _validate as V
 from ..errors import InputError
-from . import _kernels as K
 from .result import CONVERGED, TIMEOUT, UNREACHABLE, IKResult
 
 if TYPE_CHECKING:
     from ..robot import Robot
 
 METHODS = ("auto", "dls", "pinv", "transpose", "decoupled", "analytic")
-NUMERIC = {"auto": K.DLS, "dls": K.DLS, "pinv": K.PINV, "transpose": K.TRANSPOSE}
+DLS, PINV, TRANSPOSE = 0, 1, 2  # method codes of the C kernel (src/kinchain/_c/ik.c)
+NUMERIC = {"auto": DLS, "dls": DLS, "pinv": PINV, "transpose": TRANSPOSE}
 DEFAULT_ITERS = {"auto": 30, "dls": 100, "pinv": 200, "transpose": 20000}
 DEFAULT_RESTARTS = {"auto": 200, "dls": 0, "pinv": 0, "transpose": 0}
 ALL_AXES = np.ones(6)
 POSITION_ONLY = np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
-PARALLEL_MIN = 4  # fewer targets than this are solved on one thread
 
 
 def parse_targets(
@@ -109,7 +108,7 @@ def solve(
     posture_gain: float = 0.5,
     timeout: float | None = None,
 ) -> IKResult:
-    """Numerical IK by the report's clamped iteration (see :mod:`kinchain.ik._kernels`).
+    """Numerical IK by the report's clamped iteration (C kernel: ``src/kinchain/_c/ik.c``).
 
     The budget is ``(restarts + 1) * max_iter`` iterations per target. With ``timeout``
     (seconds of wall time for the whole call) the restarts run in rounds over chunks of
@@ -148,10 +147,7 @@ def solve(
              use_posture], dtype=np.float64,
         )  # fmt: skip
         args = (robot._params, poses[idx], W[idx], robot.lower, robot.upper, slo, shi, starts)
-        if idx.size < PARALLEL_MIN:
-            return K.solve_few(*args, opts, stream, pref)
-        with parallel_chunksize(4):  # dynamic scheduling: hard targets cluster
-            return K.solve_many(*args, opts, stream, pref)
+        return C.ik_solve(*args, opts, stream, pref)
 
     if timeout is None:
         q, status, it, pe, re = run(np.arange(N), Q0, nrest, int(seed))

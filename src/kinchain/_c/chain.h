@@ -1,0 +1,288 @@
+/* The chain model's arithmetic, shared by the kinematics and the IK kernels.
+ *
+ * Every robot compiles to one flat float64 vector `params` (layout: kinchain.chain.pack,
+ * NJ = 26 numbers per joint, a fast section of one fixed 3x4 product per joint). These
+ * functions evaluate W <= LANES configurations at once: each quantity is an array over the
+ * lanes, so that the compiler turns every loop over the lanes into SIMD instructions (16
+ * lanes: two AVX-512 or four AVX2 registers per quantity, the fastest width measured). One
+ * configuration is the same code with one lane, so a batch gives bit-for-bit the results of
+ * single calls.
+ *
+ * sin and cos: Cody-Waite reduction by pi/2 in three parts and Taylor polynomials on
+ * [-pi/4, pi/4] (the remainders are below 1e-18), branch-free so that they vectorise;
+ * error within 2 ulp. Arguments beyond +-1e6 rad use the C library instead. No fast-math,
+ * no FMA contraction (-ffp-contract=off): results do not depend on the instruction set.
+ */
+#ifndef KINCHAIN_CHAIN_H
+#define KINCHAIN_CHAIN_H
+
+#include <float.h>
+#include <math.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <string.h>
+
+#define NJ 26
+#ifndef LANES
+#define LANES 16
+#endif
+#define TRIG_BIG 1.0e6
+
+#if defined(CLONES)
+/* set by the build */
+#elif defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+/* compiled for AVX-512, AVX2 and baseline x86-64; the loader picks one for the CPU */
+#define CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+#else
+#define CLONES
+#endif
+#define INLINE static inline __attribute__((always_inline))
+
+/* ------------------------------------------------------------------ sin and cos */
+static const double PIO2_1 = 0x1.921fb54400000p+0;  /* pi/2 = PIO2_1 + PIO2_2 + PIO2_3 */
+static const double PIO2_2 = 0x1.0b4611a600000p-34; /* (33 + 33 + 53 bits) */
+static const double PIO2_3 = 0x1.3198a2e037073p-69;
+static const double INV_PIO2 = 0x1.45f306dc9c883p-1;
+static const double SHIFTER = 0x1.8p52; /* x + SHIFTER - SHIFTER rounds x to an integer */
+
+/* sin, cos of x for |x| <= TRIG_BIG: k = round(2x/pi), r = x - k pi/2, quadrant k mod 4. */
+INLINE void poly_sincos(double x, double *s, double *c)
+{
+    double t = x * INV_PIO2 + SHIFTER;
+    double k = t - SHIFTER;
+    uint64_t bits;
+    memcpy(&bits, &t, sizeof bits);
+    uint64_t quadrant = bits & 3u; /* the low mantissa bits of t hold k (two's complement) */
+    double r = ((x - k * PIO2_1) - k * PIO2_2) - k * PIO2_3;
+    /* Taylor polynomials in z = r^2 by Estrin's scheme (short dependency chains) */
+    const double z = r * r, z2 = z * z, z4 = z2 * z2, z8 = z4 * z4;
+    const double s01 = -1.0 / 6 + z * (1.0 / 120), s23 = -1.0 / 5040 + z * (1.0 / 362880);
+    const double s45 = -1.0 / 39916800 + z * (1.0 / 6227020800.0);
+    const double s67 = -1.0 / 1307674368000.0 + z * (1.0 / 355687428096000.0);
+    const double s8 = -1.0 / 121645100408832000.0;
+    const double sp = r + r * z * ((s01 + z2 * s23) + z4 * (s45 + z2 * s67) + z8 * s8);
+    const double c01 = 1.0 / 24 + z * (-1.0 / 720), c23 = 1.0 / 40320 + z * (-1.0 / 3628800);
+    const double c45 = 1.0 / 479001600 + z * (-1.0 / 87178291200.0);
+    const double c67 = 1.0 / 20922789888000.0 + z * (-1.0 / 6402373705728000.0);
+    const double c8 = 1.0 / 2432902008176640000.0;
+    const double cp = 1.0 - 0.5 * z + z2 * ((c01 + z2 * c23) + z4 * (c45 + z2 * c67) + z8 * c8);
+    double so = (quadrant & 1u) ? cp : sp;
+    double co = (quadrant & 1u) ? sp : cp;
+    *s = (quadrant & 2u) ? -so : so;
+    *c = ((quadrant + 1u) & 2u) ? -co : co;
+}
+
+/* ------------------------------------------------------------------ lane arithmetic */
+typedef struct {
+    const double *p; /* params */
+    int n;           /* joints */
+} Chain;
+
+#define FAST(ch) ((ch)->p + 12 + NJ * (ch)->n)
+
+/* T[:, b] = M (one 3x4 transform for every lane) */
+INLINE void lanes_load(double T[12][LANES], const double *M, int W)
+{
+    for (int r = 0; r < 12; r++)
+        for (int b = 0; b < W; b++) T[r][b] = M[r];
+}
+
+/* T = T @ M, M a fixed 3x4 transform (homogeneous) */
+INLINE void lanes_mul(double T[12][LANES], const double *M, int W)
+{
+    for (int b = 0; b < W; b++) {
+        for (int row = 0; row < 3; row++) {
+            double a0 = T[4 * row][b], a1 = T[4 * row + 1][b], a2 = T[4 * row + 2][b];
+            double a3 = T[4 * row + 3][b];
+            T[4 * row][b] = a0 * M[0] + a1 * M[4] + a2 * M[8];
+            T[4 * row + 1][b] = a0 * M[1] + a1 * M[5] + a2 * M[9];
+            T[4 * row + 2][b] = a0 * M[2] + a1 * M[6] + a2 * M[10];
+            T[4 * row + 3][b] = a0 * M[3] + a1 * M[7] + a2 * M[11] + a3;
+        }
+    }
+}
+
+/* T = T @ Rz(q + offset) (revolute) or T @ Tz(q + offset) (prismatic) for joint i, with the
+ * joint values of lane b at q[b * qs + i]. Returns 0, or -1 on a non-finite joint value. */
+INLINE int lanes_joint(double T[12][LANES], const Chain *ch, int i, const double *q,
+                       ptrdiff_t qs, int W)
+{
+    const double *J = ch->p + 12 + NJ * i;
+    const double offset = J[25];
+    double v[LANES], s[LANES], c[LANES];
+    int odd = 0;
+    for (int b = 0; b < W; b++) v[b] = q[b * qs + i] + offset;
+    if (J[24] == 0.0) {
+        for (int b = 0; b < W; b++) {
+            poly_sincos(v[b], &s[b], &c[b]);
+            odd |= !(fabs(v[b]) <= TRIG_BIG);
+        }
+        if (odd) {
+            for (int b = 0; b < W; b++) {
+                if (fabs(v[b]) <= TRIG_BIG) continue;
+                if (!isfinite(v[b])) return -1;
+                s[b] = sin(v[b]);
+                c[b] = cos(v[b]);
+            }
+        }
+        for (int b = 0; b < W; b++) {
+            for (int row = 0; row < 3; row++) {
+                double t0 = T[4 * row][b], t1 = T[4 * row + 1][b];
+                T[4 * row][b] = c[b] * t0 + s[b] * t1;
+                T[4 * row + 1][b] = c[b] * t1 - s[b] * t0;
+            }
+        }
+    } else {
+        for (int b = 0; b < W; b++) odd |= !(fabs(v[b]) <= DBL_MAX);
+        if (odd) return -1;
+        for (int b = 0; b < W; b++) {
+            T[3][b] += v[b] * T[2][b];
+            T[7][b] += v[b] * T[6][b];
+            T[11][b] += v[b] * T[10][b];
+        }
+    }
+    return 0;
+}
+
+/* out[b * stride + 0..15] = T[:, b] as a homogeneous 4x4 */
+INLINE void lanes_store(double *out, ptrdiff_t stride, double T[12][LANES], int W)
+{
+    for (int b = 0; b < W; b++) {
+        double *o = out + b * stride;
+        for (int r = 0; r < 12; r++) o[r] = T[r][b];
+        o[12] = 0.0;
+        o[13] = 0.0;
+        o[14] = 0.0;
+        o[15] = 1.0;
+    }
+}
+
+/* ------------------------------------------------------------------ the three kernels */
+/* Arguments of a Jacobian: the point (in frame `link`) and the frame of the rows. */
+typedef struct {
+    int link;
+    int local;
+    double point[3];
+} JacOptions;
+
+/* End-effector pose: the fast section, one product per joint. */
+INLINE int fk_lanes(const Chain *ch, const double *q, double *out, int W)
+{
+    double T[12][LANES];
+    const double *M = FAST(ch);
+    lanes_load(T, M, W);
+    for (int i = 0; i < ch->n; i++) {
+        if (lanes_joint(T, ch, i, q + 0, ch->n, W)) return -1;
+        lanes_mul(T, M + 12 * (i + 1), W);
+    }
+    lanes_store(out, 16, T, W);
+    return 0;
+}
+
+/* Frames 0..n: base, then pre_i @ J_i @ post_i per joint. */
+INLINE int frames_lanes(const Chain *ch, const double *q, double *out, int W)
+{
+    double T[12][LANES];
+    const ptrdiff_t stride = 16 * (ch->n + 1);
+    lanes_load(T, ch->p, W);
+    lanes_store(out, stride, T, W);
+    for (int i = 0; i < ch->n; i++) {
+        const double *J = ch->p + 12 + NJ * i;
+        lanes_mul(T, J, W);
+        if (lanes_joint(T, ch, i, q, ch->n, W)) return -1;
+        lanes_mul(T, J + 12, W);
+        lanes_store(out + 16 * (i + 1), stride, T, W);
+    }
+    return 0;
+}
+
+/* Geometric Jacobian (6, n), rows [v; omega], of `point` in frame `link`. Column i is
+ * [z_i x (p - o_i); z_i] (revolute) or [z_i; 0] (prismatic), z_i and o_i the axis of joint i
+ * and its origin (report eqs. (3)-(4)); zero for joints after `link`. `local` expresses
+ * both rows in frame `link`. `axes` is scratch of 6 * n * LANES doubles; `pose`, unless NULL,
+ * receives frame `link` of each lane as a 4x4 (16 doubles per lane). */
+INLINE int jacobian_lanes(const Chain *ch, const double *q, double *out, int W,
+                          const JacOptions *opt, double *axes, double *pose)
+{
+    const int n = ch->n, link = opt->link;
+    double T[12][LANES];
+    const double *fast = FAST(ch);
+    lanes_load(T, link == n ? fast : ch->p, W);
+    for (int i = 0; i < link; i++) {
+        const double *J = ch->p + 12 + NJ * i;
+        if (link != n) lanes_mul(T, J, W);
+        double *a = axes + 6 * LANES * i;
+        for (int b = 0; b < W; b++) {
+            a[b] = T[2][b];
+            a[LANES + b] = T[6][b];
+            a[2 * LANES + b] = T[10][b];
+            a[3 * LANES + b] = T[3][b];
+            a[4 * LANES + b] = T[7][b];
+            a[5 * LANES + b] = T[11][b];
+        }
+        if (lanes_joint(T, ch, i, q, n, W)) return -1;
+        lanes_mul(T, link == n ? fast + 12 * (i + 1) : J + 12, W);
+    }
+    for (int i = link; i < n; i++) { /* later joints: finiteness only, zero columns */
+        for (int b = 0; b < W; b++) {
+            if (!isfinite(q[b * n + i])) return -1;
+        }
+    }
+    const double x = opt->point[0], y = opt->point[1], z = opt->point[2];
+    double px[LANES], py[LANES], pz[LANES];
+    for (int b = 0; b < W; b++) {
+        px[b] = T[3][b] + T[0][b] * x + T[1][b] * y + T[2][b] * z;
+        py[b] = T[7][b] + T[4][b] * x + T[5][b] * y + T[6][b] * z;
+        pz[b] = T[11][b] + T[8][b] * x + T[9][b] * y + T[10][b] * z;
+    }
+    if (pose) lanes_store(pose, 16, T, W);
+    const ptrdiff_t stride = 6 * n;
+    for (int i = 0; i < n; i++) {
+        if (i >= link) {
+            for (int b = 0; b < W; b++)
+                for (int r = 0; r < 6; r++) out[b * stride + r * n + i] = 0.0;
+            continue;
+        }
+        const double *a = axes + 6 * LANES * i;
+        const int revolute = ch->p[12 + NJ * i + 24] == 0.0;
+        for (int b = 0; b < W; b++) {
+            double zx = a[b], zy = a[LANES + b], zz = a[2 * LANES + b];
+            double vx, vy, vz, wx, wy, wz;
+            if (revolute) {
+                double dx = px[b] - a[3 * LANES + b];
+                double dy = py[b] - a[4 * LANES + b];
+                double dz = pz[b] - a[5 * LANES + b];
+                vx = zy * dz - zz * dy;
+                vy = zz * dx - zx * dz;
+                vz = zx * dy - zy * dx;
+                wx = zx;
+                wy = zy;
+                wz = zz;
+            } else {
+                vx = zx;
+                vy = zy;
+                vz = zz;
+                wx = wy = wz = 0.0;
+            }
+            double *o = out + b * stride + i;
+            if (opt->local) { /* R^T v, R^T w */
+                o[0] = T[0][b] * vx + T[4][b] * vy + T[8][b] * vz;
+                o[n] = T[1][b] * vx + T[5][b] * vy + T[9][b] * vz;
+                o[2 * n] = T[2][b] * vx + T[6][b] * vy + T[10][b] * vz;
+                o[3 * n] = T[0][b] * wx + T[4][b] * wy + T[8][b] * wz;
+                o[4 * n] = T[1][b] * wx + T[5][b] * wy + T[9][b] * wz;
+                o[5 * n] = T[2][b] * wx + T[6][b] * wy + T[10][b] * wz;
+            } else {
+                o[0] = vx;
+                o[n] = vy;
+                o[2 * n] = vz;
+                o[3 * n] = wx;
+                o[4 * n] = wy;
+                o[5 * n] = wz;
+            }
+        }
+    }
+    return 0;
+}
+
+#endif

@@ -1,0 +1,542 @@
+/* Numerical IK: the report's clamped iteration (eq. 5) with three choices of M.
+ *
+ * Per iteration, with the weighted residual r = w * e and Jacobian J_w = diag(w) J:
+ *
+ *   e     = [p_t - p ;  R 2 log(q_e^* o q_t)]     position error (m) and rotation error (rad,
+ *                                                 full angle, base frame; report IV-B)
+ *   dls   : dq = J_w^T (J_w J_w^T + lambda I)^-1 r, lambda = s (E + LAMBDA_MIN), E = r.r / 2
+ *           (Levenberg-Marquardt with Sugihara's damping; a step that raises E is retried
+ *           with s 10x larger, an accepted one divides s by 10 down to LAMBDA_FLOOR; joints on
+ *           a limit that the step pushes outward are frozen and the step solved again)
+ *   pinv  : dq = eta J_w^+ r                      (lecture: theta <- theta + eta J^+ dx)
+ *   transpose: dq = alpha J_w^T r, alpha = <r, J J^T r> / |J J^T r|^2   (Buss's line step)
+ *   q     <- clamp(q + dq, lower, upper)          (report eq. (5))
+ *
+ * Attempt 0 starts at q0; later attempts restart uniformly within the sampling bounds, from
+ * a splitmix64 stream seeded by (seed, target index): results do not depend on threading.
+ * An attempt stops early when 10 steps in a row (200 for the transpose) improve E by less
+ * than 1e-4 (1e-10) relatively: stalled, at a joint limit if the last step was clamped.
+ * Batches of at least IK_PARALLEL_MIN targets are shared among all cores (OpenMP, dynamic
+ * scheduling: hard targets cluster), without the GIL.
+ */
+#include "kinchain.h"
+
+#include <stdlib.h>
+
+enum Method { DLS, PINV, TRANSPOSE };
+enum Status { CONVERGED, BUDGET, STALLED, AT_LIMIT };
+
+#define LAMBDA_MIN 1e-12
+#define LAMBDA_FLOOR 0.1 /* lowest multiplier of the damping E + LAMBDA_MIN (measured best) */
+#define PINV_MU 1e-12
+#define IK_PARALLEL_MIN 4
+
+typedef struct {
+    int method;
+    double eta, tol_p, tol_r;
+    long max_iter, restarts;
+    double gain;
+    int use_posture;
+} Options;
+
+typedef struct { /* the problem, shared by all targets */
+    Chain chain;
+    const double *lower, *upper, *slo, *shi, *posture;
+    Options opt;
+    uint64_t seed;
+} Problem;
+
+typedef struct { /* scratch of one thread */
+    double T[16], *J, *J2, *Jw, *A, *y, *dq, *qn, *q, *qbest, *d, *axes;
+    double e[6], r[6], e2[6], r2[6];
+    int ld; /* leading dimension of A: max(n, 6) */
+} Work;
+
+static int work_init(Work *w, int n)
+{
+    const int m = n > 6 ? n : 6;
+    const size_t sizes[] = {6 * n, 6 * n, 6 * n, m * m, m, n, n, n, n, n, 6 * LANES * n};
+    size_t total = 0;
+    for (size_t i = 0; i < sizeof sizes / sizeof sizes[0]; i++) total += sizes[i];
+    double *p = malloc(sizeof(double) * total);
+    if (!p) return -1;
+    double **slot[] = {&w->J, &w->J2, &w->Jw, &w->A, &w->y, &w->dq, &w->qn, &w->q, &w->qbest,
+                       &w->d, &w->axes};
+    for (size_t i = 0; i < sizeof sizes / sizeof sizes[0]; i++) {
+        *slot[i] = p;
+        p += sizes[i];
+    }
+    w->ld = m;
+    return 0;
+}
+
+static void work_free(Work *w) { free(w->J); }
+
+/* Next uniform double in [0, 1) of the splitmix64 stream in *state. */
+static double splitmix(uint64_t *state)
+{
+    uint64_t z = (*state += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    z ^= z >> 31;
+    return (double)(z >> 11) * (1.0 / 9007199254740992.0);
+}
+
+static inline double at_least_zero(double x) { return 0.0 > x ? 0.0 : x; } /* NaN stays NaN */
+
+/* e[3:6] = R (2 phi u), phi u = log(q_e^* o q_t) of R_err = R^T R_t (Shepperd); T, Tt 4x4. */
+static void rot_error(const double *T, const double *Tt, double *e)
+{
+    double m[3][3];
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            m[i][j] = T[i] * Tt[j] + T[4 + i] * Tt[4 + j] + T[8 + i] * Tt[8 + j];
+    const double tr = m[0][0] + m[1][1] + m[2][2];
+    double w, x, y, z, f;
+    if (tr >= m[0][0] && tr >= m[1][1] && tr >= m[2][2]) {
+        w = 0.5 * sqrt(at_least_zero(1.0 + tr));
+        f = 0.25 / w;
+        x = (m[2][1] - m[1][2]) * f;
+        y = (m[0][2] - m[2][0]) * f;
+        z = (m[1][0] - m[0][1]) * f;
+    } else if (m[0][0] >= m[1][1] && m[0][0] >= m[2][2]) {
+        x = 0.5 * sqrt(at_least_zero(1.0 + 2 * m[0][0] - tr));
+        f = 0.25 / x;
+        w = (m[2][1] - m[1][2]) * f;
+        y = (m[0][1] + m[1][0]) * f;
+        z = (m[0][2] + m[2][0]) * f;
+    } else if (m[1][1] >= m[2][2]) {
+        y = 0.5 * sqrt(at_least_zero(1.0 + 2 * m[1][1] - tr));
+        f = 0.25 / y;
+        w = (m[0][2] - m[2][0]) * f;
+        x = (m[0][1] + m[1][0]) * f;
+        z = (m[1][2] + m[2][1]) * f;
+    } else {
+        z = 0.5 * sqrt(at_least_zero(1.0 + 2 * m[2][2] - tr));
+        f = 0.25 / z;
+        w = (m[1][0] - m[0][1]) * f;
+        x = (m[0][2] + m[2][0]) * f;
+        y = (m[1][2] + m[2][1]) * f;
+    }
+    if (w < 0.0) {
+        w = -w;
+        x = -x;
+        y = -y;
+        z = -z;
+    }
+    const double s = sqrt(x * x + y * y + z * z);
+    const double phi = atan2(s, w); /* half angle */
+    const double k = s > 1e-300 ? 2.0 * phi / s : 2.0;
+    const double bx = k * x, by = k * y, bz = k * z; /* body-frame rotation vector */
+    for (int i = 0; i < 3; i++) e[3 + i] = T[4 * i] * bx + T[4 * i + 1] * by + T[4 * i + 2] * bz;
+}
+
+/* From the pose T: e (unweighted error), r = w * e; returns E = r.r / 2. */
+static double residual(const double *Tt, const double *wt, const double *T, double *e, double *r)
+{
+    for (int i = 0; i < 3; i++) e[i] = Tt[4 * i + 3] - T[4 * i + 3];
+    rot_error(T, Tt, e);
+    double E = 0.0;
+    for (int i = 0; i < 6; i++) {
+        r[i] = wt[i] * e[i];
+        E += r[i] * r[i];
+    }
+    return 0.5 * E;
+}
+
+static const JacOptions EE_BASE_ZERO = {0, 0, {0.0, 0.0, 0.0}}; /* link set per chain */
+
+/* One pass over the chain: J (6, n) and the pose at q, then the residual; E = r.r / 2. */
+static double evaluate(const Chain *ch, const double *q, const double *Tt, const double *wt,
+                       Work *w, double *J, double *e, double *r)
+{
+    JacOptions opt = EE_BASE_ZERO;
+    opt.link = ch->n;
+    if (jacobian_lanes(ch, q, J, 1, &opt, w->axes, w->T)) {
+        for (int i = 0; i < 16; i++) w->T[i] = NAN; /* unreachable: inputs are checked */
+    }
+    return residual(Tt, wt, w->T, e, r);
+}
+
+/* Position (m) and rotation (rad) error norms on the constrained axes (w != 0). */
+static void errors(const double *e, const double *wt, double *pe, double *re)
+{
+    double p = 0.0, a = 0.0;
+    for (int i = 0; i < 3; i++) {
+        if (wt[i] != 0.0) p += e[i] * e[i];
+        if (wt[3 + i] != 0.0) a += e[3 + i] * e[3 + i];
+    }
+    *pe = sqrt(p);
+    *re = sqrt(a);
+}
+
+/* Solve A x = b in place (b <- x) for the leading k x k SPD block of A (leading dimension
+ * ld), by the root-free Cholesky factorisation A = L D L^T (no square roots on the critical
+ * path); the diagonal keeps 1 / D (a non-positive pivot counts as 1e-300). */
+INLINE void solve_spd(double *restrict A, int ld, double *restrict b, int k)
+{
+    for (int j = 0; j < k; j++) {
+        double d = A[j * ld + j];
+        for (int p = 0; p < j; p++) d -= A[j * ld + p] * A[p * ld + j]; /* L_jp (L_jp D_p) */
+        const double inv = d > 0.0 ? 1.0 / d : 1e300;
+        A[j * ld + j] = inv;
+        for (int i = j + 1; i < k; i++) {
+            double t = A[i * ld + j];
+            for (int p = 0; p < j; p++) t -= A[i * ld + p] * A[p * ld + j];
+            A[j * ld + i] = t;       /* upper triangle: L_ij D_j */
+            A[i * ld + j] = t * inv; /* lower triangle: L_ij */
+        }
+    }
+    for (int i = 0; i < k; i++) { /* L y = b */
+        double t = b[i];
+        for (int p = 0; p < i; p++) t -= A[i * ld + p] * b[p];
+        b[i] = t;
+    }
+    for (int i = k - 1; i >= 0; i--) { /* L^T x = D^-1 y */
+        double t = b[i] * A[i * ld + i];
+        for (int p = i + 1; p < k; p++) t -= A[p * ld + i] * b[p];
+        b[i] = t;
+    }
+}
+
+/* dq = J^T (J J^T + lam I)^-1 r or, equal, (J^T J + lam I)^-1 J^T r, Jw (6, n).
+ * The 6 x 6 form when the chain has at least as many joints as constrained rows (rows of
+ * weight 0 are zero in J and r and drop out), the n x n form otherwise. The 6 x 6 system
+ * lives in local arrays of literal size, so that the compiler unrolls it into registers. */
+static void damped_step(const double *restrict Jw, int n, const double *restrict r, double lam,
+                        Work *w, double *restrict dq)
+{
+    int rows = 0;
+    for (int i = 0; i < 6; i++) rows += r[i] != 0.0 || Jw[i * n] != 0.0;
+    if (n >= rows) {
+        double A[36], y[6];
+        for (int i = 0; i < 6; i++) {
+            for (int j = 0; j <= i; j++) {
+                double s = 0.0;
+                for (int c = 0; c < n; c++) s += Jw[i * n + c] * Jw[j * n + c];
+                A[i * 6 + j] = s;
+                A[j * 6 + i] = s;
+            }
+            A[i * 6 + i] += lam;
+            y[i] = r[i];
+        }
+        solve_spd(A, 6, y, 6);
+        for (int c = 0; c < n; c++) {
+            double s = 0.0;
+            for (int i = 0; i < 6; i++) s += Jw[i * n + c] * y[i];
+            dq[c] = s;
+        }
+    } else {
+        double *A = w->A, *y = w->y;
+        const int ld = w->ld;
+        for (int i = 0; i < n; i++) {
+            for (int j = 0; j <= i; j++) {
+                double s = 0.0;
+                for (int k = 0; k < 6; k++) s += Jw[k * n + i] * Jw[k * n + j];
+                A[i * ld + j] = s;
+                A[j * ld + i] = s;
+            }
+            A[i * ld + i] += lam;
+            double s = 0.0;
+            for (int k = 0; k < 6; k++) s += Jw[k * n + i] * r[k];
+            y[i] = s;
+        }
+        solve_spd(A, ld, y, n);
+        for (int c = 0; c < n; c++) dq[c] = y[c];
+    }
+}
+
+static void weigh(const double *J, const double *wt, int n, double *Jw)
+{
+    for (int i = 0; i < 6; i++)
+        for (int c = 0; c < n; c++) Jw[i * n + c] = wt[i] * J[i * n + c];
+}
+
+/* Iterate from q (in place) until converged, stalled or out of iterations; returns the
+ * status and sets *iters and *E. The Jacobian, error and residual of the current and the
+ * candidate point live in two buffer sets that swap. */
+static int attempt(const Problem *P, const double *Tt, const double *wt, double *q, int method,
+                   long max_iter, Work *w, long *iters, double *E_out)
+{
+    const Chain *ch = &P->chain;
+    const int n = ch->n;
+    const double *lower = P->lower, *upper = P->upper;
+    double *J = w->J, *J2 = w->J2, *e = w->e, *r = w->r, *e2 = w->e2, *r2 = w->r2;
+    double *Jw = w->Jw, *dq = w->dq, *qn = w->qn;
+    double E = evaluate(ch, q, Tt, wt, w, J, e, r);
+    double lam_scale = LAMBDA_FLOOR;
+    int slow = 0, clamped = 0;
+    const int patience = method == TRANSPOSE ? 200 : 10;
+    /* progress below 1e-4 per step counts as slow (1e-10 for the transpose, whose linear
+     * convergence is legitimately slow on ill-conditioned Jacobians) */
+    const double rel = method == TRANSPOSE ? 1e-10 : 1e-4;
+    double pe, re;
+    for (long it = 0; it < max_iter; it++) {
+        errors(e, wt, &pe, &re);
+        if (pe <= P->opt.tol_p && re <= P->opt.tol_r) {
+            *iters = it;
+            *E_out = E;
+            return CONVERGED;
+        }
+        if (slow >= patience) {
+            *iters = it;
+            *E_out = E;
+            return clamped ? AT_LIMIT : STALLED;
+        }
+        weigh(J, wt, n, Jw);
+        if (method == TRANSPOSE) { /* g = J^T r, u = J g; alpha = <r, u> / <u, u> */
+            for (int c = 0; c < n; c++) {
+                double s = 0.0;
+                for (int i = 0; i < 6; i++) s += Jw[i * n + c] * r[i];
+                dq[c] = s;
+            }
+            double num = 0.0, den = 0.0;
+            for (int i = 0; i < 6; i++) {
+                double u = 0.0;
+                for (int c = 0; c < n; c++) u += Jw[i * n + c] * dq[c];
+                num += r[i] * u;
+                den += u * u;
+            }
+            const double alpha = den > 0.0 ? num / den : 0.0;
+            for (int c = 0; c < n; c++) dq[c] *= alpha;
+        } else if (method == PINV) {
+            damped_step(Jw, n, r, PINV_MU, w, dq);
+            for (int c = 0; c < n; c++) dq[c] *= P->opt.eta;
+        } else {
+            const double lam = lam_scale * (E + LAMBDA_MIN);
+            damped_step(Jw, n, r, lam, w, dq);
+            /* active set: joints resting on a limit that the step pushes further out are
+             * frozen (their columns removed) and the step is solved again for the others */
+            int blocked = 0;
+            for (int c = 0; c < n; c++) {
+                if ((q[c] <= lower[c] && dq[c] < 0.0) || (q[c] >= upper[c] && dq[c] > 0.0)) {
+                    blocked = 1;
+                    for (int i = 0; i < 6; i++) Jw[i * n + c] = 0.0;
+                }
+            }
+            if (blocked) damped_step(Jw, n, r, lam, w, dq);
+        }
+        clamped = 0;
+        double step = 0.0;
+        for (int c = 0; c < n; c++) {
+            double v = q[c] + dq[c];
+            if (v < lower[c]) {
+                v = lower[c];
+                clamped = 1;
+            } else if (v > upper[c]) {
+                v = upper[c];
+                clamped = 1;
+            }
+            qn[c] = v;
+            step += (v - q[c]) * (v - q[c]);
+        }
+        const double En = evaluate(ch, qn, Tt, wt, w, J2, e2, r2);
+        if (method == DLS && En > E) {
+            lam_scale *= 10.0;
+            if (lam_scale > 1e8) {
+                *iters = it + 1;
+                *E_out = E;
+                return clamped ? AT_LIMIT : STALLED;
+            }
+            continue; /* J, e, r still describe q */
+        }
+        if (method == DLS) lam_scale = lam_scale * 0.1 > LAMBDA_FLOOR ? lam_scale * 0.1 : LAMBDA_FLOOR;
+        slow = (En > E * (1.0 - rel) || step < 1e-28) ? slow + 1 : 0;
+        memcpy(q, qn, sizeof(double) * n);
+        double *t;
+        t = J, J = J2, J2 = t;
+        t = e, e = e2, e2 = t;
+        t = r, r = r2, r2 = t;
+        E = En;
+    }
+    /* the last candidate's buffers may be the swapped ones: keep w's pointers consistent */
+    errors(e, wt, &pe, &re);
+    *iters = max_iter;
+    *E_out = E;
+    return pe <= P->opt.tol_p && re <= P->opt.tol_r ? CONVERGED : BUDGET;
+}
+
+/* Null-space descent toward the posture; a move is kept only if the target stays met.
+ * Each pass moves by dq = N gain (posture - q), N = I - J^+ J, then re-converges the
+ * primary task with a few DLS steps; it is accepted only when the primary errors stay
+ * within tolerance and the distance to the posture drops. Returns the iterations used. */
+static long posture(const Problem *P, const double *Tt, const double *wt, double *q, Work *w)
+{
+    const Chain *ch = &P->chain;
+    const int n = ch->n;
+    double *qbest = w->qbest, *d = w->d, *Jw = w->Jw, *dq = w->dq;
+    long used = 0;
+    memcpy(qbest, q, sizeof(double) * n);
+    for (int pass = 0; pass < 30; pass++) {
+        evaluate(ch, qbest, Tt, wt, w, w->J, w->e, w->r);
+        weigh(w->J, wt, n, Jw);
+        for (int c = 0; c < n; c++) d[c] = P->opt.gain * (P->posture[c] - qbest[c]);
+        double jd[6]; /* J d, then dq = d - J^+ (J d) */
+        for (int i = 0; i < 6; i++) {
+            double s = 0.0;
+            for (int c = 0; c < n; c++) s += Jw[i * n + c] * d[c];
+            jd[i] = s;
+        }
+        damped_step(Jw, n, jd, PINV_MU, w, dq);
+        for (int c = 0; c < n; c++) {
+            double v = qbest[c] + d[c] - dq[c];
+            v = v > P->lower[c] ? v : P->lower[c];
+            q[c] = v < P->upper[c] ? v : P->upper[c];
+        }
+        long it;
+        double E;
+        int status = attempt(P, Tt, wt, q, DLS, 10, w, &it, &E);
+        used += it + 1;
+        double old = 0.0, new = 0.0;
+        for (int c = 0; c < n; c++) {
+            old += (qbest[c] - P->posture[c]) * (qbest[c] - P->posture[c]);
+            new += (q[c] - P->posture[c]) * (q[c] - P->posture[c]);
+        }
+        if (status != CONVERGED || new >= old * (1.0 - 1e-6)) break;
+        memcpy(qbest, q, sizeof(double) * n);
+    }
+    memcpy(q, qbest, sizeof(double) * n);
+    return used;
+}
+
+static inline double clamp(double v, double lo, double hi)
+{
+    v = v > lo ? v : lo; /* as min(max(v, lo), hi) */
+    return v < hi ? v : hi;
+}
+
+/* Target k: restarts until converged; q_out (n,) the best point. The returned joints decide
+ * the status, never the bookkeeping. */
+static void solve_one(const Problem *P, const double *Tt, const double *wt, const double *q0,
+                      long k, Work *w, double *q_out, int64_t *status_out, int64_t *iters_out,
+                      double *pe_out, double *re_out)
+{
+    const int n = P->chain.n;
+    uint64_t state = P->seed * 0xD1B54A32D192ED03ull + (uint64_t)k;
+    double *q = w->q;
+    double best_E = INFINITY;
+    int best_status = STALLED; /* until an attempt converges (E may be inf or NaN throughout) */
+    long total = 0;
+    for (int c = 0; c < n; c++) q_out[c] = clamp(q0[c], P->lower[c], P->upper[c]);
+    for (long a = 0; a <= P->opt.restarts; a++) {
+        for (int c = 0; c < n; c++)
+            q[c] = a == 0 ? clamp(q0[c], P->lower[c], P->upper[c])
+                          : P->slo[c] + (P->shi[c] - P->slo[c]) * splitmix(&state);
+        long it;
+        double E;
+        const int status = attempt(P, Tt, wt, q, P->opt.method, P->opt.max_iter, w, &it, &E);
+        total += it;
+        if (status == CONVERGED || E < best_E) {
+            best_E = E;
+            best_status = status;
+            memcpy(q_out, q, sizeof(double) * n);
+        }
+        if (status == CONVERGED) break;
+    }
+    if (best_status == CONVERGED && P->opt.use_posture) total += posture(P, Tt, wt, q_out, w);
+    if (fk_lanes(&P->chain, q_out, w->T, 1)) {
+        for (int i = 0; i < 16; i++) w->T[i] = NAN;
+    }
+    residual(Tt, wt, w->T, w->e, w->r);
+    double pe, re;
+    errors(w->e, wt, &pe, &re);
+    if (!(pe <= P->opt.tol_p && re <= P->opt.tol_r) && best_status == CONVERGED)
+        best_status = STALLED;
+    *status_out = best_status;
+    *iters_out = total;
+    *pe_out = pe;
+    *re_out = re;
+}
+
+/* ------------------------------------------------------------------ Python interface */
+/* obj must be a C-contiguous, aligned, native float64 array of ndim dimensions, with the
+ * given sizes where they are >= 0. Returns its data or NULL with a TypeError. */
+static const double *f64(PyObject *obj, const char *what, int ndim, const npy_intp *dims)
+{
+    PyArrayObject *a = (PyArrayObject *)obj;
+    int ok = PyArray_Check(obj) && PyArray_TYPE(a) == NPY_DOUBLE && PyArray_NDIM(a) == ndim &&
+             PyArray_IS_C_CONTIGUOUS(a) && PyArray_ISBEHAVED_RO(a);
+    for (int d = 0; ok && d < ndim; d++) ok = dims[d] < 0 || PyArray_DIM(a, d) == dims[d];
+    if (!ok) {
+        PyErr_Format(PyExc_TypeError, "ik_solve: %s must be a C-contiguous float64 array of %d "
+                     "dimension(s) with the sizes of the problem", what, ndim);
+        return NULL;
+    }
+    return (const double *)PyArray_DATA(a);
+}
+
+/* ik_solve(params, targets (N, 4, 4), weights (N, 6), lower, upper, slo, shi (n,) each,
+ *          q0s (N, n), opts (8,), seed, posture (n,))
+ * opts = [method, eta, tol_p, tol_r, max_iter, restarts, posture gain, use posture].
+ * Returns (q (N, n), status (N,) int64, iterations (N,) int64, position error (N,),
+ * rotation error (N,)). */
+PyObject *py_ik_solve(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    (void)self;
+    Problem P;
+    if (nargs != 11) return PyErr_Format(PyExc_TypeError, "ik_solve takes 11 arguments");
+    if (parse_params(args[0], &P.chain)) return NULL;
+    const int n = P.chain.n;
+    if (!PyArray_Check(args[1]) || PyArray_NDIM((PyArrayObject *)args[1]) != 3)
+        return PyErr_Format(PyExc_TypeError, "ik_solve: targets must be (N, 4, 4)");
+    const npy_intp N = PyArray_DIM((PyArrayObject *)args[1], 0);
+    const npy_intp d_T[3] = {N, 4, 4}, d_w[2] = {N, 6}, d_n[1] = {n}, d_q0[2] = {N, n},
+                   d_opt[1] = {8};
+    const double *targets = f64(args[1], "targets", 3, d_T);
+    const double *weights = targets ? f64(args[2], "weights", 2, d_w) : NULL;
+    P.lower = weights ? f64(args[3], "lower", 1, d_n) : NULL;
+    P.upper = P.lower ? f64(args[4], "upper", 1, d_n) : NULL;
+    P.slo = P.upper ? f64(args[5], "slo", 1, d_n) : NULL;
+    P.shi = P.slo ? f64(args[6], "shi", 1, d_n) : NULL;
+    const double *q0s = P.shi ? f64(args[7], "q0s", 2, d_q0) : NULL;
+    const double *opts = q0s ? f64(args[8], "opts", 1, d_opt) : NULL;
+    if (!opts) return NULL;
+    const unsigned long long seed = PyLong_AsUnsignedLongLong(args[9]);
+    if (seed == (unsigned long long)-1 && PyErr_Occurred()) return NULL;
+    P.posture = f64(args[10], "posture", 1, d_n);
+    if (!P.posture) return NULL;
+    P.seed = seed;
+    P.opt = (Options){(int)opts[0], opts[1], opts[2],         opts[3],
+                      (long)opts[4], (long)opts[5], opts[6], opts[7] != 0.0};
+
+    npy_intp dq[2] = {N, n};
+    PyArrayObject *q = (PyArrayObject *)PyArray_SimpleNew(2, dq, NPY_DOUBLE);
+    PyArrayObject *st = (PyArrayObject *)PyArray_SimpleNew(1, dq, NPY_INT64);
+    PyArrayObject *it = (PyArrayObject *)PyArray_SimpleNew(1, dq, NPY_INT64);
+    PyArrayObject *pe = (PyArrayObject *)PyArray_SimpleNew(1, dq, NPY_DOUBLE);
+    PyArrayObject *re = (PyArrayObject *)PyArray_SimpleNew(1, dq, NPY_DOUBLE);
+    if (!q || !st || !it || !pe || !re) goto fail;
+    double *q_out = PyArray_DATA(q), *pe_out = PyArray_DATA(pe), *re_out = PyArray_DATA(re);
+    int64_t *st_out = PyArray_DATA(st), *it_out = PyArray_DATA(it);
+    int nomem = 0;
+    Py_BEGIN_ALLOW_THREADS
+#pragma omp parallel if (N >= IK_PARALLEL_MIN)
+    {
+        Work w;
+        int ok = work_init(&w, n) == 0;
+        if (!ok) {
+#pragma omp atomic write
+            nomem = 1;
+        }
+#pragma omp for schedule(dynamic, 1)
+        for (npy_intp k = 0; k < N; k++) {
+            if (!ok) continue;
+            solve_one(&P, targets + 16 * k, weights + 6 * k, q0s + n * k, (long)k, &w,
+                      q_out + n * k, st_out + k, it_out + k, pe_out + k, re_out + k);
+        }
+        if (ok) work_free(&w);
+    }
+    Py_END_ALLOW_THREADS
+    if (nomem) {
+        PyErr_NoMemory();
+        goto fail;
+    }
+    return Py_BuildValue("(NNNNN)", q, st, it, pe, re);
+fail:
+    Py_XDECREF(q);
+    Py_XDECREF(st);
+    Py_XDECREF(it);
+    Py_XDECREF(pe);
+    Py_XDECREF(re);
+    return NULL;
+}

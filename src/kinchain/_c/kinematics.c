@@ -1,0 +1,285 @@
+/* Forward kinematics, frames and Jacobians of batches (..., n), and the rigidity checks of
+ * transforms, for Python (the functions of kinchain._ckernels; see chain.h for the math).
+ *
+ * Batches of at least PARALLEL_MIN configurations run on all cores (OpenMP), without the
+ * GIL. A kernel returns None for joint values it does not take: not a C-contiguous, aligned,
+ * native float64 array of shape (..., n), or not finite. The Python layer (kinchain.robot)
+ * then converts the input, or raises an InputError naming what is wrong.
+ */
+#include "kinchain.h"
+
+#include <stdlib.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "chain.h"
+
+#define PARALLEL_MIN 256
+#define BLOCKS_PER_TASK 16 /* 256 configurations per OpenMP work item */
+
+/* ------------------------------------------------------------------ batch drivers */
+enum Kind { FK, FRAMES, JACOBIAN };
+
+typedef struct {
+    enum Kind kind;
+    Chain chain;
+    const double *q; /* (N, n) */
+    double *out;     /* (N, out_size) */
+    Py_ssize_t out_size;
+    JacOptions jac;
+} Job;
+
+/* Configurations [k0, k1) in blocks of LANES; 0, or -1 on a non-finite joint value. */
+CLONES static int run_range(const Job *job, Py_ssize_t k0, Py_ssize_t k1, double *axes)
+{
+    const int n = job->chain.n;
+    for (Py_ssize_t k = k0; k < k1; k += LANES) {
+        const int W = k1 - k >= LANES ? LANES : (int)(k1 - k);
+        const double *q = job->q + k * n;
+        double *out = job->out + k * job->out_size;
+        int bad;
+        if (job->kind == FK)
+            bad = W == LANES ? fk_lanes(&job->chain, q, out, LANES)
+                             : fk_lanes(&job->chain, q, out, W);
+        else if (job->kind == FRAMES)
+            bad = W == LANES ? frames_lanes(&job->chain, q, out, LANES)
+                             : frames_lanes(&job->chain, q, out, W);
+        else
+            bad = W == LANES ? jacobian_lanes(&job->chain, q, out, LANES, &job->jac, axes, NULL)
+                             : jacobian_lanes(&job->chain, q, out, W, &job->jac, axes, NULL);
+        if (bad) return -1;
+    }
+    return 0;
+}
+
+/* All N configurations, on all cores from PARALLEL_MIN on. 0, -1 (non-finite), -2 (memory). */
+static int run(const Job *job, Py_ssize_t N)
+{
+    const Py_ssize_t scratch = 6 * LANES * (Py_ssize_t)job->chain.n;
+    int status = 0;
+    if (N < PARALLEL_MIN) {
+        double small[6 * LANES * 8];
+        double *axes = scratch <= (Py_ssize_t)(sizeof small / sizeof small[0])
+                           ? small
+                           : malloc(sizeof(double) * scratch);
+        if (!axes) return -2;
+        status = run_range(job, 0, N, axes);
+        if (axes != small) free(axes);
+        return status;
+    }
+    const Py_ssize_t task = (Py_ssize_t)LANES * BLOCKS_PER_TASK;
+    const Py_ssize_t tasks = (N + task - 1) / task;
+    Py_BEGIN_ALLOW_THREADS
+#pragma omp parallel
+    {
+        double *axes = malloc(sizeof(double) * scratch);
+#pragma omp for schedule(dynamic, 1)
+        for (Py_ssize_t t = 0; t < tasks; t++) {
+            int failed;
+#pragma omp atomic read
+            failed = status;
+            if (failed) continue; /* an error stops the work (OpenMP loops cannot break) */
+            Py_ssize_t k1 = (t + 1) * task < N ? (t + 1) * task : N;
+            int s = axes ? run_range(job, t * task, k1, axes) : -2;
+            if (s) {
+#pragma omp atomic write
+                status = s;
+            }
+        }
+        free(axes);
+    }
+    Py_END_ALLOW_THREADS
+    return status;
+}
+
+/* ------------------------------------------------------------------ Python interface */
+int parse_params(PyObject *obj, Chain *ch)
+{
+    if (!PyArray_CheckExact(obj) || PyArray_TYPE((PyArrayObject *)obj) != NPY_DOUBLE ||
+        PyArray_NDIM((PyArrayObject *)obj) != 1 ||
+        !PyArray_IS_C_CONTIGUOUS((PyArrayObject *)obj)) {
+        PyErr_SetString(PyExc_TypeError, "params must be a 1-D float64 array (Robot._params)");
+        return -1;
+    }
+    Py_ssize_t len = PyArray_DIM((PyArrayObject *)obj, 0);
+    if (len < 62 || (len - 24) % 38 != 0) {
+        PyErr_Format(PyExc_ValueError, "params of length %zd is not a packed chain", len);
+        return -1;
+    }
+    ch->p = (const double *)PyArray_DATA((PyArrayObject *)obj);
+    ch->n = (int)((len - 24) / 38);
+    return 0;
+}
+
+/* The joint values, if a C-contiguous, aligned, native-endian float64 array (..., n): else
+ * NULL (no error). */
+static PyArrayObject *fast_joints(PyObject *obj, int n)
+{
+    if (!PyArray_Check(obj)) return NULL;
+    PyArrayObject *a = (PyArrayObject *)obj;
+    int nd = PyArray_NDIM(a);
+    if (PyArray_TYPE(a) != NPY_DOUBLE || nd < 1 || PyArray_DIM(a, nd - 1) != n ||
+        !PyArray_IS_C_CONTIGUOUS(a) || !PyArray_ISBEHAVED_RO(a) || nd > NPY_MAXDIMS - 2)
+        return NULL;
+    return a;
+}
+
+static PyObject *evaluate(Job *job, PyArrayObject *Q, const npy_intp *tail, int ntail)
+{
+    npy_intp dims[NPY_MAXDIMS];
+    int nd = PyArray_NDIM(Q) - 1;
+    Py_ssize_t N = 1;
+    for (int d = 0; d < nd; d++) {
+        dims[d] = PyArray_DIM(Q, d);
+        N *= dims[d];
+    }
+    job->out_size = 1;
+    for (int d = 0; d < ntail; d++) {
+        dims[nd + d] = tail[d];
+        job->out_size *= tail[d];
+    }
+    PyObject *out = PyArray_SimpleNew(nd + ntail, dims, NPY_DOUBLE);
+    if (!out) return NULL;
+    job->q = (const double *)PyArray_DATA(Q);
+    job->out = (double *)PyArray_DATA((PyArrayObject *)out);
+    int status = run(job, N);
+    if (status) {
+        Py_DECREF(out);
+        if (status == -2) return PyErr_NoMemory();
+        Py_RETURN_NONE; /* a non-finite joint value: the caller names it */
+    }
+    return out;
+}
+
+PyObject *py_fk(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    Job job = {.kind = FK};
+    (void)self;
+    if (nargs != 2) return PyErr_Format(PyExc_TypeError, "fk(params, q) takes 2 arguments");
+    if (parse_params(args[0], &job.chain)) return NULL;
+    PyArrayObject *Q = fast_joints(args[1], job.chain.n);
+    if (!Q) Py_RETURN_NONE;
+    const npy_intp tail[2] = {4, 4};
+    return evaluate(&job, Q, tail, 2);
+}
+
+PyObject *py_frames(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    Job job = {.kind = FRAMES};
+    (void)self;
+    if (nargs != 2) return PyErr_Format(PyExc_TypeError, "frames(params, q) takes 2 arguments");
+    if (parse_params(args[0], &job.chain)) return NULL;
+    PyArrayObject *Q = fast_joints(args[1], job.chain.n);
+    if (!Q) Py_RETURN_NONE;
+    const npy_intp tail[3] = {job.chain.n + 1, 4, 4};
+    return evaluate(&job, Q, tail, 3);
+}
+
+/* jacobian(params, q[, link, point, local]): defaults n (end effector), origin, base frame */
+PyObject *py_jacobian(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    Job job = {.kind = JACOBIAN};
+    (void)self;
+    if (nargs != 2 && nargs != 5)
+        return PyErr_Format(PyExc_TypeError,
+                            "jacobian(params, q[, link, point, local]) takes 2 or 5 arguments");
+    if (parse_params(args[0], &job.chain)) return NULL;
+    job.jac.link = job.chain.n;
+    if (nargs == 5) {
+        long link = PyLong_AsLong(args[2]);
+        if (link == -1 && PyErr_Occurred()) return NULL;
+        if (link < 0 || link > job.chain.n)
+            return PyErr_Format(PyExc_ValueError, "link %ld is not a frame 0..%d", link,
+                                job.chain.n);
+        job.jac.link = (int)link;
+        PyArrayObject *P = (PyArrayObject *)args[3];
+        if (!PyArray_Check(args[3]) || PyArray_TYPE(P) != NPY_DOUBLE || PyArray_NDIM(P) != 1 ||
+            PyArray_DIM(P, 0) != 3 || !PyArray_ISBEHAVED_RO(P))
+            return PyErr_Format(PyExc_TypeError, "point must be a float64 array of shape (3,)");
+        for (int d = 0; d < 3; d++) job.jac.point[d] = *(double *)PyArray_GETPTR1(P, d);
+        job.jac.local = PyObject_IsTrue(args[4]);
+        if (job.jac.local < 0) return NULL;
+    }
+    PyArrayObject *Q = fast_joints(args[1], job.chain.n);
+    if (!Q) Py_RETURN_NONE;
+    const npy_intp tail[2] = {6, job.chain.n};
+    return evaluate(&job, Q, tail, 2);
+}
+
+/* rotation_defects(T (N, m, m), m >= 3, C-contiguous float64): per matrix, of its top-left
+ * 3x3 block R, [max |R^T R - I|, det R]. rigid_defects(T (N, 4, 4)): also max |row 3 - e4|. */
+static PyObject *defects(PyObject *obj, int rigid)
+{
+    PyArrayObject *T = (PyArrayObject *)obj;
+    if (!PyArray_Check(obj) || PyArray_TYPE(T) != NPY_DOUBLE || PyArray_NDIM(T) != 3 ||
+        !PyArray_IS_C_CONTIGUOUS(T) || !PyArray_ISBEHAVED_RO(T) || PyArray_DIM(T, 1) < 3 ||
+        PyArray_DIM(T, 1) != PyArray_DIM(T, 2) || (rigid && PyArray_DIM(T, 1) != 4))
+        return PyErr_Format(PyExc_TypeError,
+                            rigid ? "rigid_defects needs a C-contiguous float64 (N, 4, 4) array"
+                                  : "rotation_defects needs a C-contiguous float64 (N, m, m) "
+                                    "array, m >= 3");
+    const npy_intp N = PyArray_DIM(T, 0), m = PyArray_DIM(T, 1);
+    npy_intp dims[2] = {N, rigid ? 3 : 2};
+    PyObject *out = PyArray_SimpleNew(2, dims, NPY_DOUBLE);
+    if (!out) return NULL;
+    const double *t = (const double *)PyArray_DATA(T);
+    double *o = (double *)PyArray_DATA((PyArrayObject *)out);
+    for (npy_intp k = 0; k < N; k++, t += m * m, o += dims[1]) {
+        double worst = 0.0;
+        for (int i = 0; i < 3; i++) {
+            for (int j = 0; j < 3; j++) {
+                double s = t[i] * t[j] + t[m + i] * t[m + j] + t[2 * m + i] * t[2 * m + j];
+                double e = fabs(s - (i == j ? 1.0 : 0.0));
+                worst = e > worst || isnan(e) ? e : worst;
+            }
+        }
+        o[0] = worst;
+        o[1] = t[0] * (t[m + 1] * t[2 * m + 2] - t[m + 2] * t[2 * m + 1]) -
+               t[1] * (t[m] * t[2 * m + 2] - t[m + 2] * t[2 * m]) +
+               t[2] * (t[m] * t[2 * m + 1] - t[m + 1] * t[2 * m]);
+        if (rigid) {
+            const double *r = t + 3 * m;
+            double e = fabs(r[0]);
+            e = fmax(e, fabs(r[1]));
+            e = fmax(e, fabs(r[2]));
+            e = fmax(e, fabs(r[3] - 1.0));
+            o[2] = e;
+        }
+    }
+    return out;
+}
+
+PyObject *py_rotation_defects(PyObject *self, PyObject *arg)
+{
+    (void)self;
+    return defects(arg, 0);
+}
+PyObject *py_rigid_defects(PyObject *self, PyObject *arg)
+{
+    (void)self;
+    return defects(arg, 1);
+}
+
+PyObject *py_threads(PyObject *self, PyObject *unused)
+{
+    (void)self;
+    (void)unused;
+#ifdef _OPENMP
+    return PyLong_FromLong(omp_get_max_threads());
+#else
+    return PyLong_FromLong(1);
+#endif
+}
+
+PyObject *py_set_threads(PyObject *self, PyObject *arg)
+{
+    (void)self;
+    long n = PyLong_AsLong(arg);
+    if (n == -1 && PyErr_Occurred()) return NULL;
+    if (n < 1) return PyErr_Format(PyExc_ValueError, "threads must be >= 1, got %ld", n);
+#ifdef _OPENMP
+    omp_set_num_threads((int)n);
+#endif
+    Py_RETURN_NONE;
+}

@@ -1,0 +1,43 @@
+/* The extension module kinchain._ckernels: its functions and their Python names. */
+#define KINCHAIN_MODULE_C
+#include "kinchain.h"
+
+static PyMethodDef methods[] = {
+    {"fk", (PyCFunction)(void (*)(void))py_fk, METH_FASTCALL,
+     "fk(params, q (..., n)) -> (..., 4, 4), or None unless q is finite C-contiguous float64"},
+    {"frames", (PyCFunction)(void (*)(void))py_frames, METH_FASTCALL,
+     "frames(params, q (..., n)) -> (..., n + 1, 4, 4), or None (see fk)"},
+    {"jacobian", (PyCFunction)(void (*)(void))py_jacobian, METH_FASTCALL,
+     "jacobian(params, q (..., n)[, link, point (3,), local]) -> (..., 6, n), or None"},
+    {"rotation_defects", py_rotation_defects, METH_O,
+     "rotation_defects(T (N, m, m)) -> (N, 2): [max |R^T R - I|, det R] of each 3x3 block"},
+    {"rigid_defects", py_rigid_defects, METH_O,
+     "rigid_defects(T (N, 4, 4)) -> (N, 3): rotation defects and max |last row - e4|"},
+    {"threads", py_threads, METH_NOARGS,
+     "threads() -> the number of threads of large batches (OpenMP; OMP_NUM_THREADS sets it)"},
+    {"set_threads", py_set_threads, METH_O, "set_threads(n): use n threads from now on"},
+    {"ik_solve", (PyCFunction)(void (*)(void))py_ik_solve, METH_FASTCALL,
+     "ik_solve(params, targets, weights, lower, upper, slo, shi, q0s, opts, seed, posture) -> "
+     "(q, status, iterations, position_error, rotation_error); see ik.c"},
+    {NULL, NULL, 0, NULL},
+};
+
+static struct PyModuleDef module = {
+    PyModuleDef_HEAD_INIT,
+    .m_name = "_ckernels",
+    .m_doc = "Compiled kinematics of kinchain's chain model: FK, frames, Jacobians and IK.",
+    .m_size = -1,
+    .m_methods = methods,
+};
+
+PyMODINIT_FUNC PyInit__ckernels(void)
+{
+    import_array();
+    PyObject *m = PyModule_Create(&module);
+    if (!m) return NULL;
+    if (PyModule_AddIntConstant(m, "LANES", LANES)) {
+        Py_DECREF(m);
+        return NULL;
+    }
+    return m;
+}
