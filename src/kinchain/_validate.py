@@ -90,9 +90,8 @@ def transforms(T: ArrayLike, what: str = "T", tol: float = 1e-6) -> np.ndarray:
     if arr.ndim < 2 or arr.shape[-2:] != (4, 4):
         raise InputError(f"{what} must have shape (..., 4, 4), got shape {arr.shape}")
     arr = np.ascontiguousarray(arr)
-    defects = rigid_defects(arr.reshape(-1, 4, 4))  # compiled: one pass, no temporaries
-    worst = defects.max(axis=0, initial=0.0)
-    if worst[0] <= tol and worst[2] <= tol and defects[:, 1].min(initial=1.0) > 0:
+    defects = rigid_defects(arr.reshape(-1, 4, 4), tol)  # compiled; None: all are rigid
+    if defects is None:
         out = arr.copy()
         out[..., 3, :] = (0.0, 0.0, 0.0, 1.0)
         return out

@@ -381,8 +381,7 @@ def _check_ik(
 ) -> tuple[np.ndarray, np.ndarray | None, dict[str, Any]]:
     """Validate the arguments of :meth:`Robot.ik` before any solver runs; return them as
     float64 arrays (target, q0) and checked options."""
-    from .ik import solve
-
+    solve = _ik_modules()[2]
     allowed = _ik_option_names(func)
     unknown = sorted(set(options) - allowed)
     if unknown:

@@ -20,8 +20,8 @@ int parse_params(PyObject *obj, Chain *ch);
 PyObject *py_fk(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
 PyObject *py_frames(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
 PyObject *py_jacobian(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
-PyObject *py_rotation_defects(PyObject *self, PyObject *arg);
-PyObject *py_rigid_defects(PyObject *self, PyObject *arg);
+PyObject *py_rotation_defects(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
+PyObject *py_rigid_defects(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
 PyObject *py_threads(PyObject *self, PyObject *unused);
 PyObject *py_set_threads(PyObject *self, PyObject *arg);
 

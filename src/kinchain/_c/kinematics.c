@@ -208,8 +208,9 @@ PyObject *py_jacobian(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
 }
 
 /* rotation_defects(T (N, m, m), m >= 3, C-contiguous float64): per matrix, of its top-left
- * 3x3 block R, [max |R^T R - I|, det R]. rigid_defects(T (N, 4, 4)): also max |row 3 - e4|. */
-static PyObject *defects(PyObject *obj, int rigid)
+ * 3x3 block R, [max |R^T R - I|, det R]. rigid_defects(T (N, 4, 4)): also max |row 3 - e4|.
+ * With a tolerance tol >= 0: None if every matrix passes (defects <= tol, det R > 0). */
+static PyObject *defects(PyObject *obj, int rigid, double tol)
 {
     PyArrayObject *T = (PyArrayObject *)obj;
     if (!PyArray_Check(obj) || PyArray_TYPE(T) != NPY_DOUBLE || PyArray_NDIM(T) != 3 ||
@@ -225,6 +226,7 @@ static PyObject *defects(PyObject *obj, int rigid)
     if (!out) return NULL;
     const double *t = (const double *)PyArray_DATA(T);
     double *o = (double *)PyArray_DATA((PyArrayObject *)out);
+    int pass = tol >= 0.0;
     for (npy_intp k = 0; k < N; k++, t += m * m, o += dims[1]) {
         double worst = 0.0;
         for (int i = 0; i < 3; i++) {
@@ -246,19 +248,33 @@ static PyObject *defects(PyObject *obj, int rigid)
             e = fmax(e, fabs(r[3] - 1.0));
             o[2] = e;
         }
+        pass = pass && o[0] <= tol && o[1] > 0.0 && (!rigid || o[2] <= tol);
+    }
+    if (pass) {
+        Py_DECREF(out);
+        Py_RETURN_NONE;
     }
     return out;
 }
 
-PyObject *py_rotation_defects(PyObject *self, PyObject *arg)
+static PyObject *defects_args(PyObject *const *args, Py_ssize_t nargs, int rigid)
 {
-    (void)self;
-    return defects(arg, 0);
+    if (nargs != 1 && nargs != 2)
+        return PyErr_Format(PyExc_TypeError, "defects(T[, tol]) takes 1 or 2 arguments");
+    double tol = nargs == 2 ? PyFloat_AsDouble(args[1]) : -1.0;
+    if (tol == -1.0 && PyErr_Occurred()) return NULL;
+    return defects(args[0], rigid, tol);
 }
-PyObject *py_rigid_defects(PyObject *self, PyObject *arg)
+
+PyObject *py_rotation_defects(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
 {
     (void)self;
-    return defects(arg, 1);
+    return defects_args(args, nargs, 0);
+}
+PyObject *py_rigid_defects(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    (void)self;
+    return defects_args(args, nargs, 1);
 }
 
 PyObject *py_threads(PyObject *self, PyObject *unused)

@@ -9,10 +9,12 @@ static PyMethodDef methods[] = {
      "frames(params, q (..., n)) -> (..., n + 1, 4, 4), or None (see fk)"},
     {"jacobian", (PyCFunction)(void (*)(void))py_jacobian, METH_FASTCALL,
      "jacobian(params, q (..., n)[, link, point (3,), local]) -> (..., 6, n), or None"},
-    {"rotation_defects", py_rotation_defects, METH_O,
-     "rotation_defects(T (N, m, m)) -> (N, 2): [max |R^T R - I|, det R] of each 3x3 block"},
-    {"rigid_defects", py_rigid_defects, METH_O,
-     "rigid_defects(T (N, 4, 4)) -> (N, 3): rotation defects and max |last row - e4|"},
+    {"rotation_defects", (PyCFunction)(void (*)(void))py_rotation_defects, METH_FASTCALL,
+     "rotation_defects(T (N, m, m)[, tol]) -> (N, 2): [max |R^T R - I|, det R] of each 3x3 "
+     "block; with tol, None if every block passes"},
+    {"rigid_defects", (PyCFunction)(void (*)(void))py_rigid_defects, METH_FASTCALL,
+     "rigid_defects(T (N, 4, 4)[, tol]) -> (N, 3): rotation defects and max |last row - e4|; "
+     "with tol, None if every transform passes"},
     {"threads", py_threads, METH_NOARGS,
      "threads() -> the number of threads of large batches (OpenMP; OMP_NUM_THREADS sets it)"},
     {"set_threads", py_set_threads, METH_O, "set_threads(n): use n threads from now on"},

@@ -140,9 +140,9 @@ def spherical_wrist_zyz(R: ArrayLike) -> np.ndarray:
     R = V.as_float_array(R, "R")
     if R.ndim < 2 or R.shape[-2:] != (3, 3):
         raise InputError(f"spherical_wrist_zyz: R must have shape (..., 3, 3), got {R.shape}")
-    d = rotation_defects(np.ascontiguousarray(R).reshape(-1, 3, 3))
-    bad = ((d[:, 0] > 1e-6) | (d[:, 1] <= 0)).reshape(R.shape[:-2])
-    if np.any(bad):
+    d = rotation_defects(np.ascontiguousarray(R).reshape(-1, 3, 3), 1e-6)  # None: all pass
+    if d is not None:
+        bad = ((d[:, 0] > 1e-6) | (d[:, 1] <= 0)).reshape(R.shape[:-2])
         i = tuple(int(k) for k in np.argwhere(bad)[0]) if bad.ndim else ()
         at = f" at index {i}" if i else ""
         raise InputError(

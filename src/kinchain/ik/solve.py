@@ -55,8 +55,9 @@ def parse_targets(
                 f"weights must have shape (6,) or (..., 6) with entries >= 0, not all 0 "
                 f"([x, y, z, rx, ry, rz]), got shape {w.shape}"
             )
-    W = np.ascontiguousarray(np.broadcast_to(w, batch + (6,)).reshape(-1, 6))
-    return np.ascontiguousarray(poses.reshape(-1, 4, 4)), W, batch
+    W = np.empty(batch + (6,))
+    W[...] = w
+    return np.ascontiguousarray(poses.reshape(-1, 4, 4)), W.reshape(-1, 6), batch
 
 
 @functools.lru_cache(maxsize=64)  # robots are immutable and hash by identity
@@ -133,28 +134,30 @@ def solve(
     W = W.copy()
     W[:, :3] /= max(reach(robot), 1e-300)
     N, n = poses.shape[0], robot.dof
-    start = robot.home if q0 is None else V.joints(q0, n, "q0")
-    Q0 = np.ascontiguousarray(np.broadcast_to(start, batch + (n,)).reshape(N, n))
+    Q0 = np.empty((N, n))
+    Q0.reshape(batch + (n,))[...] = robot.home if q0 is None else V.joints(q0, n, "q0")
     use_posture = posture is not None
     pref = np.zeros(n) if posture is None else V.joints(posture, n, "posture").reshape(n)
     if timeout is not None and not (np.isfinite(timeout) and timeout > 0):
         raise InputError(f"timeout must be a positive number of seconds, got {timeout!r}")
     slo, shi = sampling_bounds(robot)
 
-    def run(idx: np.ndarray, starts: np.ndarray, rest: int, stream: int) -> tuple:
+    def run(idx: np.ndarray | None, starts: np.ndarray, rest: int, stream: int) -> tuple:
+        """The kernel on targets ``idx`` (None: all of them) from ``starts``."""
         opts = np.array(
             [NUMERIC[method], step, tol_position, tol_rotation, iters, rest, posture_gain,
              use_posture], dtype=np.float64,
         )  # fmt: skip
-        args = (robot._params, poses[idx], W[idx], robot.lower, robot.upper, slo, shi, starts)
+        T, w = (poses, W) if idx is None else (poses[idx], W[idx])
+        args = (robot._params, T, w, robot.lower, robot.upper, slo, shi, starts)
         return C.ik_solve(*args, opts, stream, pref)
 
     if timeout is None:
-        q, status, it, pe, re = run(np.arange(N), Q0, nrest, int(seed))
+        q, status, it, pe, re = run(None, Q0, nrest, int(seed))
     else:
         q, status, it, pe, re = _run_with_deadline(run, Q0, nrest, int(seed), float(timeout))
-    failed = np.flatnonzero(status != CONVERGED)
-    if failed.size:  # say "unreachable" where the position lies beyond the chain's reach
+    if status.any():  # say "unreachable" where the position lies beyond the chain's reach
+        failed = np.flatnonzero(status != CONVERGED)
         far = beyond_reach(robot, poses[failed, :3, 3], tol_position)
         far &= (W_user[failed, :3] > 0).all(axis=1)
         status[failed[far]] = UNREACHABLE
