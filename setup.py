@@ -44,7 +44,7 @@ setup(
     ext_modules=[
         Extension(
             "kinchain._ckernels",
-            [f"src/kinchain/_c/{name}.c" for name in ("module", "kinematics", "ik")],
+            [f"src/kinchain/_c/{name}.c" for name in ("module", "kinematics", "closed_form", "ik")],
             include_dirs=[numpy.get_include()],
             define_macros=[("NPY_TARGET_VERSION", "NPY_1_22_API_VERSION")],
         )

@@ -24,6 +24,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ._ckernels import euler_zyz
 from .errors import InputError
 
 __all__ = [
@@ -262,21 +263,8 @@ def euler_zyz_from_matrix(R: ArrayLike) -> np.ndarray:
     (for theta = pi this is atan2(-r12, -r11)), and both branches are equal.
     """
     R = _check(R, (3, 3), "euler_zyz_from_matrix", "R")
-    r11, r12, r13 = R[..., 0, 0], R[..., 0, 1], R[..., 0, 2]
-    r21, r22, r23 = R[..., 1, 0], R[..., 1, 1], R[..., 1, 2]
-    r31, r32, r33 = R[..., 2, 0], R[..., 2, 1], R[..., 2, 2]
-    s_theta = np.sqrt(0.5 * (r13**2 + r23**2 + r31**2 + r32**2))
-    total = np.arctan2(r21 - r12, r11 + r22)  # phi + psi, well conditioned unless theta ~ pi
-    diff = np.arctan2(-(r12 + r21), r22 - r11)  # phi - psi, well conditioned unless theta ~ 0
-    upper = r33 >= 0.0
-    singular = s_theta < _SINGULAR
-    theta = np.where(singular, np.where(upper, 0.0, np.pi), np.arctan2(s_theta, r33))
-    phi = np.where(singular, np.where(upper, total, diff), np.arctan2(r23, r13))
-    psi = np.where(singular, 0.0, _wrap(np.where(upper, total - phi, phi - diff)))
-    branch0 = np.stack([phi, theta, psi], axis=-1)
-    branch1 = np.stack([_wrap(phi + np.pi), -theta, _wrap(psi + np.pi)], axis=-1)
-    branch1 = np.where(singular[..., None], branch0, branch1)
-    return np.stack([branch0, branch1], axis=-2)
+    flat = np.ascontiguousarray(R).reshape(-1, 3, 3)
+    return euler_zyz(flat).reshape(R.shape[:-2] + (2, 3))  # compiled: one pass, no temporaries
 
 
 def matrix_from_rpy(rpy: ArrayLike) -> np.ndarray:

@@ -144,16 +144,14 @@ static double residual(const double *Tt, const double *wt, const double *T, doub
     return 0.5 * E;
 }
 
-static const JacOptions EE_BASE_ZERO = {0, 0, {0.0, 0.0, 0.0}}; /* link set per chain */
-
 /* One pass over the chain: J (6, n) and the pose at q, then the residual; E = r.r / 2. */
 static double evaluate(const Chain *ch, const double *q, const double *Tt, const double *wt,
                        Work *w, double *J, double *e, double *r)
 {
-    JacOptions opt = EE_BASE_ZERO;
-    opt.link = ch->n;
-    if (jacobian_lanes(ch, q, J, 1, &opt, w->axes, w->T)) {
-        for (int i = 0; i < 16; i++) w->T[i] = NAN; /* unreachable: inputs are checked */
+    const JacOptions opt = {.link = ch->n, .local = 0, .point = {0.0, 0.0, 0.0}};
+    if (jacobian_lanes(ch, q, J, 1, &opt, w->axes, w->T)) { /* a non-finite step: E is NaN */
+        for (int i = 0; i < 16; i++) w->T[i] = NAN;
+        for (int i = 0; i < 6 * ch->n; i++) J[i] = NAN;
     }
     return residual(Tt, wt, w->T, e, r);
 }

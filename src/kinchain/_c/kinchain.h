@@ -25,6 +25,11 @@ PyObject *py_rigid_defects(PyObject *self, PyObject *const *args, Py_ssize_t nar
 PyObject *py_threads(PyObject *self, PyObject *unused);
 PyObject *py_set_threads(PyObject *self, PyObject *arg);
 
+/* closed_form.c */
+PyObject *py_planar_2r(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
+PyObject *py_quadruped_leg(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
+PyObject *py_euler_zyz(PyObject *self, PyObject *arg);
+
 /* ik.c */
 PyObject *py_ik_solve(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
 

@@ -18,6 +18,11 @@ static PyMethodDef methods[] = {
     {"threads", py_threads, METH_NOARGS,
      "threads() -> the number of threads of large batches (OpenMP; OMP_NUM_THREADS sets it)"},
     {"set_threads", py_set_threads, METH_O, "set_threads(n): use n threads from now on"},
+    {"planar_2r", (PyCFunction)(void (*)(void))py_planar_2r, METH_FASTCALL,
+     "planar_2r(x (N,), y (N,), l1, l2) -> (both branches (N, 2, 2), reachable (N,))"},
+    {"quadruped_leg", (PyCFunction)(void (*)(void))py_quadruped_leg, METH_FASTCALL,
+     "quadruped_leg(p (N, 3), l1, l2, l3, hip) -> (both branches (N, 2, 3), reachable (N,))"},
+    {"euler_zyz", py_euler_zyz, METH_O, "euler_zyz(R (N, 3, 3)) -> both solutions (N, 2, 3)"},
     {"ik_solve", (PyCFunction)(void (*)(void))py_ik_solve, METH_FASTCALL,
      "ik_solve(params, targets, weights, lower, upper, slo, shi, q0s, opts, seed, posture) -> "
      "(q, status, iterations, position_error, rotation_error); see ik.c"},

@@ -1,5 +1,8 @@
 """Closed-form inverse kinematics from the seed documents; every branch, batched.
 
+The formulas run in C (``src/kinchain/_c/closed_form.c``, unreachable targets give NaN there);
+this module checks the input and names the first target out of reach.
+
 Each solver returns all branches stacked before the joint axis and raises
 :class:`kinchain.UnreachableError` naming the first target that is out of reach.
 """
@@ -11,17 +14,10 @@ import numbers
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .. import _ckernels as C
 from .. import _validate as V
-from .._ckernels import rotation_defects
 from ..errors import InputError, UnreachableError
 from ..rotations import euler_zyz_from_matrix
-
-_SLACK = 1e-12  # relative slack on the workspace boundary (rounding of the inputs)
-
-
-def _wrap(a: np.ndarray) -> np.ndarray:
-    """Angles into (-pi, pi]."""
-    return np.pi - np.mod(np.pi - a, 2 * np.pi)
 
 
 def _positive_length(value: float, name: str) -> float:
@@ -44,12 +40,13 @@ def planar_2r(x: ArrayLike, y: ArrayLike, l1: float, l2: float) -> np.ndarray:
     l1, l2 = _positive_length(l1, "l1"), _positive_length(l2, "l2")
     x = V.as_float_array(x, "x")
     y = V.as_float_array(y, "y")
-    try:
-        x, y = np.broadcast_arrays(x, y)
-    except ValueError:
-        raise InputError(
-            f"planar_2r: x and y must have broadcastable shapes, got {x.shape} and {y.shape}"
-        ) from None
+    if x.shape != y.shape:
+        try:
+            x, y = np.broadcast_arrays(x, y)
+        except ValueError:
+            raise InputError(
+                f"planar_2r: x and y must have broadcastable shapes, got {x.shape} and {y.shape}"
+            ) from None
     sols, ok = planar_2r_branches(x, y, l1, l2)
     if not ok.all():
         i = tuple(int(k) for k in np.argwhere(~ok)[0])
@@ -65,13 +62,11 @@ def planar_2r(x: ArrayLike, y: ArrayLike, l1: float, l2: float) -> np.ndarray:
 def planar_2r_branches(
     x: np.ndarray, y: np.ndarray, l1: float, l2: float
 ) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`planar_2r` without the error: (branches, reachable); NaN where unreachable."""
-    c2 = (x * x + y * y - l1 * l1 - l2 * l2) / (2 * l1 * l2)
-    ok = np.abs(c2) <= 1 + _SLACK
-    t2 = np.where(ok, np.arccos(np.clip(c2, -1.0, 1.0)), np.nan)
-    t2 = np.stack([t2, -t2], axis=-1)
-    t1 = np.arctan2(y, x)[..., None] - np.arctan2(l2 * np.sin(t2), l1 + l2 * np.cos(t2))
-    return np.stack([_wrap(t1), t2], axis=-1), ok
+    """:func:`planar_2r` without the error, for ``x`` and ``y`` of one shape: (branches,
+    reachable); NaN where unreachable."""
+    flat = [np.ascontiguousarray(v, dtype=np.float64).reshape(-1) for v in (x, y)]
+    sols, ok = C.planar_2r(flat[0], flat[1], l1, l2)
+    return sols.reshape(x.shape + (2, 2)), ok.reshape(x.shape)
 
 
 def quadruped_leg(p: ArrayLike, l1: float, l2: float, l3: float) -> np.ndarray:
@@ -114,18 +109,9 @@ def quadruped_leg_branches(
     ``hip=-1`` gives the second hip solution (``sqrt(x4^2 + y4^2 - L1^2)`` negated in the
     lecture's formulas), which the lecture does not print.
     """
-    x, y, z = -p[..., 0], -p[..., 1], -p[..., 2]
-    rho2 = x * x + y * y - l1 * l1
-    D = (x * x + y * y + z * z - l1 * l1 - l2 * l2 - l3 * l3) / (2 * l2 * l3)
-    ok = (rho2 >= -_SLACK * l1 * l1) & (np.abs(D) <= 1 + _SLACK)
-    D = np.where(ok, D, np.nan)
-    rho = hip * np.sqrt(np.maximum(rho2, 0.0))
-    s3 = np.sqrt(np.maximum(1 - D * D, 0.0))
-    t3 = np.stack([np.arctan2(s3, D), np.arctan2(-s3, D)], axis=-1)
-    t1 = -np.arctan2(-y, x) - np.arctan2(rho, -l1)
-    t2 = np.arctan2(z, rho)[..., None] - np.arctan2(l3 * np.sin(t3), l2 + l3 * np.cos(t3))
-    t1 = np.broadcast_to(t1[..., None], t3.shape)
-    return np.stack([_wrap(t1), _wrap(t2), t3], axis=-1), ok
+    flat = np.ascontiguousarray(p, dtype=np.float64).reshape(-1, 3)
+    sols, ok = C.quadruped_leg(flat, l1, l2, l3, hip)
+    return sols.reshape(p.shape[:-1] + (2, 3)), ok.reshape(p.shape[:-1])
 
 
 def spherical_wrist_zyz(R: ArrayLike) -> np.ndarray:
@@ -140,7 +126,7 @@ def spherical_wrist_zyz(R: ArrayLike) -> np.ndarray:
     R = V.as_float_array(R, "R")
     if R.ndim < 2 or R.shape[-2:] != (3, 3):
         raise InputError(f"spherical_wrist_zyz: R must have shape (..., 3, 3), got {R.shape}")
-    d = rotation_defects(np.ascontiguousarray(R).reshape(-1, 3, 3), 1e-6)  # None: all pass
+    d = C.rotation_defects(np.ascontiguousarray(R).reshape(-1, 3, 3), 1e-6)  # None: all pass
     if d is not None:
         bad = ((d[:, 0] > 1e-6) | (d[:, 1] <= 0)).reshape(R.shape[:-2])
         i = tuple(int(k) for k in np.argwhere(bad)[0]) if bad.ndim else ()
