@@ -48,6 +48,18 @@ static npy_intp leading(PyObject *obj)
                : -1;
 }
 
+/* The outputs of a solver: both branches (N, 2, dof) and the reachable flags (N,). */
+static int new_branches(npy_intp N, int dof, PyObject **sols, PyObject **ok)
+{
+    npy_intp dims[3] = {N, 2, dof};
+    *sols = PyArray_SimpleNew(3, dims, NPY_DOUBLE);
+    *ok = PyArray_SimpleNew(1, dims, NPY_BOOL);
+    if (*sols && *ok) return 0;
+    Py_XDECREF(*sols);
+    Py_XDECREF(*ok);
+    return -1;
+}
+
 /* planar_2r(x (N,), y (N,), l1, l2) -> (sols (N, 2, 2), ok (N,)) */
 PyObject *py_planar_2r(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
 {
@@ -57,14 +69,8 @@ PyObject *py_planar_2r(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
     const double *x = f64_data(args[0], N, "x"), *y = x ? f64_data(args[1], N, "y") : NULL;
     const double l1 = PyFloat_AsDouble(args[2]), l2 = PyFloat_AsDouble(args[3]);
     if (!y || PyErr_Occurred()) return NULL;
-    npy_intp dims[3] = {N, 2, 2};
-    PyObject *sols = PyArray_SimpleNew(3, dims, NPY_DOUBLE);
-    PyObject *ok = PyArray_SimpleNew(1, dims, NPY_BOOL);
-    if (!sols || !ok) {
-        Py_XDECREF(sols);
-        Py_XDECREF(ok);
-        return NULL;
-    }
+    PyObject *sols, *ok;
+    if (new_branches(N, 2, &sols, &ok)) return NULL;
     double *out = PyArray_DATA((PyArrayObject *)sols);
     npy_bool *reach = PyArray_DATA((PyArrayObject *)ok);
     for (npy_intp k = 0; k < N; k++, out += 4) {
@@ -91,14 +97,8 @@ PyObject *py_quadruped_leg(PyObject *self, PyObject *const *args, Py_ssize_t nar
     const double l1 = PyFloat_AsDouble(args[1]), l2 = PyFloat_AsDouble(args[2]);
     const double l3 = PyFloat_AsDouble(args[3]), hip = PyFloat_AsDouble(args[4]);
     if (!p || PyErr_Occurred()) return NULL;
-    npy_intp dims[3] = {N, 2, 3};
-    PyObject *sols = PyArray_SimpleNew(3, dims, NPY_DOUBLE);
-    PyObject *ok = PyArray_SimpleNew(1, dims, NPY_BOOL);
-    if (!sols || !ok) {
-        Py_XDECREF(sols);
-        Py_XDECREF(ok);
-        return NULL;
-    }
+    PyObject *sols, *ok;
+    if (new_branches(N, 3, &sols, &ok)) return NULL;
     double *out = PyArray_DATA((PyArrayObject *)sols);
     npy_bool *reach = PyArray_DATA((PyArrayObject *)ok);
     for (npy_intp k = 0; k < N; k++, p += 3, out += 6) {
