@@ -205,11 +205,14 @@ def test_q_and_minus_q_are_the_same_rotation():
     assert rot.is_rotation_matrix(R).all()
 
 
-@pytest.mark.xfail(strict=True, reason="rotations.quat_log: docstring says q and -q have the same "
-                   "log; not at w = 0 exactly; reported")  # fmt: skip
-def test_quat_log_of_q_and_minus_q_agree_at_w_0():
-    q = np.array([0.0, 0.6, 0.0, 0.8])
+@pytest.mark.parametrize(
+    "q", [[0.0, 0.6, 0.0, 0.8], [0.0, 0.0, -1.0, 0.0], [-0.0, 0.0, 0.0, 1.0], [0.0, -0.6, 0.8, 0.0]]
+)
+def test_quat_log_of_q_and_minus_q_agree_at_w_0(q):
+    q = np.array(q)
     np.testing.assert_array_equal(rot.quat_log(q), rot.quat_log(-q))
+    canonical = q * np.sign(q[np.flatnonzero(q)[0]])  # w = 0: first non-zero of (x, y, z) > 0
+    np.testing.assert_allclose(rot.quat_exp(rot.quat_log(q)), canonical, rtol=0, atol=1e-15)
 
 
 @pytest.mark.parametrize("angle", [1e-9, 1e-12, 1e-15, 1e-300, 0.0])

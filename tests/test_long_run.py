@@ -151,7 +151,6 @@ def test_transpose_never_hangs_on_200_unreachable_targets_with_50_restarts():
     assert not np.any(res.success) and np.isfinite(res.q).all()
 
 
-@pytest.mark.xfail(strict=True, reason="ik/solve.py: timeout checked between rounds only; reported")
 def test_timeout_bounds_the_wall_time():
     rng = np.random.default_rng(15)
     targets = np.tile(np.eye(4), (200, 1, 1))

@@ -39,5 +39,6 @@ def ik_solve(
     opts: np.ndarray,
     seed: int,
     posture: np.ndarray,
+    deadline: float,
     /,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]: ...

@@ -171,12 +171,16 @@ def quat_exp(v: ArrayLike) -> np.ndarray:
 def quat_log(q: ArrayLike) -> np.ndarray:
     """Quaternion logarithm, shape (..., 4) -> (..., 3), the inverse of :func:`quat_exp`.
 
-    q is normalized and flipped to w >= 0 first, so q and -q have the same log; the result
-    phi u has phi = atan2(|v|, w) in [0, pi/2] (HALF the rotation angle), with a series for
-    atan(s)/s near the identity.  InputError if the norm of q is 0.
+    q is normalized and flipped to w >= 0 first (at w = 0, to a positive first non-zero
+    component of (x, y, z)), so q and -q have the same log; the result phi u has
+    phi = atan2(|v|, w) in [0, pi/2] (HALF the rotation angle), with a series for atan(s)/s
+    near the identity.  InputError if the norm of q is 0.
     """
     q = _normalized(_check(q, (4,), "quat_log", "q"), "quat_log")
-    return _log_unit(np.where(q[..., :1] < 0.0, -q, q))
+    w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+    lead = np.where(x != 0.0, x, np.where(y != 0.0, y, z))  # first non-zero of (x, y, z)
+    flip = (w < 0.0) | ((w == 0.0) & (lead < 0.0))
+    return _log_unit(np.where(flip[..., None], -q, q))
 
 
 def matrix_from_rotvec(w: ArrayLike) -> np.ndarray:

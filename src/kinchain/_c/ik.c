@@ -22,9 +22,10 @@
 #include "kinchain.h"
 
 #include <stdlib.h>
+#include <time.h>
 
 enum Method { DLS, PINV, TRANSPOSE };
-enum Status { CONVERGED, BUDGET, STALLED, AT_LIMIT };
+enum Status { CONVERGED, BUDGET, STALLED, AT_LIMIT, UNREACHABLE, TIMEOUT }; /* ik/result.py */
 
 #define LAMBDA_MIN 1e-12
 #define LAMBDA_FLOOR 0.1 /* lowest multiplier of the damping E + LAMBDA_MIN (measured best) */
@@ -44,6 +45,7 @@ typedef struct { /* the problem, shared by all targets */
     const double *lower, *upper, *slo, *shi, *posture;
     Options opt;
     uint64_t seed;
+    double deadline; /* seconds on the monotonic clock (Python's time.monotonic); 0: none */
 } Problem;
 
 typedef struct { /* scratch of one thread */
@@ -80,6 +82,17 @@ static double splitmix(uint64_t *state)
     z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
     z ^= z >> 31;
     return (double)(z >> 11) * (1.0 / 9007199254740992.0);
+}
+
+/* Whether the deadline (if any) has passed; checked between attempts and every
+ * DEADLINE_EVERY iterations, so a call overruns its timeout by one such stretch at most. */
+#define DEADLINE_EVERY 64
+static int past(double deadline)
+{
+    if (deadline <= 0.0) return 0;
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec >= deadline;
 }
 
 static inline double at_least_zero(double x) { return 0.0 > x ? 0.0 : x; } /* NaN stays NaN */
@@ -276,6 +289,11 @@ static int attempt(const Problem *P, const double *Tt, const double *wt, double 
             *E_out = E;
             return CONVERGED;
         }
+        if (it % DEADLINE_EVERY == DEADLINE_EVERY - 1 && past(P->deadline)) {
+            *iters = it;
+            *E_out = E;
+            return TIMEOUT;
+        }
         if (slow >= patience) {
             *iters = it;
             *E_out = E;
@@ -430,6 +448,10 @@ static void solve_one(const Problem *P, const double *Tt, const double *wt, cons
             memcpy(q_out, q, sizeof(double) * n);
         }
         if (status == CONVERGED) break;
+        if (status == TIMEOUT || past(P->deadline)) {
+            best_status = TIMEOUT; /* the best point so far, not solved in time */
+            break;
+        }
     }
     if (best_status == CONVERGED && P->opt.use_posture) total += posture(P, Tt, wt, q_out, w);
     if (fk_lanes(&P->chain, q_out, w->T, 1)) {
@@ -464,7 +486,7 @@ static const double *f64(PyObject *obj, const char *what, int ndim, const npy_in
 }
 
 /* ik_solve(params, targets (N, 4, 4), weights (N, 6), lower, upper, slo, shi (n,) each,
- *          q0s (N, n), opts (8,), seed, posture (n,))
+ *          q0s (N, n), opts (8,), seed, posture (n,), deadline)
  * opts = [method, eta, tol_p, tol_r, max_iter, restarts, posture gain, use posture].
  * Returns (q (N, n), status (N,) int64, iterations (N,) int64, position error (N,),
  * rotation error (N,)). */
@@ -472,7 +494,7 @@ PyObject *py_ik_solve(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
 {
     (void)self;
     Problem P;
-    if (nargs != 11) return PyErr_Format(PyExc_TypeError, "ik_solve takes 11 arguments");
+    if (nargs != 12) return PyErr_Format(PyExc_TypeError, "ik_solve takes 12 arguments");
     if (parse_params(args[0], &P.chain)) return NULL;
     const int n = P.chain.n;
     if (!PyArray_Check(args[1]) || PyArray_NDIM((PyArrayObject *)args[1]) != 3)
@@ -494,6 +516,8 @@ PyObject *py_ik_solve(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
     P.posture = f64(args[10], "posture", 1, d_n);
     if (!P.posture) return NULL;
     P.seed = seed;
+    P.deadline = PyFloat_AsDouble(args[11]);
+    if (P.deadline == -1.0 && PyErr_Occurred()) return NULL;
     P.opt = (Options){(int)opts[0], opts[1], opts[2],         opts[3],
                       (long)opts[4], (long)opts[5], opts[6], opts[7] != 0.0};
 

@@ -24,7 +24,8 @@ static PyMethodDef methods[] = {
      "quadruped_leg(p (N, 3), l1, l2, l3, hip) -> (both branches (N, 2, 3), reachable (N,))"},
     {"euler_zyz", py_euler_zyz, METH_O, "euler_zyz(R (N, 3, 3)) -> both solutions (N, 2, 3)"},
     {"ik_solve", (PyCFunction)(void (*)(void))py_ik_solve, METH_FASTCALL,
-     "ik_solve(params, targets, weights, lower, upper, slo, shi, q0s, opts, seed, posture) -> "
+     "ik_solve(params, targets, weights, lower, upper, slo, shi, q0s, opts, seed, posture, "
+     "deadline) -> "
      "(q, status, iterations, position_error, rotation_error); see ik.c"},
     {NULL, NULL, 0, NULL},
 };

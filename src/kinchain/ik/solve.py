@@ -141,6 +141,7 @@ def solve(
     if timeout is not None and not (np.isfinite(timeout) and timeout > 0):
         raise InputError(f"timeout must be a positive number of seconds, got {timeout!r}")
     slo, shi = sampling_bounds(robot)
+    deadline = 0.0 if timeout is None else time.monotonic() + float(timeout)  # 0: none
 
     def run(idx: np.ndarray | None, starts: np.ndarray, rest: int, stream: int) -> tuple:
         """The kernel on targets ``idx`` (None: all of them) from ``starts``."""
@@ -150,12 +151,12 @@ def solve(
         )  # fmt: skip
         T, w = (poses, W) if idx is None else (poses[idx], W[idx])
         args = (robot._params, T, w, robot.lower, robot.upper, slo, shi, starts)
-        return C.ik_solve(*args, opts, stream, pref)
+        return C.ik_solve(*args, opts, stream, pref, deadline)
 
     if timeout is None:
         q, status, it, pe, re = run(None, Q0, nrest, int(seed))
     else:
-        q, status, it, pe, re = _run_with_deadline(run, Q0, nrest, int(seed), float(timeout))
+        q, status, it, pe, re = _run_with_deadline(run, Q0, nrest, int(seed), deadline)
     if status.any():  # say "unreachable" where the position lies beyond the chain's reach
         failed = np.flatnonzero(status != CONVERGED)
         far = beyond_reach(robot, poses[failed, :3, 3], tol_position)
@@ -167,14 +168,15 @@ def solve(
 ROUND_RESTARTS, ROUND_TARGETS = 8, 512
 
 
-def _run_with_deadline(run, Q0: np.ndarray, nrest: int, seed: int, timeout: float) -> tuple:
-    """Restarts in rounds of ROUND_RESTARTS over chunks of ROUND_TARGETS, until the deadline.
+def _run_with_deadline(run, Q0: np.ndarray, nrest: int, seed: int, deadline: float) -> tuple:
+    """Restarts in rounds of ROUND_RESTARTS over chunks of ROUND_TARGETS, until the deadline
+    (``time.monotonic()`` seconds; the kernel also stops at it, within 64 iterations).
 
     Round 0 starts at q0, later rounds at the best point so far and then at random points
-    (a new restart stream per round). Unsolved targets keep their best point; they stop with
-    the kernel's reason when all restarts were made, else with "time budget exhausted".
+    (a new restart stream per round), so that every target gets its share of the time.
+    Unsolved targets keep their best point; they stop with the kernel's reason when all
+    restarts were made, else with "time budget exhausted".
     """
-    deadline = time.monotonic() + timeout
     N = Q0.shape[0]
     q = Q0.copy()
     status = np.full(N, TIMEOUT, dtype=np.int64)
