@@ -1,8 +1,10 @@
 """Build of the C kernels (kinchain._ckernels, sources in src/kinchain/_c); everything else
 is in pyproject.toml.
 
-OpenMP (all cores for large batches) is used when the compiler supports it; without it the
-kernels run on one thread and give the same results.
+Probed on the build machine, each optional: OpenMP (all cores for large batches; without it
+every batch runs on one thread) and gcc's ``target_clones`` (the batch kernels compiled for
+AVX-512, AVX2 and baseline x86-64, picked at load time; without it, baseline code only).
+Results are the same either way: no fast-math and no FMA contraction.
 """
 
 import os
@@ -13,17 +15,23 @@ from setuptools import Extension, setup
 from setuptools.command.build_ext import build_ext
 
 FLAGS = ["-O3", "-ffp-contract=off", "-fno-math-errno", "-std=c11", "-Wall", "-Wextra"]
+OPENMP_PROBE = "#include <omp.h>\nint main(void) { return omp_get_max_threads() < 0; }\n"
+CLONES_PROBE = (
+    '__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))\n'
+    "static int f(int x) { return 2 * x; }\n"
+    "int main(void) { return f(0); }\n"
+)
 
 
-def _supports(compiler, flag: str) -> bool:
-    """Whether ``compiler`` compiles and links a C file with ``flag``."""
+def _builds(compiler, code: str, flags: list[str]) -> bool:
+    """Whether ``compiler`` compiles and links the C program ``code`` with ``flags``."""
     with tempfile.TemporaryDirectory() as tmp:
         src = os.path.join(tmp, "probe.c")
         with open(src, "w") as f:
-            f.write("#include <omp.h>\nint main(void) { return omp_get_max_threads() < 0; }\n")
+            f.write(code)
         try:
-            objs = compiler.compile([src], output_dir=tmp, extra_postargs=[flag])
-            compiler.link_executable(objs, "probe", output_dir=tmp, extra_postargs=[flag])
+            objs = compiler.compile([src], output_dir=tmp, extra_postargs=flags)
+            compiler.link_executable(objs, "probe", output_dir=tmp, extra_postargs=flags)
         except Exception:
             return False
     return True
@@ -31,12 +39,14 @@ def _supports(compiler, flag: str) -> bool:
 
 class BuildExt(build_ext):
     def build_extensions(self) -> None:
-        unix = self.compiler.compiler_type == "unix"
-        openmp = unix and _supports(self.compiler, "-fopenmp")
-        for ext in self.extensions:
-            if unix:
-                ext.extra_compile_args += FLAGS + (["-fopenmp"] if openmp else [])
-                ext.extra_link_args += ["-fopenmp"] if openmp else []
+        if self.compiler.compiler_type == "unix":
+            openmp = ["-fopenmp"] if _builds(self.compiler, OPENMP_PROBE, ["-fopenmp"]) else []
+            clones = _builds(self.compiler, CLONES_PROBE, ["-Werror"])
+            for ext in self.extensions:
+                ext.extra_compile_args += FLAGS + openmp
+                ext.extra_link_args += openmp
+                if not clones:  # chain.h then compiles one baseline version
+                    ext.define_macros.append(("CLONES", ""))
         super().build_extensions()
 
 
