@@ -1,10 +1,10 @@
 """Build of the C kernels (kinchain._ckernels, sources in src/kinchain/_c); everything else
 is in pyproject.toml.
 
-Probed on the build machine, each optional: OpenMP (all cores for large batches; without it
-every batch runs on one thread) and gcc's ``target_clones`` (the batch kernels compiled for
-AVX-512, AVX2 and baseline x86-64, picked at load time; without it, baseline code only).
-Results are the same either way: no fast-math and no FMA contraction.
+Large batches run on POSIX threads started per call (src/kinchain/_c/parallel.c). Probed on
+the build machine: gcc's ``target_clones`` (the batch kernels compiled for AVX-512, AVX2 and
+baseline x86-64, picked at load time; without it, baseline code only). Results are the same
+either way: no fast-math and no FMA contraction.
 """
 
 import os
@@ -14,8 +14,8 @@ import numpy
 from setuptools import Extension, setup
 from setuptools.command.build_ext import build_ext
 
+SOURCES = ("module", "parallel", "kinematics", "closed_form", "ik")
 FLAGS = ["-O3", "-ffp-contract=off", "-fno-math-errno", "-std=c11", "-Wall", "-Wextra"]
-OPENMP_PROBE = "#include <omp.h>\nint main(void) { return omp_get_max_threads() < 0; }\n"
 CLONES_PROBE = (
     '__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))\n'
     "static int f(int x) { return 2 * x; }\n"
@@ -40,11 +40,10 @@ def _builds(compiler, code: str, flags: list[str]) -> bool:
 class BuildExt(build_ext):
     def build_extensions(self) -> None:
         if self.compiler.compiler_type == "unix":
-            openmp = ["-fopenmp"] if _builds(self.compiler, OPENMP_PROBE, ["-fopenmp"]) else []
             clones = _builds(self.compiler, CLONES_PROBE, ["-Werror"])
             for ext in self.extensions:
-                ext.extra_compile_args += FLAGS + openmp
-                ext.extra_link_args += openmp
+                ext.extra_compile_args += FLAGS + ["-pthread"]
+                ext.extra_link_args += ["-pthread"]
                 if not clones:  # chain.h then compiles one baseline version
                     ext.define_macros.append(("CLONES", ""))
         super().build_extensions()
@@ -54,7 +53,10 @@ setup(
     ext_modules=[
         Extension(
             "kinchain._ckernels",
-            [f"src/kinchain/_c/{name}.c" for name in ("module", "kinematics", "closed_form", "ik")],
+            [
+                f"src/kinchain/_c/{name}.c"
+                for name in ("module", "parallel", "kinematics", "closed_form", "ik")
+            ],
             include_dirs=[numpy.get_include()],
             define_macros=[("NPY_TARGET_VERSION", "NPY_1_22_API_VERSION")],
         )

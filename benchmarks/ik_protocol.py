@@ -111,7 +111,7 @@ def kinchain_batch(robot, tg: Targets, repeats: int) -> Outcome:
     """One batched call ``robot.ik(T_batch, seed=1)`` (all cores); time per target = wall/N,
     and how many cores it kept busy (process CPU time / wall time)."""
     seed = RESTART_SEEDS["kinchain"]
-    # warm-up on the same batch (page cache, CPU frequency, the OpenMP thread team)
+    # warm-up on the same batch (page cache, CPU frequency, kinchain's helper threads)
     robot.ik(tg.T, seed=seed)
     walls, cpus = [], []
     for _ in range(repeats):

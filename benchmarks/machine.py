@@ -43,8 +43,8 @@ def describe(peer_versions: dict[str, str], source_at_start: str | None = None) 
     from kinchain import _ckernels
 
     lines = [
-        f"CPU: {cpu_model()}; cores: {os.cpu_count()} (kinchain's C kernels: OpenMP, "
-        f"{_ckernels.threads()} threads; OMP_NUM_THREADS={os.environ.get('OMP_NUM_THREADS', '-')})",
+        f"CPU: {cpu_model()}; cores: {os.cpu_count()} (kinchain's C kernels: "
+        f"{_ckernels.threads()} threads)",
         f"OS: {platform.platform()}",
         f"Python {platform.python_version()} ({sys.executable}); numpy {np.__version__}; "
         f"kinchain {kinchain.__version__} (C kernels built by {_compiler()})",

@@ -3,6 +3,10 @@ the thread count, and IK results that do not depend on it."""
 
 from __future__ import annotations
 
+import subprocess
+import sys
+from concurrent.futures import ThreadPoolExecutor
+
 import numpy as np
 import pytest
 
@@ -89,7 +93,7 @@ def test_kernels_return_none_for_input_they_do_not_take():
         assert C.fk(p, q) is None and C.frames(p, q) is None and C.jacobian(p, q) is None
 
 
-def test_threads_reports_the_openmp_team_size():
+def test_threads_reports_the_thread_count():
     assert C.threads() >= 1
 
 
@@ -108,3 +112,43 @@ def test_batched_ik_gives_the_same_answers_on_one_thread_and_on_all():
     assert one.success.all()
     with pytest.raises(ValueError, match="threads must be >= 1"):
         C.set_threads(0)
+
+
+FORK_CHILD = """
+import multiprocessing as mp
+import numpy as np
+import kinchain
+
+robot = kinchain.load("minibot7r")
+Q = np.random.default_rng(0).uniform(-1, 1, (5000, 7))
+reference = robot.fk(Q)  # the parent's helper threads are running now
+robot.ik(reference[:32], seed=1)
+
+
+def child(_):
+    return bool(np.array_equal(robot.fk(Q), reference)) and bool(
+        robot.ik(reference[:32], seed=1).success.all()
+    )
+
+
+with mp.get_context("fork").Pool(2) as pool:
+    print(all(pool.map(child, range(4))))
+"""
+
+
+def test_a_forked_child_computes_batches_in_parallel_without_hanging():
+    out = subprocess.run(
+        [sys.executable, "-c", FORK_CHILD], capture_output=True, text=True, timeout=60
+    )
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "True"
+
+
+def test_concurrent_python_threads_get_the_same_answers():
+    robot = kinchain.load("panda")
+    Q = random_q(robot, 6000, seed=9)
+    reference = robot.fk(Q)
+    with ThreadPoolExecutor(4) as pool:
+        results = list(pool.map(lambda _: robot.fk(Q), range(8)))
+    for T in results:
+        np.testing.assert_array_equal(T, reference)

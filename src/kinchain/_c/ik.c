@@ -16,13 +16,15 @@
  * a splitmix64 stream seeded by (seed, target index): results do not depend on threading.
  * An attempt stops early when 10 steps in a row (200 for the transpose) improve E by less
  * than 1e-4 (1e-10) relatively: stalled, at a joint limit if the last step was clamped.
- * Batches of at least IK_PARALLEL_MIN targets are shared among all cores (OpenMP, dynamic
- * scheduling: hard targets cluster), without the GIL.
+ * Batches of at least IK_PARALLEL_MIN targets are shared among all cores (parallel.h, one
+ * target per work item: hard targets cluster), without the GIL.
  */
 #include "kinchain.h"
 
 #include <stdlib.h>
 #include <time.h>
+
+#include "parallel.h"
 
 enum Method { DLS, PINV, TRANSPOSE };
 enum Status { CONVERGED, BUDGET, STALLED, AT_LIMIT, UNREACHABLE, TIMEOUT }; /* ik/result.py */
@@ -30,7 +32,7 @@ enum Status { CONVERGED, BUDGET, STALLED, AT_LIMIT, UNREACHABLE, TIMEOUT }; /* i
 #define LAMBDA_MIN 1e-12
 #define LAMBDA_FLOOR 0.1 /* lowest multiplier of the damping E + LAMBDA_MIN (measured best) */
 #define PINV_MU 1e-12
-#define IK_PARALLEL_MIN 4
+#define IK_PARALLEL_MIN 8 /* targets: ~80 us of work, threads cost ~20 us */
 
 typedef struct {
     int method;
@@ -46,6 +48,9 @@ typedef struct { /* the problem, shared by all targets */
     Options opt;
     uint64_t seed;
     double deadline; /* seconds on the monotonic clock (Python's time.monotonic); 0: none */
+    const double *targets, *weights, *q0s;   /* (N, 4, 4), (N, 6), (N, n) */
+    double *q_out, *pe_out, *re_out;          /* (N, n), (N,), (N,) */
+    int64_t *st_out, *it_out;                 /* (N,), (N,) */
 } Problem;
 
 typedef struct { /* scratch of one thread */
@@ -54,25 +59,39 @@ typedef struct { /* scratch of one thread */
     int ld; /* leading dimension of A: max(n, 6) */
 } Work;
 
-static int work_init(Work *w, int n)
+/* Doubles of scratch behind a Work for n joints (the sizes of work_bind, in order). */
+#define WORK_SLOTS 11
+static void work_sizes(int n, size_t sizes[WORK_SLOTS])
 {
-    const int m = n > 6 ? n : 6;
-    const size_t sizes[] = {6 * n, 6 * n, 6 * n, m * m, m, n, n, n, n, n, 6 * LANES * n};
-    size_t total = 0;
-    for (size_t i = 0; i < sizeof sizes / sizeof sizes[0]; i++) total += sizes[i];
-    double *p = malloc(sizeof(double) * total);
-    if (!p) return -1;
-    double **slot[] = {&w->J, &w->J2, &w->Jw, &w->A, &w->y, &w->dq, &w->qn, &w->q, &w->qbest,
-                       &w->d, &w->axes};
-    for (size_t i = 0; i < sizeof sizes / sizeof sizes[0]; i++) {
+    const size_t m = n > 6 ? n : 6, k = n;
+    const size_t s[WORK_SLOTS] = {6 * k, 6 * k, 6 * k, m * m, m, k, k, k, k, k, 6 * LANES * k};
+    memcpy(sizes, s, sizeof s);
+}
+
+static size_t work_bytes(int n)
+{
+    size_t sizes[WORK_SLOTS], total = 0;
+    work_sizes(n, sizes);
+    for (int i = 0; i < WORK_SLOTS; i++) total += sizes[i];
+    return sizeof(Work) + sizeof(double) * total;
+}
+
+/* Point the buffers of the Work at the start of `scratch` into the doubles behind it. */
+static void work_bind(const void *job, void *scratch)
+{
+    const int n = ((const Problem *)job)->chain.n;
+    Work *w = scratch;
+    double *p = (double *)(w + 1);
+    size_t sizes[WORK_SLOTS];
+    work_sizes(n, sizes);
+    double **slot[WORK_SLOTS] = {&w->J, &w->J2, &w->Jw, &w->A, &w->y, &w->dq, &w->qn, &w->q,
+                                 &w->qbest, &w->d, &w->axes};
+    for (int i = 0; i < WORK_SLOTS; i++) {
         *slot[i] = p;
         p += sizes[i];
     }
-    w->ld = m;
-    return 0;
+    w->ld = n > 6 ? n : 6;
 }
-
-static void work_free(Work *w) { free(w->J); }
 
 /* Next uniform double in [0, 1) of the splitmix64 stream in *state. */
 static double splitmix(uint64_t *state)
@@ -468,6 +487,16 @@ static void solve_one(const Problem *P, const double *Tt, const double *wt, cons
     *re_out = re;
 }
 
+/* Target k of the problem into row k of its outputs. */
+static int solve_task(const void *job, ptrdiff_t k, void *scratch)
+{
+    const Problem *P = job;
+    const int n = P->chain.n;
+    solve_one(P, P->targets + 16 * k, P->weights + 6 * k, P->q0s + n * k, (long)k, scratch,
+              P->q_out + n * k, P->st_out + k, P->it_out + k, P->pe_out + k, P->re_out + k);
+    return 0;
+}
+
 /* ------------------------------------------------------------------ Python interface */
 /* obj must be a C-contiguous, aligned, native float64 array of ndim dimensions, with the
  * given sizes where they are >= 0. Returns its data or NULL with a TypeError. */
@@ -528,28 +557,20 @@ PyObject *py_ik_solve(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
     PyArrayObject *pe = (PyArrayObject *)PyArray_SimpleNew(1, dq, NPY_DOUBLE);
     PyArrayObject *re = (PyArrayObject *)PyArray_SimpleNew(1, dq, NPY_DOUBLE);
     if (!q || !st || !it || !pe || !re) goto fail;
-    double *q_out = PyArray_DATA(q), *pe_out = PyArray_DATA(pe), *re_out = PyArray_DATA(re);
-    int64_t *st_out = PyArray_DATA(st), *it_out = PyArray_DATA(it);
-    int nomem = 0;
+    P.targets = targets;
+    P.weights = weights;
+    P.q0s = q0s;
+    P.q_out = PyArray_DATA(q);
+    P.pe_out = PyArray_DATA(pe);
+    P.re_out = PyArray_DATA(re);
+    P.st_out = PyArray_DATA(st);
+    P.it_out = PyArray_DATA(it);
+    const int threads = N >= IK_PARALLEL_MIN ? kinchain_threads() : 1;
+    int status;
     Py_BEGIN_ALLOW_THREADS
-#pragma omp parallel if (N >= IK_PARALLEL_MIN)
-    {
-        Work w;
-        int ok = work_init(&w, n) == 0;
-        if (!ok) {
-#pragma omp atomic write
-            nomem = 1;
-        }
-#pragma omp for schedule(dynamic, 1)
-        for (npy_intp k = 0; k < N; k++) {
-            if (!ok) continue;
-            solve_one(&P, targets + 16 * k, weights + 6 * k, q0s + n * k, (long)k, &w,
-                      q_out + n * k, st_out + k, it_out + k, pe_out + k, re_out + k);
-        }
-        if (ok) work_free(&w);
-    }
+    status = parallel_run(&P, N, solve_task, work_bytes(n), work_bind, threads);
     Py_END_ALLOW_THREADS
-    if (nomem) {
+    if (status) {
         PyErr_NoMemory();
         goto fail;
     }

@@ -1,22 +1,20 @@
 /* Forward kinematics, frames and Jacobians of batches (..., n), and the rigidity checks of
  * transforms, for Python (the functions of kinchain._ckernels; see chain.h for the math).
  *
- * Batches of at least PARALLEL_MIN configurations run on all cores (OpenMP), without the
- * GIL. A kernel returns None for joint values it does not take: not a C-contiguous, aligned,
+ * Batches of at least PARALLEL_MIN configurations run on all cores (parallel.h), without
+ * the GIL. A kernel returns None for joint values it does not take: not a C-contiguous, aligned,
  * native float64 array of shape (..., n), or not finite. The Python layer (kinchain.robot)
  * then converts the input, or raises an InputError naming what is wrong.
  */
 #include "kinchain.h"
 
 #include <stdlib.h>
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 #include "chain.h"
+#include "parallel.h"
 
-#define PARALLEL_MIN 256
-#define BLOCKS_PER_TASK 16 /* 256 configurations per OpenMP work item */
+#define PARALLEL_MIN 2048 /* configurations: ~80 us of FK on one core, threads cost ~20 us */
+#define TASK 256          /* configurations per work item */
 
 /* ------------------------------------------------------------------ batch drivers */
 enum Kind { FK, FRAMES, JACOBIAN };
@@ -28,6 +26,7 @@ typedef struct {
     double *out;     /* (N, out_size) */
     Py_ssize_t out_size;
     JacOptions jac;
+    Py_ssize_t N; /* configurations */
 } Job;
 
 /* Configurations [k0, k1) in blocks of LANES; 0, or -1 on a non-finite joint value. */
@@ -53,42 +52,31 @@ CLONES static int run_range(const Job *job, Py_ssize_t k0, Py_ssize_t k1, double
     return 0;
 }
 
-/* All N configurations, on all cores from PARALLEL_MIN on. 0, -1 (non-finite), -2 (memory). */
-static int run(const Job *job, Py_ssize_t N)
+/* Work item t of a batch: configurations [t TASK, (t + 1) TASK). */
+static int batch_task(const void *arg, ptrdiff_t t, void *axes)
 {
-    const Py_ssize_t scratch = 6 * LANES * (Py_ssize_t)job->chain.n;
-    int status = 0;
-    if (N < PARALLEL_MIN) {
+    const Job *job = arg;
+    const Py_ssize_t k1 = (t + 1) * TASK < job->N ? (t + 1) * TASK : job->N;
+    return run_range(job, t * TASK, k1, axes);
+}
+
+/* All N configurations, on all cores from PARALLEL_MIN on. 0, -1 (non-finite), -2 (memory). */
+static int run(Job *job, Py_ssize_t N)
+{
+    const size_t scratch = sizeof(double) * 6 * LANES * (size_t)job->chain.n;
+    const int threads = N >= PARALLEL_MIN ? kinchain_threads() : 1;
+    job->N = N;
+    if (threads == 1) { /* no allocation for the usual small robot: single calls stay lean */
         double small[6 * LANES * 8];
-        double *axes = scratch <= (Py_ssize_t)(sizeof small / sizeof small[0])
-                           ? small
-                           : malloc(sizeof(double) * scratch);
+        double *axes = scratch <= sizeof small ? small : malloc(scratch);
         if (!axes) return -2;
-        status = run_range(job, 0, N, axes);
+        const int status = run_range(job, 0, N, axes);
         if (axes != small) free(axes);
         return status;
     }
-    const Py_ssize_t task = (Py_ssize_t)LANES * BLOCKS_PER_TASK;
-    const Py_ssize_t tasks = (N + task - 1) / task;
+    int status;
     Py_BEGIN_ALLOW_THREADS
-#pragma omp parallel
-    {
-        double *axes = malloc(sizeof(double) * scratch);
-#pragma omp for schedule(dynamic, 1)
-        for (Py_ssize_t t = 0; t < tasks; t++) {
-            int failed;
-#pragma omp atomic read
-            failed = status;
-            if (failed) continue; /* an error stops the work (OpenMP loops cannot break) */
-            Py_ssize_t k1 = (t + 1) * task < N ? (t + 1) * task : N;
-            int s = axes ? run_range(job, t * task, k1, axes) : -2;
-            if (s) {
-#pragma omp atomic write
-                status = s;
-            }
-        }
-        free(axes);
-    }
+    status = parallel_run(job, (N + TASK - 1) / TASK, batch_task, scratch, NULL, threads);
     Py_END_ALLOW_THREADS
     return status;
 }
@@ -281,11 +269,7 @@ PyObject *py_threads(PyObject *self, PyObject *unused)
 {
     (void)self;
     (void)unused;
-#ifdef _OPENMP
-    return PyLong_FromLong(omp_get_max_threads());
-#else
-    return PyLong_FromLong(1);
-#endif
+    return PyLong_FromLong(kinchain_threads());
 }
 
 PyObject *py_set_threads(PyObject *self, PyObject *arg)
@@ -293,9 +277,7 @@ PyObject *py_set_threads(PyObject *self, PyObject *arg)
     (void)self;
     long n = PyLong_AsLong(arg);
     if (n == -1 && PyErr_Occurred()) return NULL;
-    if (n < 1) return PyErr_Format(PyExc_ValueError, "threads must be >= 1, got %ld", n);
-#ifdef _OPENMP
-    omp_set_num_threads((int)n);
-#endif
+    if (n < 1 || n > 256) return PyErr_Format(PyExc_ValueError, "threads must be >= 1 and <= 256, got %ld", n);
+    kinchain_set_threads((int)n);
     Py_RETURN_NONE;
 }

@@ -16,7 +16,8 @@ static PyMethodDef methods[] = {
      "rigid_defects(T (N, 4, 4)[, tol]) -> (N, 3): rotation defects and max |last row - e4|; "
      "with tol, None if every transform passes"},
     {"threads", py_threads, METH_NOARGS,
-     "threads() -> the number of threads of large batches (OpenMP; OMP_NUM_THREADS sets it)"},
+     "threads() -> the number of threads of large batches (KINCHAIN_NUM_THREADS or "
+     "OMP_NUM_THREADS, else the processors online)"},
     {"set_threads", py_set_threads, METH_O, "set_threads(n): use n threads from now on"},
     {"planar_2r", (PyCFunction)(void (*)(void))py_planar_2r, METH_FASTCALL,
      "planar_2r(x (N,), y (N,), l1, l2) -> (both branches (N, 2, 2), reachable (N,))"},
