@@ -172,7 +172,7 @@ INLINE int fk_lanes(const Chain *ch, const double *q, double *out, int W)
     const double *M = FAST(ch);
     lanes_load(T, M, W);
     for (int i = 0; i < ch->n; i++) {
-        if (lanes_joint(T, ch, i, q + 0, ch->n, W)) return -1;
+        if (lanes_joint(T, ch, i, q, ch->n, W)) return -1;
         lanes_mul(T, M + 12 * (i + 1), W);
     }
     lanes_store(out, 16, T, W);

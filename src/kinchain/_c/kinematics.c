@@ -60,12 +60,13 @@ static int batch_task(const void *arg, ptrdiff_t t, void *axes)
     return run_range(job, t * TASK, k1, axes);
 }
 
-/* All N configurations, on all cores from PARALLEL_MIN on. 0, -1 (non-finite), -2 (memory). */
-static int run(Job *job, Py_ssize_t N)
+/* All job->N configurations, on all cores from PARALLEL_MIN on. 0, -1 (non-finite), -2
+ * (memory). */
+static int run(const Job *job)
 {
+    const Py_ssize_t N = job->N;
     const size_t scratch = sizeof(double) * 6 * LANES * (size_t)job->chain.n;
     const int threads = N >= PARALLEL_MIN ? kinchain_threads() : 1;
-    job->N = N;
     if (threads == 1) { /* no allocation for the usual small robot: single calls stay lean */
         double small[6 * LANES * 8];
         double *axes = scratch <= sizeof small ? small : malloc(scratch);
@@ -117,10 +118,10 @@ static PyObject *evaluate(Job *job, PyArrayObject *Q, const npy_intp *tail, int 
 {
     npy_intp dims[NPY_MAXDIMS];
     int nd = PyArray_NDIM(Q) - 1;
-    Py_ssize_t N = 1;
+    job->N = 1;
     for (int d = 0; d < nd; d++) {
         dims[d] = PyArray_DIM(Q, d);
-        N *= dims[d];
+        job->N *= dims[d];
     }
     job->out_size = 1;
     for (int d = 0; d < ntail; d++) {
@@ -131,7 +132,7 @@ static PyObject *evaluate(Job *job, PyArrayObject *Q, const npy_intp *tail, int 
     if (!out) return NULL;
     job->q = (const double *)PyArray_DATA(Q);
     job->out = (double *)PyArray_DATA((PyArrayObject *)out);
-    int status = run(job, N);
+    int status = run(job);
     if (status) {
         Py_DECREF(out);
         if (status == -2) return PyErr_NoMemory();
