@@ -72,6 +72,49 @@ INLINE void poly_sincos(double x, double *s, double *c)
     *c = ((quadrant + 1u) & 2u) ? -co : co;
 }
 
+/* atan2(y, x), branch-free so that loops over lanes vectorise; the C library's results for
+ * the signs of zero, for x < 0 and for NaN; error within 2 ulp. |a| = min / max of |x|, |y|
+ * in [0, 1] is reduced to |t| <= tan(pi/16) by atan(a) = atan(c) + atan((a - c) / (1 + a c))
+ * with c = 0, tan(pi/8) or 1, then a Taylor polynomial to t^23 (remainder below 1e-18). */
+static const double ATAN_C1 = 0x1.a827999fcef32p-2;     /* tan(pi/8) rounded */
+static const double ATAN_C1_HI = 0x1.921fb54442d18p-2;  /* atan(ATAN_C1) = HI + LO */
+static const double ATAN_C1_LO = 0x1.c398861b78b56p-59;
+static const double PIO4_HI = 0x1.921fb54442d18p-1, PIO4_LO = 0x1.1a62633145c07p-55;
+static const double PIO2_HI = 0x1.921fb54442d18p+0, PIO2_LO = 0x1.1a62633145c07p-54;
+static const double PI_HI = 0x1.921fb54442d18p+1, PI_LO = 0x1.1a62633145c07p-53;
+
+INLINE double poly_atan2(double y, double x)
+{
+    /* every choice below is a select between doubles: loops over lanes then vectorise */
+    const double ax = fabs(x), ay = fabs(y);
+    const double num = ay > ax ? ax : ay, den = ay > ax ? ay : ax;
+    const double a = num / (den > 0.0 ? den : 1.0); /* 0 / 0 -> 0 */
+    const double B2 = 0.6681786379192989, B1 = 0.198912367379658; /* tan(3pi/16), tan(pi/16) */
+    const double c = a > B2 ? 1.0 : a > B1 ? ATAN_C1 : 0.0;
+    const double hi = a > B2 ? PIO4_HI : a > B1 ? ATAN_C1_HI : 0.0;
+    const double lo = a > B2 ? PIO4_LO : a > B1 ? ATAN_C1_LO : 0.0;
+    const double t = (a - c) / (1.0 + a * c);
+    const double z = t * t, z2 = z * z, z4 = z2 * z2, z8 = z4 * z4;
+    const double p01 = -1.0 / 3 + z * (1.0 / 5), p23 = -1.0 / 7 + z * (1.0 / 9);
+    const double p45 = -1.0 / 11 + z * (1.0 / 13), p67 = -1.0 / 15 + z * (1.0 / 17);
+    const double p89 = -1.0 / 19 + z * (1.0 / 21), p10 = -1.0 / 23;
+    const double P = (p01 + z2 * p23) + z4 * (p45 + z2 * p67) + z8 * (p89 + z2 * p10);
+    const double at = hi + (lo + (t + t * z * P)); /* atan(a) in [0, pi/4] */
+    double r = ay > ax ? (PIO2_HI - at) + PIO2_LO : at;
+    const double reflected = (PI_HI - r) + PI_LO; /* x < 0, or x = -0 with y = 0 */
+    r = x < 0.0 ? reflected : r;
+    r = x == 0.0 && y == 0.0 && 1.0 / x < 0.0 ? reflected : r; /* 1 / -0 = -inf */
+    r = y < 0.0 || (y == 0.0 && 1.0 / y < 0.0) ? -r : r;
+    return (x != x || y != y) ? x + y : r;
+}
+
+/* a wrapped into (-pi, pi], for |a| < 3 pi (differences of two angles), branch-free */
+INLINE double wrap_angle(double a)
+{
+    a = a > PI_HI ? a - 2.0 * PI_HI : a;
+    return a <= -PI_HI ? a + 2.0 * PI_HI : a;
+}
+
 /* ------------------------------------------------------------------ lane arithmetic */
 typedef struct {
     const double *p; /* params */

@@ -1,29 +1,11 @@
 /* Closed-form IK of the seed documents, every branch, over batches (kinchain.ik.analytic
  * validates the input and explains unreachable targets; the formulas are in its docstrings).
- * Unreachable targets give NaN joints and ok = False. */
+ * Unreachable targets give NaN joints and ok = False. The targets are taken LANES at a time,
+ * with the branch-free atan2, sin and cos of chain.h, so that the loops vectorise. */
 #include "kinchain.h"
 
 #define SLACK 1e-12      /* relative slack on the workspace boundary (rounding of the inputs) */
 #define SINGULAR 1e-13   /* |sin theta| below which ZYZ Euler angles are singular */
-#define PI 3.14159265358979323846
-
-/* numpy's remainder (floored modulo, the sign of the divisor) */
-static inline double floor_mod(double a, double b)
-{
-    double m = fmod(a, b);
-    if (m != 0.0) {
-        if ((b < 0.0) != (m < 0.0)) m += b;
-    } else {
-        m = copysign(0.0, b);
-    }
-    return m;
-}
-
-/* the angle a wrapped into (-pi, pi] (unchanged if it is there already) */
-static inline double wrap(double a)
-{
-    return a > -PI && a <= PI ? a : PI - floor_mod(PI - a, 2.0 * PI);
-}
 
 /* numpy's maximum(x, 0): NaN stays NaN */
 static inline double nonnegative(double x) { return x < 0.0 ? 0.0 : x; }
@@ -60,6 +42,50 @@ static int new_branches(npy_intp N, int dof, PyObject **sols, PyObject **ok)
     return -1;
 }
 
+/* W targets of planar_2r into out (W, 2, 2) and reach (W,). */
+INLINE void planar_lanes(const double *restrict x, const double *restrict y, double l1,
+                         double l2, int W, double *restrict out, npy_bool *restrict reach)
+{
+    double t2[LANES], t1[2][LANES], ok[LANES];
+    for (int b = 0; b < W; b++) {
+        const double c2 = (x[b] * x[b] + y[b] * y[b] - l1 * l1 - l2 * l2) / (2 * l1 * l2);
+        ok[b] = fabs(c2) <= 1 + SLACK ? 1.0 : 0.0;
+        /* theta2 = acos(c), so cos theta2 = c and sin theta2 = sqrt((1 - c)(1 + c)) >= 0 */
+        const double cs = ok[b] != 0.0 ? (c2 < -1.0 ? -1.0 : c2 > 1.0 ? 1.0 : c2) : NAN;
+        const double s = sqrt((1.0 - cs) * (1.0 + cs));
+        t2[b] = poly_atan2(s, cs);
+        const double base = poly_atan2(y[b], x[b]);
+        t1[0][b] = wrap_angle(base - poly_atan2(l2 * s, l1 + l2 * cs));
+        t1[1][b] = wrap_angle(base - poly_atan2(-(l2 * s), l1 + l2 * cs));
+    }
+    for (int b = 0; b < W; b++) {
+        reach[b] = ok[b] != 0.0;
+        out[4 * b] = t1[0][b];
+        out[4 * b + 1] = t2[b];
+        out[4 * b + 2] = t1[1][b];
+        out[4 * b + 3] = -t2[b];
+    }
+}
+
+/* Full groups of LANES with a literal width (so that they vectorise), then the rest. */
+#define BY_LANES(N, CALL)                                                                    \
+    for (npy_intp k = 0; k < (N); k += LANES) {                                              \
+        const int W = (N) - k >= LANES ? LANES : (int)((N) - k);                             \
+        if (W == LANES) {                                                                    \
+            CALL(LANES);                                                                     \
+        } else {                                                                             \
+            CALL(W);                                                                         \
+        }                                                                                    \
+    }
+
+CLONES static void planar_all(const double *x, const double *y, double l1, double l2,
+                              npy_intp N, double *out, npy_bool *reach)
+{
+#define PLANAR(W) planar_lanes(x + k, y + k, l1, l2, W, out + 4 * k, reach + k)
+    BY_LANES(N, PLANAR)
+#undef PLANAR
+}
+
 /* planar_2r(x (N,), y (N,), l1, l2) -> (sols (N, 2, 2), ok (N,)) */
 PyObject *py_planar_2r(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
 {
@@ -73,18 +99,48 @@ PyObject *py_planar_2r(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
     if (new_branches(N, 2, &sols, &ok)) return NULL;
     double *out = PyArray_DATA((PyArrayObject *)sols);
     npy_bool *reach = PyArray_DATA((PyArrayObject *)ok);
-    for (npy_intp k = 0; k < N; k++, out += 4) {
-        const double c2 = (x[k] * x[k] + y[k] * y[k] - l1 * l1 - l2 * l2) / (2 * l1 * l2);
-        reach[k] = fabs(c2) <= 1 + SLACK;
-        const double t2 = reach[k] ? acos(c2 < -1.0 ? -1.0 : c2 > 1.0 ? 1.0 : c2) : NAN;
-        const double base = atan2(y[k], x[k]);
-        for (int b = 0; b < 2; b++) {
-            const double t = b ? -t2 : t2;
-            out[2 * b] = wrap(base - atan2(l2 * sin(t), l1 + l2 * cos(t)));
-            out[2 * b + 1] = t;
+    planar_all(x, y, l1, l2, N, out, reach);
+    return Py_BuildValue("(NN)", sols, ok);
+}
+
+/* W targets of quadruped_leg into out (W, 2, 3) and reach (W,). */
+INLINE void leg_lanes(const double *restrict p, double l1, double l2, double l3, double hip,
+                      int W, double *restrict out, npy_bool *restrict reach)
+{
+    double t1[LANES], t2[2][LANES], t3[2][LANES], ok[LANES], f[3][LANES];
+    for (int b = 0; b < W; b++) /* the lecture's (x4, y4, z4) = -p, lane-major */
+        for (int j = 0; j < 3; j++) f[j][b] = -p[3 * b + j];
+    for (int b = 0; b < W; b++) {
+        const double x = f[0][b], y = f[1][b], z = f[2][b];
+        const double rho2 = x * x + y * y - l1 * l1;
+        const double D0 = (x * x + y * y + z * z - l1 * l1 - l2 * l2 - l3 * l3) / (2 * l2 * l3);
+        ok[b] = rho2 >= -SLACK * l1 * l1 && fabs(D0) <= 1 + SLACK ? 1.0 : 0.0;
+        const double D = ok[b] != 0.0 ? D0 : NAN;
+        const double rho = hip * sqrt(nonnegative(rho2));
+        const double s3 = sqrt(nonnegative(1 - D * D)); /* theta3 = atan2(+-s3, D) */
+        t1[b] = wrap_angle(-poly_atan2(-y, x) - poly_atan2(rho, -l1));
+        const double lean = poly_atan2(z, rho);
+        t3[0][b] = poly_atan2(s3, D);
+        t3[1][b] = poly_atan2(-s3, D);
+        t2[0][b] = wrap_angle(lean - poly_atan2(l3 * s3, l2 + l3 * D));
+        t2[1][b] = wrap_angle(lean - poly_atan2(-(l3 * s3), l2 + l3 * D));
+    }
+    for (int b = 0; b < W; b++) {
+        reach[b] = ok[b] != 0.0;
+        for (int k = 0; k < 2; k++) {
+            out[6 * b + 3 * k] = t1[b];
+            out[6 * b + 3 * k + 1] = t2[k][b];
+            out[6 * b + 3 * k + 2] = t3[k][b];
         }
     }
-    return Py_BuildValue("(NN)", sols, ok);
+}
+
+CLONES static void leg_all(const double *p, double l1, double l2, double l3, double hip,
+                           npy_intp N, double *out, npy_bool *reach)
+{
+#define LEG(W) leg_lanes(p + 3 * k, l1, l2, l3, hip, W, out + 6 * k, reach + k)
+    BY_LANES(N, LEG)
+#undef LEG
 }
 
 /* quadruped_leg(p (N, 3), l1, l2, l3, hip) -> (sols (N, 2, 3), ok (N,)) */
@@ -101,24 +157,49 @@ PyObject *py_quadruped_leg(PyObject *self, PyObject *const *args, Py_ssize_t nar
     if (new_branches(N, 3, &sols, &ok)) return NULL;
     double *out = PyArray_DATA((PyArrayObject *)sols);
     npy_bool *reach = PyArray_DATA((PyArrayObject *)ok);
-    for (npy_intp k = 0; k < N; k++, p += 3, out += 6) {
-        const double x = -p[0], y = -p[1], z = -p[2]; /* the lecture's (x4, y4, z4) */
-        const double rho2 = x * x + y * y - l1 * l1;
-        double D = (x * x + y * y + z * z - l1 * l1 - l2 * l2 - l3 * l3) / (2 * l2 * l3);
-        reach[k] = rho2 >= -SLACK * l1 * l1 && fabs(D) <= 1 + SLACK;
-        if (!reach[k]) D = NAN;
-        const double rho = hip * sqrt(nonnegative(rho2));
-        const double s3 = sqrt(nonnegative(1 - D * D));
-        const double t1 = wrap(-atan2(-y, x) - atan2(rho, -l1));
-        const double lean = atan2(z, rho);
-        for (int b = 0; b < 2; b++) {
-            const double t3 = atan2(b ? -s3 : s3, D);
-            out[3 * b] = t1;
-            out[3 * b + 1] = wrap(lean - atan2(l3 * sin(t3), l2 + l3 * cos(t3)));
-            out[3 * b + 2] = t3;
-        }
-    }
+    leg_all(p, l1, l2, l3, hip, N, out, reach);
     return Py_BuildValue("(NN)", sols, ok);
+}
+
+/* W matrices of euler_zyz into out (W, 2, 3). */
+INLINE void euler_lanes(const double *R, int W, double *out)
+{
+    double phi[LANES], theta[LANES], psi[LANES], phi1[LANES], theta1[LANES], psi1[LANES];
+    double m[9][LANES]; /* lane-major copy: the compute loop below reads with unit stride */
+    for (int b = 0; b < W; b++)
+        for (int j = 0; j < 9; j++) m[j][b] = R[9 * b + j];
+    for (int b = 0; b < W; b++) {
+        const double r11 = m[0][b], r12 = m[1][b], r13 = m[2][b], r21 = m[3][b], r22 = m[4][b];
+        const double r23 = m[5][b], r31 = m[6][b], r32 = m[7][b], r33 = m[8][b];
+        const double s = sqrt(0.5 * (r13 * r13 + r23 * r23 + r31 * r31 + r32 * r32));
+        const double total = poly_atan2(r21 - r12, r11 + r22); /* phi + psi */
+        const double diff = poly_atan2(-(r12 + r21), r22 - r11); /* phi - psi */
+        const int upper = r33 >= 0.0, singular = s < SINGULAR;
+        const double ph = poly_atan2(r23, r13);
+        phi[b] = singular ? (upper ? total : diff) : ph;
+        theta[b] = singular ? (upper ? 0.0 : PI_HI) : poly_atan2(s, r33);
+        psi[b] = singular ? 0.0 : wrap_angle(upper ? total - ph : ph - diff);
+        /* the second branch, equal to the first at the singularity */
+        phi1[b] = singular ? phi[b] : wrap_angle(phi[b] + PI_HI);
+        theta1[b] = singular ? theta[b] : -theta[b];
+        psi1[b] = singular ? psi[b] : wrap_angle(psi[b] + PI_HI);
+    }
+    for (int b = 0; b < W; b++) {
+        double *o = out + 6 * b;
+        o[0] = phi[b];
+        o[1] = theta[b];
+        o[2] = psi[b];
+        o[3] = phi1[b];
+        o[4] = theta1[b];
+        o[5] = psi1[b];
+    }
+}
+
+CLONES static void euler_all(const double *R, npy_intp N, double *out)
+{
+#define EULER(W) euler_lanes(R + 9 * k, W, out + 6 * k)
+    BY_LANES(N, EULER)
+#undef EULER
 }
 
 /* euler_zyz(R (N, 3, 3)) -> (N, 2, 3): both ZYZ solutions (phi, theta, psi), see
@@ -133,35 +214,6 @@ PyObject *py_euler_zyz(PyObject *self, PyObject *arg)
     PyObject *sols = PyArray_SimpleNew(3, dims, NPY_DOUBLE);
     if (!sols) return NULL;
     double *out = PyArray_DATA((PyArrayObject *)sols);
-    for (npy_intp k = 0; k < N; k++, R += 9, out += 6) {
-        const double r11 = R[0], r12 = R[1], r13 = R[2], r21 = R[3], r22 = R[4], r23 = R[5];
-        const double r31 = R[6], r32 = R[7], r33 = R[8];
-        const double s = sqrt(0.5 * (r13 * r13 + r23 * r23 + r31 * r31 + r32 * r32));
-        const double total = atan2(r21 - r12, r11 + r22); /* phi + psi */
-        const double diff = atan2(-(r12 + r21), r22 - r11); /* phi - psi */
-        const int upper = r33 >= 0.0;
-        double phi, theta, psi;
-        if (s < SINGULAR) {
-            theta = upper ? 0.0 : PI;
-            phi = upper ? total : diff;
-            psi = 0.0;
-        } else {
-            theta = atan2(s, r33);
-            phi = atan2(r23, r13);
-            psi = wrap(upper ? total - phi : phi - diff);
-        }
-        out[0] = phi;
-        out[1] = theta;
-        out[2] = psi;
-        if (s < SINGULAR) { /* both branches equal */
-            out[3] = phi;
-            out[4] = theta;
-            out[5] = psi;
-        } else {
-            out[3] = wrap(phi + PI);
-            out[4] = -theta;
-            out[5] = wrap(psi + PI);
-        }
-    }
+    euler_all(R, N, out);
     return sols;
 }
