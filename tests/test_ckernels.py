@@ -152,3 +152,22 @@ def test_concurrent_python_threads_get_the_same_answers():
         results = list(pool.map(lambda _: robot.fk(Q), range(8)))
     for T in results:
         np.testing.assert_array_equal(T, reference)
+
+
+def test_the_atan2_of_the_closed_forms_is_within_two_ulp_of_numpy():
+    """phi = atan2(r23, r13) and theta = atan2(s, r33) of the ZYZ wrist, against np.arctan2 on
+    the same arguments: random rotations, and axis permutations whose entries are +-0 and +-1
+    (the signed-zero and x < 0 cases of atan2)."""
+    rng = np.random.default_rng(21)
+    R = kinchain.rotations.matrix_from_rotvec(rng.normal(size=(20_000, 3)) * 2.0)
+    perms = [np.eye(3)[list(p)] * s for p in ([0, 1, 2], [1, 2, 0], [2, 0, 1]) for s in (1, -1)]
+    flips = [np.diag(d) for d in ([1, -1, -1], [-1, 1, -1], [-1, -1, 1], [1, 1, 1])]
+    R = np.concatenate([R, [f @ p for p in perms for f in flips]])
+    R = R[np.linalg.det(R) > 0]
+    zyz = kinchain.rotations.euler_zyz_from_matrix(R)
+    r13, r23, r33 = R[:, 0, 2], R[:, 1, 2], R[:, 2, 2]
+    s = np.sqrt(0.5 * (r13**2 + r23**2 + R[:, 2, 0] ** 2 + R[:, 2, 1] ** 2))
+    regular = s >= 1e-13
+    for got, want in ((zyz[regular, 0, 0], np.arctan2(r23, r13)[regular]),
+                      (zyz[regular, 0, 1], np.arctan2(s, r33)[regular])):  # fmt: skip
+        np.testing.assert_array_less(np.abs(got - want), 2.0001 * np.spacing(np.abs(want)) + 1e-300)
