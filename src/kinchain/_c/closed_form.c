@@ -1,7 +1,8 @@
 /* Closed-form IK of the seed documents, every branch, over batches (kinchain.ik.analytic
  * validates the input and explains unreachable targets; the formulas are in its docstrings).
  * Unreachable targets give NaN joints and ok = False. The targets are taken LANES at a time,
- * with the branch-free atan2, sin and cos of chain.h, so that the loops vectorise. */
+ * with the branch-free atan2 of chain.h, so that the loops vectorise; the sine and cosine of
+ * the elbow (knee) angle come from its cosine, clamped to [-1, 1] within the slack. */
 #include "kinchain.h"
 
 #define SLACK 1e-12      /* relative slack on the workspace boundary (rounding of the inputs) */
@@ -115,9 +116,9 @@ INLINE void leg_lanes(const double *restrict p, double l1, double l2, double l3,
         const double rho2 = x * x + y * y - l1 * l1;
         const double D0 = (x * x + y * y + z * z - l1 * l1 - l2 * l2 - l3 * l3) / (2 * l2 * l3);
         ok[b] = rho2 >= -SLACK * l1 * l1 && fabs(D0) <= 1 + SLACK ? 1.0 : 0.0;
-        const double D = ok[b] != 0.0 ? D0 : NAN;
+        const double D = ok[b] != 0.0 ? (D0 < -1.0 ? -1.0 : D0 > 1.0 ? 1.0 : D0) : NAN;
         const double rho = hip * sqrt(nonnegative(rho2));
-        const double s3 = sqrt(nonnegative(1 - D * D)); /* theta3 = atan2(+-s3, D) */
+        const double s3 = sqrt((1.0 - D) * (1.0 + D)); /* theta3 = atan2(+-s3, D) */
         t1[b] = wrap_angle(-poly_atan2(-y, x) - poly_atan2(rho, -l1));
         const double lean = poly_atan2(z, rho);
         t3[0][b] = poly_atan2(s3, D);
