@@ -4,7 +4,7 @@ A chain of ``n`` joints is ``T_0_n(q) = base @ prod_i (pre_i @ J_i(q_i + offset_
 where ``J_i`` is a rotation about (revolute) or a translation along (prismatic) the local z
 axis and ``pre_i``, ``post_i`` are constant transforms. Standard DH, modified DH and URDF are
 all written in this form by the builders below, and :func:`pack` lays it out for the compiled
-kernels (:mod:`kinchain._ckernels`; the IK loop's own copy in :mod:`kinchain.ik._chain`).
+kernels (:mod:`kinchain._ckernels`, sources in ``src/kinchain/_c``), FK and IK alike.
 """
 
 from __future__ import annotations

@@ -32,7 +32,7 @@ enum Status { CONVERGED, BUDGET, STALLED, AT_LIMIT, UNREACHABLE, TIMEOUT }; /* i
 #define LAMBDA_MIN 1e-12
 #define LAMBDA_FLOOR 0.1 /* lowest multiplier of the damping E + LAMBDA_MIN (measured best) */
 #define PINV_MU 1e-12
-#define IK_PARALLEL_MIN 8 /* targets: ~80 us of work, threads cost ~20 us */
+#define IK_PARALLEL_MIN 8 /* targets: ~80 us of work; waking the helpers costs 20-100 us */
 
 typedef struct {
     int method;

@@ -13,7 +13,7 @@
 #include "chain.h"
 #include "parallel.h"
 
-#define PARALLEL_MIN 2048 /* configurations: ~80 us of FK on one core, threads cost ~20 us */
+#define PARALLEL_MIN 2048 /* configurations: ~80 us of FK on one core; waking the helpers: 20-100 us */
 #define TASK 256          /* configurations per work item */
 
 /* ------------------------------------------------------------------ batch drivers */
