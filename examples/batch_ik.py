@@ -85,7 +85,7 @@ def main() -> None:
     # ---- picture: the status of every target, and the iterations of the solved ones
     fig = Figure(figsize=(15, 5.8), layout="constrained")
     extent = (xs[0] - 0.05, xs[-1] + 0.05, xs[0] - 0.05, xs[-1] + 0.05)
-    colours = ["tab:green", "tab:orange", "tab:red", "tab:purple", "0.3", "0.6"]
+    colours = ["tab:green", "tab:orange", "tab:red", "tab:purple", "0.3", "0.6", "0.8", "tab:brown"]
     cmap = ListedColormap(colours[: len(MESSAGES)])
     for k, (r, name) in enumerate(((res, "pose, flange down"), (res_p, "position only"))):
         ax = fig.add_subplot(1, 3, k + 1)

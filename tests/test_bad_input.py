@@ -352,8 +352,6 @@ NUMERIC_ONLY = [
     ("restarts 1.5", {"restarts": 1.5}, r"restarts must be an integer .*got float 1\.5"),
     ("restarts nan", {"restarts": np.nan}, r"restarts must be an integer .*got float nan"),
     ("restarts bool", {"restarts": True}, r"restarts must be an integer .*got bool True"),
-    ("step 0", {"step": 0}, r"step must be a positive number"),
-    ("step nan", {"step": np.nan}, r"step must be a positive number"),
     ("posture shape", {"posture": np.zeros(6)}, r"posture must have shape \(\.\.\., 7\)"),
     ("posture batch", {"posture": np.zeros((2, 7))}, r"posture must be one configuration of sh"),
     ("posture nan", {"posture": with_nan(7, 3)}, r"posture must be finite, got nan at index"),
@@ -390,6 +388,23 @@ DECOUPLED_ONLY = [
 @pytest.mark.parametrize("method", ["auto", "dls", "pinv", "transpose"])
 def test_bad_numerical_ik_options(method, label, kw, match):
     raises(InputError, match, MINI.ik, HOME_POSE, method=method, **kw)
+
+
+PINV_ONLY = [
+    ("step 0", {"step": 0}, r"step must be a positive number"),
+    ("step nan", {"step": np.nan}, r"step must be a positive number"),
+]
+
+
+@pytest.mark.parametrize("label, kw, match", PINV_ONLY, ids=[c[0] for c in PINV_ONLY])
+def test_bad_pinv_step(label, kw, match):
+    raises(InputError, match, MINI.ik, HOME_POSE, method="pinv", **kw)
+
+
+@pytest.mark.parametrize("method", ["auto", "dls", "transpose"])
+def test_step_is_an_option_of_pinv_only(method):
+    raises(InputError, r"unknown IK option\(s\) \['step'\]", MINI.ik, HOME_POSE, method=method,
+           step=0.5)  # fmt: skip
 
 
 @pytest.mark.parametrize("label, kw, match", BAD_OPTIONS + DECOUPLED_ONLY,
@@ -1045,10 +1060,10 @@ BAD_CLI = [
     ("ik q0 nan", ["ik", "minibot7r", *POS, "--q0", *["0"] * 6, "nan"], r"--q0 must be finite"),
     ("ik method", ["ik", "planar2r", *POS, "--method", "newton"], r"argument --method: invalid "
      r"choice: 'newton'"),
-    ("ik decoupled planar", ["ik", "planar2r", *POS, "--method", "decoupled"], r"no spherical "
-     r"wrist"),
+    ("ik decoupled planar", ["ik", "planar2r", *POS, "--method", "decoupled"], r"method "
+     r"'decoupled' needs full poses"),
     ("ik analytic minibot", ["ik", "minibot7r", *POS, "--method", "analytic"], r"has no "
-     r"closed-form IK; closed forms exist for planar2r and quadruped_leg"),
+     r"closed-form IK: it has 7 joints \(RRRRRRR\).*Closed forms exist for: planar 2R"),
     ("ik all dls", ["ik", "planar2r", *POS, "--method", "dls", "--all"], r"--all lists the "
      r"closed-form branches: use it with --method analytic"),
     ("show no robot", ["show"], r"the following arguments are required: robot"),

@@ -329,7 +329,7 @@ def test_error_unknown_robot_lists_builtins(capsys):
         (["ik", "minibot7r", "--position", "0.3", "0", "-0.8", "--q0", "0", "0"], "--q0"),
         (["ik", "minibot7r", "--position", "0", "0", "-1", "--matrix", *"120010001"], "matrix"),
         (["ik", "minibot7r", "--position", "0", "0", "-1", "--quaternion", *"0000"], "norm 0"),
-        (["ik", "planar2r", "--position", "0.5", "0", "0", "--method", "decoupled"], "wrist"),
+        (["ik", "planar2r", "--position", "0.5", "0", "0", "--method", "decoupled"], "full poses"),
         (["ik", "minibot7r", "--position", "0.5", "0", "0", "--method", "analytic"], "closed"),
         (["ik", "planar2r", "--position", "0.5", "0", "0", "--method", "dls", "--all"], "--all"),
         (["ik", "planar2r", "--position", "0.5", "0", "0", "--method", "nope"], "invalid choice"),

@@ -17,7 +17,8 @@ import pytest
 import kinchain
 from conftest import independent_fk, numeric_jacobian, pose_errors, random_q
 from kinchain import rotations as rot
-from kinchain.ik import solve as ik_solve
+from kinchain.ik import numeric, registry
+from kinchain.ik.request import ALL_AXES, IKRequest
 
 MINI = kinchain.load("minibot7r")
 P2R = kinchain.load("planar2r")
@@ -389,7 +390,9 @@ def test_targets_too_far_to_square_are_refused(x):
 def test_solver_kernel_never_reports_success_when_the_residual_overflows(method):
     T = np.eye(4)
     T[:3, 3] = [1e200, 0.0, 0.0]  # bypasses Robot.ik's guard
-    res = ik_solve.solve(MINI, T, method=method, restarts=0)
+    opts = registry.get(method).options(restarts=0)
+    req = IKRequest(T[None], ALL_AXES, MINI.home[None], (), False, opts)
+    res = numeric.solve(MINI.chain, req)
     assert not res.success
     assert MINI.within_limits(res.q)
 

@@ -136,9 +136,3 @@ def test_analytic_ik_with_every_branch_outside_the_limits_says_so():
     assert not res.success
     assert res.message == "stalled at a joint limit"
     assert robot.within_limits(res.q)
-
-
-def test_closed_form_refuses_a_changed_geometry():
-    robot = kinchain.load("planar2r").with_tool(kinchain.transforms.trans(0.1))
-    with pytest.raises(kinchain.InputError, match="needs the built-in planar2r geometry"):
-        robot.ik([0.5, 0.1, 0.0], method="analytic")

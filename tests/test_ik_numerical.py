@@ -208,7 +208,10 @@ def test_time_budget_is_respected_on_a_batch_of_hopeless_targets():
     check(robot, res, targets)  # whatever it claims is true
     unsolved = ~np.asarray(res.success)
     assert unsolved.any()
-    assert "time budget exhausted" in set(res.message[unsolved])
+    # hopeless targets stop at the deadline or, after 200 restarts without progress, say so
+    stops = {"time budget exhausted", "restarts made no progress: the target is likely out of "
+             "reach of the chain within its joint limits"}  # fmt: skip
+    assert set(res.message[unsolved]) <= stops
 
 
 def test_time_budget_leaves_easy_targets_solved():

@@ -94,7 +94,7 @@ def chain_and_q(draw, min_joints: int = 1, max_joints: int = 8, batch: int = 4):
     robot, base = draw(chains(min_joints, max_joints))
     ref = SimpleNamespace(dh=robot.dh, convention=robot.convention, base=base, tool=robot.tool)
     u = draw(hnp.arrays(float, (batch, robot.dof), elements=unit(0.0, 1.0)))
-    return robot, ref, robot.lower + u * (robot.upper - robot.lower)
+    return robot, ref, np.minimum(robot.lower + u * (robot.upper - robot.lower), robot.upper)
 
 
 # ------------------------------------------------------------------ forward kinematics

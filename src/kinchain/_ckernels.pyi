@@ -29,16 +29,33 @@ def quadruped_leg(
 def euler_zyz(R: np.ndarray, /) -> np.ndarray: ...
 def ik_solve(
     params: np.ndarray,
+    box: np.ndarray,
+    reach: np.ndarray,
     targets: np.ndarray,
     weights: np.ndarray,
-    lower: np.ndarray,
-    upper: np.ndarray,
-    slo: np.ndarray,
-    shi: np.ndarray,
     q0s: np.ndarray,
     opts: np.ndarray,
-    seed: int,
     posture: np.ndarray,
+    seed: int,
+    first: int,
+    last: int,
     deadline: float,
+    cancel: np.ndarray,
     /,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]: ...
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]: ...
+def ik_targets(T: np.ndarray, tol: float, max_abs: float, /) -> np.ndarray | None: ...
+
+NJ: int
+IK_DLS: int
+IK_PINV: int
+IK_TRANSPOSE: int
+IK_N_OPTS: int
+IK_N_STATUS: int
+IK_CONVERGED: int
+IK_BUDGET: int
+IK_STALLED: int
+IK_AT_LIMIT: int
+IK_UNREACHABLE: int
+IK_TIMEOUT: int
+IK_NOT_ATTEMPTED: int
+IK_NO_PROGRESS: int

@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._ckernels import rigid_defects
+from ._backend import rigid_defects
 from .errors import InputError
 
 NUMERIC_KINDS = "fiub"  # float, signed and unsigned int, bool: converted to float64 exactly

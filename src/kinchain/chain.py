@@ -10,16 +10,17 @@ kernels (:mod:`kinchain._ckernels`, sources in ``src/kinchain/_c``), FK and IK a
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
 
+from . import _backend as B
 from . import transforms as tf
 
 JointKind = Literal["revolute", "prismatic"]
 KIND_CODE = {"revolute": 0.0, "prismatic": 1.0}
-NJ = 26  # numbers per joint in the packed chain (see pack)
+NJ = B.NJ  # numbers per joint in the packed chain (see pack), as the kernels read it
 
 
 @dataclass(frozen=True)
@@ -140,3 +141,53 @@ def pack(base: np.ndarray, joints: Sequence[Joint], tool: np.ndarray) -> np.ndar
     params[fast + 12 * n :] = prev[:3].ravel()
     params.setflags(write=False)
     return params
+
+
+def _readonly(a: Sequence[float] | np.ndarray, dtype: type = np.float64) -> np.ndarray:
+    arr: np.ndarray = np.array(a, dtype=dtype)
+    arr.setflags(write=False)
+    return arr
+
+
+@dataclass(frozen=True, eq=False)
+class Chain:
+    """A compiled chain: what the kernels and the IK solvers need, nothing of how the robot
+    was described. Built from checked joints and transforms (:class:`kinchain.Robot` builds
+    one); it trusts them. Equal by identity, so caches may key on it.
+
+    ``params`` is the packed vector of :func:`pack`; ``lower``, ``upper``, ``home`` are
+    ``(n,)`` (rad or m) and ``revolute`` ``(n,)`` bool, all read-only.
+    """
+
+    name: str
+    joints: tuple[Joint, ...]
+    base: np.ndarray
+    tool: np.ndarray
+    params: np.ndarray = field(init=False, repr=False)
+    lower: np.ndarray = field(init=False, repr=False)
+    upper: np.ndarray = field(init=False, repr=False)
+    home: np.ndarray = field(init=False, repr=False)
+    revolute: np.ndarray = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        init = object.__setattr__
+        init(self, "params", pack(self.base, self.joints, self.tool))
+        for key in ("lower", "upper", "home"):
+            init(self, key, _readonly([getattr(j, key) for j in self.joints]))
+        init(self, "revolute", _readonly([j.kind == "revolute" for j in self.joints], bool))
+
+    @property
+    def dof(self) -> int:
+        return len(self.joints)
+
+    def fk(self, q: np.ndarray) -> np.ndarray:
+        """``T_base_ee`` ``(..., 4, 4)`` of finite C-contiguous float64 joints ``(..., n)``."""
+        out = B.fk(self.params, q)
+        assert out is not None, "Chain.fk takes finite C-contiguous float64 joints"
+        return out
+
+    def frames(self, q: np.ndarray) -> np.ndarray:
+        """Frames ``(..., n + 1, 4, 4)`` of finite C-contiguous float64 joints ``(..., n)``."""
+        out = B.frames(self.params, q)
+        assert out is not None, "Chain.frames takes finite C-contiguous float64 joints"
+        return out

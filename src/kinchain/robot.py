@@ -9,7 +9,6 @@ equals ``fk(q)``. All quantities are SI: metres and radians.
 from __future__ import annotations
 
 import dataclasses
-import functools
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Literal, cast
@@ -17,19 +16,14 @@ from typing import TYPE_CHECKING, Any, Literal, cast
 import numpy as np
 from numpy.typing import ArrayLike
 
-from . import _ckernels as C
+from . import _backend as C
 from . import _validate as V
-from .chain import DHRow, Joint, pack
+from .chain import Chain, DHRow, Joint
 from .errors import InputError
+from .ik import registry, request
 
 if TYPE_CHECKING:
     from .ik.result import IKResult
-
-
-def _readonly(a: ArrayLike) -> np.ndarray:
-    arr = np.array(a, dtype=np.float64)
-    arr.setflags(write=False)
-    return arr
 
 
 @dataclass(frozen=True, eq=False)
@@ -46,8 +40,8 @@ class Robot:
     source: str = ""
     convention: str = ""
     dh: tuple[DHRow, ...] | None = None
+    chain: Chain = field(init=False, repr=False)
     _params: np.ndarray = field(init=False, repr=False)
-    _limits_home: tuple[np.ndarray, np.ndarray, np.ndarray] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         for key in ("name", "description", "source", "convention"):
@@ -68,13 +62,16 @@ class Robot:
                     f"robot {self.name!r}, joint {j.name!r}: need lower <= home <= upper, "
                     f"got lower={j.lower}, home={j.home}, upper={j.upper}"
                 )
-        object.__setattr__(self, "base", _readonly(V.transform(self.base, "base")))
-        object.__setattr__(self, "tool", _readonly(V.transform(self.tool, "tool")))
-        object.__setattr__(self, "_params", pack(self.base, self.joints, self.tool))
-        lower, upper, home = (
-            _readonly([getattr(j, key) for j in self.joints]) for key in ("lower", "upper", "home")
+        base, tool = (
+            V.transform(T, what) for T, what in ((self.base, "base"), (self.tool, "tool"))
         )
-        object.__setattr__(self, "_limits_home", (lower, upper, home))
+        base.setflags(write=False)
+        tool.setflags(write=False)
+        chain = Chain(self.name, tuple(self.joints), base, tool)
+        object.__setattr__(self, "base", base)
+        object.__setattr__(self, "tool", tool)
+        object.__setattr__(self, "chain", chain)
+        object.__setattr__(self, "_params", chain.params)
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -172,17 +169,17 @@ class Robot:
     @property
     def lower(self) -> np.ndarray:
         """Lower joint limits ``(dof,)`` (rad or m), read-only."""
-        return self._limits_home[0]
+        return self.chain.lower
 
     @property
     def upper(self) -> np.ndarray:
         """Upper joint limits ``(dof,)`` (rad or m), read-only."""
-        return self._limits_home[1]
+        return self.chain.upper
 
     @property
     def home(self) -> np.ndarray:
         """Home configuration ``(dof,)`` (rad or m), read-only."""
-        return self._limits_home[2]
+        return self.chain.home
 
     def within_limits(self, q: ArrayLike, tol: float = 0.0) -> np.ndarray:
         """Boolean ``(...)``: all joints of ``q`` ``(..., dof)`` in [lower - tol, upper + tol]."""
@@ -266,38 +263,30 @@ class Robot:
     ) -> IKResult:
         """Inverse kinematics: joint values reaching ``target``, within the joint limits.
 
-        ``target``: a pose ``(..., 4, 4)`` or a position ``(..., 3)``; ``weights=(6,)``
-        scales the residual [x, y, z, rx, ry, rz] (0 frees an axis). ``method``:
+        ``target``: a pose ``(..., 4, 4)`` or a position ``(..., 3)``; ``weights=(6,)`` or
+        ``(..., 6)`` scales the residual [x, y, z, rx, ry, rz] (0 frees an axis). ``q0``
+        ``(dof,)`` or ``(..., dof)``: the starting point (default: home). ``method`` names a
+        registered solver (``kinchain.ik.methods()``; ``kinchain ik --help`` lists them):
 
-        - ``"auto"`` (default): damped least squares with random restarts within the limits
-          until the tolerances are met or the budget is spent (reproducible with ``seed``);
+        - ``"auto"`` (default): damped least squares with seeded restarts within the limits
+          until the tolerances are met or the budget is spent;
         - ``"dls"``, ``"pinv"``, ``"transpose"``: the report's clamped iteration (eq. 5) with
           M the damped, the plain pseudo-inverse (``step`` = the lecture's eta) or the
           transpose with Buss's step, fully coupled (report IV-B), one start unless
           ``restarts`` is given;
         - ``"decoupled"``: report IV-A (wrist center, then the spherical wrist in closed form);
-        - ``"analytic"``: closed form (planar2r, quadruped_leg), every branch in ``.solutions``.
+        - ``"analytic"``: the closed form of the chain's geometry (a planar 2R arm, a 3-joint
+          leg, a spherical wrist), every branch in ``.solutions``.
 
-        Options: ``tol_position`` (1e-6 m), ``tol_rotation`` (1e-6 rad, full angle),
-        ``max_iter``, ``restarts``, ``seed``, ``posture`` (redundant arms: preferred joints,
+        Options (each method takes its own; an unknown one is an error naming those it
+        takes): ``tol_position`` (1e-6 m), ``tol_rotation`` (1e-6 rad, full angle),
+        ``max_iter``, ``restarts``, ``seed``, ``timeout`` (s), ``posture`` (preferred joints,
         reached in the null space without degrading the target) and ``posture_gain``.
-        An unreachable target gives ``success=False`` and says why in ``.message``.
+        The input is checked once here; an unreachable target gives ``success=False`` and
+        says why in ``.message``.
         """
-        closed_form, decoupled, solve = _ik_modules()
-        if not isinstance(method, str) or method not in solve.METHODS:
-            raise InputError(f"unknown IK method {method!r}; choose one of {list(solve.METHODS)}")
-        if method == "analytic":
-            func: Any = closed_form.solve_analytic
-        elif method == "decoupled":
-            func = decoupled.solve_decoupled
-        else:
-            func = solve.solve
-        target, q0, options = _check_ik(self, method, func, target, q0, options)
-        if method == "analytic":
-            return closed_form.solve_analytic(self, target, q0, **options)
-        if method == "decoupled":
-            return decoupled.solve_decoupled(self, target, q0, **options)
-        return solve.solve(self, target, q0, method=method, **options)
+        solver = registry.get(method)
+        return solver.solve(self.chain, request.make(self.chain, solver, target, q0, options))
 
     def __repr__(self) -> str:
         kinds = "".join("R" if k == "revolute" else "P" for k in self.joint_kinds)
@@ -355,122 +344,3 @@ def _check_rows(rows: Any) -> tuple[DHRow, ...]:
             V.real(r.lower, f"{who}: lower", finite=False)
             V.real(r.upper, f"{who}: upper", finite=False)
     return out
-
-
-@functools.cache
-def _ik_modules() -> tuple[Any, Any, Any]:
-    """The IK modules, imported on the first solve (FK-only users never load them)."""
-    from .ik import closed_form, decoupled, solve
-
-    return closed_form, decoupled, solve
-
-
-@functools.cache
-def _ik_option_names(func: Any) -> frozenset[str]:
-    """The keyword options a solver accepts (read from its signature, so new ones pass)."""
-    import inspect
-
-    params = inspect.signature(func).parameters.values()
-    return frozenset(
-        p.name for p in params if p.kind is inspect.Parameter.KEYWORD_ONLY and p.name != "method"
-    )
-
-
-def _check_ik(
-    robot: Robot, method: str, func: Any, target: Any, q0: Any, options: dict[str, Any]
-) -> tuple[np.ndarray, np.ndarray | None, dict[str, Any]]:
-    """Validate the arguments of :meth:`Robot.ik` before any solver runs; return them as
-    float64 arrays (target, q0) and checked options."""
-    solve = _ik_modules()[2]
-    allowed = _ik_option_names(func)
-    unknown = sorted(set(options) - allowed)
-    if unknown:
-        raise InputError(
-            f"unknown IK option(s) {unknown} for method {method!r}; its options are "
-            f"{sorted(allowed)}"
-        )
-    arr = V.as_float_array(target, "target")  # rigidity: checked by every solver's parser
-    if arr.ndim >= 2 and arr.shape[-2:] == (4, 4):
-        batch, position_only = arr.shape[:-2], False
-    elif arr.ndim >= 1 and arr.shape[-1] == 3:
-        batch, position_only = arr.shape[:-1], True
-    else:
-        raise InputError(
-            f"target must be a pose (..., 4, 4) or a position (..., 3), got shape {arr.shape}"
-        )
-    positions = arr[..., :3, 3] if not position_only else arr
-    if positions.size and np.abs(positions).max() > MAX_MAGNITUDE:
-        i = tuple(int(k) for k in np.argwhere(np.abs(positions) > MAX_MAGNITUDE)[0])
-        raise InputError(
-            f"target positions must be within +-{MAX_MAGNITUDE:g} m (the squared residual "
-            f"must not overflow float64), got {positions[i]:g} at index {i}"
-        )
-    n = robot.dof
-    if q0 is not None:
-        q0 = V.joints(q0, n, "q0")
-        if q0.shape != (n,) and not _broadcasts(q0.shape, batch + (n,)):
-            raise InputError(
-                f"q0 must have shape ({n},) or the targets' batch shape + ({n},) = "
-                f"{batch + (n,)}, got shape {q0.shape}"
-            )
-    out = dict(options)
-    for key, v in options.items():
-        if key in ("tol_position", "tol_rotation", "step", "posture_gain"):
-            out[key] = V.real(v, key, positive=True)
-        elif key == "timeout" and v is not None:
-            out[key] = V.real(v, key, positive=True)
-        elif key == "max_iter" and v is not None:
-            out[key] = V.integer(v, key, 1, 10**9)
-        elif key == "restarts" and (v is not None or method == "decoupled"):
-            out[key] = V.integer(v, key, 0, 10**9)
-        elif key == "seed":
-            out[key] = V.integer(v, key, 0)
-        elif key == "position_method":
-            out[key] = V.choice(v, key, sorted(solve.NUMERIC))
-        elif key == "posture" and v is not None:
-            posture = V.joints(v, n, "posture")
-            if posture.shape != (n,):
-                raise InputError(
-                    f"posture must be one configuration of shape ({n},), got {posture.shape}"
-                )
-            out[key] = posture
-        elif key == "weights" and v is not None:
-            out[key] = _check_weights(v, batch, position_only)
-    return arr, q0, out
-
-
-MAX_MAGNITUDE = 1e100  # target coordinates (m) and weights: r.r / 2 stays far from overflow
-
-
-def _broadcasts(shape: tuple[int, ...], to: tuple[int, ...]) -> bool:
-    try:
-        return np.broadcast_shapes(shape, to) == to
-    except ValueError:
-        return False
-
-
-def _check_weights(v: Any, batch: tuple[int, ...], position_only: bool) -> np.ndarray:
-    w = V.as_float_array(v, "weights")
-    rule = (
-        "weights must have shape (6,) or the targets' batch shape + (6,) "
-        f"= {batch + (6,)}, entries [x, y, z, rx, ry, rz] >= 0 and not all 0"
-    )
-    if w.ndim == 0 or not _broadcasts(w.shape, batch + (6,)):
-        raise InputError(f"{rule}; got shape {w.shape}")
-    if np.any(w < 0):
-        raise InputError(f"{rule}; got a negative weight {float(w[w < 0][0])}")
-    if np.any(w > MAX_MAGNITUDE):
-        raise InputError(
-            f"{rule}, at most {MAX_MAGNITUDE:g} (the squared residual must not overflow "
-            f"float64); got {float(w.max()):g}"
-        )
-    if not np.all(np.any(w > 0, axis=-1)):
-        i = tuple(int(k) for k in np.argwhere(~np.any(w > 0, axis=-1))[0])
-        raise InputError(f"{rule}; got all 0" + (f" at index {i}" if i else ""))
-    if position_only and np.any(w[..., 3:] > 0):
-        raise InputError(
-            "a position target (..., 3) fixes no orientation: the rotation weights rx, ry, rz "
-            "must be 0 (pass 4x4 poses to constrain the rotation), got "
-            f"{np.unique(w[..., 3:].reshape(-1, 3), axis=0)[-1].tolist()}"
-        )
-    return w

@@ -24,7 +24,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._ckernels import euler_zyz
+from ._backend import euler_zyz
 from .errors import InputError
 
 __all__ = [

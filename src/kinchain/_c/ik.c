@@ -12,12 +12,22 @@
  *   transpose: dq = alpha J_w^T r, alpha = <r, J J^T r> / |J J^T r|^2   (Buss's line step)
  *   q     <- clamp(q + dq, lower, upper)          (report eq. (5))
  *
- * Attempt 0 starts at q0; later attempts restart uniformly within the sampling bounds, from
- * a splitmix64 stream seeded by (seed, target index): results do not depend on threading.
+ * The residual's position rows are multiplied by `scale` (1 / the chain's reach, so that the
+ * step does not depend on the robot's size); success is judged on the unweighted errors of
+ * every axis whose weight is not 0, against the tolerances, always.
+ *
+ * A call makes the attempts first..last of each target. Attempt 0 starts at q0; attempt
+ * a > 0 restarts uniformly within the sampling bounds, from draws (a-1) n .. a n - 1 of a
+ * splitmix64 stream seeded by (seed, target index): splitmix is a counter, so any attempt is
+ * reached in O(1), results do not depend on threading, and a solve split into several calls
+ * over consecutive attempt ranges makes the same attempts as one call.
  * An attempt stops early when 10 steps in a row (200 for the transpose) improve E by less
  * than 1e-4 (1e-10) relatively: stalled, at a joint limit if the last step was clamped.
- * Batches of at least IK_PARALLEL_MIN targets are shared among all cores (parallel.h, one
- * target per work item: hard targets cluster), without the GIL.
+ * A target stops early when its position lies beyond the chain's reach (one attempt, then
+ * UNREACHABLE), or when `patience` attempts in a row did not lower the best E by 1e-9
+ * relatively (NO_PROGRESS; patience 0: never). Past the deadline, targets not yet started
+ * are NOT_ATTEMPTED. Batches of at least IK_PARALLEL_MIN targets are shared among all cores
+ * (parallel.h, one target per work item: hard targets cluster), without the GIL.
  */
 #include "kinchain.h"
 
@@ -26,8 +36,12 @@
 
 #include "parallel.h"
 
-enum Method { DLS, PINV, TRANSPOSE };
-enum Status { CONVERGED, BUDGET, STALLED, AT_LIMIT, UNREACHABLE, TIMEOUT }; /* ik/result.py */
+/* Exported to Python as module constants (ik_constants below): never mirrored by hand. */
+enum Method { DLS, PINV, TRANSPOSE, N_METHODS };
+enum Status { CONVERGED, BUDGET, STALLED, AT_LIMIT, UNREACHABLE, TIMEOUT, NOT_ATTEMPTED,
+              NO_PROGRESS, N_STATUS };
+#define N_OPTS 8
+#define MAX_BUDGET 1e9 /* iterations per attempt and attempts per target */
 
 #define LAMBDA_MIN 1e-12
 #define LAMBDA_FLOOR 0.1 /* lowest multiplier of the damping E + LAMBDA_MIN (measured best) */
@@ -37,19 +51,24 @@ enum Status { CONVERGED, BUDGET, STALLED, AT_LIMIT, UNREACHABLE, TIMEOUT }; /* i
 typedef struct {
     int method;
     double eta, tol_p, tol_r;
-    long max_iter, restarts;
+    long max_iter;
     double gain;
     int use_posture;
+    long patience;
 } Options;
 
 typedef struct { /* the problem, shared by all targets */
     Chain chain;
     const double *lower, *upper, *slo, *shi, *posture;
+    double scale;     /* multiplier of the residual's position rows */
+    double reach[4];  /* centre (3) and radius of a ball holding every reachable position */
+    long first, last; /* attempts made by this call */
     Options opt;
     uint64_t seed;
     double deadline; /* seconds on the monotonic clock (Python's time.monotonic); 0: none */
+    const int64_t *cancel; /* non-zero: stop now (read atomically, written by another thread) */
     const double *targets, *weights, *q0s;   /* (N, 4, 4), (N, 6), (N, n) */
-    double *q_out, *pe_out, *re_out;          /* (N, n), (N,), (N,) */
+    double *q_out, *pe_out, *re_out, *E_out;  /* (N, n), (N,), (N,), (N,) */
     int64_t *st_out, *it_out;                 /* (N,), (N,) */
 } Problem;
 
@@ -103,11 +122,15 @@ static double splitmix(uint64_t *state)
     return (double)(z >> 11) * (1.0 / 9007199254740992.0);
 }
 
-/* Whether the deadline (if any) has passed; checked between attempts and every
- * DEADLINE_EVERY iterations, so a call overruns its timeout by one such stretch at most. */
+/* Whether the call must stop: the caller raised its cancel flag (Python's KeyboardInterrupt,
+ * seen by the thread that waits for this call), or the deadline (if any) has passed. Checked
+ * before each target, between attempts and every DEADLINE_EVERY iterations, so a call stops
+ * within one such stretch. */
 #define DEADLINE_EVERY 64
-static int past(double deadline)
+static int past(const Problem *P)
 {
+    if (__atomic_load_n(P->cancel, __ATOMIC_RELAXED)) return 1;
+    const double deadline = P->deadline;
     if (deadline <= 0.0) return 0;
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
@@ -283,10 +306,11 @@ static void weigh(const double *J, const double *wt, int n, double *Jw)
 }
 
 /* Iterate from q (in place) until converged, stalled or out of iterations; returns the
- * status and sets *iters and *E. The Jacobian, error and residual of the current and the
+ * status and sets *iters and *E. wt weighs the residual, wu (the user's weights) says which
+ * axes the tolerances judge. The Jacobian, error and residual of the current and the
  * candidate point live in two buffer sets that swap. */
-static int attempt(const Problem *P, const double *Tt, const double *wt, double *q, int method,
-                   long max_iter, Work *w, long *iters, double *E_out)
+static int attempt(const Problem *P, const double *Tt, const double *wt, const double *wu,
+                   double *q, int method, long max_iter, Work *w, long *iters, double *E_out)
 {
     const Chain *ch = &P->chain;
     const int n = ch->n;
@@ -302,13 +326,13 @@ static int attempt(const Problem *P, const double *Tt, const double *wt, double 
     const double rel = method == TRANSPOSE ? 1e-10 : 1e-4;
     double pe, re;
     for (long it = 0; it < max_iter; it++) {
-        errors(e, wt, &pe, &re);
+        errors(e, wu, &pe, &re);
         if (pe <= P->opt.tol_p && re <= P->opt.tol_r) {
             *iters = it;
             *E_out = E;
             return CONVERGED;
         }
-        if (it % DEADLINE_EVERY == DEADLINE_EVERY - 1 && past(P->deadline)) {
+        if (it % DEADLINE_EVERY == DEADLINE_EVERY - 1 && past(P)) {
             *iters = it;
             *E_out = E;
             return TIMEOUT;
@@ -385,7 +409,7 @@ static int attempt(const Problem *P, const double *Tt, const double *wt, double 
         E = En;
     }
     /* the last candidate's buffers may be the swapped ones: keep w's pointers consistent */
-    errors(e, wt, &pe, &re);
+    errors(e, wu, &pe, &re);
     *iters = max_iter;
     *E_out = E;
     return pe <= P->opt.tol_p && re <= P->opt.tol_r ? CONVERGED : BUDGET;
@@ -395,7 +419,8 @@ static int attempt(const Problem *P, const double *Tt, const double *wt, double 
  * Each pass moves by dq = N gain (posture - q), N = I - J^+ J, then re-converges the
  * primary task with a few DLS steps; it is accepted only when the primary errors stay
  * within tolerance and the distance to the posture drops. Returns the iterations used. */
-static long posture(const Problem *P, const double *Tt, const double *wt, double *q, Work *w)
+static long posture(const Problem *P, const double *Tt, const double *wt, const double *wu,
+                    double *q, Work *w)
 {
     const Chain *ch = &P->chain;
     const int n = ch->n;
@@ -420,7 +445,7 @@ static long posture(const Problem *P, const double *Tt, const double *wt, double
         }
         long it;
         double E;
-        int status = attempt(P, Tt, wt, q, DLS, 10, w, &it, &E);
+        int status = attempt(P, Tt, wt, wu, q, DLS, 10, w, &it, &E);
         used += it + 1;
         double old = 0.0, new = 0.0;
         for (int c = 0; c < n; c++) {
@@ -440,51 +465,90 @@ static inline double clamp(double v, double lo, double hi)
     return v < hi ? v : hi;
 }
 
-/* Target k: restarts until converged; q_out (n,) the best point. The returned joints decide
- * the status, never the bookkeeping. */
-static void solve_one(const Problem *P, const double *Tt, const double *wt, const double *q0,
-                      long k, Work *w, double *q_out, int64_t *status_out, int64_t *iters_out,
-                      double *pe_out, double *re_out)
+/* Whether the target's position (all three axes constrained) lies beyond the reach ball. */
+static int beyond_reach(const Problem *P, const double *Tt, const double *wt)
+{
+    if (wt[0] == 0.0 || wt[1] == 0.0 || wt[2] == 0.0) return 0;
+    double d2 = 0.0;
+    for (int i = 0; i < 3; i++) {
+        const double d = Tt[4 * i + 3] - P->reach[i];
+        d2 += d * d;
+    }
+    const double r = P->reach[3] + P->opt.tol_p;
+    return d2 > r * r;
+}
+
+#define SPLITMIX_GAMMA 0x9E3779B97F4A7C15ull
+
+/* Target k: attempts first..last until converged; q_out (n,) the best point, *E_out its E.
+ * The returned joints decide the status, never the bookkeeping. */
+static void solve_one(const Problem *P, const double *Tt, const double *wt_user,
+                      const double *q0, long k, Work *w, double *q_out, int64_t *status_out,
+                      int64_t *iters_out, double *pe_out, double *re_out, double *E_out)
 {
     const int n = P->chain.n;
-    uint64_t state = P->seed * 0xD1B54A32D192ED03ull + (uint64_t)k;
+    const uint64_t base = P->seed * 0xD1B54A32D192ED03ull + (uint64_t)k;
     double *q = w->q;
+    double wt[6]; /* the residual's weights: the user's, position rows times scale */
+    for (int i = 0; i < 6; i++) wt[i] = wt_user[i] * (i < 3 ? P->scale : 1.0);
     double best_E = INFINITY;
     int best_status = STALLED; /* until an attempt converges (E may be inf or NaN throughout) */
-    long total = 0;
+    long total = 0, stale = 0;
     for (int c = 0; c < n; c++) q_out[c] = clamp(q0[c], P->lower[c], P->upper[c]);
-    for (long a = 0; a <= P->opt.restarts; a++) {
-        for (int c = 0; c < n; c++)
-            q[c] = a == 0 ? clamp(q0[c], P->lower[c], P->upper[c])
-                          : P->slo[c] + (P->shi[c] - P->slo[c]) * splitmix(&state);
+    if (past(P)) {
+        *status_out = NOT_ATTEMPTED;
+        *iters_out = 0;
+        *pe_out = *re_out = *E_out = INFINITY;
+        return;
+    }
+    const int far = beyond_reach(P, Tt, wt_user);
+    const long last = far && P->last > P->first ? P->first : P->last;
+    for (long a = P->first; a <= last; a++) {
+        if (a == 0) {
+            for (int c = 0; c < n; c++) q[c] = clamp(q0[c], P->lower[c], P->upper[c]);
+        } else {
+            uint64_t state = base + (uint64_t)(a - 1) * (uint64_t)n * SPLITMIX_GAMMA;
+            for (int c = 0; c < n; c++)
+                q[c] = P->slo[c] + (P->shi[c] - P->slo[c]) * splitmix(&state);
+        }
         long it;
         double E;
-        const int status = attempt(P, Tt, wt, q, P->opt.method, P->opt.max_iter, w, &it, &E);
+        const int status =
+            attempt(P, Tt, wt, wt_user, q, P->opt.method, P->opt.max_iter, w, &it, &E);
         total += it;
-        if (status == CONVERGED || E < best_E) {
+        const int better = status == CONVERGED || E < best_E;
+        stale = better && !(E >= best_E * (1.0 - 1e-9)) ? 0 : stale + 1;
+        if (better) {
             best_E = E;
             best_status = status;
             memcpy(q_out, q, sizeof(double) * n);
         }
         if (status == CONVERGED) break;
-        if (status == TIMEOUT || past(P->deadline)) {
+        if (status == TIMEOUT || past(P)) {
             best_status = TIMEOUT; /* the best point so far, not solved in time */
             break;
         }
+        if (P->opt.patience > 0 && stale >= P->opt.patience && a < last) {
+            best_status = NO_PROGRESS;
+            break;
+        }
     }
-    if (best_status == CONVERGED && P->opt.use_posture) total += posture(P, Tt, wt, q_out, w);
+    if (best_status == CONVERGED && P->opt.use_posture) total += posture(P, Tt, wt, wt_user, q_out, w);
     if (fk_lanes(&P->chain, q_out, w->T, 1)) {
         for (int i = 0; i < 16; i++) w->T[i] = NAN;
     }
-    residual(Tt, wt, w->T, w->e, w->r);
+    const double E = residual(Tt, wt, w->T, w->e, w->r);
     double pe, re;
-    errors(w->e, wt, &pe, &re);
-    if (!(pe <= P->opt.tol_p && re <= P->opt.tol_r) && best_status == CONVERGED)
-        best_status = STALLED;
+    errors(w->e, wt_user, &pe, &re);
+    const int met = pe <= P->opt.tol_p && re <= P->opt.tol_r;
+    if (met) best_status = CONVERGED; /* judged on the returned joints */
+    else if (best_status == CONVERGED) best_status = STALLED;
+    else if (far) best_status = UNREACHABLE;
     *status_out = best_status;
     *iters_out = total;
     *pe_out = pe;
     *re_out = re;
+    *E_out = E;
 }
 
 /* Target k of the problem into row k of its outputs. */
@@ -493,7 +557,8 @@ static int solve_task(const void *job, ptrdiff_t k, void *scratch)
     const Problem *P = job;
     const int n = P->chain.n;
     solve_one(P, P->targets + 16 * k, P->weights + 6 * k, P->q0s + n * k, (long)k, scratch,
-              P->q_out + n * k, P->st_out + k, P->it_out + k, P->pe_out + k, P->re_out + k);
+              P->q_out + n * k, P->st_out + k, P->it_out + k, P->pe_out + k, P->re_out + k,
+              P->E_out + k);
     return 0;
 }
 
@@ -514,41 +579,79 @@ static const double *f64(PyObject *obj, const char *what, int ndim, const npy_in
     return (const double *)PyArray_DATA(a);
 }
 
-/* ik_solve(params, targets (N, 4, 4), weights (N, 6), lower, upper, slo, shi (n,) each,
- *          q0s (N, n), opts (8,), seed, posture (n,), deadline)
- * opts = [method, eta, tol_p, tol_r, max_iter, restarts, posture gain, use posture].
- * Returns (q (N, n), status (N,) int64, iterations (N,) int64, position error (N,),
- * rotation error (N,)). */
+/* The options (N_OPTS,) = [method, eta, tol_p, tol_r, max_iter, posture gain, use posture,
+ * patience], each checked before it is cast; 0, or -1 with a ValueError naming it. */
+static int parse_options(const double *o, Options *opt)
+{
+    const char *bad = NULL;
+    if (!(o[0] == 0.0 || o[0] == 1.0 || o[0] == 2.0)) bad = "method (0 dls, 1 pinv, 2 transpose)";
+    else if (!(isfinite(o[1]) && o[1] > 0.0)) bad = "eta (finite, > 0)";
+    else if (!(isfinite(o[2]) && o[2] > 0.0)) bad = "tol_p (finite, > 0)";
+    else if (!(isfinite(o[3]) && o[3] > 0.0)) bad = "tol_r (finite, > 0)";
+    else if (!(o[4] >= 1.0 && o[4] <= MAX_BUDGET && o[4] == floor(o[4])))
+        bad = "max_iter (an integer in [1, 1e9])";
+    else if (!(isfinite(o[5]) && o[5] > 0.0)) bad = "posture gain (finite, > 0)";
+    else if (!(o[6] == 0.0 || o[6] == 1.0)) bad = "use posture (0 or 1)";
+    else if (!(o[7] >= 0.0 && o[7] <= MAX_BUDGET && o[7] == floor(o[7])))
+        bad = "patience (an integer in [0, 1e9])";
+    if (bad) {
+        PyErr_Format(PyExc_ValueError, "ik_solve: opts holds an invalid %s", bad);
+        return -1;
+    }
+    *opt = (Options){(int)o[0], o[1], o[2], o[3], (long)o[4], o[5], o[6] != 0.0, (long)o[7]};
+    return 0;
+}
+
+/* ik_solve(params, box (4, n), reach (5,), targets (N, 4, 4), weights (N, 6), q0s (N, n),
+ *          opts (N_OPTS,), posture (n,), seed, first, last, deadline, cancel (1,) int64)
+ * box = [lower, upper, sampling low, sampling high]; reach = [scale, centre (3), radius];
+ * attempts first..last (0 <= first <= last <= 1e9) of each target; deadline in seconds of
+ * the monotonic clock, 0 for none; cancel[0] != 0, set by another thread while the call
+ * runs, stops it as the deadline does. Returns (q (N, n), status (N,) int64, iterations (N,)
+ * int64, position error (N,), rotation error (N,), E (N,)). */
 PyObject *py_ik_solve(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
 {
     (void)self;
     Problem P;
-    if (nargs != 12) return PyErr_Format(PyExc_TypeError, "ik_solve takes 12 arguments");
+    if (nargs != 13) return PyErr_Format(PyExc_TypeError, "ik_solve takes 13 arguments");
     if (parse_params(args[0], &P.chain)) return NULL;
     const int n = P.chain.n;
-    if (!PyArray_Check(args[1]) || PyArray_NDIM((PyArrayObject *)args[1]) != 3)
+    if (!PyArray_Check(args[3]) || PyArray_NDIM((PyArrayObject *)args[3]) != 3)
         return PyErr_Format(PyExc_TypeError, "ik_solve: targets must be (N, 4, 4)");
-    const npy_intp N = PyArray_DIM((PyArrayObject *)args[1], 0);
-    const npy_intp d_T[3] = {N, 4, 4}, d_w[2] = {N, 6}, d_n[1] = {n}, d_q0[2] = {N, n},
-                   d_opt[1] = {8};
-    const double *targets = f64(args[1], "targets", 3, d_T);
-    const double *weights = targets ? f64(args[2], "weights", 2, d_w) : NULL;
-    P.lower = weights ? f64(args[3], "lower", 1, d_n) : NULL;
-    P.upper = P.lower ? f64(args[4], "upper", 1, d_n) : NULL;
-    P.slo = P.upper ? f64(args[5], "slo", 1, d_n) : NULL;
-    P.shi = P.slo ? f64(args[6], "shi", 1, d_n) : NULL;
-    const double *q0s = P.shi ? f64(args[7], "q0s", 2, d_q0) : NULL;
-    const double *opts = q0s ? f64(args[8], "opts", 1, d_opt) : NULL;
-    if (!opts) return NULL;
-    const unsigned long long seed = PyLong_AsUnsignedLongLong(args[9]);
+    const npy_intp N = PyArray_DIM((PyArrayObject *)args[3], 0);
+    const npy_intp d_box[2] = {4, n}, d_reach[1] = {5}, d_T[3] = {N, 4, 4}, d_w[2] = {N, 6},
+                   d_q0[2] = {N, n}, d_opt[1] = {N_OPTS}, d_n[1] = {n};
+    const double *box = f64(args[1], "box", 2, d_box);
+    const double *reach = box ? f64(args[2], "reach", 1, d_reach) : NULL;
+    const double *targets = reach ? f64(args[3], "targets", 3, d_T) : NULL;
+    const double *weights = targets ? f64(args[4], "weights", 2, d_w) : NULL;
+    const double *q0s = weights ? f64(args[5], "q0s", 2, d_q0) : NULL;
+    const double *opts = q0s ? f64(args[6], "opts", 1, d_opt) : NULL;
+    P.posture = opts ? f64(args[7], "posture", 1, d_n) : NULL;
+    if (!P.posture || parse_options(opts, &P.opt)) return NULL;
+    if (!(isfinite(reach[0]) && reach[0] > 0.0))
+        return PyErr_Format(PyExc_ValueError, "ik_solve: the position scale must be finite, > 0");
+    const unsigned long long seed = PyLong_AsUnsignedLongLong(args[8]);
     if (seed == (unsigned long long)-1 && PyErr_Occurred()) return NULL;
-    P.posture = f64(args[10], "posture", 1, d_n);
-    if (!P.posture) return NULL;
-    P.seed = seed;
+    const long long first = PyLong_AsLongLong(args[9]);
+    if (first == -1 && PyErr_Occurred()) return NULL;
+    const long long last = PyLong_AsLongLong(args[10]);
+    if (last == -1 && PyErr_Occurred()) return NULL;
+    if (!(0 <= first && first <= last && last <= (long long)MAX_BUDGET))
+        return PyErr_Format(PyExc_ValueError, "ik_solve: need 0 <= first <= last <= 1e9 attempts");
     P.deadline = PyFloat_AsDouble(args[11]);
     if (P.deadline == -1.0 && PyErr_Occurred()) return NULL;
-    P.opt = (Options){(int)opts[0], opts[1], opts[2],         opts[3],
-                      (long)opts[4], (long)opts[5], opts[6], opts[7] != 0.0};
+    PyArrayObject *cancel = (PyArrayObject *)args[12];
+    if (!PyArray_Check(args[12]) || PyArray_TYPE(cancel) != NPY_INT64 ||
+        PyArray_SIZE(cancel) != 1 || !PyArray_ISBEHAVED(cancel))
+        return PyErr_Format(PyExc_TypeError, "ik_solve: cancel must be a writable int64 array "
+                            "of one element");
+    P.cancel = (const int64_t *)PyArray_DATA(cancel);
+    P.lower = box, P.upper = box + n, P.slo = box + 2 * n, P.shi = box + 3 * n;
+    P.scale = reach[0];
+    memcpy(P.reach, reach + 1, sizeof P.reach);
+    P.seed = seed;
+    P.first = (long)first, P.last = (long)last;
 
     npy_intp dq[2] = {N, n};
     PyArrayObject *q = (PyArrayObject *)PyArray_SimpleNew(2, dq, NPY_DOUBLE);
@@ -556,13 +659,15 @@ PyObject *py_ik_solve(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
     PyArrayObject *it = (PyArrayObject *)PyArray_SimpleNew(1, dq, NPY_INT64);
     PyArrayObject *pe = (PyArrayObject *)PyArray_SimpleNew(1, dq, NPY_DOUBLE);
     PyArrayObject *re = (PyArrayObject *)PyArray_SimpleNew(1, dq, NPY_DOUBLE);
-    if (!q || !st || !it || !pe || !re) goto fail;
+    PyArrayObject *E = (PyArrayObject *)PyArray_SimpleNew(1, dq, NPY_DOUBLE);
+    if (!q || !st || !it || !pe || !re || !E) goto fail;
     P.targets = targets;
     P.weights = weights;
     P.q0s = q0s;
     P.q_out = PyArray_DATA(q);
     P.pe_out = PyArray_DATA(pe);
     P.re_out = PyArray_DATA(re);
+    P.E_out = PyArray_DATA(E);
     P.st_out = PyArray_DATA(st);
     P.it_out = PyArray_DATA(it);
     const int threads = N >= IK_PARALLEL_MIN ? kinchain_threads() : 1;
@@ -574,12 +679,87 @@ PyObject *py_ik_solve(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
         PyErr_NoMemory();
         goto fail;
     }
-    return Py_BuildValue("(NNNNN)", q, st, it, pe, re);
+    return Py_BuildValue("(NNNNNN)", q, st, it, pe, re, E);
 fail:
     Py_XDECREF(q);
     Py_XDECREF(st);
     Py_XDECREF(it);
     Py_XDECREF(pe);
     Py_XDECREF(re);
+    Py_XDECREF(E);
     return NULL;
+}
+
+/* The IK constants as module attributes: IK_<METHOD>, IK_STATUS_<NAME>, IK_N_STATUS,
+ * IK_N_OPTS. 0, or -1 with a Python error. */
+int ik_constants(PyObject *m)
+{
+    static const struct {
+        const char *name;
+        int value;
+    } c[] = {{"IK_DLS", DLS},
+             {"IK_PINV", PINV},
+             {"IK_TRANSPOSE", TRANSPOSE},
+             {"IK_CONVERGED", CONVERGED},
+             {"IK_BUDGET", BUDGET},
+             {"IK_STALLED", STALLED},
+             {"IK_AT_LIMIT", AT_LIMIT},
+             {"IK_UNREACHABLE", UNREACHABLE},
+             {"IK_TIMEOUT", TIMEOUT},
+             {"IK_NOT_ATTEMPTED", NOT_ATTEMPTED},
+             {"IK_NO_PROGRESS", NO_PROGRESS},
+             {"IK_N_STATUS", N_STATUS},
+             {"IK_N_OPTS", N_OPTS}};
+    for (size_t i = 0; i < sizeof c / sizeof c[0]; i++)
+        if (PyModule_AddIntConstant(m, c[i].name, c[i].value)) return -1;
+    return 0;
+}
+
+/* ik_targets(T (..., 4, 4), tol, max_abs) -> (N, 4, 4): a copy of the poses with the last
+ * row exactly [0, 0, 0, 1], if T is a C-contiguous native float64 array of finite values
+ * whose rotation blocks are orthonormal with det > 0 and last rows [0, 0, 0, 1] within tol,
+ * and whose translations are within +-max_abs; else None (no error: the caller explains). */
+PyObject *py_ik_targets(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    (void)self;
+    if (nargs != 3) return PyErr_Format(PyExc_TypeError, "ik_targets takes 3 arguments");
+    const double tol = PyFloat_AsDouble(args[1]);
+    if (tol == -1.0 && PyErr_Occurred()) return NULL;
+    const double max_abs = PyFloat_AsDouble(args[2]);
+    if (max_abs == -1.0 && PyErr_Occurred()) return NULL;
+    PyArrayObject *T = (PyArrayObject *)args[0];
+    const int nd = PyArray_Check(args[0]) ? PyArray_NDIM(T) : 0;
+    if (nd < 2 || PyArray_TYPE(T) != NPY_DOUBLE || PyArray_DIM(T, nd - 1) != 4 ||
+        PyArray_DIM(T, nd - 2) != 4 || !PyArray_IS_C_CONTIGUOUS(T) || !PyArray_ISBEHAVED_RO(T))
+        Py_RETURN_NONE;
+    const npy_intp N = PyArray_SIZE(T) / 16;
+    const double *t = (const double *)PyArray_DATA(T);
+    for (npy_intp k = 0; k < N; k++) {
+        const double *m = t + 16 * k;
+        for (int i = 0; i < 16; i++)
+            if (!isfinite(m[i])) Py_RETURN_NONE;
+        for (int i = 0; i < 3; i++) {
+            if (!(fabs(m[4 * i + 3]) <= max_abs)) Py_RETURN_NONE;
+            for (int j = 0; j < 3; j++) {
+                const double s = m[i] * m[j] + m[4 + i] * m[4 + j] + m[8 + i] * m[8 + j];
+                if (!(fabs(s - (i == j ? 1.0 : 0.0)) <= tol)) Py_RETURN_NONE;
+            }
+        }
+        const double det = m[0] * (m[5] * m[10] - m[6] * m[9]) -
+                           m[1] * (m[4] * m[10] - m[6] * m[8]) + m[2] * (m[4] * m[9] - m[5] * m[8]);
+        if (!(det > 0.0) || !(fabs(m[12]) <= tol && fabs(m[13]) <= tol && fabs(m[14]) <= tol &&
+                              fabs(m[15] - 1.0) <= tol))
+            Py_RETURN_NONE;
+    }
+    const npy_intp dims[3] = {N, 4, 4};
+    PyArrayObject *out = (PyArrayObject *)PyArray_SimpleNew(3, dims, NPY_DOUBLE);
+    if (!out) return NULL;
+    double *o = PyArray_DATA(out);
+    memcpy(o, t, sizeof(double) * 16 * (size_t)N);
+    for (npy_intp k = 0; k < N; k++) {
+        double *m = o + 16 * k;
+        m[12] = m[13] = m[14] = 0.0;
+        m[15] = 1.0;
+    }
+    return (PyObject *)out;
 }

@@ -32,5 +32,7 @@ PyObject *py_euler_zyz(PyObject *self, PyObject *arg);
 
 /* ik.c */
 PyObject *py_ik_solve(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
+PyObject *py_ik_targets(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
+int ik_constants(PyObject *m);
 
 #endif

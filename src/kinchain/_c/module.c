@@ -25,9 +25,11 @@ static PyMethodDef methods[] = {
      "quadruped_leg(p (N, 3), l1, l2, l3, hip) -> (both branches (N, 2, 3), reachable (N,))"},
     {"euler_zyz", py_euler_zyz, METH_O, "euler_zyz(R (N, 3, 3)) -> both solutions (N, 2, 3)"},
     {"ik_solve", (PyCFunction)(void (*)(void))py_ik_solve, METH_FASTCALL,
-     "ik_solve(params, targets, weights, lower, upper, slo, shi, q0s, opts, seed, posture, "
-     "deadline) -> "
-     "(q, status, iterations, position_error, rotation_error); see ik.c"},
+     "ik_solve(params, box, reach, targets, weights, q0s, opts, posture, seed, first, last, "
+     "deadline) -> (q, status, iterations, position_error, rotation_error, E); see ik.c"},
+    {"ik_targets", (PyCFunction)(void (*)(void))py_ik_targets, METH_FASTCALL,
+     "ik_targets(T (..., 4, 4), tol, max_abs) -> (N, 4, 4) copy with an exact last row, or "
+     "None unless every pose is finite, rigid within tol and within +-max_abs; see ik.c"},
     {NULL, NULL, 0, NULL},
 };
 
@@ -44,7 +46,8 @@ PyMODINIT_FUNC PyInit__ckernels(void)
     import_array();
     PyObject *m = PyModule_Create(&module);
     if (!m) return NULL;
-    if (PyModule_AddIntConstant(m, "LANES", LANES)) {
+    if (PyModule_AddIntConstant(m, "LANES", LANES) || PyModule_AddIntConstant(m, "NJ", NJ) ||
+        ik_constants(m)) {
         Py_DECREF(m);
         return NULL;
     }

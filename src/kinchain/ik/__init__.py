@@ -1,12 +1,19 @@
-"""Inverse kinematics: closed forms (every branch) and the numerical solvers.
+"""Inverse kinematics: closed forms (every branch) and the registered solvers.
 
-Closed forms: :func:`planar_2r`, :func:`quadruped_leg`, :func:`spherical_wrist_zyz`.
-Numerical IK is reached through :meth:`kinchain.Robot.ik`; it returns an :class:`IKResult`.
+Closed forms of the lecture and the report: :func:`planar_2r`, :func:`quadruped_leg`,
+:func:`spherical_wrist_zyz`. :meth:`kinchain.Robot.ik` reaches every registered method by
+name (:func:`methods` lists them); it returns an :class:`IKResult`.
 """
 
 from __future__ import annotations
 
-from .analytic import planar_2r as planar_2r
-from .analytic import quadruped_leg as quadruped_leg
-from .analytic import spherical_wrist_zyz as spherical_wrist_zyz
+# each solver module registers its methods on import, in this order
+from . import numeric as numeric  # "auto", "dls", "pinv", "transpose"
+
+from . import decoupled as decoupled  # "decoupled"  # isort: skip
+from . import analytic as analytic  # "analytic"  # isort: skip
+from .closed_forms import planar_2r as planar_2r
+from .closed_forms import quadruped_leg as quadruped_leg
+from .closed_forms import spherical_wrist_zyz as spherical_wrist_zyz
+from .registry import methods as methods
 from .result import IKResult as IKResult

@@ -1,138 +1,110 @@
-"""Closed-form inverse kinematics from the seed documents; every branch, batched.
+"""``method="analytic"``: the closed form of the chain's geometry, every branch.
 
-The formulas run in C (``src/kinchain/_c/closed_form.c``, unreachable targets give NaN there);
-this module checks the input and names the first target out of reach.
-
-Each solver returns all branches stacked before the joint axis and raises
-:class:`kinchain.UnreachableError` naming the first target that is out of reach.
+The geometry is detected from the chain (:mod:`kinchain.ik.geometry`); ``.q`` is the branch
+within the limits nearest ``q0`` (home by default) among those that reach the target, and
+``.solutions`` holds every branch (NaN where out of reach).
 """
 
 from __future__ import annotations
 
-import numbers
+import dataclasses
 
 import numpy as np
-from numpy.typing import ArrayLike
 
-from .. import _ckernels as C
-from .. import _validate as V
-from ..errors import InputError, UnreachableError
-from ..rotations import euler_zyz_from_matrix
+from ..chain import Chain
+from ..rotations import rotvec_from_matrix
+from . import options as O
+from .geometry import closed_form
+from .registry import Solver, register
+from .request import IKRequest
+from .result import AT_LIMIT, CONVERGED, UNREACHABLE, IKResult, make_result
 
-
-def _positive_length(value: float, name: str) -> float:
-    ok = isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
-    v = float(value) if ok else np.nan
-    if not np.isfinite(v) or v <= 0:
-        raise InputError(f"{name} must be a positive finite length, got {value!r}")
-    return v
+LIMIT_ULPS = 8  # a branch this many ulp beyond a limit is taken onto it
 
 
-def planar_2r(x: ArrayLike, y: ArrayLike, l1: float, l2: float) -> np.ndarray:
-    """Both elbow solutions of the 2-link planar arm (lecture, law of cosines).
-
-    ``theta2 = +-acos((x^2 + y^2 - l1^2 - l2^2) / (2 l1 l2))``,
-    ``theta1 = atan2(y, x) - atan2(l2 sin theta2, l1 + l2 cos theta2)``.
-    Returns ``(..., 2, 2)``: branch 0 has ``theta2 >= 0``, branch 1 ``theta2 <= 0``; the last
-    axis is ``(theta1, theta2)`` in rad. Raises UnreachableError outside
-    ``|l1 - l2| <= sqrt(x^2 + y^2) <= l1 + l2``.
-    """
-    l1, l2 = _positive_length(l1, "l1"), _positive_length(l2, "l2")
-    x = V.as_float_array(x, "x")
-    y = V.as_float_array(y, "y")
-    if x.shape != y.shape:
-        try:
-            x, y = np.broadcast_arrays(x, y)
-        except ValueError:
-            raise InputError(
-                f"planar_2r: x and y must have broadcastable shapes, got {x.shape} and {y.shape}"
-            ) from None
-    sols, ok = planar_2r_branches(x, y, l1, l2)
-    if not ok.all():
-        i = tuple(int(k) for k in np.argwhere(~ok)[0])
-        r = float(np.hypot(x[i], y[i]))
-        at = f" at index {i}" if i else ""
-        raise UnreachableError(
-            f"planar_2r: target (x, y) = ({float(x[i])}, {float(y[i])}){at} has "
-            f"r = {r:.6g} m, outside the reachable annulus [{abs(l1 - l2):.6g}, {l1 + l2:.6g}] m"
-        )
-    return sols
+@dataclasses.dataclass(frozen=True)
+class AnalyticOptions(O.Options):
+    method = "analytic"
+    tol_position: float = O.option(1e-6, O.positive("tol_position"), "position tolerance (m)")
+    tol_rotation: float = O.option(
+        1e-6, O.positive("tol_rotation"), "rotation tolerance (rad, full angle)"
+    )
 
 
-def planar_2r_branches(
-    x: np.ndarray, y: np.ndarray, l1: float, l2: float
+def fit_limits(
+    q: np.ndarray, ref: np.ndarray, lower: np.ndarray, upper: np.ndarray, revolute: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`planar_2r` without the error, for ``x`` and ``y`` of one shape: (branches,
-    reachable); NaN where unreachable."""
-    flat = [np.ascontiguousarray(v, dtype=np.float64).reshape(-1) for v in (x, y)]
-    sols, ok = C.planar_2r(flat[0], flat[1], l1, l2)
-    return sols.reshape(x.shape + (2, 2)), ok.reshape(x.shape)
+    """Branches ``q`` ``(N, B, n)`` moved into the limits where they can be: revolute angles
+    by the multiple of 2 pi nearest ``ref`` ``(N, n)`` that lies within them, and values
+    within LIMIT_ULPS ulp of a limit onto it. Returns (q, within limits (N, B))."""
+    r = ref[:, None, :]
+    k0 = np.round((r - q) / (2 * np.pi))
+    best = np.full_like(q, np.nan)
+    gap = np.full(q.shape, np.inf)
+    slack_lo = LIMIT_ULPS * np.spacing(np.maximum(np.abs(lower), 1.0))
+    slack_hi = LIMIT_ULPS * np.spacing(np.maximum(np.abs(upper), 1.0))
+    for dk in (0.0, -1.0, 1.0):
+        c = np.where(revolute, q + 2 * np.pi * (k0 + dk), q)
+        c = np.where((c < lower) & (c >= lower - slack_lo), lower, c)
+        c = np.where((c > upper) & (c <= upper + slack_hi), upper, c)
+        ok = (c >= lower) & (c <= upper)
+        d = np.where(ok, np.abs(c - r), np.inf)
+        better = d < gap
+        best = np.where(better, c, best)
+        gap = np.where(better, d, gap)
+    inside = np.all(np.isfinite(gap), axis=-1)
+    return np.where(np.isnan(best), q, best), inside
 
 
-def quadruped_leg(p: ArrayLike, l1: float, l2: float, l3: float) -> np.ndarray:
-    """Both knee solutions of the lecture's 3-joint quadruped leg for a foot position.
-
-    ``p`` ``(..., 3)`` is the foot in kinchain's leg base frame (the frame of
-    ``kinchain.load("quadruped_leg")``, lecture DH table with a = +L1). The lecture's formulas
-    hold there for the negated foot ``(x4, y4, z4) = -p`` (ERRATA.md)::
-
-        D      = (x4^2 + y4^2 + z4^2 - L1^2 - L2^2 - L3^2) / (2 L2 L3)
-        theta3 = atan2(+-sqrt(1 - D^2), D)
-        theta1 = -atan2(-y4, x4) - atan2(sqrt(x4^2 + y4^2 - L1^2), -L1)
-        theta2 = atan2(z4, sqrt(x4^2 + y4^2 - L1^2)) - atan2(L3 sin theta3, L2 + L3 cos theta3)
-
-    Returns ``(..., 2, 3)``: branch 0 has the knee ``theta3 >= 0``, branch 1 ``theta3 <= 0``.
-    """
-    l1, l2, l3 = (_positive_length(v, n) for v, n in ((l1, "l1"), (l2, "l2"), (l3, "l3")))
-    p = V.vectors(p, 3, "p")
-    sols, ok = quadruped_leg_branches(p, l1, l2, l3)
-    if not ok.all():
-        i = tuple(int(k) for k in np.argwhere(~ok)[0])
-        x, y, z = -p[i]
-        rho2 = x * x + y * y - l1 * l1
-        why = (
-            "closer to the hip axis than the hip offset L1"
-            if rho2 < 0
-            else f"at distance {float(np.sqrt(rho2 + z * z)):.6g} m from the hip, outside "
-            f"the knee's reach [{abs(l2 - l3):.6g}, {l2 + l3:.6g}] m"
-        )
-        at = f" at index {i}" if i else ""
-        raise UnreachableError(f"quadruped_leg: foot {p[i].tolist()}{at} is {why}")
-    return sols
+def solve(chain: Chain, req: IKRequest) -> IKResult:
+    """Every branch of the chain's closed form; the in-limit one nearest q0 that reaches."""
+    with np.errstate(invalid="ignore"):  # NaN marks the branches out of reach
+        return _solve(chain, req)
 
 
-def quadruped_leg_branches(
-    p: np.ndarray, l1: float, l2: float, l3: float, hip: float = 1.0
-) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`quadruped_leg` without the error: (branches, reachable); NaN where unreachable.
+def _solve(chain: Chain, req: IKRequest) -> IKResult:
+    o = req.options
+    assert isinstance(o, AnalyticOptions)
+    form = closed_form(chain)
+    poses, W = req.poses, req.weights
+    N, n = poses.shape[0], chain.dof
+    raw = form.branches(poses)  # (N, B, n)
+    nb = raw.shape[1]
+    sols, inside = fit_limits(raw, req.q0, chain.lower, chain.upper, chain.revolute)
+    finite = np.isfinite(sols).all(axis=-1)
+    flat = np.ascontiguousarray(np.where(finite[..., None], sols, 0.0).reshape(-1, n))
+    T = chain.fk(flat).reshape(N, nb, 4, 4)
+    pe = np.linalg.norm((T[..., :3, 3] - poses[:, None, :3, 3]) * (W[:, None, :3] > 0), axis=-1)
+    R_err = np.swapaxes(T[..., :3, :3], -1, -2) @ poses[:, None, :3, :3]
+    re = np.linalg.norm(rotvec_from_matrix(R_err) * (W[:, None, 3:] > 0), axis=-1)
+    hits = finite & (pe <= o.tol_position) & (re <= o.tol_rotation)
+    dist = np.linalg.norm(np.where(finite[..., None], sols, np.inf) - req.q0[:, None], axis=-1)
+    # rank: reaching and within the limits, then reaching, then nearest
+    near = np.where(np.isfinite(dist), dist / (1.0 + dist), 1.0) * 0.5  # in [0, 0.5]
+    rank = np.where(hits & inside, 0.0, np.where(hits, 1.0, 2.0)) + near
+    pick = np.argmin(np.where(finite, rank, np.inf), axis=1)
+    rows = np.arange(N)
+    good = (hits & inside)[rows, pick]
+    q = np.where(good[:, None], sols[rows, pick], np.clip(req.q0, chain.lower, chain.upper))
+    status = np.where(good, CONVERGED, np.where(hits.any(axis=1), AT_LIMIT, UNREACHABLE)).astype(
+        np.int64
+    )
+    q_T = chain.fk(np.ascontiguousarray(q))
+    pe_q = np.linalg.norm((q_T[:, :3, 3] - poses[:, :3, 3]) * (W[:, :3] > 0), axis=-1)
+    re_q = np.linalg.norm(
+        rotvec_from_matrix(np.swapaxes(q_T[:, :3, :3], -1, -2) @ poses[:, :3, :3]) * (W[:, 3:] > 0),
+        axis=-1,
+    )
+    its = np.zeros(N, dtype=np.int64)
+    return make_result(q, status, its, pe_q, re_q, req.batch, sols)
 
-    ``hip=-1`` gives the second hip solution (``sqrt(x4^2 + y4^2 - L1^2)`` negated in the
-    lecture's formulas), which the lecture does not print.
-    """
-    flat = np.ascontiguousarray(p, dtype=np.float64).reshape(-1, 3)
-    sols, ok = C.quadruped_leg(flat, l1, l2, l3, hip)
-    return sols.reshape(p.shape[:-1] + (2, 3)), ok.reshape(p.shape[:-1])
 
-
-def spherical_wrist_zyz(R: ArrayLike) -> np.ndarray:
-    """Joints 5-7 of minibot-7R from ``R_4^7 = R_4^T R_t`` (report IV-A, Spong sec. 5.4).
-
-    minibot-7R's wrist gives ``R_4^7 = Rz(theta5) Ry(theta6) Rz(theta7)`` (alpha5 = -90 deg,
-    alpha6 = +90 deg, alpha7 = 0), so the wrist joints are the ZYZ Euler angles of ``R``.
-    Returns ``(..., 2, 3)``: branch 0 with ``theta6`` in [0, pi], branch 1 with ``-theta6``;
-    at the singularity ``sin theta6 = 0`` only theta5 +- theta7 is defined and kinchain sets
-    ``theta7 = 0`` (both branches then coincide).
-    """
-    R = V.as_float_array(R, "R")
-    if R.ndim < 2 or R.shape[-2:] != (3, 3):
-        raise InputError(f"spherical_wrist_zyz: R must have shape (..., 3, 3), got {R.shape}")
-    d = C.rotation_defects(np.ascontiguousarray(R).reshape(-1, 3, 3), 1e-6)  # None: all pass
-    if d is not None:
-        bad = ((d[:, 0] > 1e-6) | (d[:, 1] <= 0)).reshape(R.shape[:-2])
-        i = tuple(int(k) for k in np.argwhere(bad)[0]) if bad.ndim else ()
-        at = f" at index {i}" if i else ""
-        raise InputError(
-            f"spherical_wrist_zyz: R must be a rotation matrix (orthonormal, det +1, tolerance "
-            f"1e-6){at}"
-        )
-    return euler_zyz_from_matrix(R)
+register(
+    Solver(
+        "analytic",
+        "the closed form of the chain's geometry (planar 2R, 3-joint leg, spherical wrist), "
+        "every branch",
+        AnalyticOptions,
+        solve,
+    )
+)

@@ -10,74 +10,81 @@ the ZYZ angles of :func:`kinchain.ik.spherical_wrist_zyz`).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import TYPE_CHECKING
+import dataclasses
+import functools
 
 import numpy as np
-from numpy.typing import ArrayLike
 
 from .. import transforms as tf
+from ..chain import Chain
 from ..errors import NoSphericalWristError
 from ..rotations import matrix_from_rotvec, rotvec_from_matrix
-from .result import CONVERGED, STALLED, UNREACHABLE, IKResult
-from .solve import _result, beyond_reach, parse_targets, sampling_bounds, solve
+from . import numeric
+from . import options as O
+from .registry import Solver, get, register
+from .request import POSITION_AXES, IKRequest
+from .result import CONVERGED, STALLED, UNREACHABLE, IKResult, make_result
 
-if TYPE_CHECKING:
-    from ..robot import Robot
+WRIST_TOL = 1e-9  # relative: the wrist axes meet within 1e-9 x (1 m + the chain's span)
 
 
-@dataclass(frozen=True)
+@dataclasses.dataclass(frozen=True)
 class Wrist:
     """Geometry of a spherical wrist: center in the arm's last frame and in the tool frame,
-    axes of the wrist joints in the arm's last frame at zero wrist angles, and that rotation."""
+    axes of the wrist joints in the arm's last frame at zero wrist angles, and that rotation;
+    ``arm`` is the chain of the joints before the wrist, ending at the wrist center."""
 
     center_arm: np.ndarray
     center_ee: np.ndarray
     axes: np.ndarray  # (3, 3), rows omega_1..3
     R0: np.ndarray
     offsets: np.ndarray
+    arm: Chain
 
 
-def find_wrist(robot: Robot, tol: float = 1e-9) -> Wrist:
+@functools.lru_cache(maxsize=256)
+def find_wrist(chain: Chain, tol: float = WRIST_TOL) -> Wrist:
     """Detect a spherical wrist from the geometry, or raise NoSphericalWristError saying why."""
-    n = robot.dof
+    n = chain.dof
     m = n - 3
-    if n < 4 or any(k != "revolute" for k in robot.joint_kinds[m:]):
+    kinds = [j.kind for j in chain.joints]
+    if n < 3 or any(k != "revolute" for k in kinds[m:]):
         raise NoSphericalWristError(
-            f"robot {robot.name!r} has no spherical wrist: the decoupled IK needs at least 4 "
-            "joints, the last three revolute with intersecting axes"
+            f"robot {chain.name!r} has no spherical wrist: its last three joints must be "
+            "revolute with intersecting axes"
         )
     rng = np.random.default_rng(0)
     centers = []
-    for q in [robot.home] + list(rng.uniform(-1, 1, (3, n))):
-        Ts = robot.frames(q)
-        lines = [Ts[i] @ robot.joints[i].pre for i in range(m, n)]
+    for q in [chain.home] + list(rng.uniform(-1, 1, (3, n))):
+        Ts = chain.frames(np.ascontiguousarray(q, dtype=np.float64))
+        lines = [Ts[i] @ chain.joints[i].pre for i in range(m, n)]
         P = [np.eye(3) - np.outer(L[:3, 2], L[:3, 2]) for L in lines]
         c = np.linalg.lstsq(sum(P), sum(Pi @ L[:3, 3] for Pi, L in zip(P, lines)), rcond=None)[0]
         miss = max(np.linalg.norm(Pi @ (c - L[:3, 3])) for Pi, L in zip(P, lines))
         scale = 1.0 + np.linalg.norm(Ts[-1, :3, 3] - Ts[0, :3, 3])
         if miss > tol * scale:
             raise NoSphericalWristError(
-                f"robot {robot.name!r} has no spherical wrist: the axes of its last three joints "
-                f"miss a common point by {miss:.3g} m"
+                f"robot {chain.name!r} has no spherical wrist: the axes of its last three "
+                f"joints miss a common point by {miss:.3g} m"
             )
         centers.append((np.linalg.inv(Ts[m]) @ np.r_[c, 1])[:3])
         centers.append((np.linalg.inv(Ts[-1]) @ np.r_[c, 1])[:3])
     # wrist axes in frame m at zero wrist angles: R(theta) = e^{w1 t1} e^{w2 t2} e^{w3 t3} R0
     R = np.eye(3)
     axes = []
-    for j in robot.joints[m:]:
+    for j in chain.joints[m:]:
         R = R @ j.pre[:3, :3]
         axes.append(R[:, 2].copy())
         R = R @ j.post[:3, :3]
-    R0 = R @ robot.tool[:3, :3]
+    R0 = R @ chain.tool[:3, :3]
     ax = np.array(axes)
     if abs(ax[0] @ ax[1]) > 1 - 1e-9 or abs(ax[1] @ ax[2]) > 1 - 1e-9:
         raise NoSphericalWristError(
-            f"robot {robot.name!r}: consecutive wrist axes are parallel; not a spherical wrist"
+            f"robot {chain.name!r}: consecutive wrist axes are parallel; not a spherical wrist"
         )
-    offsets = np.array([j.offset for j in robot.joints[m:]])
-    return Wrist(centers[0], centers[1], ax, R0, offsets)
+    offsets = np.array([j.offset for j in chain.joints[m:]])
+    arm = Chain(f"{chain.name}[arm]", chain.joints[:m], chain.base, tf.trans(*centers[0]))
+    return Wrist(centers[0], centers[1], ax, R0, offsets, arm)
 
 
 def _sp1(w: np.ndarray, p: np.ndarray, q: np.ndarray) -> np.ndarray:
@@ -124,56 +131,67 @@ def _fit_limits(q: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarr
     return q
 
 
-def solve_decoupled(
-    robot: Robot,
-    target: ArrayLike,
-    q0: ArrayLike | None = None,
-    *,
-    position_method: str = "dls",
-    tol_position: float = 1e-6,
-    tol_rotation: float = 1e-6,
-    max_iter: int | None = None,
-    restarts: int = 50,
-    seed: int = 0,
-) -> IKResult:
-    """Report IV-A on any chain with a spherical wrist; ``position_method`` is the report's M
-    for the wrist-center stage ("transpose", "pinv", or "dls"). Targets must be full poses."""
-    from ..robot import Robot as _Robot
+@dataclasses.dataclass(frozen=True)
+class DecoupledOptions(O.Options):
+    method = "decoupled"
+    position_method: str = O.option(
+        "dls",
+        O.one_of("position_method", ("auto", "dls", "pinv", "transpose")),
+        "the report's M for the wrist-center stage",
+    )
+    tol_position: float = O.option(1e-6, O.positive("tol_position"), "position tolerance (m)")
+    tol_rotation: float = O.option(
+        1e-6, O.positive("tol_rotation"), "rotation tolerance (rad, full angle)"
+    )
+    max_iter: int | None = O.option(
+        None,
+        lambda v, dof: None if v is None else O.count("max_iter", 1)(v, dof),
+        "iterations per wrist-center attempt (default: the position method's)",
+    )
+    restarts: int = O.option(50, O.count("restarts", 0), "random arm postures to try")
+    seed: int = O.option(0, O.seed, "seed of the restarts")
 
-    wrist = find_wrist(robot)
-    poses, W, batch = parse_targets(target, None)
-    if not np.all(W[:, 3:] > 0):
-        raise NoSphericalWristError("the decoupled IK needs full poses (4x4 targets)")
-    n, m = robot.dof, robot.dof - 3
-    arm = _Robot(f"{robot.name}[arm]", robot.joints[:m], robot.base, tf.trans(*wrist.center_arm))
+
+def solve(chain: Chain, req: IKRequest) -> IKResult:
+    """Report IV-A on any chain with a spherical wrist, for full-pose targets."""
+    o = req.options
+    assert isinstance(o, DecoupledOptions)
+    if chain.dof < 4:
+        raise NoSphericalWristError(
+            f"robot {chain.name!r} has no spherical wrist after an arm: the decoupled IK needs "
+            "at least 4 joints, the last three revolute with intersecting axes (a chain that "
+            "is only a spherical wrist has method='analytic')"
+        )
+    wrist = find_wrist(chain)
+    poses, batch = req.poses, req.batch
+    m = chain.dof - 3
+    arm = wrist.arm
     o_c = poses[:, :3, 3] + poses[:, :3, :3] @ wrist.center_ee
-    start = robot.home if q0 is None else np.asarray(q0, dtype=float)
-    start = np.broadcast_to(start, batch + (n,)).reshape(-1, n)
+    start = req.q0
     N = poses.shape[0]
-    q = np.tile(robot.home, (N, 1))
+    arm_options = {"tol_position": o.tol_position, "restarts": 0, "seed": o.seed}
+    if o.max_iter is not None:
+        arm_options["max_iter"] = o.max_iter
+    stage = get(o.position_method).options(**arm_options)
+    q = np.tile(chain.home, (N, 1))
     status = np.full(N, STALLED)
     iters = np.zeros(N, dtype=np.int64)
     todo = np.arange(N)
-    lo, hi = robot.lower[m:], robot.upper[m:]
-    rng = np.random.default_rng(seed)
-    slo, shi = sampling_bounds(arm)
-    for round_ in range(restarts + 1):
+    lo, hi = chain.lower[m:], chain.upper[m:]
+    rng = np.random.default_rng(o.seed)
+    box, _ = numeric.kernel_bounds(arm)
+    for round_ in range(o.restarts + 1):
         # round 0 starts at q0; later rounds from random arm postures (another wrist-center
         # solution on the redundant arm's self-motion may put the wrist within its limits)
-        qs = start[todo, :m] if round_ == 0 else rng.uniform(slo, shi, (todo.size, m))
-        res = solve(
-            arm,
-            o_c[todo],
-            qs,
-            method=position_method,
-            tol_position=tol_position,
-            max_iter=max_iter,
-            restarts=0,
-            seed=seed,
-        )
-        qa = np.atleast_2d(res.q)
-        iters[todo] += np.atleast_1d(res.iterations)
-        R_m = robot.frames(np.c_[qa, np.zeros((len(todo), 3))])[:, m, :3, :3]
+        qs = start[todo, :m] if round_ == 0 else rng.uniform(box[2], box[3], (todo.size, m))
+        targets = np.zeros((todo.size, 4, 4))
+        targets[:] = np.eye(4)
+        targets[:, :3, 3] = o_c[todo]
+        W = np.ascontiguousarray(np.broadcast_to(POSITION_AXES, (todo.size, 6)))
+        sub = IKRequest(targets, W, np.ascontiguousarray(qs), (todo.size,), True, stage)
+        qa, st, it, _, _, _ = numeric.run(arm, sub)
+        iters[todo] += it
+        R_m = chain.frames(np.ascontiguousarray(np.c_[qa, np.zeros((todo.size, 3))]))[:, m, :3, :3]
         R_rel = np.swapaxes(R_m, -1, -2) @ poses[todo, :3, :3]
         theta = wrist_angles(wrist, R_rel) - wrist.offsets
         theta = _fit_limits(np.pi - np.mod(np.pi - theta, 2 * np.pi), lo, hi)
@@ -183,17 +201,31 @@ def solve_decoupled(
         qw = np.take_along_axis(theta, k[:, None, None], axis=1)[:, 0]
         qw = np.clip(qw, lo, hi)
         q[todo] = np.c_[qa, qw]
-        good = np.atleast_1d(res.success) & np.isfinite(dist[np.arange(len(k)), k])
+        good = (st == CONVERGED) & np.isfinite(dist[np.arange(len(k)), k])
         status[todo[good]] = CONVERGED
         todo = todo[~good]
         if todo.size == 0:
             break
-    T = robot.fk(q)
+    T = chain.fk(q)
     pe = np.linalg.norm(T[:, :3, 3] - poses[:, :3, 3], axis=-1)
     re = np.linalg.norm(
         rotvec_from_matrix(np.swapaxes(T[:, :3, :3], -1, -2) @ poses[:, :3, :3]), axis=-1
     )
-    ok = (status == CONVERGED) & (pe <= tol_position) & (re <= tol_rotation)
-    far = beyond_reach(robot, poses[:, :3, 3], tol_position)
+    ok = (status == CONVERGED) & (pe <= o.tol_position) & (re <= o.tol_rotation)
+    rch = numeric.kernel_bounds(chain)[1]  # [scale, centre (3), radius]
+    far = np.linalg.norm(poses[:, :3, 3] - rch[1:4], axis=-1) > rch[4] + o.tol_position
     status = np.where(ok, CONVERGED, np.where(far, UNREACHABLE, STALLED))
-    return _result(q, status, iters, pe, re, batch)
+    return make_result(q, status, iters, pe, re, batch)
+
+
+register(
+    Solver(
+        "decoupled",
+        "report IV-A: wrist center by the numerical solver, then the spherical wrist in "
+        "closed form (chains with a spherical wrist; full poses)",
+        DecoupledOptions,
+        solve,
+        weights=False,
+        positions=False,
+    )
+)

@@ -6,16 +6,24 @@ from dataclasses import dataclass
 
 import numpy as np
 
-# Why a solve stopped; index = status code written by the kernels.
-MESSAGES = (
-    "converged",
-    "iteration budget exhausted",
-    "stalled in a local minimum",
-    "stalled at a joint limit",
-    "target unreachable: beyond the reach of the chain",
-    "time budget exhausted",
-)
-CONVERGED, BUDGET, STALLED, AT_LIMIT, UNREACHABLE, TIMEOUT = range(6)
+from .. import _backend as B
+
+# Why a solve stopped, by the status codes of the kernels (the backend's IK_* constants)
+CONVERGED, BUDGET, STALLED, AT_LIMIT = B.IK_CONVERGED, B.IK_BUDGET, B.IK_STALLED, B.IK_AT_LIMIT
+UNREACHABLE, TIMEOUT, NOT_ATTEMPTED = B.IK_UNREACHABLE, B.IK_TIMEOUT, B.IK_NOT_ATTEMPTED
+NO_PROGRESS = B.IK_NO_PROGRESS
+_TEXT = {
+    CONVERGED: "converged",
+    BUDGET: "iteration budget exhausted",
+    STALLED: "stalled in a local minimum",
+    AT_LIMIT: "stalled at a joint limit",
+    UNREACHABLE: "target unreachable: beyond the reach of the chain",
+    TIMEOUT: "time budget exhausted",
+    NOT_ATTEMPTED: "not attempted: the time budget ran out before this target was tried",
+    NO_PROGRESS: "restarts made no progress: the target is likely out of reach of the chain "
+    "within its joint limits",
+}
+MESSAGES = tuple(_TEXT[code] for code in range(B.IK_N_STATUS))  # index: status code
 
 
 @dataclass(frozen=True)
@@ -26,7 +34,9 @@ class IKResult:
     shape ``(...)`` they are arrays of that shape and ``q`` is ``(..., dof)``. ``q`` is always
     within the joint limits. ``position_error`` (m) and ``rotation_error`` (rad, full angle)
     are measured on the constrained axes of the target (a position-only target has rotation
-    error 0). ``success`` is true only where both are within the tolerances. Closed-form
+    error 0), unweighted; ``success`` is true only where both are within the tolerances.
+    Targets a ``timeout`` left untried keep their start, with infinite errors and the
+    message "not attempted: ...". Closed-form
     solvers also fill ``solutions`` ``(..., branches, dof)`` with every branch.
     """
 
@@ -59,3 +69,38 @@ class IKResult:
                 f"q={np.round(self.q, 6).tolist()})"
             )
         return f"IKResult(batch {np.shape(self.status)}, success rate {self.success_rate:.4f})"
+
+
+def make_result(
+    q: np.ndarray,
+    status: np.ndarray,
+    iterations: np.ndarray,
+    position_error: np.ndarray,
+    rotation_error: np.ndarray,
+    batch: tuple[int, ...],
+    solutions: np.ndarray | None = None,
+) -> IKResult:
+    """The result of ``N`` solves (arrays with a leading axis N) in the targets' batch shape;
+    scalars for one target (``batch == ()``)."""
+    if batch == ():  # the single-call path: fields set directly (a frozen __init__ is slow)
+        s = status.item(0)
+        one = object.__new__(IKResult)
+        one.__dict__.update(
+            q=q[0],
+            success=s == CONVERGED,
+            iterations=iterations.item(0),
+            position_error=position_error.item(0),
+            rotation_error=rotation_error.item(0),
+            status=s,
+            solutions=None if solutions is None else solutions[0],
+        )
+        return one
+    return IKResult(
+        q.reshape(batch + q.shape[-1:]),
+        (status == CONVERGED).reshape(batch),
+        iterations.reshape(batch),
+        position_error.reshape(batch),
+        rotation_error.reshape(batch),
+        status.reshape(batch),
+        None if solutions is None else solutions.reshape(batch + solutions.shape[1:]),
+    )

@@ -1,0 +1,71 @@
+"""The one seam between kinchain's Python layer and its compiled kernels.
+
+Every other module reaches the kernels through the names below; none imports
+:mod:`kinchain._ckernels` itself. A second backend (JAX, a GPU) plugs in here, by giving
+these names the same contract; :mod:`kinchain._reference` is the plain-numpy version of FK,
+frames, the Jacobian and one IK step, and the tests hold the kernels to it.
+
+Contract (sources in ``src/kinchain/_c``, arguments positional):
+
+- ``params``: the packed chain of :func:`kinchain.chain.pack`, a read-only C-contiguous
+  float64 vector of length ``24 + 38 n`` (``NJ`` = 26 numbers per joint, then a fast section
+  of one 3x4 transform per joint).
+- ``fk(params, q)`` -> ``(..., 4, 4)``; ``frames(params, q)`` -> ``(..., n + 1, 4, 4)``;
+  ``jacobian(params, q[, link, point (3,), local])`` -> ``(..., 6, n)``, rows [v; omega].
+  ``q`` must be a finite, C-contiguous, aligned, native float64 array ``(..., n)`` with at
+  most 62 dimensions; anything else returns ``None`` (the caller converts or explains).
+- ``rigid_defects(T (N, 4, 4)[, tol])`` -> ``(N, 3)`` [max |R^T R - I|, det R, max |last row
+  - e4|]; ``rotation_defects(R (N, m, m)[, tol])`` -> ``(N, 2)``; with ``tol``, ``None`` when
+  every transform passes.
+- ``planar_2r(x (N,), y (N,), l1, l2)``, ``quadruped_leg(p (N, 3), l1, l2, l3, hip)`` ->
+  (branches ``(N, 2, dof)``, reachable ``(N,)`` bool), NaN where out of reach;
+  ``euler_zyz(R (N, 3, 3))`` -> ``(N, 2, 3)``.
+- ``ik_solve(params, box (4, n), reach (5,), targets (N, 4, 4), weights (N, 6), q0s (N, n),
+  opts (IK_N_OPTS,), posture (n,), seed, first, last, deadline, cancel (1,) int64)`` ->
+  ``(q (N, n), status (N,) int64, iterations (N,) int64, position error (N,), rotation error
+  (N,), E (N,))``. ``box`` = [lower, upper, sampling low, sampling high]; ``reach`` =
+  [position scale, centre (3), radius]; ``opts`` = [method code, eta, tol_p, tol_r,
+  max_iter, posture gain, use posture (0/1), patience]; attempts ``first..last`` of each
+  target; ``deadline`` in ``time.monotonic()`` seconds (0: none); ``cancel[0] != 0`` set by
+  another thread stops the call. Status codes are the ``IK_*`` constants, never mirrored:
+  :mod:`kinchain.ik.result` reads them here.
+- ``ik_targets(T (..., 4, 4), tol, max_abs)`` -> ``(N, 4, 4)`` copy with the last row
+  exactly [0, 0, 0, 1], or ``None`` unless T is C-contiguous float64, finite, rigid within
+  ``tol`` and its translations within ``+-max_abs`` (the caller then explains).
+- ``threads()``, ``set_threads(n)``: threads used by large batches.
+"""
+
+from __future__ import annotations
+
+from . import _ckernels as _C
+
+LANES: int = _C.LANES
+NJ: int = _C.NJ
+
+fk = _C.fk
+frames = _C.frames
+jacobian = _C.jacobian
+rigid_defects = _C.rigid_defects
+rotation_defects = _C.rotation_defects
+planar_2r = _C.planar_2r
+quadruped_leg = _C.quadruped_leg
+euler_zyz = _C.euler_zyz
+ik_solve = _C.ik_solve
+ik_targets = _C.ik_targets
+threads = _C.threads
+set_threads = _C.set_threads
+
+# IK method codes and stop reasons (ik.c's enums)
+IK_DLS: int = _C.IK_DLS
+IK_PINV: int = _C.IK_PINV
+IK_TRANSPOSE: int = _C.IK_TRANSPOSE
+IK_N_OPTS: int = _C.IK_N_OPTS
+IK_N_STATUS: int = _C.IK_N_STATUS
+IK_CONVERGED: int = _C.IK_CONVERGED
+IK_BUDGET: int = _C.IK_BUDGET
+IK_STALLED: int = _C.IK_STALLED
+IK_AT_LIMIT: int = _C.IK_AT_LIMIT
+IK_UNREACHABLE: int = _C.IK_UNREACHABLE
+IK_TIMEOUT: int = _C.IK_TIMEOUT
+IK_NOT_ATTEMPTED: int = _C.IK_NOT_ATTEMPTED
+IK_NO_PROGRESS: int = _C.IK_NO_PROGRESS

@@ -1,0 +1,138 @@
+"""Closed-form inverse kinematics from the seed documents; every branch, batched.
+
+The formulas run in C (``src/kinchain/_c/closed_form.c``, unreachable targets give NaN there);
+this module checks the input and names the first target out of reach.
+
+Each solver returns all branches stacked before the joint axis and raises
+:class:`kinchain.UnreachableError` naming the first target that is out of reach.
+"""
+
+from __future__ import annotations
+
+import numbers
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .. import _backend as C
+from .. import _validate as V
+from ..errors import InputError, UnreachableError
+from ..rotations import euler_zyz_from_matrix
+
+
+def _positive_length(value: float, name: str) -> float:
+    ok = isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+    v = float(value) if ok else np.nan
+    if not np.isfinite(v) or v <= 0:
+        raise InputError(f"{name} must be a positive finite length, got {value!r}")
+    return v
+
+
+def planar_2r(x: ArrayLike, y: ArrayLike, l1: float, l2: float) -> np.ndarray:
+    """Both elbow solutions of the 2-link planar arm (lecture, law of cosines).
+
+    ``theta2 = +-acos((x^2 + y^2 - l1^2 - l2^2) / (2 l1 l2))``,
+    ``theta1 = atan2(y, x) - atan2(l2 sin theta2, l1 + l2 cos theta2)``.
+    Returns ``(..., 2, 2)``: branch 0 has ``theta2 >= 0``, branch 1 ``theta2 <= 0``; the last
+    axis is ``(theta1, theta2)`` in rad. Raises UnreachableError outside
+    ``|l1 - l2| <= sqrt(x^2 + y^2) <= l1 + l2``.
+    """
+    l1, l2 = _positive_length(l1, "l1"), _positive_length(l2, "l2")
+    x = V.as_float_array(x, "x")
+    y = V.as_float_array(y, "y")
+    if x.shape != y.shape:
+        try:
+            x, y = np.broadcast_arrays(x, y)
+        except ValueError:
+            raise InputError(
+                f"planar_2r: x and y must have broadcastable shapes, got {x.shape} and {y.shape}"
+            ) from None
+    sols, ok = planar_2r_branches(x, y, l1, l2)
+    if not ok.all():
+        i = tuple(int(k) for k in np.argwhere(~ok)[0])
+        r = float(np.hypot(x[i], y[i]))
+        at = f" at index {i}" if i else ""
+        raise UnreachableError(
+            f"planar_2r: target (x, y) = ({float(x[i])}, {float(y[i])}){at} has "
+            f"r = {r:.6g} m, outside the reachable annulus [{abs(l1 - l2):.6g}, {l1 + l2:.6g}] m"
+        )
+    return sols
+
+
+def planar_2r_branches(
+    x: np.ndarray, y: np.ndarray, l1: float, l2: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`planar_2r` without the error, for ``x`` and ``y`` of one shape: (branches,
+    reachable); NaN where unreachable."""
+    flat = [np.ascontiguousarray(v, dtype=np.float64).reshape(-1) for v in (x, y)]
+    sols, ok = C.planar_2r(flat[0], flat[1], l1, l2)
+    return sols.reshape(x.shape + (2, 2)), ok.reshape(x.shape)
+
+
+def quadruped_leg(p: ArrayLike, l1: float, l2: float, l3: float) -> np.ndarray:
+    """Both knee solutions of the lecture's 3-joint quadruped leg for a foot position.
+
+    ``p`` ``(..., 3)`` is the foot in kinchain's leg base frame (the frame of
+    ``kinchain.load("quadruped_leg")``, lecture DH table with a = +L1). The lecture's formulas
+    hold there for the negated foot ``(x4, y4, z4) = -p`` (ERRATA.md)::
+
+        D      = (x4^2 + y4^2 + z4^2 - L1^2 - L2^2 - L3^2) / (2 L2 L3)
+        theta3 = atan2(+-sqrt(1 - D^2), D)
+        theta1 = -atan2(-y4, x4) - atan2(sqrt(x4^2 + y4^2 - L1^2), -L1)
+        theta2 = atan2(z4, sqrt(x4^2 + y4^2 - L1^2)) - atan2(L3 sin theta3, L2 + L3 cos theta3)
+
+    Returns ``(..., 2, 3)``: branch 0 has the knee ``theta3 >= 0``, branch 1 ``theta3 <= 0``.
+    """
+    l1, l2, l3 = (_positive_length(v, n) for v, n in ((l1, "l1"), (l2, "l2"), (l3, "l3")))
+    p = V.vectors(p, 3, "p")
+    sols, ok = quadruped_leg_branches(p, l1, l2, l3)
+    if not ok.all():
+        i = tuple(int(k) for k in np.argwhere(~ok)[0])
+        x, y, z = -p[i]
+        rho2 = x * x + y * y - l1 * l1
+        why = (
+            "closer to the hip axis than the hip offset L1"
+            if rho2 < 0
+            else f"at distance {float(np.sqrt(rho2 + z * z)):.6g} m from the hip, outside "
+            f"the knee's reach [{abs(l2 - l3):.6g}, {l2 + l3:.6g}] m"
+        )
+        at = f" at index {i}" if i else ""
+        raise UnreachableError(f"quadruped_leg: foot {p[i].tolist()}{at} is {why}")
+    return sols
+
+
+def quadruped_leg_branches(
+    p: np.ndarray, l1: float, l2: float, l3: float, hip: float = 1.0
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`quadruped_leg` without the error: (branches, reachable); NaN where unreachable.
+
+    ``hip=-1`` gives the second hip solution (``sqrt(x4^2 + y4^2 - L1^2)`` negated in the
+    lecture's formulas), which the lecture does not print.
+    """
+    flat = np.ascontiguousarray(p, dtype=np.float64).reshape(-1, 3)
+    sols, ok = C.quadruped_leg(flat, l1, l2, l3, hip)
+    return sols.reshape(p.shape[:-1] + (2, 3)), ok.reshape(p.shape[:-1])
+
+
+def spherical_wrist_zyz(R: ArrayLike) -> np.ndarray:
+    """Joints 5-7 of minibot-7R from ``R_4^7 = R_4^T R_t`` (report IV-A, Spong sec. 5.4).
+
+    minibot-7R's wrist gives ``R_4^7 = Rz(theta5) Ry(theta6) Rz(theta7)`` (alpha5 = -90 deg,
+    alpha6 = +90 deg, alpha7 = 0), so the wrist joints are the ZYZ Euler angles of ``R``.
+    Returns ``(..., 2, 3)``: branch 0 with ``theta6`` in [0, pi], branch 1 with ``-theta6``;
+    at the singularity ``sin theta6 = 0`` only theta5 +- theta7 is defined and kinchain sets
+    ``theta7 = 0`` (both branches then coincide).
+    """
+    R = V.as_float_array(R, "R")
+    if R.ndim < 2 or R.shape[-2:] != (3, 3):
+        raise InputError(f"spherical_wrist_zyz: R must have shape (..., 3, 3), got {R.shape}")
+    d = C.rotation_defects(np.ascontiguousarray(R).reshape(-1, 3, 3), 1e-6)  # None: all pass
+    if d is not None:
+        bad = ((d[:, 0] > 1e-6) | (d[:, 1] <= 0)).reshape(R.shape[:-2])
+        i = tuple(int(k) for k in np.argwhere(bad)[0]) if bad.ndim else ()
+        at = f" at index {i}" if i else ""
+        raise InputError(
+            f"spherical_wrist_zyz: R must be a rotation matrix (orthonormal, det +1, tolerance "
+            f"1e-6){at}"
+        )
+    return euler_zyz_from_matrix(R)

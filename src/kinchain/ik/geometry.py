@@ -1,0 +1,197 @@
+"""Closed-form IK by geometry: which chains have one, and every branch of it.
+
+A closed form belongs to a geometry detected from the compiled chain, whatever its name,
+base, tool or lengths (axes compared at q = 0 with the tolerance ``GEOMETRY_TOL``):
+
+- **planar 2R**: two revolute joints with parallel axes; the end effector moves in a plane
+  normal to them (law of cosines, the lecture's 2-link arm): 2 branches;
+- **3-joint leg**: a revolute joint (hip abduction), then two revolute joints with parallel
+  axes not parallel to the first (hip and knee pitch), with any offsets (the lecture's leg,
+  solo12's legs): the hip angle puts the foot in the pitch plane (Paden-Kahan subproblem 4),
+  then the planar 2R; 2 hip x 2 knee branches;
+- **spherical wrist**: three revolute joints whose axes meet in one point (Paden-Kahan
+  subproblems 2 and 1 on the target rotation): 2 branches.
+
+Branches are joint values ``q`` (offsets removed), NaN where the target is out of reach.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import _backend as B
+from .. import transforms as tf
+from ..chain import Chain
+from ..errors import InputError, NoSphericalWristError
+from .decoupled import Wrist, find_wrist, wrist_angles  # the decoupled IK's wrist geometry
+
+GEOMETRY_TOL = 1e-9  # |n_a x n_b| of parallel axes; offsets relative to 1 m + the chain's span
+GEOMETRIES = (
+    "planar 2R (2 revolute joints, parallel axes)",
+    "3-joint leg (a revolute hip-abduction joint, then 2 revolute joints with parallel axes)",
+    "spherical wrist (3 revolute joints whose axes meet in one point)",
+)
+
+
+@dataclass(frozen=True)
+class Planar:
+    """Two revolute joints a, b with parallel axes, seen in joint a's frame (before its
+    rotation): the point is ``Rz(t_a) (c + Rz(s t_b) b)``, ``t = q + offset``, ``s = +-1``
+    (the sign of axis b along axis a); it stays at height ``h = c_z + b_z``."""
+
+    l1: float
+    l2: float
+    phi_c: float
+    phi_b: float
+    s: float
+    h: float
+    offsets: tuple[float, float]
+
+    def solve(self, p: np.ndarray) -> np.ndarray:
+        """Both branches ``(N, 2, 2)`` of ``q`` for points ``p`` ``(N, 3)`` in joint a's frame;
+        NaN out of reach. The plane is not checked here."""
+        x = np.ascontiguousarray(p[:, 0])
+        y = np.ascontiguousarray(p[:, 1])
+        ab, _ = B.planar_2r(x, y, self.l1, self.l2)  # (alpha, beta) of l1 u(a) + l2 u(a + b)
+        q = np.empty_like(ab)
+        q[..., 0] = ab[..., 0] - self.phi_c - self.offsets[0]
+        q[..., 1] = self.s * (ab[..., 1] - self.phi_b + self.phi_c) - self.offsets[1]
+        return q
+
+
+def _planar(M: np.ndarray, e: np.ndarray, offsets: tuple[float, float], scale: float) -> Planar:
+    """The :class:`Planar` pair of the constant transform M from joint a (after its rotation)
+    to joint b (before its rotation) and the point e in joint b's frame (after its rotation)."""
+    R, c = M[:3, :3], M[:3, 3]
+    s = float(np.sign(R[2, 2]))
+    b = R @ e
+    l1, l2 = float(np.hypot(c[0], c[1])), float(np.hypot(b[0], b[1]))
+    if min(l1, l2) <= GEOMETRY_TOL * scale:
+        raise InputError(
+            f"the planar pair degenerates: a link length in its plane is {min(l1, l2):.3g} m "
+            "(a 2R closed form needs both lengths > 0)"
+        )
+    return Planar(
+        l1, l2, float(np.arctan2(c[1], c[0])), float(np.arctan2(b[1], b[0])), s,
+        float(c[2] + b[2]), offsets,
+    )  # fmt: skip
+
+
+@dataclass(frozen=True)
+class ClosedForm:
+    """A chain's closed form: its geometry's name and ``branches(poses (N, 4, 4)) -> (N, B,
+    dof)``; ``positions`` says whether it solves positions (else rotations)."""
+
+    geometry: str
+    branches: Callable[[np.ndarray], np.ndarray]
+    positions: bool = True
+
+
+def _axes(chain: Chain) -> tuple[np.ndarray, np.ndarray]:
+    """Axis directions (n, 3) and points (n, 3) of the joints at q = 0, in the base frame."""
+    T = chain.base.copy()
+    dirs, points = [], []
+    for j in chain.joints:
+        F = T @ j.pre
+        dirs.append(F[:3, 2])
+        points.append(F[:3, 3])
+        T = (
+            F @ tf.rot_z(j.offset) @ j.post
+            if j.kind == "revolute"
+            else F @ tf.trans(z=j.offset) @ j.post
+        )
+    return np.array(dirs), np.array(points)
+
+
+def _parallel(a: np.ndarray, b: np.ndarray) -> bool:
+    return bool(np.linalg.norm(np.cross(a, b)) <= GEOMETRY_TOL)
+
+
+@functools.lru_cache(maxsize=256)
+def closed_form(chain: Chain) -> ClosedForm:
+    """The closed form of the chain's geometry, or an InputError naming the geometries that
+    have one and what this chain lacks."""
+    n = chain.dof
+    kinds = "".join("R" if r else "P" for r in chain.revolute)
+    if n not in (2, 3) or "P" in kinds:
+        raise _none(chain, f"it has {n} joints ({kinds}); closed forms are for 2 or 3 revolute")
+    dirs, _ = _axes(chain)
+    scale = (
+        1.0
+        + sum(
+            float(np.linalg.norm(j.pre[:3, 3]) + np.linalg.norm(j.post[:3, 3]))
+            for j in chain.joints
+        )
+        + float(np.linalg.norm(chain.tool[:3, 3]))
+    )
+    J = chain.joints
+    ee = (J[-1].post @ chain.tool)[:3, 3]
+    F1inv = np.linalg.inv(chain.base @ J[0].pre)
+    if n == 2:
+        if not _parallel(dirs[0], dirs[1]):
+            raise _none(chain, "its 2 axes are not parallel")
+        pair = _planar(J[0].post @ J[1].pre, ee, (J[0].offset, J[1].offset), scale)
+        return ClosedForm(GEOMETRIES[0], functools.partial(_planar_branches, F1inv, pair))
+    if _parallel(dirs[1], dirs[2]) and not _parallel(dirs[0], dirs[1]):
+        M1 = J[0].post @ J[1].pre
+        pair = _planar(J[1].post @ J[2].pre, ee, (J[1].offset, J[2].offset), scale)
+        leg = functools.partial(_leg_branches, F1inv, M1, J[0].offset, pair)
+        return ClosedForm(GEOMETRIES[1], leg)
+    try:
+        wrist = find_wrist(chain, GEOMETRY_TOL)
+    except NoSphericalWristError as exc:
+        raise _none(chain, f"its axes 2 and 3 are not parallel, and {exc}") from None
+    return ClosedForm(GEOMETRIES[2], functools.partial(_wrist_branches, chain, wrist), False)
+
+
+def _none(chain: Chain, why: str) -> InputError:
+    return InputError(
+        f"robot {chain.name!r} has no closed-form IK: {why}. Closed forms exist for: "
+        + "; ".join(GEOMETRIES)
+        + ". Use method='auto' (or 'decoupled' for an arm with a spherical wrist)"
+    )
+
+
+def _in_frame(Finv: np.ndarray, p: np.ndarray) -> np.ndarray:
+    return p @ Finv[:3, :3].T + Finv[:3, 3]
+
+
+def _planar_branches(F1inv: np.ndarray, pair: Planar, poses: np.ndarray) -> np.ndarray:
+    """(N, 2, 2); a target off the arm's plane gets the branches of its projection."""
+    return pair.solve(_in_frame(F1inv, poses[:, :3, 3]))
+
+
+def _leg_branches(
+    F1inv: np.ndarray, M1: np.ndarray, offset1: float, pair: Planar, poses: np.ndarray
+) -> np.ndarray:
+    """(N, 4, 3): hip solutions of subproblem 4 x the knee branches of the planar pair."""
+    p = _in_frame(F1inv, poses[:, :3, 3])
+    nrm, m = M1[:3, 2], M1[:3, 3]  # joint 2's axis and origin in joint 1's rotated frame
+    d = pair.h + nrm @ m  # (Rz(t1) nrm) . p = d puts the foot in the pitch plane
+    A = nrm[0] * p[:, 0] + nrm[1] * p[:, 1]
+    Bs = nrm[0] * p[:, 1] - nrm[1] * p[:, 0]
+    C = d - nrm[2] * p[:, 2]
+    R = np.hypot(A, Bs)
+    ratio = np.where(R > 0, C / np.where(R > 0, R, 1.0), np.nan)
+    ratio = np.where(np.abs(ratio) <= 1.0 + 1e-12, np.clip(ratio, -1.0, 1.0), np.nan)
+    base = np.arctan2(Bs, A)
+    out = np.empty((p.shape[0], 4, 3))
+    for k, sign in enumerate((1.0, -1.0)):
+        t1 = base + sign * np.arccos(ratio)
+        c, s = np.cos(t1), np.sin(t1)
+        # foot in joint 2's frame: M1^-1 Rz(-t1) p
+        pr = np.stack([c * p[:, 0] + s * p[:, 1], -s * p[:, 0] + c * p[:, 1], p[:, 2]], axis=1)
+        p2 = (pr - m) @ M1[:3, :3]
+        knee = pair.solve(p2)  # (N, 2, 2)
+        out[:, 2 * k : 2 * k + 2, 0] = (t1 - offset1)[:, None]
+        out[:, 2 * k : 2 * k + 2, 1:] = knee
+    return out
+
+
+def _wrist_branches(chain: Chain, wrist: Wrist, poses: np.ndarray) -> np.ndarray:
+    R_rel = np.swapaxes(chain.base[:3, :3], -1, -2) @ poses[:, :3, :3]
+    return wrist_angles(wrist, R_rel) - wrist.offsets

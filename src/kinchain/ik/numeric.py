@@ -1,0 +1,262 @@
+"""Numerical IK: the report's clamped iteration (eq. 5) in the C kernel, methods auto, dls,
+pinv and transpose.
+
+The kernel (``src/kinchain/_c/ik.c``, reached through :mod:`kinchain._backend`) makes every
+attempt of every target; this module gives it the chain's sampling box and reach, runs it
+where Ctrl-C can stop it, and splits a ``timeout`` call into a first round (attempt 0 of
+every target) and the restarts, so that each target gets a first try before any restarts.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import threading
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from .. import _backend as B
+from ..chain import Chain
+from . import options as O
+from .registry import Solver, register
+from .request import IKRequest
+from .result import CONVERGED, NOT_ATTEMPTED, TIMEOUT, UNREACHABLE, IKResult, make_result
+
+PATIENCE = 200  # attempts in a row not lowering the best residual: "no progress" (at most
+# 1 reachable panda target in 4,000 needs more than 100 of them; the default auto has 200)
+INTERRUPTIBLE_S = 0.2  # calls whose worst case exceeds this run where Ctrl-C can stop them
+ITERATION_S = 1.5e-7  # an over-estimate of one iteration's time per joint, one core (s)
+
+
+@dataclasses.dataclass(frozen=True)
+class NumericOptions(O.Options):
+    tol_position: float = O.option(1e-6, O.positive("tol_position"), "position tolerance (m)")
+    tol_rotation: float = O.option(
+        1e-6, O.positive("tol_rotation"), "rotation tolerance (rad, full angle)"
+    )
+    max_iter: int = O.option(100, O.count("max_iter", 1), "iterations per attempt")
+    restarts: int = O.option(0, O.count("restarts", 0), "random restarts within the limits")
+    seed: int = O.option(0, O.seed, "seed of the restart stream")
+    posture: np.ndarray | None = O.option(
+        None, O.configuration("posture"), "preferred joints, reached in the null space"
+    )
+    posture_gain: float = O.option(0.5, O.positive("posture_gain"), "null-space step gain")
+    timeout: float | None = O.option(
+        None, O.optional_positive("timeout"), "wall-time budget of the call (s)"
+    )
+
+    code = B.IK_DLS
+    eta = 1.0
+
+    @functools.cached_property
+    def kernel_opts(self) -> np.ndarray:
+        """The kernel's option vector (see :mod:`kinchain._backend`)."""
+        use = self.posture is not None
+        return np.array(
+            [self.code, self.eta, self.tol_position, self.tol_rotation, self.max_iter,
+             self.posture_gain, float(use), PATIENCE if self.restarts > PATIENCE else 0],
+            dtype=np.float64,
+        )  # fmt: skip
+
+
+@dataclasses.dataclass(frozen=True)
+class AutoOptions(NumericOptions):
+    method = "auto"
+    max_iter: int = O.option(30, O.count("max_iter", 1), "iterations per attempt")
+    restarts: int = O.option(200, O.count("restarts", 0), "random restarts within the limits")
+
+
+@dataclasses.dataclass(frozen=True)
+class DLSOptions(NumericOptions):
+    method = "dls"
+
+
+@dataclasses.dataclass(frozen=True)
+class PinvOptions(NumericOptions):
+    method = "pinv"
+    code = B.IK_PINV
+    max_iter: int = O.option(200, O.count("max_iter", 1), "iterations per attempt")
+    step: float = O.option(1.0, O.positive("step"), "the lecture's eta: step = eta J^+ e")
+
+    @property
+    def eta(self) -> float:  # type: ignore[override]
+        return self.step
+
+
+@dataclasses.dataclass(frozen=True)
+class TransposeOptions(NumericOptions):
+    method = "transpose"
+    code = B.IK_TRANSPOSE
+    max_iter: int = O.option(20000, O.count("max_iter", 1), "iterations per attempt")
+
+
+# ----------------------------------------------------------------------- chain constants
+@functools.lru_cache(maxsize=256)  # chains are immutable and hash by identity
+def kernel_bounds(chain: Chain) -> tuple[np.ndarray, np.ndarray]:
+    """(box (4, n) = [lower, upper, sampling low, sampling high], reach (5,) = [position
+    scale, centre (3), radius]) of a chain, for the kernel."""
+    center, radius = reach(chain)
+    finite = _finite_length(chain)
+    length = radius if np.isfinite(radius) and radius > 0 else finite
+    slo, shi = sampling_box(chain.lower, chain.upper, chain.revolute, max(finite, 1e-3))
+    box = np.ascontiguousarray(np.stack([chain.lower, chain.upper, slo, shi]))
+    scale = 1.0 / length if np.isfinite(length) and length > 1e-300 else 1.0
+    out = np.array([scale, *center, radius])
+    box.setflags(write=False)
+    out.setflags(write=False)
+    return box, out
+
+
+def sampling_box(
+    lower: np.ndarray, upper: np.ndarray, revolute: np.ndarray, length: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Where restarts start: inside the limits, one turn of a revolute joint at most.
+
+    A window wider than 2 pi is sampled over the turn centred in it; a one-sided infinite
+    window over the turn (revolute) or ``2 length`` (prismatic) next to its finite end; an
+    unlimited joint over [-pi, pi] or [-length, length].
+    """
+    with np.errstate(invalid="ignore"):  # inf - inf of unlimited joints, replaced below
+        return _sampling_box(lower, upper, revolute, length)
+
+
+def _sampling_box(
+    lower: np.ndarray, upper: np.ndarray, revolute: np.ndarray, length: float
+) -> tuple[np.ndarray, np.ndarray]:
+    span = np.where(revolute, 2 * np.pi, 2 * length)
+    lo, hi = lower.copy(), upper.copy()
+    both = np.isfinite(lo) & np.isfinite(hi)
+    wide = both & (hi - lo > span)
+    mid = 0.5 * (lo + hi)
+    lo = np.where(wide, mid - span / 2, lo)
+    hi = np.where(wide, mid + span / 2, hi)
+    lo_only, hi_only = np.isfinite(lo) & ~np.isfinite(hi), ~np.isfinite(lo) & np.isfinite(hi)
+    hi = np.where(lo_only, lo + span, hi)
+    lo = np.where(hi_only, hi - span, lo)
+    none = ~np.isfinite(lo) & ~np.isfinite(hi)
+    return np.where(none, -span / 2, lo), np.where(none, span / 2, hi)
+
+
+def reach(chain: Chain) -> tuple[np.ndarray, float]:
+    """(centre, radius): a ball around the first joint's origin holding every position the
+    end effector can take (the sum of the link offsets and prismatic travels; inf for an
+    unlimited prismatic joint)."""
+    total = 0.0
+    for i, j in enumerate(chain.joints):
+        post = j.post @ chain.tool if i == chain.dof - 1 else j.post
+        total += float(np.linalg.norm(post[:3, 3])) + (
+            float(np.linalg.norm(j.pre[:3, 3])) if i else 0.0
+        )
+        if j.kind == "prismatic":
+            total += max(abs(j.lower + j.offset), abs(j.upper + j.offset))
+    return (chain.base @ chain.joints[0].pre)[:3, 3], total
+
+
+def _finite_length(chain: Chain) -> float:
+    """The sum of the chain's constant link offsets (m), a length scale without travels."""
+    total = sum(
+        float(np.linalg.norm(j.pre[:3, 3]) + np.linalg.norm(j.post[:3, 3])) for j in chain.joints
+    )
+    return total + float(np.linalg.norm(chain.tool[:3, 3]))
+
+
+# ------------------------------------------------------------------------------- solving
+_NEVER = np.zeros(1, dtype=np.int64)  # the cancel flag of calls short enough not to need one
+
+
+@functools.lru_cache(maxsize=64)
+def _no_posture(n: int) -> np.ndarray:
+    return np.zeros(n)
+
+
+def run(chain: Chain, req: IKRequest, first: int = 0) -> tuple[np.ndarray, ...]:
+    """The kernel on every target of ``req``, attempts ``first..restarts``:
+    (q, status, iterations, position error, rotation error, E)."""
+    o: Any = req.options
+    box, rch = kernel_bounds(chain)
+    n = chain.dof
+    posture = _no_posture(n) if o.posture is None else o.posture
+    opts = o.kernel_opts
+    N = req.poses.shape[0]
+    worst = N * (o.restarts + 1 - first) * o.max_iter * ITERATION_S * n
+    if worst <= INTERRUPTIBLE_S and (req.deadline == 0.0 or first > 0 or o.restarts == 0):
+        args = (req.poses, req.weights, req.q0, opts, posture, o.seed, first, o.restarts)
+        return B.ik_solve(chain.params, box, rch, *args, req.deadline, _NEVER)
+    cancel = np.zeros(1, dtype=np.int64)
+
+    def call(poses: np.ndarray, W: np.ndarray, Q0: np.ndarray, a: int, b: int) -> tuple:
+        args = (chain.params, box, rch, poses, W, Q0, opts, posture, o.seed, a, b)
+        return B.ik_solve(*args, req.deadline, cancel)
+
+    if req.deadline == 0.0 or first > 0 or o.restarts == 0:
+        job = functools.partial(call, req.poses, req.weights, req.q0, first, o.restarts)
+        return _interruptible(job, cancel)
+    # a timeout: attempt 0 of every target first, then the restarts of those unsolved
+    first_round = functools.partial(call, req.poses, req.weights, req.q0, 0, 0)
+    out = [np.array(a) for a in _interruptible(first_round, cancel)]
+    todo = np.flatnonzero(~np.isin(out[1], (CONVERGED, NOT_ATTEMPTED, UNREACHABLE)))
+    if todo.size:
+        sub = req._replace(poses=req.poses[todo], weights=req.weights[todo], q0=req.q0[todo])
+        later = run(chain, sub, first=1)
+        take = (later[1] == CONVERGED) | (later[5] < out[5][todo])
+        iterations = out[2][todo] + later[2]
+        for a, b in zip(out, later):
+            a[todo[take]] = b[take]
+        out[2][todo] = iterations
+        untried = todo[later[1] == NOT_ATTEMPTED]  # restarts never began: out of time
+        out[1][untried] = np.where(out[1][untried] == CONVERGED, CONVERGED, TIMEOUT)
+    return tuple(out)
+
+
+def _interruptible(job: Callable[[], tuple], cancel: np.ndarray) -> tuple:
+    """``job()`` on a worker thread while this one waits, so that a KeyboardInterrupt
+    reaches Python at once: it raises the kernel's cancel flag, waits for the kernel to stop
+    (within 64 iterations), and propagates."""
+    box: list[Any] = []
+    worker = threading.Thread(target=lambda: box.append(_capture(job)), daemon=True)
+    worker.start()
+    try:
+        while worker.is_alive():
+            worker.join(0.05)
+    except BaseException:
+        cancel[0] = 1
+        worker.join()
+        raise
+    kind, value = box[0]
+    if kind == "error":
+        raise value
+    return value
+
+
+def _capture(job: Callable[[], tuple]) -> tuple[str, Any]:
+    try:
+        return "ok", job()
+    except BaseException as exc:  # re-raised in the calling thread
+        return "error", exc
+
+
+def solve(chain: Chain, req: IKRequest) -> IKResult:
+    """Numerical IK of a checked request (see :meth:`kinchain.Robot.ik`)."""
+    q, status, it, pe, re, _ = run(chain, req)
+    return make_result(q, status, it, pe, re, req.batch)
+
+
+register(
+    Solver(
+        "auto",
+        "damped least squares with up to 200 seeded restarts within the limits (default)",
+        AutoOptions,
+        solve,
+    )
+)
+register(Solver("dls", "damped least squares (Levenberg-Marquardt), one start", DLSOptions, solve))
+register(
+    Solver("pinv", "the lecture's pseudo-inverse step eta J^+ e, one start", PinvOptions, solve)
+)
+register(
+    Solver(
+        "transpose", "Jacobian transpose with Buss's step (slow, robust)", TransposeOptions, solve
+    )
+)

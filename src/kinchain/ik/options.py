@@ -1,0 +1,96 @@
+"""IK options: one frozen dataclass per method, checked once when the request is made.
+
+Each field carries its check in its metadata (``check(value, dof) -> value``); a solver's
+options type lists exactly the options it takes, so an unknown name is refused with the list
+of those it knows. The defaults instance of each type is built once.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+from collections.abc import Callable
+from typing import Any, TypeVar
+
+import numpy as np
+
+from .. import _validate as V
+from ..errors import InputError
+
+Check = Callable[[Any, int], Any]
+Opts = TypeVar("Opts", bound="Options")
+
+
+def option(default: Any, check: Check, doc: str) -> Any:
+    """A dataclass field with its check and a one-line description (for help and docs)."""
+    return dataclasses.field(default=default, metadata={"check": check, "doc": doc})
+
+
+def positive(name: str) -> Check:
+    return lambda v, dof: V.real(v, name, positive=True)
+
+
+def optional_positive(name: str) -> Check:
+    return lambda v, dof: None if v is None else V.real(v, name, positive=True)
+
+
+def count(name: str, lo: int) -> Check:
+    return lambda v, dof: V.integer(v, name, lo, 10**9)
+
+
+def seed(v: Any, dof: int) -> int:
+    return V.integer(v, "seed", 0)
+
+
+def configuration(name: str) -> Check:
+    def check(v: Any, dof: int) -> np.ndarray | None:
+        if v is None:
+            return None
+        q = V.joints(v, dof, name)
+        if q.shape != (dof,):
+            raise InputError(f"{name} must be one configuration of shape ({dof},), got {q.shape}")
+        q.setflags(write=False)
+        return q
+
+    return check
+
+
+def one_of(name: str, choices: tuple[str, ...]) -> Check:
+    return lambda v, dof: V.choice(v, name, choices)
+
+
+@dataclasses.dataclass(frozen=True)
+class Options:
+    """Base of the options types; subclasses declare their fields with :func:`option`."""
+
+    method = ""  # the solver's name, for messages (set by each subclass)
+
+    @classmethod
+    def parse(cls: type[Opts], given: dict[str, Any], dof: int, also: tuple[str, ...] = ()) -> Opts:
+        """The options ``given`` by the caller, checked; the shared defaults if none.
+        ``also`` names options the request takes itself (for the message)."""
+        if not given:
+            return _defaults(cls)  # type: ignore[arg-type]
+        fields = _fields(cls)  # type: ignore[arg-type]
+        unknown = sorted(set(given) - set(fields))
+        if unknown:
+            raise InputError(
+                f"unknown IK option(s) {unknown} for method {cls.method!r}; its options are "
+                f"{sorted([*fields, *also])}"
+            )
+        return cls(**{k: fields[k].metadata["check"](v, dof) for k, v in given.items()})
+
+    @classmethod
+    def describe(cls) -> list[tuple[str, Any, str]]:
+        """(name, default, description) of each option, for help texts and docs."""
+        return [(f.name, f.default, f.metadata["doc"]) for f in _fields(cls).values()]  # type: ignore[arg-type]
+
+
+@functools.cache
+def _fields(cls: type) -> dict[str, dataclasses.Field]:
+    return {f.name: f for f in dataclasses.fields(cls)}
+
+
+@functools.cache
+def _defaults(cls: type[Opts]) -> Opts:
+    return cls()
