@@ -36,13 +36,19 @@ from ._cli_util import (
 )
 from ._validate import as_float_array
 from .errors import InputError, KinchainError
+from .ik import registry
 from .loading import builtin_names, load
 from .robot import Robot
 
 SINGULAR_TOL = 1e-3  # smallest singular value below which a configuration is "near singular"
 RANK_TOL = 1e-9  # tolerance of numpy's matrix_rank
-METHODS = ("auto", "dls", "pinv", "transpose", "decoupled", "analytic")
 Args = argparse.Namespace
+
+
+def _seed_option(method: str, seed: int) -> dict[str, int]:
+    """``{"seed": seed}`` for the methods that take one (the registry says which)."""
+    names = [name for name, _, _ in registry.get(method).options.describe()]
+    return {"seed": seed} if "seed" in names else {}
 
 
 def cmd_robots(args: Args) -> int:
@@ -240,7 +246,7 @@ def cmd_ik(args: Args) -> int:
     if args.all and method != "analytic":
         raise InputError("--all lists the closed-form branches: use it with --method analytic")
     res = robot.ik(
-        target, q0, method=method, **({} if method == "analytic" else {"seed": args.seed})
+        target, q0, method=method, **_seed_option(method, args.seed)
     )
     branches: list[dict[str, Any]] = []
     for s in np.asarray(res.solutions) if args.all and res.solutions is not None else []:
@@ -392,8 +398,8 @@ def build_parser() -> tuple[argparse.ArgumentParser, dict[str, argparse.Argument
     h = "inverse kinematics to a position or pose (exit code 1 if not reached)"
     p = add("ik", cmd_ik, h, "robot", "deg", "json")
     _add_target(p, required=True)
-    h = "solver (default auto: damped least squares with random restarts)"
-    p.add_argument("--method", default="auto", choices=METHODS, help=h)
+    h = "solver, one of: " + "; ".join(f"{s.name}: {s.summary}" for s in registry.solvers())
+    p.add_argument("--method", default="auto", choices=registry.methods(), help=h)
     p.add_argument("--seed", type=int, default=0, help="seed of the random restarts (default 0)")
     h = "print every closed-form branch (planar2r, quadruped_leg; implies --method analytic)"
     _flag(p, "--all", h)

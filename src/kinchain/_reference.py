@@ -1,0 +1,121 @@
+"""Plain-numpy reference of the kernels behind :mod:`kinchain._backend`: FK, frames, the
+Jacobian and one damped-least-squares IK step, read from the same packed chain.
+
+It is the tests' oracle and the template of another backend: it reads the layout of
+:func:`kinchain.chain.pack` with its own constants (``NJ``, ``KIND_PRISMATIC``), which a test
+holds equal to the kernels'. It is written for clarity, not speed: a Python loop over the
+joints, numpy over the batch.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+NJ = 26  # numbers per joint in the packed chain: pre (12), post (12), kind, offset
+KIND_PRISMATIC = 1.0
+LAMBDA_FLOOR, LAMBDA_MIN = 0.1, 1e-12  # the DLS damping lambda = 0.1 (E + 1e-12) (ik.c)
+
+
+def _h(rows12: np.ndarray) -> np.ndarray:
+    """A 4x4 transform from 12 numbers (rows 0..2, row-major)."""
+    T = np.eye(4)
+    T[:3] = rows12.reshape(3, 4)
+    return T
+
+
+def unpack(params: np.ndarray) -> tuple[np.ndarray, list[tuple[np.ndarray, np.ndarray, bool, float]]]:
+    """(base 4x4, [(pre, post, prismatic, offset) per joint]) of a packed chain."""
+    n = (len(params) - 24) // 38
+    joints = []
+    for i in range(n):
+        o = 12 + NJ * i
+        pre, post = _h(params[o : o + 12]), _h(params[o + 12 : o + 24])
+        joints.append((pre, post, params[o + 24] == KIND_PRISMATIC, float(params[o + 25])))
+    return _h(params[:12]), joints
+
+
+def _motion(x: np.ndarray, prismatic: bool) -> np.ndarray:
+    """J(x) (..., 4, 4): Rz(x) or Tz(x)."""
+    M = np.zeros(x.shape + (4, 4))
+    M[..., 3, 3] = 1.0
+    if prismatic:
+        M[..., 0, 0] = M[..., 1, 1] = M[..., 2, 2] = 1.0
+        M[..., 2, 3] = x
+    else:
+        c, s = np.cos(x), np.sin(x)
+        M[..., 0, 0], M[..., 0, 1], M[..., 1, 0], M[..., 1, 1] = c, -s, s, c
+        M[..., 2, 2] = 1.0
+    return M
+
+
+def frames(params: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Frames ``(..., n + 1, 4, 4)``: T_0 = base, T_i = T_{i-1} pre_i J_i(q_i + offset_i) post_i."""
+    base, joints = unpack(params)
+    T = np.broadcast_to(base, q.shape[:-1] + (4, 4))
+    out = [T]
+    for i, (pre, post, prismatic, offset) in enumerate(joints):
+        T = T @ pre @ _motion(q[..., i] + offset, prismatic) @ post
+        out.append(T)
+    return np.stack(out, axis=-3)
+
+
+def fk(params: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """End-effector pose ``(..., 4, 4)``."""
+    return frames(params, q)[..., -1, :, :]
+
+
+def jacobian(params: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """End-effector geometric Jacobian ``(..., 6, n)`` in the base frame, rows [v; omega]."""
+    base, joints = unpack(params)
+    Ts = frames(params, q)
+    p = Ts[..., -1, :3, 3]
+    cols = []
+    for i, (pre, _, prismatic, _) in enumerate(joints):
+        F = Ts[..., i, :, :] @ pre  # joint i moves about / along the z axis of this frame
+        z, o = F[..., :3, 2], F[..., :3, 3]
+        if prismatic:
+            cols.append(np.concatenate([z, np.zeros_like(z)], axis=-1))
+        else:
+            cols.append(np.concatenate([np.cross(z, p - o), z], axis=-1))
+    return np.stack(cols, axis=-1)
+
+
+def _rotvec(R: np.ndarray) -> np.ndarray:
+    """Rotation vector (full angle) of one rotation matrix, away from angle pi."""
+    angle = np.arccos(np.clip((np.trace(R) - 1.0) / 2.0, -1.0, 1.0))
+    axis = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    s = np.sin(angle)
+    return axis * (0.5 if s < 1e-12 else angle / (2.0 * s))
+
+
+def error(params: np.ndarray, q: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """The kernel's error e = [p_t - p; R (2 log(R^T R_t))] (6,) of one configuration."""
+    T = fk(params, q)
+    e_rot = T[:3, :3] @ _rotvec(T[:3, :3].T @ target[:3, :3])
+    return np.concatenate([target[:3, 3] - T[:3, 3], e_rot])
+
+
+def dls_step(
+    params: np.ndarray,
+    q: np.ndarray,
+    target: np.ndarray,
+    weights: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+) -> np.ndarray:
+    """One step of the kernel's damped least squares from ``q`` (n,), first iteration:
+    dq = J_w^T (J_w J_w^T + lambda I)^-1 r, lambda = 0.1 (E + 1e-12), joints on a limit that
+    the step pushes outward frozen and the step solved again, then clamped into the limits
+    (report eq. (5)). ``weights`` (6,) are the residual's (position rows already scaled)."""
+    r = weights * error(params, q, target)
+    Jw = weights[:, None] * jacobian(params, q)
+    lam = LAMBDA_FLOOR * (0.5 * r @ r + LAMBDA_MIN)
+
+    def step(J: np.ndarray) -> np.ndarray:
+        return J.T @ np.linalg.solve(J @ J.T + lam * np.eye(6), r)
+
+    dq = step(Jw)
+    blocked = ((q <= lower) & (dq < 0)) | ((q >= upper) & (dq > 0))
+    if blocked.any():
+        dq = step(np.where(blocked[None, :], 0.0, Jw))
+    return np.clip(q + dq, lower, upper)
