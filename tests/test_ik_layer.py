@@ -322,12 +322,14 @@ def test_ctrl_c_interrupts_a_long_batch_within_half_a_second_and_leaves_no_threa
 
 def test_ctrl_c_interrupts_one_target_with_many_restarts(monkeypatch):
     monkeypatch.setattr(numeric, "PATIENCE", 0)  # else "no progress" ends it within ms
-    robot = kinchain.load("minibot7r")
+    robot = kinchain.load("panda")
+    T = robot.fk(robot.home)
+    T[:3, 3] = [0.0, 0.0, 1.35]  # inside the reach ball, beyond the arm within its limits
     timer = threading.Timer(0.3, _thread.interrupt_main)
     timer.start()
     t = time.monotonic()
     with pytest.raises(KeyboardInterrupt):
-        robot.ik(robot.fk(robot.home + 0.3), tol_position=1e-300, restarts=10**8)
+        robot.ik(T, restarts=10**8)
     assert time.monotonic() - t < 0.3 + 0.5
     timer.join()
 
