@@ -1,10 +1,12 @@
 """Build of the C kernels (kinchain._ckernels, sources in src/kinchain/_c); everything else
 is in pyproject.toml.
 
-Large batches run on POSIX threads started per call (src/kinchain/_c/parallel.c). Probed on
-the build machine: gcc's ``target_clones`` (the batch kernels compiled for AVX-512, AVX2 and
-baseline x86-64, picked at load time; without it, baseline code only). Results are the same
-either way: no fast-math and no FMA contraction.
+Compilers: gcc and clang (Linux, macOS) get ``FLAGS`` and POSIX threads
+(src/kinchain/_c/parallel.c); on the build machine gcc's ``target_clones`` is probed (the
+batch kernels compiled for AVX-512, AVX2 and baseline x86-64, picked at load time; without
+it, baseline code only). MSVC (Windows) gets ``MSVC_FLAGS`` only: C11 with its atomics, no
+threads (one thread per call), no clones; chain.h guards its gcc attributes with macros.
+Results are the same everywhere: no fast-math and no FMA contraction.
 """
 
 import os
@@ -15,7 +17,9 @@ from setuptools import Extension, setup
 from setuptools.command.build_ext import build_ext
 
 SOURCES = ("module", "parallel", "kinematics", "closed_form", "ik")
+HEADERS = ("chain", "kinchain", "parallel")  # in the sdist through MANIFEST.in
 FLAGS = ["-O3", "-ffp-contract=off", "-fno-math-errno", "-std=c11", "-Wall", "-Wextra"]
+MSVC_FLAGS = ["/O2", "/fp:precise", "/std:c11", "/experimental:c11atomics"]
 CLONES_PROBE = (
     '__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))\n'
     "static int f(int x) { return 2 * x; }\n"
@@ -39,13 +43,16 @@ def _builds(compiler, code: str, flags: list[str]) -> bool:
 
 class BuildExt(build_ext):
     def build_extensions(self) -> None:
-        if self.compiler.compiler_type == "unix":
-            clones = _builds(self.compiler, CLONES_PROBE, ["-Werror"])
-            for ext in self.extensions:
+        kind = self.compiler.compiler_type
+        clones = kind == "unix" and _builds(self.compiler, CLONES_PROBE, ["-Werror"])
+        for ext in self.extensions:
+            if kind == "unix":
                 ext.extra_compile_args += FLAGS + ["-pthread"]
                 ext.extra_link_args += ["-pthread"]
-                if not clones:  # chain.h then compiles one baseline version
-                    ext.define_macros.append(("CLONES", ""))
+            elif kind == "msvc":
+                ext.extra_compile_args += MSVC_FLAGS
+            if not clones:  # chain.h then compiles one baseline version
+                ext.define_macros.append(("CLONES", ""))
         super().build_extensions()
 
 
@@ -53,10 +60,8 @@ setup(
     ext_modules=[
         Extension(
             "kinchain._ckernels",
-            [
-                f"src/kinchain/_c/{name}.c"
-                for name in ("module", "parallel", "kinematics", "closed_form", "ik")
-            ],
+            [f"src/kinchain/_c/{name}.c" for name in SOURCES],
+            depends=[f"src/kinchain/_c/{name}.h" for name in HEADERS],
             include_dirs=[numpy.get_include()],
             define_macros=[("NPY_TARGET_VERSION", "NPY_1_22_API_VERSION")],
         )

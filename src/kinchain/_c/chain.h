@@ -36,7 +36,13 @@
 #else
 #define CLONES
 #endif
+#if defined(__GNUC__) || defined(__clang__)
 #define INLINE static inline __attribute__((always_inline))
+#elif defined(_MSC_VER)
+#define INLINE static __forceinline
+#else
+#define INLINE static inline
+#endif
 
 /* ------------------------------------------------------------------ sin and cos */
 static const double PIO2_1 = 0x1.921fb54400000p+0;  /* pi/2 = PIO2_1 + PIO2_2 + PIO2_3 */

@@ -1,0 +1,68 @@
+"""The source distribution holds everything a build needs, and installs and runs elsewhere.
+
+``python -m build --sdist`` of this checkout, its file list checked (every C source and
+header, LICENSE, the robot files, ``py.typed``), then ``pip install`` of the archive into a
+fresh venv with build isolation (so a build dependency missing from pyproject.toml fails
+here, as it would for a user; pip fetches setuptools and numpy from the index) and FK run
+from another folder. About a minute; skipped when the ``build`` package (test extra) is
+missing.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import tarfile
+import venv
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+TIMEOUT = 600  # seconds: a C build on a loaded 2-core machine plus downloads
+
+pytestmark = pytest.mark.packaging
+
+
+def _run(cmd: list[str], cwd: Path) -> str:
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}  # not this checkout
+    done = subprocess.run(cmd, cwd=cwd, env=env, capture_output=True, text=True, timeout=TIMEOUT)
+    assert done.returncode == 0, f"{cmd} failed:\n{done.stdout[-3000:]}\n{done.stderr[-3000:]}"
+    return done.stdout
+
+
+@pytest.fixture(scope="module")
+def sdist(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    # build.env, not build: a build/ folder of compiled objects would import as a namespace
+    pytest.importorskip("build.env", reason="building the sdist needs `build` (test extra)")
+    out = tmp_path_factory.mktemp("dist")
+    _run([sys.executable, "-m", "build", "--sdist", "--outdir", str(out), str(REPO)], REPO)
+    (archive,) = out.glob("kinchain-*.tar.gz")
+    return archive
+
+
+def test_sdist_holds_sources_headers_license_and_data(sdist: Path):
+    with tarfile.open(sdist) as tar:
+        names = {n.split("/", 1)[1] for n in tar.getnames() if "/" in n}
+    c_dir = REPO / "src" / "kinchain" / "_c"
+    wanted = {f"src/kinchain/_c/{p.name}" for p in c_dir.iterdir() if p.suffix in (".c", ".h")}
+    robots = (REPO / "src" / "kinchain" / "robots").glob("*.toml")
+    wanted |= {f"src/kinchain/robots/{p.name}" for p in robots}
+    wanted |= {"LICENSE", "setup.py", "pyproject.toml", "src/kinchain/py.typed"}
+    assert sorted(wanted - names) == []
+
+
+def test_sdist_installs_in_a_fresh_venv_and_runs_fk(sdist: Path, tmp_path: Path):
+    env = tmp_path / "venv"
+    venv.create(env, with_pip=True)
+    python = env / ("Scripts/python.exe" if sys.platform == "win32" else "bin/python")
+    pip = [str(python), "-m", "pip", "install", "--quiet", "--disable-pip-version-check"]
+    _run([*pip, str(sdist)], tmp_path)
+    code = (
+        "import kinchain; r = kinchain.load('minibot7r'); T = r.fk(r.home); "
+        "print(kinchain.__file__); print(T[2, 3])"
+    )
+    where, z = _run([str(python), "-c", code], tmp_path).split()
+    assert Path(where).is_relative_to(env), where  # the installed copy, not this checkout
+    assert float(z) < 0  # minibot-7R hangs below its base
