@@ -299,9 +299,33 @@ class Robot:
             return decoupled.solve_decoupled(self, target, q0, **options)
         return solve.solve(self, target, q0, method=method, **options)
 
+    # ------------------------------------------------------------------ dexterity, display
+    def manipulability(self, q: ArrayLike) -> np.ndarray:
+        """Yoshikawa's manipulability ``sqrt(det(J J^T))`` at ``q`` ``(..., dof) -> (...)``,
+        of the end-effector Jacobian (``sqrt(det(J^T J))`` for dof < 6); 0 at a singularity.
+        See :func:`kinchain.measures.manipulability`."""
+        from .measures import manipulability
+
+        return manipulability(self.jacobian(q))
+
+    def condition(self, q: ArrayLike) -> np.ndarray:
+        """Condition number ``sigma_max / sigma_min`` of the end-effector Jacobian at ``q``
+        ``(..., dof) -> (...)``; ``inf`` at a singularity. See
+        :func:`kinchain.measures.condition`."""
+        from .measures import condition
+
+        return condition(self.jacobian(q))
+
     def __repr__(self) -> str:
-        kinds = "".join("R" if k == "revolute" else "P" for k in self.joint_kinds)
-        return f"Robot({self.name!r}, dof={self.dof}, joints={kinds})"
+        """The DH table (or joint list) with limits and home; see :mod:`kinchain._display`."""
+        from ._display import text
+
+        return text(self)
+
+    def _repr_html_(self) -> str:
+        from ._display import html_table
+
+        return html_table(self)
 
 
 # ---------------------------------------------------------------------- argument checks
