@@ -1,7 +1,12 @@
 """Reading robot files: kinchain's TOML DH format (see docs/robot-files.md).
 
-A file declares its units (``[units] length = "m" | "mm"``, ``angle = "rad" | "deg"``);
-everything is converted to SI on load. Every error names the file, the line and the fix.
+Only what the kinematics needs is required: ``convention`` and, per ``[[joints]]`` row,
+``type``, ``a``, ``alpha``, ``d`` and ``theta``. The rest has defaults: the name is the
+file's stem, description and source are empty, units are m and rad, joints are named
+``joint<row>`` (``fixed<row>``), limits are infinite and home is 0, or the limit nearest
+to 0 (the middle of finite limits) where 0 is outside them. A file may declare its units
+(``[units] length = "m" | "mm"``, ``angle = "rad" | "deg"``); everything is converted to SI
+on load. Every error names the file, the line and the fix.
 Numeric DH fields may also name a parameter of the file's ``[parameters]`` table (``"L1"``
 or ``"-L1"``), which :func:`load` lets the caller override.
 """
@@ -34,7 +39,8 @@ TOP_KEYS = {
     "base",
     "tool",
 }
-REQUIRED_TOP = ("name", "description", "source", "convention", "units", "joints")
+REQUIRED_TOP = ("convention", "joints")
+DEFAULT_UNITS = {"length": "m", "angle": "rad"}
 JOINT_KEYS = {"name", "type", "a", "alpha", "d", "theta", "lower", "upper", "home"}
 JOINT_TYPES = ("revolute", "prismatic", "fixed")
 POSE_KEYS = {"xyz", "rpy"}
@@ -104,7 +110,7 @@ class _Reader:
         for key in REQUIRED_TOP:
             if key not in d:
                 raise self.fail("", 0, None, f"missing required key {key!r}")
-        units = d["units"]
+        units = d.get("units", DEFAULT_UNITS)
         if not isinstance(units, dict):
             raise self.fail("", 0, "units", "must be a table with keys 'length' and 'angle'")
         self.check_keys(units, {"length", "angle"}, "units", 0)
@@ -125,29 +131,28 @@ class _Reader:
                 raise self.fail(
                     "joints", i, "name", f"duplicate joint name {nm!r}; names must be unique"
                 )
-        for key in ("name", "description", "source"):
-            if not isinstance(d[key], str):
-                raise self.fail("", 0, key, f"must be a string, got {d[key]!r}")
-        if not d["name"].strip():
+        text = {"name": Path(self.path).stem, "description": "", "source": ""}
+        for key in text:
+            text[key] = d.get(key, text[key])
+            if not isinstance(text[key], str):
+                raise self.fail("", 0, key, f"must be a string, got {text[key]!r}")
+        if not text["name"].strip():
             raise self.fail("", 0, "name", "must be a non-empty string (the robot's name)")
         return Robot.from_dh(
             rows,
             conv,
-            name=d["name"],
+            name=text["name"],
             base=self.pose(d, "base"),
             tool=self.pose(d, "tool"),
-            description=d["description"],
-            source=d["source"],
+            description=text["description"],
+            source=text["source"],
         )
 
     def unit(self, units: dict[str, Any], key: str, table: dict[str, float]) -> float:
-        if key not in units:
-            raise self.fail("units", 0, None, f"missing key {key!r}; one of {sorted(table)}")
-        if not isinstance(units[key], str) or units[key] not in table:
-            raise self.fail(
-                "units", 0, key, f"unknown unit {units[key]!r}; allowed: {sorted(table)}"
-            )
-        return table[units[key]]
+        unit = units.get(key, DEFAULT_UNITS[key])
+        if not isinstance(unit, str) or unit not in table:
+            raise self.fail("units", 0, key, f"unknown unit {unit!r}; allowed: {sorted(table)}")
+        return table[unit]
 
     def parameters(self, p: Any) -> dict[str, float]:
         if not isinstance(p, dict):
@@ -174,7 +179,12 @@ class _Reader:
         self.si = {k: float(v) for k, v in self.overrides.items()}
         return out
 
-    def number(self, j: dict[str, Any], key: str, i: int, scale: float) -> float:
+    def number(
+        self, j: dict[str, Any], key: str, i: int, scale: float, default: float | None = None
+    ) -> float:
+        """``j[key]`` in SI; ``default`` (SI) where the key is absent, or an error if None."""
+        if key not in j and default is not None:
+            return default
         if key not in j:
             raise self.fail("joints", i, None, f"missing required key {key!r}")
         v = j[key]
@@ -206,11 +216,9 @@ class _Reader:
             raise self.fail(
                 "joints", i, "type", f"must be one of {list(JOINT_TYPES)}, got {kind!r}"
             )
-        name = j.get("name", f"fixed{i + 1}" if kind == "fixed" else None)
+        name = j.get("name", f"{'fixed' if kind == 'fixed' else 'joint'}{i + 1}")
         if not isinstance(name, str) or not name:
-            raise self.fail(
-                "joints", i, "name", "missing or empty; every joint needs a unique name"
-            )
+            raise self.fail("joints", i, "name", "empty; every joint needs a unique name")
         a = self.number(j, "a", i, self.lu)
         alpha = self.number(j, "alpha", i, self.au)
         d = self.number(j, "d", i, self.lu)
@@ -223,12 +231,15 @@ class _Reader:
                     )
             return DHRow(name, "fixed", a, alpha, d, theta)
         s = self.au if kind == "revolute" else self.lu
-        lo, hi, home = (self.number(j, k, i, s) for k in ("lower", "upper", "home"))
+        lo = self.number(j, "lower", i, s, -math.inf)
+        hi = self.number(j, "upper", i, s, math.inf)
+        shown = [j.get(k, f"{sign}inf") for k, sign in (("lower", "-"), ("upper", ""))]
         if lo > hi:
-            raise self.fail("joints", i, "lower", f"lower {j['lower']} is above upper {j['upper']}")
+            raise self.fail("joints", i, "lower", f"lower {shown[0]} is above upper {shown[1]}")
+        home = self.number(j, "home", i, s, _default_home(lo, hi))
         if not lo <= home <= hi:
             raise self.fail(
-                "joints", i, "home", f"home {j['home']} is outside [{j['lower']}, {j['upper']}]"
+                "joints", i, "home", f"home {j['home']} is outside [{shown[0]}, {shown[1]}]"
             )
         return DHRow(name, kind, a, alpha, d, theta, lo, hi, home)
 
@@ -255,6 +266,15 @@ class _Reader:
             else:
                 T[:3, :3] = matrix_from_rpy(vec)
         return T
+
+
+def _default_home(lo: float, hi: float) -> float:
+    """0 where the limits allow it, else the middle of finite limits, else the finite one."""
+    if lo <= 0.0 <= hi:
+        return 0.0
+    if math.isfinite(lo) and math.isfinite(hi):
+        return 0.5 * (lo + hi)
+    return lo if math.isfinite(lo) else hi
 
 
 def read(path: str | Path, **overrides: float) -> Robot:
