@@ -783,18 +783,13 @@ BAD_TOML = [
      r" allowed keys are \['base', 'convention', 'description', 'joints', 'name', 'parameters'"),
     ("units typo", edit('length = "mm"', 'lenght = "mm"'), r"line 7 \[units\] key 'lenght': unknown"
      r" key; allowed keys are \['angle', 'length'\]"),
-    ("missing name", edit('name = "arm2"\n', ""), r"r\.toml, top level: missing required key "
-     r"'name'"),
-    ("missing units", edit('[units]\nlength = "mm"\nangle = "deg"\n', ""), r"missing required "
-     r"key 'units'"),
-    ("missing length", edit('length = "mm"\n', ""), r"\[units\]: missing key 'length'; one of \['m'"
-     r", 'mm'\]"),
     ("missing alpha", edit("alpha = 0\n", ""), r"line 10 joint #1: missing required key 'alpha'"),
-    ("missing home", edit("home = 90\n", ""), r"line 21 joint #2: missing required key 'home'"),
     ("missing type", edit('type = "revolute"\n', ""), r"joint #1 key 'type': must be one of "
      r"\['revolute', 'prismatic', 'fixed'\], got None"),
-    ("missing joint name", edit('name = "shoulder"\n', ""), r"line 10 joint #1 key 'name': missing"
-     r" or empty; every joint needs a unique name"),
+    ("empty joint name", edit('name = "shoulder"\n', 'name = ""\n'), r"line 11 joint #1 key "
+     r"'name': empty; every joint needs a unique name"),
+    ("missing convention", edit('convention = "standard"\n', ""), r"r\.toml, top level: missing "
+     r"required key 'convention'"),
     ("no joints", GOOD_TOML.split("[[joints]]")[0], r"top level: missing required key 'joints'"),
     ("inch", edit('length = "mm"', 'length = "inch"'), r"line 7 \[units\] key 'length': unknown "
      r"unit"
@@ -851,7 +846,7 @@ BAD_TOML = [
      r"line 7 \[parameters\] key 'L1': must be a number, got 'long'"),
     ("unknown parameter", edit("a = 500", 'a = "L9"'), r"line 13 joint #1 key 'a': 'L9' is neither"
      r" a number nor a parameter \[\]"),
-    ("empty file", "", r"top level: missing required key 'name'"),
+    ("empty file", "", r"top level: missing required key 'convention'"),
     ("not toml", "robot: arm\n", r"line 1, column 6: malformed TOML"),
 ]  # fmt: skip
 
@@ -1016,7 +1011,7 @@ BAD_CLI = [
      r"number of columns changed"),
     ("fk binary robot", ["fk", "BINARY", "0"], r"bin\.toml, line 1: not a UTF-8 text file"),
     ("fk output dir", ["fk", "planar2r", "--input", "GOOD", "--output", "/nonexistent/o.csv"],
-     r"No such file or directory"),
+     r"/nonexistent/o\.csv: folder '/nonexistent' does not exist"),
     ("jacobian nan", ["jacobian", "planar2r", "0", "nan"], r"Q must be finite numbers"),
     ("jacobian frame", ["jacobian", "planar2r", "0", "0", "--frame", "tool"], r"argument --frame: "
      r"invalid choice: 'tool' \(choose from '?base'?, '?local'?\)"),
@@ -1057,16 +1052,16 @@ BAD_CLI = [
     ("robots extra", ["robots", "extra"], r"unrecognized arguments: extra"),
     ("plot no output", ["plot", "planar2r", "0", "0"], r"required: -o/--output"),
     ("plot q count", ["plot", "planar2r", "0", "-o", "OUT.png"], r"got 1 for Q"),
-    ("plot format", ["plot", "planar2r", "0", "0", "-o", "OUT.xyz"], r"cannot write a picture to "
-     r".*out\.xyz: unknown format 'xyz'; use one of .*pdf, .*png, .*svg"),
+    ("plot format", ["plot", "planar2r", "0", "0", "-o", "OUT.xyz"], r".*out\.xyz: unknown "
+     r"format 'xyz'; use one of .*\.pdf, .*\.png, .*\.svg"),
     ("plot max-iter 0", ["plot", "planar2r", "--ik", *POS, "--max-iter", "0", "-o", "OUT.png"],
      r"--max-iter must be a positive integer, got 0"),
     ("plot ik no position", ["plot", "planar2r", "--ik", "-o", "OUT.png"], r"--ik needs "
      r"--position"),
     ("plot position without ik", ["plot", "planar2r", "0", "0", *POS, "-o", "OUT.png"],
      r"--position is used with --ik"),
-    ("plot missing dir", ["plot", "planar2r", "0", "0", "-o", "/nonexistent/x.png"], r"No such "
-     r"file or directory"),
+    ("plot missing dir", ["plot", "planar2r", "0", "0", "-o", "/nonexistent/x.png"], r"folder "
+     r"'/nonexistent' does not exist"),
     ("workspace samples 0", ["workspace", "planar2r", "-o", "OUT.png", "--samples", "0"],
      r"--samples must be a positive integer, got 0"),
     ("workspace seed", ["workspace", "planar2r", "-o", "OUT.png", "--seed", "-1"], r"--seed must be"

@@ -240,7 +240,26 @@ def test_error_several_roots_without_base(tmp_path):
 
 
 def test_error_branching_tree_lists_the_leaves():
-    fails(TREE, r"branches below 'torso'; pass tip_link, one of .*\['camera', 'foot_l', 'foot_r'\]")
+    fails(TREE, r"branches at link 'torso' into the leaf links \['camera', 'foot_l', 'foot_r'\]")
+
+
+def _hand(tmp_path: Path) -> Path:
+    """a -> b -> hand, and the hand carries two fingers (as a Panda URDF does)."""
+    joints = [("j1", "revolute", "a", "b"), ("j2", "revolute", "b", "hand")]
+    joints += [("f1", "prismatic", "hand", "finger1"), ("f2", "prismatic", "hand", "finger2")]
+    links = "".join(f'  <link name="{n}"/>\n' for n in ("a", "b", "hand", "finger1", "finger2"))
+    body = "".join(
+        f'  <joint name="{n}" type="{k}"><parent link="{p}"/><child link="{c}"/>'
+        '<limit lower="-1" upper="1" effort="1" velocity="1"/></joint>\n'
+        for n, k, p, c in joints
+    )
+    return write(tmp_path, links + body, "hand.urdf")
+
+
+def test_error_branching_names_the_link_where_the_tree_forks(tmp_path):
+    msg = fails(_hand(tmp_path), r"branches at link 'hand' into the leaf links")
+    assert "['finger1', 'finger2']" in msg and "tip_link" in msg
+    assert read_urdf(_hand(tmp_path), tip_link="finger2").dof == 3
 
 
 def test_error_unknown_base_or_tip_lists_links():

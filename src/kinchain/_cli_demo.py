@@ -8,8 +8,9 @@ import time
 import numpy as np
 
 from . import rotations as rot
+from ._cli_report import _ik_lines, _print_jac
 from ._cli_util import _mat, _vec
-from .cli import Args, _check_picture, _ik_lines, _print_jac
+from .cli import Args, _picture
 from .loading import load
 
 DEMO_Q_DEG = [20.0, -30.0, 40.0, 60.0, -20.0, 45.0, 10.0]
@@ -18,7 +19,7 @@ DEMO_Q_DEG = [20.0, -30.0, 40.0, 60.0, -20.0, 45.0, 10.0]
 def cmd_demo(args: Args) -> int:
     from . import plot
 
-    _check_picture(args.output)
+    out = _picture(args.output)
     robot = load("minibot7r")
     T0, J0 = robot.fk(robot.home), robot.jacobian(robot.home)
     print(f"== {robot.name}: {robot.description}")
@@ -65,6 +66,6 @@ def cmd_demo(args: Args) -> int:
         f"{bool(robot.within_limits(line.q).all())}"
     )
     title = "kinchain demo: IK answer (decoupled, report IV-A) and its target"
-    out = plot.plot_chain(robot, answer, args.output, target=target, title=title)
-    print(f"\nwrote {out}: minibot7r at the decoupled IK answer, target frame dashed")
+    plot.plot_chain(robot, answer, out.path, target=target, title=title)
+    print(f"\n{out.written()}: minibot7r at the decoupled IK answer, target frame dashed")
     return 0 if ok else 1

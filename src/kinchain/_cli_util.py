@@ -1,5 +1,6 @@
-"""Shared pieces of the ``kinchain`` command line: the one-line-error parser, unit
-conversion of joint values (``--deg``), limit warnings, and number/JSON formatting."""
+"""Shared pieces of the ``kinchain`` command line: the one-line-error parser, output that
+escapes control characters, unit conversion of joint values (``--deg``) with a hint where
+radians look like degrees, limit warnings, and number/JSON formatting."""
 
 from __future__ import annotations
 
@@ -7,14 +8,30 @@ import argparse
 import json
 import re
 import sys
-from typing import Any, NoReturn
+from typing import Any, NoReturn, TextIO
 
 import numpy as np
 
+from ._display import escaped
 from .errors import InputError
 from .robot import Robot
 
 NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|nan|infinity)$", re.I)
+TWO_PI = 2.0 * np.pi
+
+
+class Escaping:
+    """A text stream that writes to ``stream`` with :func:`escaped` applied."""
+
+    def __init__(self, stream: TextIO) -> None:
+        self.stream = stream
+
+    def write(self, text: str) -> int:
+        self.stream.write(escaped(text))
+        return len(text)
+
+    def __getattr__(self, name: str) -> Any:  # flush, fileno, encoding, ...
+        return getattr(self.stream, name)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -57,7 +74,38 @@ def _joints(robot: Robot, values: list[float] | None, deg: bool, what: str = "Q"
         )
     if not np.isfinite(vals).all():
         raise InputError(f"{what} must be finite numbers, got {vals}")
-    return np.array(vals, dtype=float) * _scale(robot, deg)
+    q = np.array(vals, dtype=float) * _scale(robot, deg)
+    if not deg:
+        _degrees_hint(robot, q, what)
+    return q
+
+
+def _degrees_hint(robot: Robot, q: np.ndarray, what: str) -> None:
+    """Revolute values beyond 2 pi rad look like degrees: an error where they are also
+    outside the joint limits (the robot cannot be there), else a warning."""
+    revolute = np.array(robot.joint_kinds) == "revolute"
+    big = np.flatnonzero(revolute & (np.abs(q) > TWO_PI))
+    if not big.size:
+        return
+    names = ", ".join(f"{robot.joint_names[i]}={q[i]:g}" for i in big)
+    outside = (q[big] < robot.lower[big]) | (q[big] > robot.upper[big])
+    if outside.any():
+        raise InputError(
+            f"{what}: {names} rad is more than a turn and outside the joint limits: "
+            "degrees? add --deg"
+        )
+    _warn(f"{what}: {names} rad is more than a turn: degrees? add --deg; evaluated as radians")
+
+
+def _angles(values: list[float], deg: bool, what: str) -> np.ndarray:
+    """Angles of an option (e.g. --rpy) in rad; beyond 2 pi without --deg is an error."""
+    a = np.array(values, dtype=float)
+    if deg:
+        return a * (np.pi / 180.0)
+    if np.any(np.abs(a) > TWO_PI):
+        shown = " ".join(f"{x:g}" for x in values)
+        raise InputError(f"{what} {shown}: beyond 2 pi rad: degrees? add --deg (or give radians)")
+    return a
 
 
 def _check_limits(robot: Robot, q: np.ndarray, deg: bool) -> bool:

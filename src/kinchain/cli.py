@@ -14,14 +14,17 @@ import subprocess
 import sys
 import warnings
 from pathlib import Path
-from typing import Any
+from typing import Any, TextIO, cast
 
 import numpy as np
 
 from . import rotations as rot
+from ._cli_files import Output, input_file, output_file
+from ._cli_report import _ik_lines, _jac_report, _pose, _print_jac, _print_pose
 from ._cli_util import (
+    Escaping,
+    _angles,
     _check_limits,
-    _clean,
     _fail,
     _joint_table,
     _joints,
@@ -39,10 +42,21 @@ from .errors import InputError, KinchainError
 from .loading import builtin_names, load
 from .robot import Robot
 
-SINGULAR_TOL = 1e-3  # smallest singular value below which a configuration is "near singular"
-RANK_TOL = 1e-9  # tolerance of numpy's matrix_rank
 METHODS = ("auto", "dls", "pinv", "transpose", "decoupled", "analytic")
+BATCH_FORMATS = {"csv": "16 numbers per line", "npy": "numpy (N, 4, 4)"}
 Args = argparse.Namespace
+
+
+def _load(args: Args) -> Robot:
+    """The robot named on the command line; --base-link / --tip-link pick a URDF's chain."""
+    links = {k: v for k in ("base_link", "tip_link") if (v := getattr(args, k)) is not None}
+    if links and Path(args.robot).suffix.lower() != ".urdf":
+        flags = " and ".join(f"--{k.replace('_', '-')}" for k in links)
+        raise InputError(
+            f"{flags} pick the chain of a URDF file; {args.robot!r} is not a .urdf file "
+            "(a TOML or built-in robot is one chain already)"
+        )
+    return load(args.robot, **links)
 
 
 def cmd_robots(args: Args) -> int:
@@ -53,7 +67,7 @@ def cmd_robots(args: Args) -> int:
 
 
 def cmd_show(args: Args) -> int:
-    robot, deg = load(args.robot), args.deg
+    robot, deg = _load(args), args.deg
     f = 180.0 / np.pi if deg else 1.0
     kinds = "".join("R" if k == "revolute" else "P" for k in robot.joint_kinds)
     print(f"{robot.name}: {robot.description}\nsource: {robot.source}")
@@ -85,29 +99,11 @@ def cmd_show(args: Args) -> int:
     return 0
 
 
-def _pose(T: np.ndarray, deg: bool) -> dict[str, Any]:
-    f, R = (180.0 / np.pi if deg else 1.0), T[:3, :3]
-    zyz, rpy = rot.euler_zyz_from_matrix(R) * f, rot.rpy_from_matrix(R) * f
-    quat = rot.quat_from_matrix(R)
-    return {"T": T, "position": T[:3, 3], "quaternion_wxyz": quat, "euler_zyz": zyz, "rpy": rpy}
-
-
-def _print_pose(T: np.ndarray, deg: bool) -> None:
-    p, u = _pose(T, deg), _unit(deg)
-    print(f"T_base_ee =\n{_mat(T)}\nposition [m]:              {_vec(p['position'])}")
-    print(f"quaternion (w, x, y, z):   {_vec(p['quaternion_wxyz'])}")
-    print(f"ZYZ (phi, theta, psi) [{u}], R = Rz(phi) Ry(theta) Rz(psi):")
-    print(f"  branch 1 (sin theta >= 0): {_vec(p['euler_zyz'][0])}")
-    print(f"  branch 2 (sin theta <= 0): {_vec(p['euler_zyz'][1])}")
-    print(f"RPY (roll, pitch, yaw) [{u}], R = Rz(yaw) Ry(pitch) Rx(roll): {_vec(p['rpy'])}")
-
-
 def _fk_batch(robot: Robot, args: Args) -> int:
-    path, out = Path(args.input), args.output
     if args.q or args.json or args.frames:
         raise InputError("--input takes no Q values, --json or --frames")
-    if not path.is_file():
-        raise InputError(f"{path}: no such file")
+    path = input_file(args.input, "--input: joint values, .csv or .npy")
+    out = None if args.output is None else output_file(args.output, BATCH_FORMATS)
     try:
         with warnings.catch_warnings():  # an empty file is reported below, not warned about
             warnings.simplefilter("ignore", UserWarning)
@@ -126,20 +122,20 @@ def _fk_batch(robot: Robot, args: Args) -> int:
     T = robot.fk(Q)  # one batched call
     if n_out := int((~robot.within_limits(Q)).sum()):
         _warn(f"{n_out} of {len(Q)} configurations are outside the joint limits")
-    if out is not None and str(out).endswith(".npy"):
-        np.save(out, T)
+    if out is not None and out.path.suffix.lower() == ".npy":
+        np.save(out.path, T)
     else:
         head = f"kinchain fk {robot.name}: T_base_ee of {len(Q)} configurations, row-major"
         head += " r11,r12,r13,x,r21,r22,r23,y,r31,r32,r33,z,0,0,0,1"
-        dest = sys.stdout if out is None else out
+        dest = sys.stdout if out is None else out.path
         np.savetxt(dest, T.reshape(-1, 16), delimiter=",", fmt="%.17g", header=head)
     if out is not None:
-        print(f"wrote {len(Q)} poses ({len(Q)}, 4, 4) to {out}")
+        print(f"{out.written()}: {len(Q)} poses ({len(Q)}, 4, 4)")
     return 0
 
 
 def cmd_fk(args: Args) -> int:
-    robot, deg = load(args.robot), args.deg
+    robot, deg = _load(args), args.deg
     if args.input is not None:
         return _fk_batch(robot, args)
     if args.output is not None:
@@ -159,37 +155,8 @@ def cmd_fk(args: Args) -> int:
     return 0
 
 
-def _jac_report(J: np.ndarray) -> dict[str, Any]:
-    s = np.linalg.svd(J, compute_uv=False)
-    return {
-        "rank": int(np.linalg.matrix_rank(J, tol=RANK_TOL)),
-        "singular_values": s,
-        "condition_number": float(s[0] / s[-1]) if s[-1] > 0 else float("inf"),
-        # product of the singular values: sqrt(det(J J^T)) for dof >= 6, and for dof < 6
-        # (where J J^T is singular) the usual sqrt(det(J^T J))
-        "manipulability": float(np.prod(s)),
-        "manipulability_formula": "sqrt(det(J J^T))" if J.shape[1] >= 6 else "sqrt(det(J^T J))",
-        "near_singularity": bool(s[-1] < SINGULAR_TOL),
-        "singularity_threshold": SINGULAR_TOL,
-    }
-
-
-def _print_jac(J: np.ndarray, names: tuple[str, ...]) -> None:
-    r = _jac_report(J)
-    print("      " + " ".join(f"{n[:10]:>10}" for n in names))
-    for lab, row in zip(("vx", "vy", "vz", "wx", "wy", "wz"), J):
-        print(f"  {lab}  " + " ".join(f"{x:10.6f}" for x in _clean(row, 6)))
-    print(f"rank: {r['rank']} of {min(J.shape)} (numpy matrix_rank, tol {RANK_TOL:g})")
-    print(f"singular values: {_vec(r['singular_values'])}")
-    print(f"condition number: {r['condition_number']:.6g}")
-    print(f"manipulability {r['manipulability_formula']}: {r['manipulability']:.6g}")
-    verdict = "NEAR A SINGULARITY" if r["near_singularity"] else "not near a singularity"
-    smin = r["singular_values"][-1]
-    print(f"{verdict} (smallest singular value {smin:.3g}, threshold {SINGULAR_TOL:g})")
-
-
 def cmd_jacobian(args: Args) -> int:
-    robot = load(args.robot)
+    robot = _load(args)
     q = _joints(robot, args.q, args.deg)
     ok = _check_limits(robot, q, args.deg)
     J = robot.jacobian(q, frame=args.frame)
@@ -217,23 +184,14 @@ def _target(args: Args) -> np.ndarray:
     if args.quaternion is not None:
         T[:3, :3] = rot.matrix_from_quat(args.quaternion)
     elif args.rpy is not None:
-        T[:3, :3] = rot.matrix_from_rpy(np.array(args.rpy) * (np.pi / 180.0 if args.deg else 1.0))
+        T[:3, :3] = rot.matrix_from_rpy(_angles(args.rpy, args.deg, "--rpy"))
     else:
         T[:3, :3] = np.reshape(args.matrix, (3, 3))
     return transforms(T, "target pose (--quaternion, --rpy or --matrix)")
 
 
-def _ik_lines(robot: Robot, res: Any, deg: bool, table: bool = True) -> str:
-    q = _joint_table(robot, res.q, deg) if table else f"q (deg): {_vec(np.rad2deg(res.q), 4)}"
-    return (
-        f"success: {bool(res.success)} ({res.message}), iterations: {int(res.iterations)}\n"
-        f"position error: {float(res.position_error):.3g} m, "
-        f"rotation error: {float(res.rotation_error):.3g} rad\n{q}"
-    )
-
-
 def cmd_ik(args: Args) -> int:
-    robot, deg = load(args.robot), args.deg
+    robot, deg = _load(args), args.deg
     target = _target(args)
     q0 = None if args.q0 is None else _joints(robot, args.q0, deg, "--q0")
     method = "analytic" if args.all and args.method == "auto" else args.method
@@ -264,26 +222,19 @@ def cmd_ik(args: Args) -> int:
     return 0 if res.success else 1
 
 
-def _check_picture(path: str) -> None:
-    """Refuse, before any work, a picture file whose format matplotlib cannot write."""
+def _picture(path: str) -> Output:
+    """The picture file to write, checked before any work: a format matplotlib writes
+    (``.png`` added when the name has no suffix), a writable regular file."""
     from .plot import _figure
 
-    suffix = Path(path).suffix.lower().lstrip(".")
-    if not suffix:  # matplotlib writes its default format (png)
-        return
-    formats = _figure().canvas.get_supported_filetypes()
-    if suffix not in formats:
-        raise InputError(
-            f"cannot write a picture to {path}: unknown format {suffix!r}; "
-            f"use one of {', '.join(sorted(formats))}"
-        )
+    return output_file(path, _figure().canvas.get_supported_filetypes(), default="png")
 
 
 def cmd_plot(args: Args) -> int:
     from . import plot
 
-    robot, deg = load(args.robot), args.deg
-    _check_picture(args.output)
+    robot, deg = _load(args), args.deg
+    out = _picture(args.output)
     if args.max_iter < 1:
         raise InputError(f"--max-iter must be a positive integer, got {args.max_iter}")
     if not args.ik:
@@ -291,7 +242,8 @@ def cmd_plot(args: Args) -> int:
             raise InputError("--position is used with --ik")
         q = _joints(robot, args.q, deg)
         _check_limits(robot, q, deg)
-        print(f"wrote {plot.plot_chain(robot, q, args.output)}: {robot.name} at q")
+        plot.plot_chain(robot, q, out.path)
+        print(f"{out.written()}: {robot.name} at q")
         return 0
     if args.q or args.position is None:
         raise InputError("--ik needs --position X Y Z (and no Q values; use --q0 for the start)")
@@ -301,23 +253,24 @@ def cmd_plot(args: Args) -> int:
     done = bool(res.success)
     title = f"robot.ik(method={args.method!r}, restarts=0) from {'home' if q0 is None else 'q0'}"
     title += f"\n{'converged' if done else res.message} after {len(pe) - 1} iterations"
-    out = plot.plot_ik(robot, q, target, np.c_[pe, re_], args.output, title)
+    plot.plot_ik(robot, q, target, np.c_[pe, re_], out.path, title)
     print(f"{title}\n{_joint_table(robot, q, deg)}")
-    print(f"wrote {out}: {robot.name} at the IK answer with the target, and error per iteration")
+    print(f"{out.written()}: {robot.name} at the IK answer with the target, error per iteration")
     return 0 if done else 1
 
 
 def cmd_workspace(args: Args) -> int:
     from . import plot
 
-    robot = load(args.robot)
+    robot = _load(args)
     if args.seed < 0:
         raise InputError(f"--seed must be a non-negative integer, got {args.seed}")
     if args.samples < 1:
         raise InputError(f"--samples must be a positive integer, got {args.samples}")
-    _check_picture(args.output)
-    out = plot.plot_workspace(robot, args.samples, args.output, args.seed)
-    print(f"wrote {out}: {args.samples} end-effector positions of {robot.name} (seed {args.seed})")
+    out = _picture(args.output)
+    plot.plot_workspace(robot, args.samples, out.path, args.seed)
+    n, seed = args.samples, args.seed
+    print(f"{out.written()}: {n} end-effector positions of {robot.name} (seed {seed})")
     return 0
 
 
@@ -334,6 +287,31 @@ def cmd_bench(args: Args) -> int:
 ROBOT_HELP = "a built-in robot name (see `kinchain robots`) or a .toml / .urdf file"
 Q_HELP = "joint values, one per joint (rad and m; degrees for revolute joints with --deg)"
 DEG_HELP = "angles in degrees (input and output); prismatic joints stay in metres"
+PICTURE_HELP = (
+    "picture file: .png (added when there is no suffix) or another format matplotlib writes;"
+    " an existing file is replaced (and said so), a symbolic link refused"
+)
+BENCH_HELP = (
+    "benchmarks against the installed peers (Pinocchio, Robotics Toolbox, ikpy): runs"
+    " benchmarks/run.py of a source checkout, which prints one markdown table. A full run"
+    " takes several minutes (the IK rows dominate), --quick under about 3 minutes"
+)
+
+
+def _add_bench(p: argparse.ArgumentParser) -> None:
+    """benchmarks/run.py's options, listed for --help; the command line goes to it as given."""
+    h = "fewer repeats, 200 IK targets, smaller Python-loop subsets (under about 3 minutes)"
+    _flag(p, "--quick", h)
+    h = "comma-separated built-in robots (default minibot7r,panda,iiwa14,ur5)"
+    p.add_argument("--robots", metavar="NAMES", help=h)
+    h = "IK targets per robot (default 10000, 200 with --quick; Pinocchio 1000, ikpy 100)"
+    p.add_argument("--ik-targets", type=int, metavar="N", help=h)
+    p.add_argument("--batch", type=int, metavar="N", help="batch size of the batched rows (100000)")
+    p.add_argument("--output", metavar="FILE", help="also write the report to FILE")
+    h = "first wait up to SECONDS for the 1-minute load average to drop below --quiet-load"
+    p.add_argument("--wait-quiet", type=float, metavar="SECONDS", help=h)
+    h = "load average that counts as quiet for --wait-quiet (default 0.5)"
+    p.add_argument("--quiet-load", type=float, metavar="LOAD", help=h)
 
 
 def _flag(p: argparse.ArgumentParser, name: str, help: str) -> None:
@@ -367,6 +345,9 @@ def build_parser() -> tuple[argparse.ArgumentParser, dict[str, argparse.Argument
         subs[name] = p
         if "robot" in common:
             p.add_argument("robot", help=ROBOT_HELP)
+            for end in ("base", "tip"):
+                h = f"URDF files: the {end} link of the chain (default: the tree's {end})"
+                p.add_argument(f"--{end}-link", metavar="LINK", help=h)
         if "q" in common:
             p.add_argument("q", nargs="*", type=float, metavar="Q", help=Q_HELP)
         if "deg" in common:
@@ -383,7 +364,8 @@ def build_parser() -> tuple[argparse.ArgumentParser, dict[str, argparse.Argument
     _flag(p, "--frames", "also print every frame 0..n")
     h = "batch: joint values, .csv (one configuration per line, # comments) or .npy (N, dof)"
     p.add_argument("--input", metavar="FILE", help=h)
-    h = "batch output: .csv (16 numbers per line, row-major) or .npy (N, 4, 4); default stdout"
+    h = "batch output: .csv (16 numbers per line, row-major) or .npy (N, 4, 4); default stdout;"
+    h += " an existing file is replaced (and said so), a symbolic link refused"
     p.add_argument("--output", metavar="FILE", help=h)
     h = "geometric Jacobian, rank, condition number, manipulability"
     p = add("jacobian", cmd_jacobian, h, "robot", "q", "deg", "json")
@@ -400,10 +382,10 @@ def build_parser() -> tuple[argparse.ArgumentParser, dict[str, argparse.Argument
     from ._cli_demo import cmd_demo
 
     p = add("demo", cmd_demo, "minibot7r tour: home pose, Jacobian, IK round trip, picture")
-    p.add_argument("-o", "--output", default="demo.png", help="picture file (default demo.png)")
+    p.add_argument("-o", "--output", default="demo.png", help=PICTURE_HELP + " (demo.png)")
     h = "draw the chain at Q (or at an IK answer with --ik) into a PNG file"
     p = add("plot", cmd_plot, h, "robot", "q", "deg")
-    p.add_argument("-o", "--output", required=True, help="picture file (.png)")
+    p.add_argument("-o", "--output", required=True, help=PICTURE_HELP)
     _flag(p, "--ik", "solve IK to the target and also draw the error per iteration")
     _add_target(p, required=False)
     h = "numerical IK method for --ik (default dls)"
@@ -411,21 +393,32 @@ def build_parser() -> tuple[argparse.ArgumentParser, dict[str, argparse.Argument
     p.add_argument("--max-iter", type=int, default=100, help="IK iteration budget for --ik (100)")
     h = "scatter end-effector positions sampled within the joint limits"
     p = add("workspace", cmd_workspace, h, "robot")
-    p.add_argument("-o", "--output", required=True, help="picture file (.png)")
+    p.add_argument("-o", "--output", required=True, help=PICTURE_HELP)
     p.add_argument("--samples", type=int, default=20000, help="number of samples (20000)")
     p.add_argument("--seed", type=int, default=0, help="seed of the sampling (default 0)")
-    add("bench", cmd_bench, "run benchmarks/run.py if present; other options are passed to it")
+    _add_bench(add("bench", cmd_bench, BENCH_HELP))
     return parser, subs
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of ``kinchain`` and ``python -m kinchain``; returns the exit code."""
-    argv = list(sys.argv[1:] if argv is None else argv)
+    """Entry point of ``kinchain`` and ``python -m kinchain``; returns the exit code.
+
+    Everything printed goes through :class:`Escaping`: names read from robot files are
+    shown with their control characters escaped, never sent raw to the terminal."""
+    out, err = sys.stdout, sys.stderr
+    sys.stdout, sys.stderr = cast(TextIO, Escaping(out)), cast(TextIO, Escaping(err))
+    try:
+        return _main(list(sys.argv[1:] if argv is None else argv))
+    finally:
+        sys.stdout, sys.stderr = out, err
+
+
+def _main(argv: list[str]) -> int:
     parser, subs = build_parser()
     try:
-        if argv and argv[0] == "bench":  # unknown options go to benchmarks/run.py
-            args, extra = subs["bench"].parse_known_args(argv[1:])
-            args.extra = extra
+        if argv and argv[0] == "bench":  # the options (and any others) go to benchmarks/run.py
+            args, _ = subs["bench"].parse_known_args(argv[1:])
+            args.extra = argv[1:]
         elif argv and argv[0] in subs:  # options may come before or after the joint values
             args = subs[argv[0]].parse_intermixed_args(argv[1:])
         else:
@@ -434,8 +427,10 @@ def main(argv: list[str] | None = None) -> int:
     except BrokenPipeError:  # e.g. `kinchain fk ... | head`: stop quietly
         sys.stdout = open(os.devnull, "w")  # noqa: SIM115
         return 1
-    except (KinchainError, OSError) as exc:
+    except KinchainError as exc:
         _fail(exc)
+    except OSError as exc:  # e.g. the disk filled up while writing
+        _fail(f"{exc.filename}: {exc.strerror}" if exc.filename else exc)
     except MemoryError:
         _fail("out of memory; use a smaller batch (--samples, --input)")
     except Exception as exc:  # a bug: still one line, the traceback on request

@@ -176,7 +176,10 @@ class _Reader:
                 f"{self.path}: base_link {base!r} is not a link of the URDF; links: {self._known()}"
             )
         if tip is None:
-            leaves, stack = [], [base]
+            fork = base  # the first link below base with more than one child
+            while len(self.children[fork]) == 1:
+                fork = self.children[fork][0].child
+            leaves, stack = [], [fork]
             while stack:
                 link = stack.pop()
                 below = self.children[link]
@@ -185,8 +188,9 @@ class _Reader:
                 stack.extend(j.child for j in below)
             if len(leaves) != 1:
                 raise RobotFileError(
-                    f"{self.path}: the tree branches below {base!r}; pass tip_link, one of the "
-                    f"leaf links {sorted(leaves)}"
+                    f"{self.path}: the tree branches at link {fork!r} into the leaf links "
+                    f"{sorted(leaves)}; pass tip_link (--tip-link on the command line), one "
+                    "of them"
                 )
             tip = leaves[0]
         elif tip not in self.links:
