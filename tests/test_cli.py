@@ -412,6 +412,8 @@ def test_demo(capsys, tmp_path):
     assert code == 0
     assert_png(out)
     assert "rank: 5 of 6" in stdout  # the home pose of minibot-7R is singular
+    assert "joint axes coincide (joints 1 and 3; joints 5 and 7)" in stdout
+    assert "negative d1, d3, d5, d7" in stdout  # why it hangs below its base
     for method in ("'decoupled', position_method='pinv'", "'dls'", "'pinv'"):
         assert f"method={method}" in stdout
     assert stdout.count("success: True") == 3 and stdout.count(": matches") == 3

@@ -14,7 +14,8 @@ D1, D3, D5, D7 = -0.4505, -0.3205, -0.256, -0.106  # report Table I, in metres
 
 
 def report_A(i: int, t: float) -> np.ndarray:
-    """The report's eq. (1), written out entry by entry (A7 completed as in ERRATA.md)."""
+    """The report's eq. (1), written out entry by entry (A7 completed from Table I's row 7:
+    the report prints it incomplete)."""
     c, s = np.cos(t), np.sin(t)
     mats = {
         1: [[c, 0, s, 0], [s, 0, -c, 0], [0, 1, 0, D1], [0, 0, 0, 1]],

@@ -1,5 +1,6 @@
-"""``kinchain demo``: the seeds' story on minibot-7R (home pose, Jacobian, an IK round trip
-by both formulations of the report, a resolved-rate line) and a picture."""
+"""``kinchain demo``: minibot-7R as the lecture and the report present it (home pose, the
+Jacobian and why it is singular at home, an IK round trip by both formulations of the report,
+a resolved-rate line) and a picture."""
 
 from __future__ import annotations
 
@@ -26,8 +27,23 @@ def cmd_demo(args: Args) -> int:
     print(f"== home q (deg): {_vec(np.rad2deg(robot.home), 1)}")
     print(f"home pose T_base_ee =\n{_mat(T0)}\nposition [m]: {_vec(T0[:3, 3])}")
     print(f"quaternion (w, x, y, z): {_vec(rot.quat_from_matrix(T0[:3, :3]))}")
+    print(
+        "(the end effector is below the base, z < 0: Table I gives negative d1, d3, d5, d7, so "
+        "the links\n point along -z0; with z0 up the arm hangs from its base, as from a ceiling)"
+    )
     print("\n== Jacobian at home (rows [v; omega], base frame):")
     _print_jac(J0, robot.joint_names)
+    same = [
+        f"{i + 1} and {j + 1}"
+        for i in range(robot.dof)
+        for j in range(i + 1, robot.dof)
+        if np.allclose(J0[:, i], J0[:, j], atol=1e-12)
+    ]
+    print(
+        f"(why home is singular: joint axes coincide ({'; '.join('joints ' + p for p in same)}),"
+        "\n so those columns are equal and 7 columns span 5 dimensions; turning joint 2 or "
+        "joint 6\n away from 0 separates them: rank 6)"
+    )
     target = robot.fk(np.deg2rad(DEMO_Q_DEG))
     print(f"\n== IK round trip: target = FK(q), q (deg) = {DEMO_Q_DEG}")
     quat = _vec(rot.quat_from_matrix(target[:3, :3]))

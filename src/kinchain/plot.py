@@ -10,6 +10,16 @@ renderer, without pyplot or any global backend change. Lengths are in metres.
 - :func:`ik_trace`, :func:`plot_convergence`, :func:`plot_ik`: error per iteration of the
   library's numerical IK (``robot.ik`` re-run with a growing iteration budget);
 - :func:`plot_workspace`: end-effector positions of joint vectors sampled within limits.
+
+In a notebook, draw into a figure of your own and let the cell display it (no pyplot)::
+
+    from matplotlib.figure import Figure
+    fig = Figure(figsize=(6, 6))
+    kinchain.plot.draw_chain(robot, q, fig.add_subplot(projection="3d"), target=T)
+    fig
+
+(examples/notebook_plot.py: two poses side by side). A ``Robot`` shows its DH table and
+limits as HTML when it is a cell's last expression.
 """
 
 from __future__ import annotations

@@ -194,7 +194,7 @@ class Robot:
     def fk(self, q: ArrayLike) -> np.ndarray:
         """End-effector pose ``T_base_ee`` ``(..., 4, 4)`` of joint values ``q`` ``(..., dof)``.
 
-        ``T = base @ A_1(q_1) @ ... @ A_n(q_n) @ tool`` (seed lecture, "FK as a chain of DH
+        ``T = base @ A_1(q_1) @ ... @ A_n(q_n) @ tool`` (the lecture, "FK as a chain of DH
         transforms"; report f(q) = prod A_i). Joint values outside the limits are evaluated
         as given; check them with :meth:`within_limits`.
         """

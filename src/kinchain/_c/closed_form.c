@@ -1,5 +1,6 @@
-/* Closed-form IK of the seed documents, every branch, over batches (kinchain.ik.analytic
- * validates the input and explains unreachable targets; the formulas are in its docstrings).
+/* Closed-form IK of the lecture and the minibot-7R report, every branch, over batches
+ * (kinchain.ik.analytic validates the input and explains unreachable targets; the formulas
+ * are in its docstrings).
  * Unreachable targets give NaN joints and ok = False. The targets are taken LANES at a time,
  * with the branch-free atan2 of chain.h, so that the loops vectorise; the sine and cosine of
  * the elbow (knee) angle come from its cosine, clamped to [-1, 1] within the slack. */
