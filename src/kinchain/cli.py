@@ -409,8 +409,9 @@ def main(argv: list[str] | None = None) -> int:
     sys.stdout, sys.stderr = cast(TextIO, Escaping(out)), cast(TextIO, Escaping(err))
     try:
         return _main(list(sys.argv[1:] if argv is None else argv))
-    finally:
-        sys.stdout, sys.stderr = out, err
+    finally:  # unless a broken pipe replaced stdout (see _main)
+        sys.stdout = out if isinstance(sys.stdout, Escaping) else sys.stdout
+        sys.stderr = err
 
 
 def _main(argv: list[str]) -> int:
