@@ -1,5 +1,6 @@
-"""``kinchain demo``: the seeds' story on minibot-7R (home pose, Jacobian, an IK round trip
-by both formulations of the report, a resolved-rate line) and a picture."""
+"""``kinchain demo``: minibot-7R as the lecture and the report present it (home pose, the
+Jacobian and why it is singular at home, an IK round trip by both formulations of the report,
+a resolved-rate line) and a picture."""
 
 from __future__ import annotations
 
@@ -8,8 +9,9 @@ import time
 import numpy as np
 
 from . import rotations as rot
+from ._cli_report import _ik_lines, _print_jac
 from ._cli_util import _mat, _vec
-from .cli import Args, _check_picture, _ik_lines, _print_jac
+from .cli import Args, _picture
 from .loading import load
 
 DEMO_Q_DEG = [20.0, -30.0, 40.0, 60.0, -20.0, 45.0, 10.0]
@@ -18,15 +20,30 @@ DEMO_Q_DEG = [20.0, -30.0, 40.0, 60.0, -20.0, 45.0, 10.0]
 def cmd_demo(args: Args) -> int:
     from . import plot
 
-    _check_picture(args.output)
+    out = _picture(args.output)
     robot = load("minibot7r")
     T0, J0 = robot.fk(robot.home), robot.jacobian(robot.home)
     print(f"== {robot.name}: {robot.description}")
     print(f"== home q (deg): {_vec(np.rad2deg(robot.home), 1)}")
     print(f"home pose T_base_ee =\n{_mat(T0)}\nposition [m]: {_vec(T0[:3, 3])}")
     print(f"quaternion (w, x, y, z): {_vec(rot.quat_from_matrix(T0[:3, :3]))}")
+    print(
+        "(the end effector is below the base, z < 0: Table I gives negative d1, d3, d5, d7, so "
+        "the links\n point along -z0; with z0 up the arm hangs from its base, as from a ceiling)"
+    )
     print("\n== Jacobian at home (rows [v; omega], base frame):")
     _print_jac(J0, robot.joint_names)
+    same = [
+        f"{i + 1} and {j + 1}"
+        for i in range(robot.dof)
+        for j in range(i + 1, robot.dof)
+        if np.allclose(J0[:, i], J0[:, j], atol=1e-12)
+    ]
+    print(
+        f"(why home is singular: joint axes coincide ({'; '.join('joints ' + p for p in same)}),"
+        "\n so those columns are equal and 7 columns span 5 dimensions; turning joint 2 or "
+        "joint 6\n away from 0 separates them: rank 6)"
+    )
     target = robot.fk(np.deg2rad(DEMO_Q_DEG))
     print(f"\n== IK round trip: target = FK(q), q (deg) = {DEMO_Q_DEG}")
     quat = _vec(rot.quat_from_matrix(target[:3, :3]))
@@ -65,6 +82,6 @@ def cmd_demo(args: Args) -> int:
         f"{bool(robot.within_limits(line.q).all())}"
     )
     title = "kinchain demo: IK answer (decoupled, report IV-A) and its target"
-    out = plot.plot_chain(robot, answer, args.output, target=target, title=title)
-    print(f"\nwrote {out}: minibot7r at the decoupled IK answer, target frame dashed")
+    plot.plot_chain(robot, answer, out.path, target=target, title=title)
+    print(f"\n{out.written()}: minibot7r at the decoupled IK answer, target frame dashed")
     return 0 if ok else 1

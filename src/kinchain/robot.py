@@ -191,7 +191,7 @@ class Robot:
     def fk(self, q: ArrayLike) -> np.ndarray:
         """End-effector pose ``T_base_ee`` ``(..., 4, 4)`` of joint values ``q`` ``(..., dof)``.
 
-        ``T = base @ A_1(q_1) @ ... @ A_n(q_n) @ tool`` (seed lecture, "FK as a chain of DH
+        ``T = base @ A_1(q_1) @ ... @ A_n(q_n) @ tool`` (the lecture, "FK as a chain of DH
         transforms"; report f(q) = prod A_i). Joint values outside the limits are evaluated
         as given; check them with :meth:`within_limits`.
         """
@@ -288,9 +288,33 @@ class Robot:
         solver = registry.get(method)
         return solver.solve(self.chain, request.make(self.chain, solver, target, q0, options))
 
+    # ------------------------------------------------------------------ dexterity, display
+    def manipulability(self, q: ArrayLike) -> np.ndarray:
+        """Yoshikawa's manipulability ``sqrt(det(J J^T))`` at ``q`` ``(..., dof) -> (...)``,
+        of the end-effector Jacobian (``sqrt(det(J^T J))`` for dof < 6); 0 at a singularity.
+        See :func:`kinchain.measures.manipulability`."""
+        from .measures import manipulability
+
+        return manipulability(self.jacobian(q))
+
+    def condition(self, q: ArrayLike) -> np.ndarray:
+        """Condition number ``sigma_max / sigma_min`` of the end-effector Jacobian at ``q``
+        ``(..., dof) -> (...)``; ``inf`` at a singularity. See
+        :func:`kinchain.measures.condition`."""
+        from .measures import condition
+
+        return condition(self.jacobian(q))
+
     def __repr__(self) -> str:
-        kinds = "".join("R" if k == "revolute" else "P" for k in self.joint_kinds)
-        return f"Robot({self.name!r}, dof={self.dof}, joints={kinds})"
+        """The DH table (or joint list) with limits and home; see :mod:`kinchain._display`."""
+        from ._display import text
+
+        return text(self)
+
+    def _repr_html_(self) -> str:
+        from ._display import html_table
+
+        return html_table(self)
 
 
 # ---------------------------------------------------------------------- argument checks
