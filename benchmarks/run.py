@@ -209,27 +209,53 @@ def bench_robot(
         log(f"{name}: IK, ikpy ({m} targets)")
         outs["ikpy"] = ikp.ikpy_frame(robot, by["ikpy"], tg, m)
     ik_rows(name, len(tg.T), outs, table)
-    # diagnostic: the single-target loop with the C kernels limited to one thread
-    from kinchain import _ckernels
-
-    k = min(200, len(tg.T))
-    nt = _ckernels.threads()
-    _ckernels.set_threads(1)
-    try:
-        one = ikp.kinchain_loop(robot, ikp.Targets(tg.Q[:k], tg.T[:k]))
-    finally:
-        _ckernels.set_threads(nt)
-    same = ikp.kinchain_loop(robot, ikp.Targets(tg.Q[:k], tg.T[:k]))
-    notes.append(
-        f"{name}: diagnostic, kinchain per-target IK loop on the first {k} targets: "
-        f"one thread mean {tm.fmt_time(one.mean)} / median "
-        f"{tm.fmt_time(one.median)}; default {nt} threads right after: mean "
-        f"{tm.fmt_time(same.mean)} / median {tm.fmt_time(same.median)}"
-    )
+    single_rows(name, robot, tg, outs.get("rtb_ets"), table)
     for o in outs.values():
         extra = ", ".join(f"{a} {b:.3g}" for a, b in o.extra.items())
         if extra:
             notes.append(f"{name}: IK {o.solver}: mean per target: {extra}")
+
+
+SINGLE_K = 400  # targets of the single-call rows
+
+
+def single_rows(name: str, robot, tg: ikp.Targets, rtb: ikp.Outcome | None, table: Table) -> None:
+    """One ``robot.ik(T)`` per target against the same targets in a one-thread batch (the
+    kernel's own time): the single-call budget is 1.5x that plus 3 us; and against RTB."""
+    from kinchain import _backend
+
+    k = min(SINGLE_K, len(tg.T))
+    sub = ikp.Targets(tg.Q[:k], tg.T[:k])
+    nt = _backend.threads()
+    _backend.set_threads(1)
+    try:
+        log(f"{name}: IK, {k} targets: one-thread batch, then single calls")
+        batch = ikp.kinchain_batch(robot, sub, 5)
+        single = ikp.kinchain_loop(robot, sub)
+    finally:
+        _backend.set_threads(nt)
+    t = single.times
+    assert t is not None
+    p50, p99 = np.percentile(t, [50, 99])
+    budget = 1.5 * batch.mean + 3e-6
+    cells = {
+        "kinchain": f"mean {tm.fmt_time(single.mean)}, p50 {tm.fmt_time(p50)}, p99 "
+        f"{tm.fmt_time(p99)}; one-thread batch {tm.fmt_time(batch.mean)}/target; "
+        f"{100 * single.success:.1f}% ok, {single.lies} lies"
+    }
+    vs = (
+        f"single = {single.mean / batch.mean:.2f}x the batch's solve "
+        f"(budget 1.5x + 3 us = {tm.fmt_time(budget)}: "
+        f"{'met' if single.mean <= budget else 'NOT met'})"
+    )
+    if rtb is not None and rtb.times is not None:
+        r = rtb.times[:k]
+        cells["rtb_ets"] = (
+            f"mean {tm.fmt_time(float(np.mean(r)))}, p50 {tm.fmt_time(float(np.median(r)))}, "
+            f"p99 {tm.fmt_time(float(np.percentile(r, 99)))}"
+        )
+        vs += f"; {float(np.mean(r)) / single.mean:.1f}x lower mean than RTB ik_LM"
+    table.add(f"{name}: IK single call robot.ik(T), {k} targets, time/call", cells, vs)
 
 
 def ik_rows(name: str, ntg: int, outs: dict[str, ikp.Outcome], table: Table) -> None:

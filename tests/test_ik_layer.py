@@ -367,3 +367,14 @@ def test_restarts_that_make_no_progress_stop_and_say_so():
     assert not res.success and res.status == NO_PROGRESS
     assert res.iterations < 2000 * 30
     assert "no progress" in res.message
+
+
+def test_the_lectures_leg_formula_takes_a_zero_hip_offset():
+    robot = kinchain.load("quadruped_leg", L1=0.0)
+    Q = sample_q(robot, 50) * 0.8
+    p = robot.fk(Q)[:, :3, 3]
+    branches = kinchain.ik.quadruped_leg(p, 0.0, 0.2, 0.2)
+    err = np.linalg.norm(robot.fk(branches)[..., :3, 3] - p[:, None], axis=-1)
+    assert err.max() <= 1e-12
+    with pytest.raises(kinchain.InputError, match=r"l1 must be a finite length >= 0"):
+        kinchain.ik.quadruped_leg(p, -0.1, 0.2, 0.2)

@@ -1,4 +1,5 @@
-"""Closed-form inverse kinematics from the seed documents; every branch, batched.
+"""Closed-form inverse kinematics of the lecture and the report, as printed; every branch,
+batched. (``Robot.ik(method="analytic")`` finds closed forms by geometry: :mod:`.geometry`.)
 
 The formulas run in C (``src/kinchain/_c/closed_form.c``, unreachable targets give NaN there);
 this module checks the input and names the first target out of reach.
@@ -20,11 +21,13 @@ from ..errors import InputError, UnreachableError
 from ..rotations import euler_zyz_from_matrix
 
 
-def _positive_length(value: float, name: str) -> float:
+def _positive_length(value: float, name: str, zero: bool = False) -> float:
+    """A finite length > 0 (>= 0 with ``zero``)."""
     ok = isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
     v = float(value) if ok else np.nan
-    if not np.isfinite(v) or v <= 0:
-        raise InputError(f"{name} must be a positive finite length, got {value!r}")
+    if not np.isfinite(v) or v < 0 or (v == 0 and not zero):
+        rule = "a finite length >= 0" if zero else "a positive finite length"
+        raise InputError(f"{name} must be {rule}, got {value!r}")
     return v
 
 
@@ -74,7 +77,8 @@ def quadruped_leg(p: ArrayLike, l1: float, l2: float, l3: float) -> np.ndarray:
 
     ``p`` ``(..., 3)`` is the foot in kinchain's leg base frame (the frame of
     ``kinchain.load("quadruped_leg")``, lecture DH table with a = +L1). The lecture's formulas
-    hold there for the negated foot ``(x4, y4, z4) = -p`` (ERRATA.md)::
+    hold there for the negated foot ``(x4, y4, z4) = -p`` (the lecture's printed T_0^1 carries
+    -L1 where its table has +L1; kinchain follows the table)::
 
         D      = (x4^2 + y4^2 + z4^2 - L1^2 - L2^2 - L3^2) / (2 L2 L3)
         theta3 = atan2(+-sqrt(1 - D^2), D)
@@ -83,7 +87,8 @@ def quadruped_leg(p: ArrayLike, l1: float, l2: float, l3: float) -> np.ndarray:
 
     Returns ``(..., 2, 3)``: branch 0 has the knee ``theta3 >= 0``, branch 1 ``theta3 <= 0``.
     """
-    l1, l2, l3 = (_positive_length(v, n) for v, n in ((l1, "l1"), (l2, "l2"), (l3, "l3")))
+    l1 = _positive_length(l1, "l1", zero=True)  # no hip offset: a leg all in one plane
+    l2, l3 = _positive_length(l2, "l2"), _positive_length(l3, "l3")
     p = V.vectors(p, 3, "p")
     sols, ok = quadruped_leg_branches(p, l1, l2, l3)
     if not ok.all():

@@ -71,6 +71,13 @@ class Options:
         ``also`` names options the request takes itself (for the message)."""
         if not given:
             return _defaults(cls)  # type: ignore[arg-type]
+        try:  # a control loop passes the same options every call: check them once
+            key: tuple | None = (cls, dof, tuple(sorted((k, type(v), v) for k, v in given.items())))
+            hit = _PARSED.get(key)
+        except TypeError:  # an unhashable value (an array): not cached
+            key = hit = None
+        if hit is not None:
+            return hit
         fields = _fields(cls)  # type: ignore[arg-type]
         unknown = sorted(set(given) - set(fields))
         if unknown:
@@ -78,12 +85,19 @@ class Options:
                 f"unknown IK option(s) {unknown} for method {cls.method!r}; its options are "
                 f"{sorted([*fields, *also])}"
             )
-        return cls(**{k: fields[k].metadata["check"](v, dof) for k, v in given.items()})
+        out = cls(**{k: fields[k].metadata["check"](v, dof) for k, v in given.items()})
+        if key is not None and len(_PARSED) < PARSED_MAX:
+            _PARSED[key] = out
+        return out
 
     @classmethod
     def describe(cls) -> list[tuple[str, Any, str]]:
         """(name, default, description) of each option, for help texts and docs."""
         return [(f.name, f.default, f.metadata["doc"]) for f in _fields(cls).values()]  # type: ignore[arg-type]
+
+
+PARSED_MAX = 1024  # distinct option sets remembered (options are immutable values)
+_PARSED: dict[tuple, Any] = {}
 
 
 @functools.cache
