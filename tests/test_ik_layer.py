@@ -184,9 +184,12 @@ def test_any_planar_2r_gets_the_closed_form_whatever_its_name_base_tool_and_leng
 
 
 def leg(L1, L2, L3, *, name, base=None, tool=None):
-    return kinchain.load("quadruped_leg", L1=L1, L2=L2, L3=L3).with_base(
-        np.eye(4) if base is None else base
-    ).with_tool(np.eye(4) if tool is None else tool)._replace(name=name)
+    return (
+        kinchain.load("quadruped_leg", L1=L1, L2=L2, L3=L3)
+        .with_base(np.eye(4) if base is None else base)
+        .with_tool(np.eye(4) if tool is None else tool)
+        ._replace(name=name)
+    )
 
 
 @pytest.mark.parametrize(

@@ -23,7 +23,9 @@ def _h(rows12: np.ndarray) -> np.ndarray:
     return T
 
 
-def unpack(params: np.ndarray) -> tuple[np.ndarray, list[tuple[np.ndarray, np.ndarray, bool, float]]]:
+def unpack(
+    params: np.ndarray,
+) -> tuple[np.ndarray, list[tuple[np.ndarray, np.ndarray, bool, float]]]:
     """(base 4x4, [(pre, post, prismatic, offset) per joint]) of a packed chain."""
     n = (len(params) - 24) // 38
     joints = []

@@ -203,9 +203,7 @@ def cmd_ik(args: Args) -> int:
     method = "analytic" if args.all and args.method == "auto" else args.method
     if args.all and method != "analytic":
         raise InputError("--all lists the closed-form branches: use it with --method analytic")
-    res = robot.ik(
-        target, q0, method=method, **_seed_option(method, args.seed)
-    )
+    res = robot.ik(target, q0, method=method, **_seed_option(method, args.seed))
     branches: list[dict[str, Any]] = []
     for s in np.asarray(res.solutions) if args.all and res.solutions is not None else []:
         reach = bool(np.isfinite(s).all())

@@ -71,8 +71,9 @@ class Options:
         ``also`` names options the request takes itself (for the message)."""
         if not given:
             return _defaults(cls)  # type: ignore[arg-type]
+        key: tuple | None
         try:  # a control loop passes the same options every call: check them once
-            key: tuple | None = (cls, dof, tuple(sorted((k, type(v), v) for k, v in given.items())))
+            key = (cls, dof, tuple(sorted((k, type(v), v) for k, v in given.items())))
             hit = _PARSED.get(key)
         except TypeError:  # an unhashable value (an array): not cached
             key = hit = None
