@@ -63,11 +63,11 @@ def joints_from_dh(
     standard: A = Rz(theta) Tz(d) Tx(a) Rx(alpha); modified: A = Rx(alpha) Tx(a) Rz(theta) Tz(d).
     Fixed rows are folded into the neighbouring constant transforms.
     """
+    link = tf.dh_standard if convention == "standard" else tf.dh_modified
     prefix = np.eye(4)
     joints: list[Joint] = []
     for r in rows:
         if r.kind == "fixed":
-            link = tf.dh_standard if convention == "standard" else tf.dh_modified
             A = link(r.a, r.alpha, r.d, r.theta)
             if joints:
                 last = joints[-1]
@@ -75,21 +75,17 @@ def joints_from_dh(
             else:
                 prefix = prefix @ A
             continue
+        # each constant part is itself a link transform with some of a, alpha, d, theta zero
         if convention == "standard":
             if r.kind == "revolute":  # Rz(q+theta) . [Tz(d) Tx(a) Rx(alpha)]
-                pre, post, offset = (
-                    np.eye(4),
-                    tf.trans(z=r.d) @ tf.trans(x=r.a) @ tf.rot_x(r.alpha),
-                    r.theta,
-                )
-            else:  # Rz(theta) . Tz(q+d) . [Tx(a) Rx(alpha)]
-                pre, post, offset = tf.rot_z(r.theta), tf.trans(x=r.a) @ tf.rot_x(r.alpha), r.d
+                pre, post, offset = np.eye(4), link(r.a, r.alpha, r.d, 0.0), r.theta
+            else:  # [Rz(theta)] . Tz(q+d) . [Tx(a) Rx(alpha)]
+                pre, post, offset = tf.rot_z(r.theta), link(r.a, r.alpha, 0.0, 0.0), r.d
         else:
-            if r.kind == "revolute":  # [Rx(alpha) Tx(a)] . Rz(q+theta) . Tz(d)
-                pre, post, offset = tf.rot_x(r.alpha) @ tf.trans(x=r.a), tf.trans(z=r.d), r.theta
+            if r.kind == "revolute":  # [Rx(alpha) Tx(a)] . Rz(q+theta) . [Tz(d)]
+                pre, post, offset = link(r.a, r.alpha, 0.0, 0.0), tf.trans(z=r.d), r.theta
             else:  # [Rx(alpha) Tx(a) Rz(theta)] . Tz(q+d)
-                pre = tf.rot_x(r.alpha) @ tf.trans(x=r.a) @ tf.rot_z(r.theta)
-                post, offset = np.eye(4), r.d
+                pre, post, offset = link(r.a, r.alpha, 0.0, r.theta), np.eye(4), r.d
         joints.append(Joint(r.name, r.kind, pre, post, offset, r.lower, r.upper, r.home))
     if joints:  # leading fixed rows belong to the chain (not to the base): joint 1's pre
         joints[0] = Joint(

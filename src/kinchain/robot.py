@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import math
+from collections import Counter
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Literal, cast
@@ -58,8 +60,8 @@ class Robot:
         if not self.joints:
             raise InputError(f"robot {self.name!r} has no joints; a chain needs at least one")
         _check_joints(self.name, self.joints)
-        names = [j.name for j in self.joints]
-        dup = sorted({n for n in names if names.count(n) > 1})
+        counts = Counter(j.name for j in self.joints)
+        dup = sorted(name for name, count in counts.items() if count > 1)
         if dup:
             raise InputError(f"robot {self.name!r}: duplicate joint names {dup}")
         for j in self.joints:
@@ -306,24 +308,54 @@ class Robot:
 
 # ---------------------------------------------------------------------- argument checks
 def _check_joints(robot: str, joints: Sequence[Joint]) -> None:
-    """Every joint well formed: named, of a known kind, finite transforms and offsets, and
-    limits that are not NaN around a finite home."""
+    """Every joint well formed: named, of a known kind, finite 4x4 transforms, a finite offset
+    and home, and limits that are not NaN."""
     for i, j in enumerate(joints):
         if not isinstance(j, Joint):
             raise InputError(f"robot {robot!r}: joint {i} must be a kinchain Joint, got {j!r}")
-        who = f"robot {robot!r}, joint {i} ({j.name!r})"
         if not isinstance(j.name, str) or not j.name:
-            raise InputError(f"{who}: the joint name must be a non-empty str")
+            raise InputError(f"{_who(robot, i, j)}: the joint name must be a non-empty str")
         if j.kind not in ("revolute", "prismatic"):
-            raise InputError(f"{who}: kind must be 'revolute' or 'prismatic', got {j.kind!r}")
-        for key in ("pre", "post"):
-            M = V.as_float_array(getattr(j, key), f"{who}: {key}")
-            if M.shape != (4, 4):
-                raise InputError(f"{who}: {key} must be a 4x4 transform, got shape {M.shape}")
-        V.real(j.offset, f"{who}: offset")
-        V.real(j.home, f"{who}: home")
-        V.real(j.lower, f"{who}: lower", finite=False)
-        V.real(j.upper, f"{who}: upper", finite=False)
+            raise InputError(
+                f"{_who(robot, i, j)}: kind must be 'revolute' or 'prismatic', got {j.kind!r}"
+            )
+        if not (_is_matrix(j.pre) and _is_matrix(j.post)):  # the slow path says what is wrong
+            for key in ("pre", "post"):
+                M = V.as_float_array(getattr(j, key), f"{_who(robot, i, j)}: {key}")
+                if M.shape != (4, 4):
+                    raise InputError(
+                        f"{_who(robot, i, j)}: {key} must be a 4x4 transform, got shape {M.shape}"
+                    )
+        if not (_finite(j.offset) and _finite(j.home) and _real(j.lower) and _real(j.upper)):
+            who = _who(robot, i, j)
+            V.real(j.offset, f"{who}: offset")
+            V.real(j.home, f"{who}: home")
+            V.real(j.lower, f"{who}: lower", finite=False)
+            V.real(j.upper, f"{who}: upper", finite=False)
+    Ms = np.array([(j.pre, j.post) for j in joints], dtype=np.float64)
+    if not np.isfinite(Ms).all():
+        k = int(np.argmin(np.isfinite(Ms).reshape(-1, 32).all(axis=1)))
+        V.as_float_array(joints[k].pre, f"{_who(robot, k, joints[k])}: pre")  # raises
+        V.as_float_array(joints[k].post, f"{_who(robot, k, joints[k])}: post")
+
+
+def _who(robot: str, i: int, j: Joint) -> str:
+    return f"robot {robot!r}, joint {i} ({j.name!r})"
+
+
+def _is_matrix(M: Any) -> bool:
+    """A float64 array of shape (4, 4) (its values are checked with the others')."""
+    return type(M) is np.ndarray and M.dtype == np.float64 and M.shape == (4, 4)
+
+
+def _finite(x: Any) -> bool:
+    """A finite plain float or int (anything else goes through V.real, which explains)."""
+    return type(x) in (float, int) and math.isfinite(x)
+
+
+def _real(x: Any) -> bool:
+    """A plain float or int that is not NaN (infinite limits allowed)."""
+    return type(x) in (float, int) and not math.isnan(x)
 
 
 DH_KINDS = ("revolute", "prismatic", "fixed")
@@ -345,15 +377,22 @@ def _check_rows(rows: Any) -> tuple[DHRow, ...]:
             raise InputError(f"DH row {i} must be a kinchain.DHRow, got {type(r).__name__} {r!r}")
         if not isinstance(r.name, str) or not r.name:
             raise InputError(f"DH row {i}: name must be a non-empty str, got {r.name!r}")
-        who = f"DH row {i} ({r.name!r})"
         if not isinstance(r.kind, str) or r.kind not in DH_KINDS:
-            raise InputError(f"{who}: kind must be one of {list(DH_KINDS)}, got {r.kind!r}")
-        for key in ("a", "alpha", "d", "theta"):
-            V.real(getattr(r, key), f"{who}: {key}")
-        if r.kind != "fixed":
-            V.real(r.home, f"{who}: home")
-            V.real(r.lower, f"{who}: lower", finite=False)
-            V.real(r.upper, f"{who}: upper", finite=False)
+            raise InputError(
+                f"DH row {i} ({r.name!r}): kind must be one of {list(DH_KINDS)}, got {r.kind!r}"
+            )
+        plain = _finite(r.a) and _finite(r.alpha) and _finite(r.d) and _finite(r.theta)
+        moving = r.kind != "fixed"
+        if moving and not (_finite(r.home) and _real(r.lower) and _real(r.upper)):
+            plain = False
+        if not plain:  # the slow path says what is wrong
+            who = f"DH row {i} ({r.name!r})"
+            for key in ("a", "alpha", "d", "theta"):
+                V.real(getattr(r, key), f"{who}: {key}")
+            if moving:
+                V.real(r.home, f"{who}: home")
+                V.real(r.lower, f"{who}: lower", finite=False)
+                V.real(r.upper, f"{who}: upper", finite=False)
     return out
 
 

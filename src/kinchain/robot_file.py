@@ -8,6 +8,7 @@ or ``"-L1"``), which :func:`load` lets the caller override.
 
 from __future__ import annotations
 
+import functools
 import math
 import re
 import tomllib
@@ -68,7 +69,7 @@ class _Lines:
 
 class _Reader:
     def __init__(self, path: str, text: str, overrides: dict[str, float]) -> None:
-        self.path, self.lines = path, _Lines(text)
+        self.path, self.text = path, text
         try:
             self.data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as exc:
@@ -81,6 +82,11 @@ class _Reader:
             raise RobotFileError(f"{path}{where}: malformed TOML: {reason}") from None
         self.overrides = overrides
         self.si: dict[str, float] = {}
+
+    @functools.cached_property
+    def lines(self) -> _Lines:
+        """Where each key is written; only errors need it (a scan of the whole text)."""
+        return _Lines(self.text)
 
     def fail(self, table: str, index: int, key: str | None, msg: str) -> RobotFileError:
         where = self.lines.line(table, index, key)
@@ -119,12 +125,13 @@ class _Reader:
         rows = [self.row(i, j) for i, j in enumerate(d["joints"])]
         if all(r.kind == "fixed" for r in rows):
             raise self.fail("joints", 0, None, "every row is fixed; a robot needs a moving joint")
-        names = [r.name for r in rows]
-        for i, nm in enumerate(names):
-            if names.index(nm) != i:
+        seen: set[str] = set()
+        for i, r in enumerate(rows):
+            if r.name in seen:
                 raise self.fail(
-                    "joints", i, "name", f"duplicate joint name {nm!r}; names must be unique"
+                    "joints", i, "name", f"duplicate joint name {r.name!r}; names must be unique"
                 )
+            seen.add(r.name)
         for key in ("name", "description", "source"):
             if not isinstance(d[key], str):
                 raise self.fail("", 0, key, f"must be a string, got {d[key]!r}")

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 
@@ -41,10 +43,20 @@ def inverse(T: np.ndarray) -> np.ndarray:
 
 
 def dh_standard(a: float, alpha: float, d: float, theta: float) -> np.ndarray:
-    """Standard DH link transform A = Rz(theta) Tz(d) Tx(a) Rx(alpha) (Spong (3.10))."""
-    return rot_z(theta) @ trans(z=d) @ trans(x=a) @ rot_x(alpha)
+    """Standard DH link transform A = Rz(theta) Tz(d) Tx(a) Rx(alpha) (Spong (3.10)),
+    written out."""
+    ct, st, ca, sa = math.cos(theta), math.sin(theta), math.cos(alpha), math.sin(alpha)
+    return np.array(
+        [[ct, -st * ca, st * sa, a * ct], [st, ct * ca, -ct * sa, a * st], [0.0, sa, ca, d],
+         [0.0, 0.0, 0.0, 1.0]]
+    )  # fmt: skip
 
 
 def dh_modified(a: float, alpha: float, d: float, theta: float) -> np.ndarray:
-    """Modified (Craig) DH link transform A = Rx(alpha) Tx(a) Rz(theta) Tz(d)."""
-    return rot_x(alpha) @ trans(x=a) @ rot_z(theta) @ trans(z=d)
+    """Modified (Craig) DH link transform A = Rx(alpha) Tx(a) Rz(theta) Tz(d) (Craig (3.6)),
+    written out."""
+    ct, st, ca, sa = math.cos(theta), math.sin(theta), math.cos(alpha), math.sin(alpha)
+    return np.array(
+        [[ct, -st, 0.0, a], [st * ca, ct * ca, -sa, -sa * d], [st * sa, ct * sa, ca, ca * d],
+         [0.0, 0.0, 0.0, 1.0]]
+    )  # fmt: skip

@@ -21,6 +21,7 @@ import re
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, replace
 from pathlib import Path
+from xml.parsers import expat
 
 import numpy as np
 
@@ -44,16 +45,6 @@ class _UJoint:
     elem: ET.Element
 
 
-def _start_tags(text: str, tag: str, name: str) -> list[tuple[int, str]]:
-    """(line, attributes) of every ``<tag ... name="name" ...>`` in ``text``."""
-    found = []
-    for m in re.finditer(rf"<{tag}\b([^>]*)>", text):
-        n = re.search(r"\bname\s*=\s*(\"[^\"]*\"|'[^']*')", m.group(1))
-        if n and n.group(1)[1:-1] == name:
-            found.append((text.count("\n", 0, m.start()) + 1, m.group(1)))
-    return found
-
-
 def _floats(raw: str) -> list[float]:
     """The numbers of a whitespace-separated attribute; [] if any is not a finite number."""
     try:
@@ -66,24 +57,50 @@ def _floats(raw: str) -> list[float]:
 def _align(axis: np.ndarray) -> np.ndarray:
     """4x4 rotation taking local z to the unit ``axis``: the shortest rotation from +z when
     axis_z >= 0, else the shortest from -z after Rx(pi) (identity for +z, Rx(pi) for -z).
-    Both branches divide by 1 + cos >= 1, so they are well conditioned for every axis."""
-    flip = axis[2] < 0.0
-    u = np.array([0.0, 0.0, -1.0 if flip else 1.0])
-    v = np.cross(u, axis)
-    K = np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
-    R = np.eye(3) + K + K @ K / (1.0 + float(u @ axis))
+    Both branches divide by 1 + cos >= 1, so they are well conditioned for every axis.
+
+    Rodrigues with u = (0, 0, s), s = +-1: v = u x axis = (-s a_y, s a_x, 0), cos = s a_z and
+    R = I + [v]x + [v]x^2 / (1 + cos), written out."""
+    ax, ay, az = (float(c) for c in axis)
+    s = -1.0 if az < 0.0 else 1.0
+    vx, vy, h = -s * ay, s * ax, 1.0 + s * az
+    R = np.array(
+        [[1.0 - vy * vy / h, vx * vy / h, vy], [vx * vy / h, 1.0 - vx * vx / h, -vx],
+         [-vy, vx, 1.0 - (vx * vx + vy * vy) / h]]
+    )  # fmt: skip
     T = np.eye(4)
-    T[:3, :3] = R @ np.diag([1.0, -1.0, -1.0]) if flip else R
+    T[:3, :3] = R * [1.0, -1.0, -1.0] if s < 0.0 else R  # R @ diag(1, -1, -1): Rx(pi) first
     return T
+
+
+def _child_line(data: bytes, k: int) -> int:
+    """Line of the start tag of the root's ``k``-th child element in ``data`` (a second
+    parse, with expat's positions: only errors need them)."""
+    parser = expat.ParserCreate()
+    depth, seen, line = 0, -1, 0
+
+    def start(tag: str, attrs: dict[str, str]) -> None:
+        nonlocal depth, seen, line
+        depth += 1
+        if depth == 2:
+            seen += 1
+            if seen == k:
+                line = parser.CurrentLineNumber
+
+    def end(tag: str) -> None:
+        nonlocal depth
+        depth -= 1
+
+    parser.StartElementHandler, parser.EndElementHandler = start, end
+    parser.Parse(data, True)  # parsed once already: well formed
+    return line
 
 
 class _Reader:
     def __init__(self, path: str, data: bytes) -> None:
-        self.path = path
-        text = data.decode("utf-8", errors="replace")  # for line numbers only
-        # blank out comments (keeping their newlines) so commented-out elements are not found
-        self.text = re.sub(r"<!--.*?-->", lambda m: "\n" * m.group().count("\n"), text, flags=re.S)
-        try:
+        self.path, self.data = path, data
+        try:  # expat reads comments, CDATA and the DTD, in linear time; it resolves no
+            # external entity and refuses entity expansion bombs (its amplification limit)
             self.root = ET.fromstring(data)
         except ET.ParseError as exc:
             line, col = exc.position  # expat columns are 0-based; editors count from 1
@@ -94,13 +111,12 @@ class _Reader:
         if self.root.tag != "robot":
             raise RobotFileError(f"{path}: root element is <{self.root.tag}>; a URDF needs <robot>")
 
-    def fail(self, tag: str, name: str, msg: str, nth: int = 0) -> RobotFileError:
-        """The error of the ``nth`` element ``<tag name="name">``, with its line if found."""
-        tags = _start_tags(self.text, tag, name)
-        if tag == "joint":  # <transmission>/<gazebo> also hold <joint name=...>, without a type
-            tags = [t for t in tags if re.search(r"\btype\s*=", t[1])] or tags
-        where = f", line {tags[min(nth, len(tags) - 1)][0]}" if tags else ""
-        return RobotFileError(f"{self.path}{where}, {tag} {name!r}: {msg}")
+    def fail(self, elem: ET.Element, msg: str) -> RobotFileError:
+        """The error of the ``<link>`` or ``<joint>`` element ``elem`` (a child of the root),
+        with its line."""
+        k = next(i for i, e in enumerate(self.root) if e is elem)
+        where = f", line {_child_line(self.data, k)}"
+        return RobotFileError(f"{self.path}{where}, {elem.tag} {elem.get('name', '')!r}: {msg}")
 
     # ------------------------------------------------------------------ the tree
     def tree(self) -> None:
@@ -110,7 +126,7 @@ class _Reader:
             if not name:
                 raise RobotFileError(f"{self.path}: a <link> has no name attribute")
             if name in self.links:
-                raise self.fail("link", name, "declared twice; link names must be unique", 1)
+                raise self.fail(e, "declared twice; link names must be unique")
             self.links[name] = e
         if not self.links:
             raise RobotFileError(f"{self.path}: <robot> declares no <link>")
@@ -122,43 +138,41 @@ class _Reader:
             if not name:
                 raise RobotFileError(f"{self.path}: a <joint> has no name attribute")
             if name in self.joints:
-                raise self.fail("joint", name, "declared twice; joint names must be unique", 1)
+                raise self.fail(e, "declared twice; joint names must be unique")
             kind = e.get("type", "")
             if kind not in JOINT_TYPES:
                 msg = f"unknown type {kind!r}; URDF joint types are {list(JOINT_TYPES)}"
-                raise self.fail("joint", name, msg)
+                raise self.fail(e, msg)
             ends = [e.find(t) for t in ("parent", "child")]
             parent, child = (x.get("link", "") if x is not None else "" for x in ends)
             if not parent or not child:
-                raise self.fail("joint", name, 'needs <parent link="..."/> and <child link="..."/>')
+                raise self.fail(e, 'needs <parent link="..."/> and <child link="..."/>')
             for link in (parent, child):
                 if link not in self.links:
-                    raise self.fail(
-                        "joint", name, f"references unknown link {link!r}; links: {self._known()}"
-                    )
+                    raise self.fail(e, f"references unknown link {link!r}; links: {self._known()}")
             if child in self.parent_of:
                 other = self.parent_of[child].name
                 msg = f"link {child!r} has two parents (joints {other!r} and {name!r})"
-                raise self.fail("joint", name, msg + "; a URDF must be a tree")
+                raise self.fail(e, msg + "; a URDF must be a tree")
             j = _UJoint(name, kind, parent, child, e)
             self.joints[name] = j
             self.parent_of[child] = j
             self.children[parent].append(j)
         reaches_root: set[str] = set()
         for start in self.links:
-            walk: list[str] = []
+            walk: dict[str, int] = {}  # link -> its place on this walk (ordered)
             link = start
             while link not in reaches_root and link in self.parent_of:
                 if link in walk:
-                    loop = walk[walk.index(link) :]
+                    loop = list(walk)[walk[link] :]
                     raise self.fail(
-                        "joint",
-                        self.parent_of[link].name,
+                        self.parent_of[link].elem,
                         f"closes a loop through links {loop}; a URDF must be a tree",
                     )
-                walk.append(link)
+                walk[link] = len(walk)
                 link = self.parent_of[link].parent
-            reaches_root.update(walk + [link])
+            reaches_root.update(walk)
+            reaches_root.add(link)
 
     def _known(self) -> str:
         return ", ".join(sorted(self.links))
@@ -215,43 +229,39 @@ class _Reader:
         e = j.elem.find(tag)
         raw = default if e is None else e.get(attr, default)
         if len(v := _floats(raw)) != 3:
-            raise self.fail("joint", j.name, f'<{tag} {attr}="{raw}"> must be 3 finite numbers')
+            raise self.fail(j.elem, f'<{tag} {attr}="{raw}"> must be 3 finite numbers')
         return np.array(v)
 
     def number(self, j: _UJoint, e: ET.Element, attr: str) -> float:
         raw = e.get(attr, "0")  # URDF: lower and upper default to 0
         if len(v := _floats(raw)) != 1:
-            raise self.fail("joint", j.name, f'<limit {attr}="{raw}"> must be a finite number')
+            raise self.fail(j.elem, f'<limit {attr}="{raw}"> must be a finite number')
         return v[0]
 
-    def joint(self, j: _UJoint) -> tuple[np.ndarray, Joint | None]:
-        """(T_origin, canonical joint or None when fixed)."""
+    def joint(self, j: _UJoint, R_origin: np.ndarray) -> tuple[np.ndarray, Joint | None]:
+        """(T_origin, canonical joint or None when fixed), given the rotation of its origin."""
         T = np.eye(4)
-        T[:3, :3] = matrix_from_rpy(self.vector(j, "origin", "rpy", "0 0 0"))
+        T[:3, :3] = R_origin
         T[:3, 3] = self.vector(j, "origin", "xyz", "0 0 0")
         if j.kind == "fixed":
             return T, None
         if j.kind in UNSUPPORTED:
-            raise self.fail("joint", j.name, f"type {j.kind!r} is not supported; {SERIAL_ONLY}")
+            raise self.fail(j.elem, f"type {j.kind!r} is not supported; {SERIAL_ONLY}")
         if j.elem.find("mimic") is not None:
-            raise self.fail("joint", j.name, "mimic joints are not supported; remove <mimic>")
+            raise self.fail(j.elem, "mimic joints are not supported; remove <mimic>")
         axis = self.vector(j, "axis", "xyz", "1 0 0")
-        big = float(np.abs(axis).max())  # scale first: the norm of (1e300, 1e300, 0) overflows
-        norm = big * float(np.linalg.norm(axis / big)) if big > 0 else 0.0
+        norm = math.hypot(*axis)  # scaled: (1e300, 1e300, 0) does not overflow
         if norm < 1e-12:
-            raise self.fail("joint", j.name, "<axis xyz> is the zero vector; give a direction")
-        axis, norm = axis / big, norm / big
+            raise self.fail(j.elem, "<axis xyz> is the zero vector; give a direction")
         if j.kind == "continuous":
             lo, hi = -math.inf, math.inf
         else:
             limit = j.elem.find("limit")
             if limit is None:
-                raise self.fail(
-                    "joint", j.name, f"a {j.kind} joint needs <limit lower=... upper=...>"
-                )
+                raise self.fail(j.elem, f"a {j.kind} joint needs <limit lower=... upper=...>")
             lo, hi = self.number(j, limit, "lower"), self.number(j, limit, "upper")
             if lo > hi:
-                raise self.fail("joint", j.name, f"limit lower {lo} is above upper {hi}")
+                raise self.fail(j.elem, f"limit lower {lo} is above upper {hi}")
         R = _align(axis / norm)
         kind: JointKind = "prismatic" if j.kind == "prismatic" else "revolute"
         home = min(max(0.0, lo), hi)
@@ -278,8 +288,9 @@ def read_urdf(path: str | Path, base_link: str | None = None, tip_link: str | No
     base, tip, path_joints = reader.chain(base_link, tip_link)
     B = np.eye(4)
     joints: list[Joint] = []
-    for uj in path_joints:
-        T, joint = reader.joint(uj)
+    rpys = [reader.vector(uj, "origin", "rpy", "0 0 0") for uj in path_joints]
+    for uj, R in zip(path_joints, matrix_from_rpy(np.array(rpys))):  # one vectorised call
+        T, joint = reader.joint(uj, R)
         if joint is not None:
             joints.append(joint)
         elif joints:
