@@ -9,7 +9,8 @@ kernels (:mod:`kinchain._ckernels`, sources in ``src/kinchain/_c``), FK and IK a
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import math
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from typing import Literal
 
@@ -20,6 +21,11 @@ from . import transforms as tf
 JointKind = Literal["revolute", "prismatic"]
 KIND_CODE = {"revolute": 0.0, "prismatic": 1.0}
 NJ = 26  # numbers per joint in the packed chain (see pack)
+MAX_REACH = 1e100  # m: bound of the sum of a chain's lengths (see beyond_reach)
+REACH_RULE = (
+    f"the lengths of a chain (translations, DH a and d, prismatic travel) must add up to at "
+    f"most {MAX_REACH:g} m, so that every pose stays finite"
+)
 
 
 @dataclass(frozen=True)
@@ -93,6 +99,35 @@ def joints_from_dh(
             joints[0].offset, joints[0].lower, joints[0].upper, joints[0].home,
         )  # fmt: skip
     return joints
+
+
+def beyond_reach(lengths: Iterable[float]) -> int | None:
+    """Index of the first of ``lengths`` (m) at which the running sum of their magnitudes
+    passes :data:`MAX_REACH`; None if it never does.
+
+    A position along the chain is a sum of rotated translations, so its norm is at most that
+    sum: within the bound every pose, and its products and squares, stays finite.
+    """
+    total = 0.0
+    for i, length in enumerate(lengths):
+        total += abs(float(length))
+        if not total <= MAX_REACH:
+            return i
+    return None
+
+
+def dh_lengths(rows: Sequence[DHRow]) -> list[tuple[int, str, float]]:
+    """(row index, field, value) of every length of a DH table (m): ``a`` and ``d`` of each
+    row, and a prismatic row's home and finite limits (how far its joint variable moves)."""
+    out = []
+    for i, r in enumerate(rows):
+        out += [(i, "a", r.a), (i, "d", r.d)]
+        if r.kind == "prismatic":
+            out += [
+                (i, k, v) for k, v in (("lower", r.lower), ("upper", r.upper)) if math.isfinite(v)
+            ]
+            out.append((i, "home", r.home))
+    return out
 
 
 def _replace_post(j: Joint, post: np.ndarray) -> Joint:

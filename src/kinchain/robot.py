@@ -21,7 +21,7 @@ from numpy.typing import ArrayLike
 
 from . import _ckernels as C
 from . import _validate as V
-from .chain import DHRow, Joint, pack
+from .chain import REACH_RULE, DHRow, Joint, beyond_reach, dh_lengths, pack
 from .errors import InputError
 
 if TYPE_CHECKING:
@@ -72,6 +72,7 @@ class Robot:
                 )
         object.__setattr__(self, "base", _readonly(V.transform(self.base, "base")))
         object.__setattr__(self, "tool", _readonly(V.transform(self.tool, "tool")))
+        _check_reach(self.name, self.base, self.joints, self.tool)
         object.__setattr__(self, "_params", pack(self.base, self.joints, self.tool))
         lower, upper, home = (
             _readonly([getattr(j, key) for j in self.joints]) for key in ("lower", "upper", "home")
@@ -308,8 +309,8 @@ class Robot:
 
 # ---------------------------------------------------------------------- argument checks
 def _check_joints(robot: str, joints: Sequence[Joint]) -> None:
-    """Every joint well formed: named, of a known kind, finite 4x4 transforms, a finite offset
-    and home, and limits that are not NaN."""
+    """Every joint well formed: named, of a known kind, rigid transforms (as :func:`V.transform`
+    checks), a finite offset and home, and limits that are not NaN."""
     for i, j in enumerate(joints):
         if not isinstance(j, Joint):
             raise InputError(f"robot {robot!r}: joint {i} must be a kinchain Joint, got {j!r}")
@@ -332,11 +333,17 @@ def _check_joints(robot: str, joints: Sequence[Joint]) -> None:
             V.real(j.home, f"{who}: home")
             V.real(j.lower, f"{who}: lower", finite=False)
             V.real(j.upper, f"{who}: upper", finite=False)
-    Ms = np.array([(j.pre, j.post) for j in joints], dtype=np.float64)
-    if not np.isfinite(Ms).all():
-        k = int(np.argmin(np.isfinite(Ms).reshape(-1, 32).all(axis=1)))
-        V.as_float_array(joints[k].pre, f"{_who(robot, k, joints[k])}: pre")  # raises
-        V.as_float_array(joints[k].post, f"{_who(robot, k, joints[k])}: post")
+    Ms = np.array([(j.pre, j.post) for j in joints], dtype=np.float64).reshape(-1, 4, 4)
+    defects = C.rigid_defects(Ms, RIGID_TOL)  # None: all rigid (NaN and inf are not)
+    if defects is not None:
+        rigid = (defects[:, 0] <= RIGID_TOL) & (defects[:, 1] > 0) & (defects[:, 2] <= RIGID_TOL)
+        k = int(np.argmin(rigid))
+        what = f"{_who(robot, k // 2, joints[k // 2])}: {('pre', 'post')[k % 2]}"
+        V.transform(Ms[k], what, RIGID_TOL)  # raises the full message
+        raise AssertionError("rigid_defects and transform disagree")
+
+
+RIGID_TOL = 1e-6  # the tolerance of V.transform, which base and tool pass
 
 
 def _who(robot: str, i: int, j: Joint) -> str:
@@ -358,12 +365,44 @@ def _real(x: Any) -> bool:
     return type(x) in (float, int) and not math.isnan(x)
 
 
+def _check_reach(robot: str, base: np.ndarray, joints: Sequence[Joint], tool: np.ndarray) -> None:
+    """The chain's lengths add up to at most MAX_REACH (:func:`kinchain.chain.beyond_reach`):
+    the largest coordinate of the translations of base, of every joint's pre and post and of
+    the tool, and for a prismatic joint its offset plus the largest of its home and finite
+    limits."""
+    parts = np.array([base] + [M for j in joints for M in (j.pre, j.post)] + [tool])
+    spans = np.abs(parts[:, :3, 3]).max(axis=1)  # of each translation its largest coordinate
+    travel = [
+        abs(j.offset) + max(abs(x) for x in (j.home, j.lower, j.upper) if math.isfinite(x))
+        if j.kind == "prismatic"
+        else 0.0
+        for j in joints
+    ]
+    per_joint = np.column_stack([spans[1:-1:2], spans[2:-1:2], travel]).ravel()
+    lengths = [float(spans[0]), *per_joint.tolist(), float(spans[-1])]
+    k = beyond_reach(lengths)
+    if k is None:
+        return
+    if k == 0 or k == len(lengths) - 1:
+        what = "the base" if k == 0 else "the tool"
+        label = f"robot {robot!r}: {what} translates by"
+    else:
+        i, part = divmod(k - 1, 3)
+        label = f"{_who(robot, i, joints[i])}: " + (
+            f"its {('pre', 'post')[part]} transform translates by"
+            if part < 2
+            else "its offset and travel reach"
+        )
+    raise InputError(f"{label} {lengths[k]:g} m; {REACH_RULE}")
+
+
 DH_KINDS = ("revolute", "prismatic", "fixed")
 
 
 def _check_rows(rows: Any) -> tuple[DHRow, ...]:
     """DH rows: each a DHRow with a name, a known kind, finite a/alpha/d/theta and, for
-    moving rows, real limits (infinite allowed: an unlimited joint) and a finite home."""
+    moving rows, real limits (infinite allowed: an unlimited joint) and a finite home; all
+    their lengths within MAX_REACH (:func:`kinchain.chain.dh_lengths`)."""
     if isinstance(rows, (str, bytes)):
         raise InputError(f"rows must be a sequence of kinchain.DHRow, got {type(rows).__name__}")
     try:
@@ -393,6 +432,11 @@ def _check_rows(rows: Any) -> tuple[DHRow, ...]:
                 V.real(r.home, f"{who}: home")
                 V.real(r.lower, f"{who}: lower", finite=False)
                 V.real(r.upper, f"{who}: upper", finite=False)
+    lengths = dh_lengths(out)
+    k = beyond_reach(length for _, _, length in lengths)
+    if k is not None:
+        i, key, value = lengths[k]
+        raise InputError(f"DH row {i} ({out[i].name!r}): {key} = {value:g} m; {REACH_RULE}")
     return out
 
 

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from .chain import DHRow
+from .chain import REACH_RULE, DHRow, beyond_reach, dh_lengths
 from .errors import InputError, RobotFileError
 from .robot import Robot
 from .rotations import matrix_from_rpy
@@ -132,20 +132,30 @@ class _Reader:
                     "joints", i, "name", f"duplicate joint name {r.name!r}; names must be unique"
                 )
             seen.add(r.name)
+        lengths = dh_lengths(rows)
+        k = beyond_reach(length for _, _, length in lengths)
+        if k is not None:
+            i, key, value = lengths[k]
+            msg = f"{d['joints'][i][key]!r} is {value:g} m; {REACH_RULE}"
+            raise self.fail("joints", i, key, msg)
         for key in ("name", "description", "source"):
             if not isinstance(d[key], str):
                 raise self.fail("", 0, key, f"must be a string, got {d[key]!r}")
         if not d["name"].strip():
             raise self.fail("", 0, "name", "must be a non-empty string (the robot's name)")
-        return Robot.from_dh(
-            rows,
-            conv,
-            name=d["name"],
-            base=self.pose(d, "base"),
-            tool=self.pose(d, "tool"),
-            description=d["description"],
-            source=d["source"],
-        )
+        base, tool = self.pose(d, "base"), self.pose(d, "tool")
+        try:
+            return Robot.from_dh(
+                rows,
+                conv,
+                name=d["name"],
+                base=base,
+                tool=tool,
+                description=d["description"],
+                source=d["source"],
+            )
+        except InputError as exc:  # what only the whole chain shows (its reach with base, tool)
+            raise RobotFileError(f"{self.path}: {exc}") from None
 
     def unit(self, units: dict[str, Any], key: str, table: dict[str, float]) -> float:
         if key not in units:

@@ -25,7 +25,7 @@ from xml.parsers import expat
 
 import numpy as np
 
-from .chain import Joint, JointKind
+from .chain import REACH_RULE, Joint, JointKind, beyond_reach
 from .errors import InputError, RobotFileError
 from .robot import Robot
 from .rotations import matrix_from_rpy
@@ -238,6 +238,24 @@ class _Reader:
             raise self.fail(j.elem, f'<limit {attr}="{raw}"> must be a finite number')
         return v[0]
 
+    def check_reach(self, path: list[_UJoint]) -> None:
+        """The chain's lengths within MAX_REACH (:func:`kinchain.chain.beyond_reach`): of
+        each origin its largest coordinate, of each prismatic joint its farthest limit.
+        Checked before the origins are multiplied, which could overflow otherwise."""
+        lengths: list[float] = []
+        where: list[tuple[_UJoint, str]] = []
+        for j in path:
+            lengths.append(max(abs(x) for x in self.vector(j, "origin", "xyz", "0 0 0")))
+            where.append((j, "<origin xyz>"))
+            limit = j.elem.find("limit")
+            if j.kind == "prismatic" and limit is not None:
+                lengths.append(max(abs(self.number(j, limit, k)) for k in ("lower", "upper")))
+                where.append((j, "<limit>"))
+        k = beyond_reach(lengths)
+        if k is not None:
+            j, what = where[k]
+            raise self.fail(j.elem, f"{what} reaches {lengths[k]:g} m; {REACH_RULE}")
+
     def joint(self, j: _UJoint, R_origin: np.ndarray) -> tuple[np.ndarray, Joint | None]:
         """(T_origin, canonical joint or None when fixed), given the rotation of its origin."""
         T = np.eye(4)
@@ -286,6 +304,7 @@ def read_urdf(path: str | Path, base_link: str | None = None, tip_link: str | No
     reader = _Reader(str(p), data)
     reader.tree()
     base, tip, path_joints = reader.chain(base_link, tip_link)
+    reader.check_reach(path_joints)
     B = np.eye(4)
     joints: list[Joint] = []
     rpys = [reader.vector(uj, "origin", "rpy", "0 0 0") for uj in path_joints]
