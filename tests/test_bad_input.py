@@ -853,6 +853,10 @@ BAD_TOML = [
      r" a number nor a parameter \[\]"),
     ("empty file", "", r"top level: missing required key 'name'"),
     ("not toml", "robot: arm\n", r"line 1, column 6: malformed TOML"),
+    ("nested 2000 deep", "x = " + "[" * 2000 + "]" * 2000 + "\n" + GOOD_TOML,
+     r"r\.toml: malformed TOML: nested more than 32 levels deep \(arrays, tables\)$"),
+    ("name nested 900 deep", edit('name = "arm2"', "name = " + "[" * 900 + "]" * 900),
+     r"r\.toml: malformed TOML: nested more than 32 levels deep"),
 ]  # fmt: skip
 
 

@@ -39,6 +39,20 @@ REQUIRED_TOP = ("name", "description", "source", "convention", "units", "joints"
 JOINT_KEYS = {"name", "type", "a", "alpha", "d", "theta", "lower", "upper", "home"}
 JOINT_TYPES = ("revolute", "prismatic", "fixed")
 POSE_KEYS = {"xyz", "rpy"}
+MAX_DEPTH = 32  # levels of arrays and tables; robot files use 3
+
+
+def _depth(value: Any) -> int:
+    """Levels of nesting of tables (dicts) and arrays (lists) in ``value``, without recursion."""
+    deepest, stack = 0, [(value, 0)]
+    while stack:
+        v, level = stack.pop()
+        deepest = max(deepest, level)
+        if isinstance(v, dict):
+            stack.extend((x, level + 1) for x in v.values())
+        elif isinstance(v, list):
+            stack.extend((x, level + 1) for x in v)
+    return deepest
 
 
 class _Lines:
@@ -70,8 +84,13 @@ class _Lines:
 class _Reader:
     def __init__(self, path: str, text: str, overrides: dict[str, float]) -> None:
         self.path, self.text = path, text
+        too_deep = (
+            f"{path}: malformed TOML: nested more than {MAX_DEPTH} levels deep (arrays, tables)"
+        )
         try:
             self.data = tomllib.loads(text)
+        except RecursionError:  # tomllib's parser recurses once per level
+            raise RobotFileError(too_deep) from None
         except tomllib.TOMLDecodeError as exc:
             m = re.search(r"\(at line (\d+), column (\d+)\)$", str(exc))
             if m:  # "path, line L, column C: malformed TOML: reason", as for URDF files
@@ -80,6 +99,8 @@ class _Reader:
             else:
                 reason, where = str(exc), ""
             raise RobotFileError(f"{path}{where}: malformed TOML: {reason}") from None
+        if _depth(self.data) > MAX_DEPTH:  # before any message shows (repr) a value
+            raise RobotFileError(too_deep)
         self.overrides = overrides
         self.si: dict[str, float] = {}
 
