@@ -1,7 +1,7 @@
 """Build of the C kernels (kinchain._ckernels, sources in src/kinchain/_c); everything else
 is in pyproject.toml.
 
-Large batches run on POSIX threads started per call (src/kinchain/_c/parallel.c). Probed on
+Large batches run on a pool of POSIX threads (src/kinchain/_c/parallel.c). Probed on
 the build machine: gcc's ``target_clones`` (the batch kernels compiled for AVX-512, AVX2 and
 baseline x86-64, picked at load time; without it, baseline code only). Results are the same
 either way: no fast-math and no FMA contraction.

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import subprocess
 import sys
+import threading
+import time
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -171,3 +173,72 @@ def test_the_atan2_of_the_closed_forms_is_within_two_ulp_of_numpy():
     for got, want in ((zyz[regular, 0, 0], np.arctan2(r23, r13)[regular]),
                       (zyz[regular, 0, 1], np.arctan2(s, r33)[regular])):  # fmt: skip
         np.testing.assert_array_less(np.abs(got - want), 2.0001 * np.spacing(np.abs(want)) + 1e-300)
+
+
+BIG = 1 << 21  # items: tens of milliseconds in every kernel below
+GIL_CALLS = {  # kernel, and its arguments (built before the call is timed)
+    "fk": (C.fk, lambda: (ONE_JOINT._params, np.zeros((BIG, 1)))),
+    "rigid_defects": (C.rigid_defects, lambda: (np.tile(EYE, (BIG, 1, 1)), 1e-6)),
+    "planar_2r": (C.planar_2r, lambda: (np.ones(BIG), np.ones(BIG), 1.0, 1.0)),
+    "quadruped_leg": (C.quadruped_leg, lambda: (np.ones((BIG, 3)), 0.1, 1.0, 1.0, 1.0)),
+    "euler_zyz": (C.euler_zyz, lambda: (np.tile(np.eye(3), (BIG, 1, 1)),)),
+}
+
+
+@pytest.mark.parametrize("kernel", list(GIL_CALLS))
+def test_large_batches_run_without_the_gil_on_one_thread_too(kernel):
+    func, make_args = GIL_CALLS[kernel]
+    args = make_args()
+    span: list[float] = []
+
+    def work() -> None:
+        span.append(time.perf_counter())
+        func(*args)  # one call: between calls the interpreter hands the GIL over anyway
+        span.append(time.perf_counter())
+
+    threads = C.threads()
+    C.set_threads(1)  # the GIL is released with or without helper threads
+    try:
+        worker = threading.Thread(target=work)
+        ticks = []
+        worker.start()
+        while worker.is_alive():
+            ticks.append(time.perf_counter())
+            time.sleep(0.0005)
+        worker.join()
+    finally:
+        C.set_threads(threads)
+    # with the GIL held, at most a tick or two (a switch before the call) fall between the
+    # worker's two stamps; without it, one every half millisecond of the call
+    assert sum(span[0] < t < span[1] for t in ticks) >= 3
+
+
+def test_number_arguments_are_checked_one_at_a_time():
+    x = np.zeros(3)
+    with pytest.raises(TypeError, match="must be real number, not str"):
+        C.planar_2r(x, x, "a", "b")  # the second conversion ran with the first error pending
+    with pytest.raises(TypeError, match="must be real number, not list"):
+        C.quadruped_leg(np.zeros((3, 3)), 0.1, [], None, 1.0)
+
+
+@pytest.mark.parametrize(
+    "call, match",
+    [
+        (lambda: C.planar_2r(np.zeros((2, 2)), np.zeros(4), 1.0, 1.0), r"planar_2r: x must be a "
+         r"C-contiguous float64 array of shape \(N,\)$"),
+        (lambda: C.planar_2r(np.zeros(2), np.zeros(3), 1.0, 1.0), r"y \(as x\) must be a "
+         r"C-contiguous float64 array of shape \(2,\)$"),
+        (lambda: C.quadruped_leg(np.zeros((3, 2)), 1, 1, 1, 1), r"p must .* shape \(N, 3\)$"),
+        (lambda: C.euler_zyz(np.zeros((2, 9))), r"R must .* shape \(N, 3, 3\)$"),
+        (lambda: C.rigid_defects(np.zeros((2, 4, 4), np.float32)), r"T must .* \(N, 4, 4\)$"),
+        (lambda: C.jacobian(ONE_JOINT._params, np.zeros(1), 1, np.zeros(4), False),
+         r"point must .* shape \(3,\)$"),
+        (lambda: C.fk(np.zeros((2, 31)), np.zeros(1)), r"params \(Robot\._params\) must be a "
+         r"C-contiguous float64 array of shape \(N,\)$"),
+        (lambda: C.set_threads(257), r"threads must be >= 1 and <= 256, got 257"),
+    ],
+    ids=["x", "y", "p", "R", "T", "point", "params", "threads"],
+)  # fmt: skip
+def test_kernel_arguments_are_checked_by_one_helper(call, match):
+    with pytest.raises((TypeError, ValueError), match=match):
+        call()

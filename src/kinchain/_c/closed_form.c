@@ -11,24 +11,14 @@
 /* numpy's maximum(x, 0): NaN stays NaN */
 static inline double nonnegative(double x) { return x < 0.0 ? 0.0 : x; }
 
-/* Inputs: C-contiguous float64 of `count` doubles; NULL with a TypeError otherwise. */
-static double *f64_data(PyObject *obj, npy_intp count, const char *what)
+/* The numbers args[0..n-1] into out; 0, or -1 with the error of the first that is none. */
+static int doubles(PyObject *const *args, int n, double *out)
 {
-    PyArrayObject *a = (PyArrayObject *)obj;
-    if (!PyArray_Check(obj) || PyArray_TYPE(a) != NPY_DOUBLE || !PyArray_IS_C_CONTIGUOUS(a) ||
-        !PyArray_ISBEHAVED_RO(a) || PyArray_SIZE(a) != count) {
-        PyErr_Format(PyExc_TypeError, "%s must be a C-contiguous float64 array of %zd values",
-                     what, (Py_ssize_t)count);
-        return NULL;
+    for (int i = 0; i < n; i++) {
+        out[i] = PyFloat_AsDouble(args[i]);
+        if (out[i] == -1.0 && PyErr_Occurred()) return -1;
     }
-    return (double *)PyArray_DATA(a);
-}
-
-static npy_intp leading(PyObject *obj)
-{
-    return PyArray_Check(obj) && PyArray_NDIM((PyArrayObject *)obj) >= 1
-               ? PyArray_DIM((PyArrayObject *)obj, 0)
-               : -1;
+    return 0;
 }
 
 /* The outputs of a solver: both branches (N, 2, dof) and the reachable flags (N,). */
@@ -92,15 +82,20 @@ PyObject *py_planar_2r(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
 {
     (void)self;
     if (nargs != 4) return PyErr_Format(PyExc_TypeError, "planar_2r takes 4 arguments");
-    const npy_intp N = leading(args[0]);
-    const double *x = f64_data(args[0], N, "x"), *y = x ? f64_data(args[1], N, "y") : NULL;
-    const double l1 = PyFloat_AsDouble(args[2]), l2 = PyFloat_AsDouble(args[3]);
-    if (!y || PyErr_Occurred()) return NULL;
+    const npy_intp any[1] = {-1};
+    const double *x = f64_array(args[0], "planar_2r: x", 1, any);
+    if (!x) return NULL;
+    const npy_intp N = PyArray_DIM((PyArrayObject *)args[0], 0);
+    const double *y = f64_array(args[1], "planar_2r: y (as x)", 1, &N);
+    double l[2];
+    if (!y || doubles(args + 2, 2, l)) return NULL;
     PyObject *sols, *ok;
     if (new_branches(N, 2, &sols, &ok)) return NULL;
     double *out = PyArray_DATA((PyArrayObject *)sols);
     npy_bool *reach = PyArray_DATA((PyArrayObject *)ok);
-    planar_all(x, y, l1, l2, N, out, reach);
+    PyThreadState *gil = gil_release(N);
+    planar_all(x, y, l[0], l[1], N, out, reach);
+    gil_restore(gil);
     return Py_BuildValue("(NN)", sols, ok);
 }
 
@@ -149,16 +144,18 @@ PyObject *py_quadruped_leg(PyObject *self, PyObject *const *args, Py_ssize_t nar
 {
     (void)self;
     if (nargs != 5) return PyErr_Format(PyExc_TypeError, "quadruped_leg takes 5 arguments");
-    const npy_intp N = leading(args[0]);
-    const double *p = f64_data(args[0], 3 * N, "p");
-    const double l1 = PyFloat_AsDouble(args[1]), l2 = PyFloat_AsDouble(args[2]);
-    const double l3 = PyFloat_AsDouble(args[3]), hip = PyFloat_AsDouble(args[4]);
-    if (!p || PyErr_Occurred()) return NULL;
+    const npy_intp shape[2] = {-1, 3};
+    const double *p = f64_array(args[0], "quadruped_leg: p", 2, shape);
+    double l[4]; /* l1, l2, l3, hip */
+    if (!p || doubles(args + 1, 4, l)) return NULL;
+    const npy_intp N = PyArray_DIM((PyArrayObject *)args[0], 0);
     PyObject *sols, *ok;
     if (new_branches(N, 3, &sols, &ok)) return NULL;
     double *out = PyArray_DATA((PyArrayObject *)sols);
     npy_bool *reach = PyArray_DATA((PyArrayObject *)ok);
-    leg_all(p, l1, l2, l3, hip, N, out, reach);
+    PyThreadState *gil = gil_release(N);
+    leg_all(p, l[0], l[1], l[2], l[3], N, out, reach);
+    gil_restore(gil);
     return Py_BuildValue("(NN)", sols, ok);
 }
 
@@ -208,13 +205,16 @@ CLONES static void euler_all(const double *R, npy_intp N, double *out)
 PyObject *py_euler_zyz(PyObject *self, PyObject *arg)
 {
     (void)self;
-    const npy_intp N = leading(arg);
-    const double *R = f64_data(arg, 9 * N, "R");
+    const npy_intp shape[3] = {-1, 3, 3};
+    const double *R = f64_array(arg, "euler_zyz: R", 3, shape);
     if (!R) return NULL;
+    const npy_intp N = PyArray_DIM((PyArrayObject *)arg, 0);
     npy_intp dims[3] = {N, 2, 3};
     PyObject *sols = PyArray_SimpleNew(3, dims, NPY_DOUBLE);
     if (!sols) return NULL;
     double *out = PyArray_DATA((PyArrayObject *)sols);
+    PyThreadState *gil = gil_release(N);
     euler_all(R, N, out);
+    gil_restore(gil);
     return sols;
 }

@@ -13,6 +13,30 @@
 
 #include "chain.h"
 
+/* Joint values q (..., n) have at most this many dimensions: the outputs add up to two,
+ * frames (..., n + 1, 4, 4), and numpy arrays have at most NPY_MAXDIMS. */
+#define MAX_JOINT_DIMS (NPY_MAXDIMS - 2)
+
+/* Batches of at least NOGIL_MIN items (configurations, targets, matrices) are computed
+ * without the GIL, so that other Python threads run meanwhile; smaller ones take at most
+ * tens of microseconds. One rule for every kernel: gil_release(N) ... gil_restore. */
+#define NOGIL_MIN 2048
+static inline PyThreadState *gil_release(Py_ssize_t N)
+{
+    return N >= NOGIL_MIN ? PyEval_SaveThread() : NULL;
+}
+static inline void gil_restore(PyThreadState *saved)
+{
+    if (saved) PyEval_RestoreThread(saved);
+}
+
+/* module.c: the one check of array arguments. obj is a C-contiguous, aligned, native
+ * float64 numpy array (no other check, no error). */
+int is_f64(PyObject *obj);
+/* obj is_f64 with ndim dimensions of sizes dims (-1: any size). Returns its data, or NULL
+ * with a TypeError naming `what` and the expected shape. */
+const double *f64_array(PyObject *obj, const char *what, int ndim, const npy_intp *dims);
+
 /* params: C-contiguous float64 (24 + 38 n,). Sets ch; 0, or -1 with a Python error. */
 int parse_params(PyObject *obj, Chain *ch);
 

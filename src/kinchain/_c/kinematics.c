@@ -1,10 +1,11 @@
 /* Forward kinematics, frames and Jacobians of batches (..., n), and the rigidity checks of
  * transforms, for Python (the functions of kinchain._ckernels; see chain.h for the math).
  *
- * Batches of at least PARALLEL_MIN configurations run on all cores (parallel.h), without
- * the GIL. A kernel returns None for joint values it does not take: not a C-contiguous, aligned,
- * native float64 array of shape (..., n), or not finite. The Python layer (kinchain.robot)
- * then converts the input, or raises an InputError naming what is wrong.
+ * Batches of at least NOGIL_MIN items run without the GIL (kinchain.h), those of at least
+ * PARALLEL_MIN configurations on all cores (parallel.h). A kernel returns None for joint
+ * values it does not take: not a C-contiguous, aligned, native float64 array of shape
+ * (..., n) with at most MAX_JOINT_DIMS dimensions, or not finite. The Python layer
+ * (kinchain.robot) then converts the input, or raises an InputError naming what is wrong.
  */
 #include "kinchain.h"
 
@@ -67,30 +68,25 @@ static int run(const Job *job)
     const Py_ssize_t N = job->N;
     const size_t scratch = sizeof(double) * 6 * LANES * (size_t)job->chain.n;
     const int threads = N >= PARALLEL_MIN ? kinchain_threads() : 1;
+    int status;
+    PyThreadState *gil = gil_release(N);
     if (threads == 1) { /* no allocation for the usual small robot: single calls stay lean */
         double small[6 * LANES * 8];
         double *axes = scratch <= sizeof small ? small : malloc(scratch);
-        if (!axes) return -2;
-        const int status = run_range(job, 0, N, axes);
+        status = axes ? run_range(job, 0, N, axes) : -2;
         if (axes != small) free(axes);
-        return status;
+    } else {
+        status = parallel_run(job, (N + TASK - 1) / TASK, batch_task, scratch, NULL, threads);
     }
-    int status;
-    Py_BEGIN_ALLOW_THREADS
-    status = parallel_run(job, (N + TASK - 1) / TASK, batch_task, scratch, NULL, threads);
-    Py_END_ALLOW_THREADS
+    gil_restore(gil);
     return status;
 }
 
 /* ------------------------------------------------------------------ Python interface */
 int parse_params(PyObject *obj, Chain *ch)
 {
-    if (!PyArray_CheckExact(obj) || PyArray_TYPE((PyArrayObject *)obj) != NPY_DOUBLE ||
-        PyArray_NDIM((PyArrayObject *)obj) != 1 ||
-        !PyArray_IS_C_CONTIGUOUS((PyArrayObject *)obj)) {
-        PyErr_SetString(PyExc_TypeError, "params must be a 1-D float64 array (Robot._params)");
-        return -1;
-    }
+    const npy_intp any[1] = {-1};
+    if (!f64_array(obj, "params (Robot._params)", 1, any)) return -1;
     Py_ssize_t len = PyArray_DIM((PyArrayObject *)obj, 0);
     if (len < 62 || (len - 24) % 38 != 0) {
         PyErr_Format(PyExc_ValueError, "params of length %zd is not a packed chain", len);
@@ -101,17 +97,14 @@ int parse_params(PyObject *obj, Chain *ch)
     return 0;
 }
 
-/* The joint values, if a C-contiguous, aligned, native-endian float64 array (..., n): else
- * NULL (no error). */
+/* The joint values, if a C-contiguous, aligned, native-endian float64 array (..., n) of at
+ * most MAX_JOINT_DIMS dimensions: else NULL (no error). */
 static PyArrayObject *fast_joints(PyObject *obj, int n)
 {
-    if (!PyArray_Check(obj)) return NULL;
+    if (!is_f64(obj)) return NULL;
     PyArrayObject *a = (PyArrayObject *)obj;
-    int nd = PyArray_NDIM(a);
-    if (PyArray_TYPE(a) != NPY_DOUBLE || nd < 1 || PyArray_DIM(a, nd - 1) != n ||
-        !PyArray_IS_C_CONTIGUOUS(a) || !PyArray_ISBEHAVED_RO(a) || nd > NPY_MAXDIMS - 2)
-        return NULL;
-    return a;
+    const int nd = PyArray_NDIM(a);
+    return nd >= 1 && nd <= MAX_JOINT_DIMS && PyArray_DIM(a, nd - 1) == n ? a : NULL;
 }
 
 static PyObject *evaluate(Job *job, PyArrayObject *Q, const npy_intp *tail, int ntail)
@@ -182,11 +175,10 @@ PyObject *py_jacobian(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
             return PyErr_Format(PyExc_ValueError, "link %ld is not a frame 0..%d", link,
                                 job.chain.n);
         job.jac.link = (int)link;
-        PyArrayObject *P = (PyArrayObject *)args[3];
-        if (!PyArray_Check(args[3]) || PyArray_TYPE(P) != NPY_DOUBLE || PyArray_NDIM(P) != 1 ||
-            PyArray_DIM(P, 0) != 3 || !PyArray_ISBEHAVED_RO(P))
-            return PyErr_Format(PyExc_TypeError, "point must be a float64 array of shape (3,)");
-        for (int d = 0; d < 3; d++) job.jac.point[d] = *(double *)PyArray_GETPTR1(P, d);
+        const npy_intp three[1] = {3};
+        const double *point = f64_array(args[3], "point", 1, three);
+        if (!point) return NULL;
+        for (int d = 0; d < 3; d++) job.jac.point[d] = point[d];
         job.jac.local = PyObject_IsTrue(args[4]);
         if (job.jac.local < 0) return NULL;
     }
@@ -201,21 +193,19 @@ PyObject *py_jacobian(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
  * With a tolerance tol >= 0: None if every matrix passes (defects <= tol, det R > 0). */
 static PyObject *defects(PyObject *obj, int rigid, double tol)
 {
+    const npy_intp shape[3] = {-1, rigid ? 4 : -1, rigid ? 4 : -1};
+    const double *t = f64_array(obj, rigid ? "rigid_defects: T" : "rotation_defects: T", 3, shape);
+    if (!t) return NULL;
     PyArrayObject *T = (PyArrayObject *)obj;
-    if (!PyArray_Check(obj) || PyArray_TYPE(T) != NPY_DOUBLE || PyArray_NDIM(T) != 3 ||
-        !PyArray_IS_C_CONTIGUOUS(T) || !PyArray_ISBEHAVED_RO(T) || PyArray_DIM(T, 1) < 3 ||
-        PyArray_DIM(T, 1) != PyArray_DIM(T, 2) || (rigid && PyArray_DIM(T, 1) != 4))
-        return PyErr_Format(PyExc_TypeError,
-                            rigid ? "rigid_defects needs a C-contiguous float64 (N, 4, 4) array"
-                                  : "rotation_defects needs a C-contiguous float64 (N, m, m) "
-                                    "array, m >= 3");
     const npy_intp N = PyArray_DIM(T, 0), m = PyArray_DIM(T, 1);
+    if (m < 3 || PyArray_DIM(T, 2) != m)
+        return PyErr_Format(PyExc_TypeError, "rotation_defects: T must be (N, m, m), m >= 3");
     npy_intp dims[2] = {N, rigid ? 3 : 2};
     PyObject *out = PyArray_SimpleNew(2, dims, NPY_DOUBLE);
     if (!out) return NULL;
-    const double *t = (const double *)PyArray_DATA(T);
     double *o = (double *)PyArray_DATA((PyArrayObject *)out);
     int pass = tol >= 0.0;
+    PyThreadState *gil = gil_release(N);
     for (npy_intp k = 0; k < N; k++, t += m * m, o += dims[1]) {
         double worst = 0.0;
         for (int i = 0; i < 3; i++) {
@@ -239,6 +229,7 @@ static PyObject *defects(PyObject *obj, int rigid, double tol)
         }
         pass = pass && o[0] <= tol && o[1] > 0.0 && (!rigid || o[2] <= tol);
     }
+    gil_restore(gil);
     if (pass) {
         Py_DECREF(out);
         Py_RETURN_NONE;
@@ -278,7 +269,9 @@ PyObject *py_set_threads(PyObject *self, PyObject *arg)
     (void)self;
     long n = PyLong_AsLong(arg);
     if (n == -1 && PyErr_Occurred()) return NULL;
-    if (n < 1 || n > 256) return PyErr_Format(PyExc_ValueError, "threads must be >= 1 and <= 256, got %ld", n);
+    if (n < 1 || n > MAX_THREADS)
+        return PyErr_Format(PyExc_ValueError, "threads must be >= 1 and <= %d, got %ld",
+                            MAX_THREADS, n);
     kinchain_set_threads((int)n);
     Py_RETURN_NONE;
 }

@@ -2,6 +2,36 @@
 #define KINCHAIN_MODULE_C
 #include "kinchain.h"
 
+#include <stdio.h>
+
+int is_f64(PyObject *obj)
+{
+    if (!PyArray_Check(obj)) return 0;
+    PyArrayObject *a = (PyArrayObject *)obj;
+    return PyArray_TYPE(a) == NPY_DOUBLE && PyArray_IS_C_CONTIGUOUS(a) &&
+           PyArray_ISBEHAVED_RO(a);
+}
+
+const double *f64_array(PyObject *obj, const char *what, int ndim, const npy_intp *dims)
+{
+    int ok = is_f64(obj) && PyArray_NDIM((PyArrayObject *)obj) == ndim;
+    for (int d = 0; ok && d < ndim; d++)
+        ok = dims[d] < 0 || PyArray_DIM((PyArrayObject *)obj, d) == dims[d];
+    if (ok) return (const double *)PyArray_DATA((PyArrayObject *)obj);
+    char shape[256] = "(";
+    size_t used = 1;
+    for (int d = 0; d < ndim && used < sizeof shape - 32; d++) {
+        const char *sep = d + 1 < ndim ? ", " : ndim == 1 ? "," : "";
+        used += dims[d] < 0 ? (size_t)snprintf(shape + used, sizeof shape - used, "N%s", sep)
+                            : (size_t)snprintf(shape + used, sizeof shape - used, "%ld%s",
+                                               (long)dims[d], sep);
+    }
+    snprintf(shape + used, sizeof shape - used, ")");
+    PyErr_Format(PyExc_TypeError, "%s must be a C-contiguous float64 array of shape %s", what,
+                 shape);
+    return NULL;
+}
+
 static PyMethodDef methods[] = {
     {"fk", (PyCFunction)(void (*)(void))py_fk, METH_FASTCALL,
      "fk(params, q (..., n)) -> (..., 4, 4), or None unless q is finite C-contiguous float64"},
@@ -44,7 +74,8 @@ PyMODINIT_FUNC PyInit__ckernels(void)
     import_array();
     PyObject *m = PyModule_Create(&module);
     if (!m) return NULL;
-    if (PyModule_AddIntConstant(m, "LANES", LANES)) {
+    if (PyModule_AddIntConstant(m, "LANES", LANES) ||
+        PyModule_AddIntConstant(m, "MAX_JOINT_DIMS", MAX_JOINT_DIMS)) {
         Py_DECREF(m);
         return NULL;
     }

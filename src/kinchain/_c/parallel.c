@@ -1,4 +1,5 @@
-/* parallel.h: threads started per call (POSIX threads; one thread where they are missing). */
+/* parallel.h: a persistent pool of POSIX helper threads (the caller alone where they are
+ * missing). */
 #define _POSIX_C_SOURCE 200809L /* pthreads, sysconf */
 #include "parallel.h"
 
@@ -13,7 +14,6 @@
 #define HAVE_PTHREADS 1
 #endif
 
-#define MAX_THREADS 256
 
 typedef struct {
     const void *job;

@@ -1,14 +1,18 @@
-/* Work shared among threads, started for each call and joined before it returns.
+/* Work shared between the calling thread and a pool of helper threads (parallel.c).
  *
- * No thread outlives a call, so a process may fork at any time (multiprocessing's default
- * on Linux) and the child computes in parallel too; a persistent pool such as GNU OpenMP's
- * deadlocks there. Starting a thread costs ~10-30 us, so callers go parallel only above
- * a size where the work is much larger than that.
+ * The helpers are started by the first parallel call and live as long as the process,
+ * asleep between jobs; a job is done when parallel_run returns. A process may fork at any
+ * time (multiprocessing's default on Linux): the child has no helpers, and an atfork
+ * handler resets the pool, which the child's first parallel call starts again (a pool
+ * without such a handler, as GNU OpenMP's, deadlocks there). Waking the helpers costs
+ * ~20-100 us, so callers go parallel only above a size where the work is much larger.
  */
 #ifndef KINCHAIN_PARALLEL_H
 #define KINCHAIN_PARALLEL_H
 
 #include <stddef.h>
+
+#define MAX_THREADS 256 /* at most, per call (set_threads and the environment are clamped) */
 
 /* Task `task` of `job`, with the calling thread's scratch; 0, or a status that stops the
  * remaining tasks and is returned by parallel_run. */
