@@ -84,7 +84,10 @@ BAD_Q = [
     ("-inf list", [0, 0, 0, -np.inf, 0, 0, 0], r"got -inf at index \(3,\)"),
     ("batch nan", with_nan((5, 7), (3, 4)), r"q must be finite, got nan at index \(3, 4\)"),
     ("batch 3-d inf", with_nan((2, 3, 7), (1, 2, 0), np.inf), r"got inf at index \(1, 2, 0\)"),
-]
+    ("63 dims", np.zeros((1,) * 62 + (7,)), r"q must have at most 61 batch dimensions \(numpy "
+     r"arrays have at most 64 and the outputs add 2: frames \(\.\.\., 8, 4, 4\)\), got 62$"),
+    ("64 dims", np.zeros((1,) * 63 + (7,)), r"q must have at most 61 batch dimensions"),
+]  # fmt: skip
 Q_FUNCS = {
     "fk": MINI.fk,
     "frames": MINI.frames,
@@ -117,6 +120,15 @@ def test_lists_ints_float32_bool_and_object_numbers_give_the_float64_answer(func
     strided = np.repeat(q32.astype(np.float64), 2)[::2]  # not contiguous
     np.testing.assert_array_equal(f(strided), ref)
     assert f([q32, q32]).shape[0] == 2
+
+
+@pytest.mark.parametrize(
+    "func, shape",
+    [("fk", (0, 4, 4)), ("frames", (0, 8, 4, 4)), ("jacobian", (0, 6, 7)), ("within_limits", (0,))],
+)
+def test_joint_values_of_62_dimensions_are_the_most_accepted(func, shape):
+    out = getattr(MINI, func)(np.zeros((1,) * 61 + (7,)))
+    assert out.shape == (1,) * 61 + shape[1:]
 
 
 @pytest.mark.parametrize(

@@ -5,6 +5,7 @@ shape (..., n))."""
 import numpy as np
 
 LANES: int
+MAX_JOINT_DIMS: int  # of joint values q (..., n): NPY_MAXDIMS - 2
 
 def fk(params: np.ndarray, q: object, /) -> np.ndarray | None: ...
 def frames(params: np.ndarray, q: object, /) -> np.ndarray | None: ...

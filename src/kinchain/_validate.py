@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._ckernels import rigid_defects
+from ._ckernels import MAX_JOINT_DIMS, rigid_defects
 from .errors import InputError
 
 NUMERIC_KINDS = "fiub"  # float, signed and unsigned int, bool: converted to float64 exactly
@@ -76,6 +76,12 @@ def joints(q: ArrayLike, dof: int, what: str = "q", finite: bool = True) -> np.n
     if arr.ndim == 0 or arr.shape[-1] != dof:
         raise InputError(
             f"{what} must have shape (..., {dof}) for this {dof}-joint robot, got shape {arr.shape}"
+        )
+    if arr.ndim > MAX_JOINT_DIMS:
+        raise InputError(
+            f"{what} must have at most {MAX_JOINT_DIMS - 1} batch dimensions (numpy arrays have "
+            f"at most {MAX_JOINT_DIMS + 2} and the outputs add 2: frames (..., {dof + 1}, 4, 4)"
+            f"), got {arr.ndim - 1}"
         )
     return np.ascontiguousarray(arr)
 
