@@ -34,6 +34,24 @@ def test_planar_2r_rejects_points_outside_the_annulus():
         planar_2r(0.05, 0.0, 0.5, 0.4)
 
 
+@pytest.mark.parametrize(
+    "l1, l2, near",
+    [(0.5, 0.5, "folded"), (0.5, 0.5, "stretched"), (0.5, 0.4, "folded"), (0.3, 0.7, "stretched")],
+)
+def test_planar_2r_round_trips_to_rounding_near_folded_and_stretched(l1, l2, near):
+    edge, inward = (abs(l1 - l2), 1.0) if near == "folded" else (l1 + l2, -1.0)
+    r = edge + inward * np.array([0.0, 1e-12, 1e-9, 1e-7, 1e-5, 1e-3, 1e-1])
+    r = r[r > 0]  # l1 = l2 folded: the target is the base itself only at r = 0, left out
+    angle = np.linspace(-3.0, 3.0, 13)
+    x, y = (np.outer(r, f(angle)).ravel() for f in (np.cos, np.sin))
+    sols = planar_2r(x, y, l1, l2)
+    for b in range(2):  # FK written out: an independent product of the two joints
+        t1, t2 = sols[:, b, 0], sols[:, b, 1]
+        px = l1 * np.cos(t1) + l2 * np.cos(t1 + t2)
+        py = l1 * np.sin(t1) + l2 * np.sin(t1 + t2)
+        assert np.hypot(px - x, py - y).max() <= 2e-15 * (l1 + l2)  # acos: 1e-9 folded
+
+
 def test_planar_2r_boundary_is_reachable():
     sols = planar_2r(0.9, 0.0, 0.5, 0.4)
     np.testing.assert_allclose(sols, [[0.0, 0.0], [0.0, 0.0]], atol=1e-7)

@@ -1,8 +1,9 @@
 /* Closed-form IK of the seed documents, every branch, over batches (kinchain.ik.analytic
  * validates the input and explains unreachable targets; the formulas are in its docstrings).
  * Unreachable targets give NaN joints and ok = False. The targets are taken LANES at a time,
- * with the branch-free atan2 of chain.h, so that the loops vectorise; the sine and cosine of
- * the elbow (knee) angle come from its cosine, clamped to [-1, 1] within the slack. */
+ * with the branch-free atan2 of chain.h, so that the loops vectorise. The planar elbow comes
+ * from a half-angle formula (planar_lanes); the sine and cosine of the leg's knee angle from
+ * its cosine, clamped to [-1, 1] within the slack. */
 #include "kinchain.h"
 
 #define SLACK 1e-12      /* relative slack on the workspace boundary (rounding of the inputs) */
@@ -33,21 +34,30 @@ static int new_branches(npy_intp N, int dof, PyObject **sols, PyObject **ok)
     return -1;
 }
 
-/* W targets of planar_2r into out (W, 2, 2) and reach (W,). */
+/* W targets of planar_2r into out (W, 2, 2) and reach (W,).
+ *
+ * With r = |(x, y)|, A = (l1 + l2)^2 - r^2 = (l1 + l2 - r)(l1 + l2 + r) and
+ * B = r^2 - (l1 - l2)^2 = (r - |l1 - l2|)(r + |l1 - l2|), both factored so that neither
+ * cancels, and A + B = 4 l1 l2: cos theta2 = (B - A) / (4 l1 l2), sin theta2 = sqrt(AB) /
+ * (2 l1 l2), so theta2 = 2 atan2(sqrt A, sqrt B) and, scaling both arguments by 4 l1 l2,
+ * theta1 = atan2(y, x) - atan2(+-2 l2 sqrt(AB), (l1 + l2) B + (l1 - l2) A). The law of
+ * cosines' acos loses half the digits where it is flat, near the folded (B = 0) and
+ * stretched (A = 0) arm; these do not. */
 INLINE void planar_lanes(const double *restrict x, const double *restrict y, double l1,
                          double l2, int W, double *restrict out, npy_bool *restrict reach)
 {
     double t2[LANES], t1[2][LANES], ok[LANES];
+    const double sum = l1 + l2, gap = fabs(l1 - l2), slack = SLACK * 2 * l1 * l2;
     for (int b = 0; b < W; b++) {
-        const double c2 = (x[b] * x[b] + y[b] * y[b] - l1 * l1 - l2 * l2) / (2 * l1 * l2);
-        ok[b] = fabs(c2) <= 1 + SLACK ? 1.0 : 0.0;
-        /* theta2 = acos(c), so cos theta2 = c and sin theta2 = sqrt((1 - c)(1 + c)) >= 0 */
-        const double cs = ok[b] != 0.0 ? (c2 < -1.0 ? -1.0 : c2 > 1.0 ? 1.0 : c2) : NAN;
-        const double s = sqrt((1.0 - cs) * (1.0 + cs));
-        t2[b] = poly_atan2(s, cs);
-        const double base = poly_atan2(y[b], x[b]);
-        t1[0][b] = wrap_angle(base - poly_atan2(l2 * s, l1 + l2 * cs));
-        t1[1][b] = wrap_angle(base - poly_atan2(-(l2 * s), l1 + l2 * cs));
+        const double r = sqrt(x[b] * x[b] + y[b] * y[b]);
+        const double A0 = (sum - r) * (sum + r), B0 = (r - gap) * (r + gap);
+        ok[b] = A0 >= -slack && B0 >= -slack ? 1.0 : 0.0; /* |cos theta2| <= 1 + SLACK */
+        const double A = ok[b] != 0.0 ? nonnegative(A0) : NAN, B = nonnegative(B0);
+        const double sA = sqrt(A), sB = sqrt(B);
+        t2[b] = 2.0 * poly_atan2(sA, sB);
+        const double base = poly_atan2(y[b], x[b]), across = sum * B + (l1 - l2) * A;
+        t1[0][b] = wrap_angle(base - poly_atan2(2.0 * l2 * (sA * sB), across));
+        t1[1][b] = wrap_angle(base - poly_atan2(-(2.0 * l2 * (sA * sB)), across));
     }
     for (int b = 0; b < W; b++) {
         reach[b] = ok[b] != 0.0;
