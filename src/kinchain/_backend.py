@@ -41,6 +41,7 @@ from . import _ckernels as _C
 
 LANES: int = _C.LANES
 NJ: int = _C.NJ
+MAX_JOINT_DIMS: int = _C.MAX_JOINT_DIMS  # of joint values q (..., n)
 
 fk = _C.fk
 frames = _C.frames

@@ -9,7 +9,8 @@ kernels (:mod:`kinchain._ckernels`, sources in ``src/kinchain/_c``), FK and IK a
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import math
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -21,6 +22,11 @@ from . import transforms as tf
 JointKind = Literal["revolute", "prismatic"]
 KIND_CODE = {"revolute": 0.0, "prismatic": 1.0}
 NJ = B.NJ  # numbers per joint in the packed chain (see pack), as the kernels read it
+MAX_REACH = 1e100  # m: bound of the sum of a chain's lengths (see beyond_reach)
+REACH_RULE = (
+    f"the lengths of a chain (translations, DH a and d, prismatic travel) must add up to at "
+    f"most {MAX_REACH:g} m, so that every pose stays finite"
+)
 
 
 @dataclass(frozen=True)
@@ -64,11 +70,11 @@ def joints_from_dh(
     standard: A = Rz(theta) Tz(d) Tx(a) Rx(alpha); modified: A = Rx(alpha) Tx(a) Rz(theta) Tz(d).
     Fixed rows are folded into the neighbouring constant transforms.
     """
+    link = tf.dh_standard if convention == "standard" else tf.dh_modified
     prefix = np.eye(4)
     joints: list[Joint] = []
     for r in rows:
         if r.kind == "fixed":
-            link = tf.dh_standard if convention == "standard" else tf.dh_modified
             A = link(r.a, r.alpha, r.d, r.theta)
             if joints:
                 last = joints[-1]
@@ -76,21 +82,17 @@ def joints_from_dh(
             else:
                 prefix = prefix @ A
             continue
+        # each constant part is itself a link transform with some of a, alpha, d, theta zero
         if convention == "standard":
             if r.kind == "revolute":  # Rz(q+theta) . [Tz(d) Tx(a) Rx(alpha)]
-                pre, post, offset = (
-                    np.eye(4),
-                    tf.trans(z=r.d) @ tf.trans(x=r.a) @ tf.rot_x(r.alpha),
-                    r.theta,
-                )
-            else:  # Rz(theta) . Tz(q+d) . [Tx(a) Rx(alpha)]
-                pre, post, offset = tf.rot_z(r.theta), tf.trans(x=r.a) @ tf.rot_x(r.alpha), r.d
+                pre, post, offset = np.eye(4), link(r.a, r.alpha, r.d, 0.0), r.theta
+            else:  # [Rz(theta)] . Tz(q+d) . [Tx(a) Rx(alpha)]
+                pre, post, offset = tf.rot_z(r.theta), link(r.a, r.alpha, 0.0, 0.0), r.d
         else:
-            if r.kind == "revolute":  # [Rx(alpha) Tx(a)] . Rz(q+theta) . Tz(d)
-                pre, post, offset = tf.rot_x(r.alpha) @ tf.trans(x=r.a), tf.trans(z=r.d), r.theta
+            if r.kind == "revolute":  # [Rx(alpha) Tx(a)] . Rz(q+theta) . [Tz(d)]
+                pre, post, offset = link(r.a, r.alpha, 0.0, 0.0), tf.trans(z=r.d), r.theta
             else:  # [Rx(alpha) Tx(a) Rz(theta)] . Tz(q+d)
-                pre = tf.rot_x(r.alpha) @ tf.trans(x=r.a) @ tf.rot_z(r.theta)
-                post, offset = np.eye(4), r.d
+                pre, post, offset = link(r.a, r.alpha, 0.0, r.theta), np.eye(4), r.d
         joints.append(Joint(r.name, r.kind, pre, post, offset, r.lower, r.upper, r.home))
     if joints:  # leading fixed rows belong to the chain (not to the base): joint 1's pre
         joints[0] = Joint(
@@ -98,6 +100,35 @@ def joints_from_dh(
             joints[0].offset, joints[0].lower, joints[0].upper, joints[0].home,
         )  # fmt: skip
     return joints
+
+
+def beyond_reach(lengths: Iterable[float]) -> int | None:
+    """Index of the first of ``lengths`` (m) at which the running sum of their magnitudes
+    passes :data:`MAX_REACH`; None if it never does.
+
+    A position along the chain is a sum of rotated translations, so its norm is at most that
+    sum: within the bound every pose, and its products and squares, stays finite.
+    """
+    total = 0.0
+    for i, length in enumerate(lengths):
+        total += abs(float(length))
+        if not total <= MAX_REACH:
+            return i
+    return None
+
+
+def dh_lengths(rows: Sequence[DHRow]) -> list[tuple[int, str, float]]:
+    """(row index, field, value) of every length of a DH table (m): ``a`` and ``d`` of each
+    row, and a prismatic row's home and finite limits (how far its joint variable moves)."""
+    out = []
+    for i, r in enumerate(rows):
+        out += [(i, "a", r.a), (i, "d", r.d)]
+        if r.kind == "prismatic":
+            out += [
+                (i, k, v) for k, v in (("lower", r.lower), ("upper", r.upper)) if math.isfinite(v)
+            ]
+            out.append((i, "home", r.home))
+    return out
 
 
 def _replace_post(j: Joint, post: np.ndarray) -> Joint:

@@ -9,6 +9,8 @@ equals ``fk(q)``. All quantities are SI: metres and radians.
 from __future__ import annotations
 
 import dataclasses
+import math
+from collections import Counter
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Literal, cast
@@ -18,7 +20,7 @@ from numpy.typing import ArrayLike
 
 from . import _backend as C
 from . import _validate as V
-from .chain import Chain, DHRow, Joint
+from .chain import REACH_RULE, Chain, DHRow, Joint, beyond_reach, dh_lengths
 from .errors import InputError
 from .ik import registry, request
 
@@ -52,8 +54,8 @@ class Robot:
         if not self.joints:
             raise InputError(f"robot {self.name!r} has no joints; a chain needs at least one")
         _check_joints(self.name, self.joints)
-        names = [j.name for j in self.joints]
-        dup = sorted({n for n in names if names.count(n) > 1})
+        counts = Counter(j.name for j in self.joints)
+        dup = sorted(name for name, count in counts.items() if count > 1)
         if dup:
             raise InputError(f"robot {self.name!r}: duplicate joint names {dup}")
         for j in self.joints:
@@ -62,9 +64,8 @@ class Robot:
                     f"robot {self.name!r}, joint {j.name!r}: need lower <= home <= upper, "
                     f"got lower={j.lower}, home={j.home}, upper={j.upper}"
                 )
-        base, tool = (
-            V.transform(T, what) for T, what in ((self.base, "base"), (self.tool, "tool"))
-        )
+        base, tool = V.transform(self.base, "base"), V.transform(self.tool, "tool")
+        _check_reach(self.name, base, self.joints, tool)
         base.setflags(write=False)
         tool.setflags(write=False)
         chain = Chain(self.name, tuple(self.joints), base, tool)
@@ -319,24 +320,91 @@ class Robot:
 
 # ---------------------------------------------------------------------- argument checks
 def _check_joints(robot: str, joints: Sequence[Joint]) -> None:
-    """Every joint well formed: named, of a known kind, finite transforms and offsets, and
-    limits that are not NaN around a finite home."""
+    """Every joint well formed: named, of a known kind, rigid transforms (as :func:`V.transform`
+    checks), a finite offset and home, and limits that are not NaN."""
     for i, j in enumerate(joints):
         if not isinstance(j, Joint):
             raise InputError(f"robot {robot!r}: joint {i} must be a kinchain Joint, got {j!r}")
-        who = f"robot {robot!r}, joint {i} ({j.name!r})"
         if not isinstance(j.name, str) or not j.name:
-            raise InputError(f"{who}: the joint name must be a non-empty str")
+            raise InputError(f"{_who(robot, i, j)}: the joint name must be a non-empty str")
         if j.kind not in ("revolute", "prismatic"):
-            raise InputError(f"{who}: kind must be 'revolute' or 'prismatic', got {j.kind!r}")
-        for key in ("pre", "post"):
-            M = V.as_float_array(getattr(j, key), f"{who}: {key}")
-            if M.shape != (4, 4):
-                raise InputError(f"{who}: {key} must be a 4x4 transform, got shape {M.shape}")
-        V.real(j.offset, f"{who}: offset")
-        V.real(j.home, f"{who}: home")
-        V.real(j.lower, f"{who}: lower", finite=False)
-        V.real(j.upper, f"{who}: upper", finite=False)
+            raise InputError(
+                f"{_who(robot, i, j)}: kind must be 'revolute' or 'prismatic', got {j.kind!r}"
+            )
+        if not (_is_matrix(j.pre) and _is_matrix(j.post)):  # the slow path says what is wrong
+            for key in ("pre", "post"):
+                M = V.as_float_array(getattr(j, key), f"{_who(robot, i, j)}: {key}")
+                if M.shape != (4, 4):
+                    raise InputError(
+                        f"{_who(robot, i, j)}: {key} must be a 4x4 transform, got shape {M.shape}"
+                    )
+        if not (_finite(j.offset) and _finite(j.home) and _real(j.lower) and _real(j.upper)):
+            who = _who(robot, i, j)
+            V.real(j.offset, f"{who}: offset")
+            V.real(j.home, f"{who}: home")
+            V.real(j.lower, f"{who}: lower", finite=False)
+            V.real(j.upper, f"{who}: upper", finite=False)
+    Ms = np.array([(j.pre, j.post) for j in joints], dtype=np.float64).reshape(-1, 4, 4)
+    defects = C.rigid_defects(Ms, RIGID_TOL)  # None: all rigid (NaN and inf are not)
+    if defects is not None:
+        rigid = (defects[:, 0] <= RIGID_TOL) & (defects[:, 1] > 0) & (defects[:, 2] <= RIGID_TOL)
+        k = int(np.argmin(rigid))
+        what = f"{_who(robot, k // 2, joints[k // 2])}: {('pre', 'post')[k % 2]}"
+        V.transform(Ms[k], what, RIGID_TOL)  # raises the full message
+        raise AssertionError("rigid_defects and transform disagree")
+
+
+RIGID_TOL = 1e-6  # the tolerance of V.transform, which base and tool pass
+
+
+def _who(robot: str, i: int, j: Joint) -> str:
+    return f"robot {robot!r}, joint {i} ({j.name!r})"
+
+
+def _is_matrix(M: Any) -> bool:
+    """A float64 array of shape (4, 4) (its values are checked with the others')."""
+    return type(M) is np.ndarray and M.dtype == np.float64 and M.shape == (4, 4)
+
+
+def _finite(x: Any) -> bool:
+    """A finite plain float or int (anything else goes through V.real, which explains)."""
+    return type(x) in (float, int) and math.isfinite(x)
+
+
+def _real(x: Any) -> bool:
+    """A plain float or int that is not NaN (infinite limits allowed)."""
+    return type(x) in (float, int) and not math.isnan(x)
+
+
+def _check_reach(robot: str, base: np.ndarray, joints: Sequence[Joint], tool: np.ndarray) -> None:
+    """The chain's lengths add up to at most MAX_REACH (:func:`kinchain.chain.beyond_reach`):
+    the largest coordinate of the translations of base, of every joint's pre and post and of
+    the tool, and for a prismatic joint its offset plus the largest of its home and finite
+    limits."""
+    parts = np.array([base] + [M for j in joints for M in (j.pre, j.post)] + [tool])
+    spans = np.abs(parts[:, :3, 3]).max(axis=1)  # of each translation its largest coordinate
+    travel = [
+        abs(j.offset) + max(abs(x) for x in (j.home, j.lower, j.upper) if math.isfinite(x))
+        if j.kind == "prismatic"
+        else 0.0
+        for j in joints
+    ]
+    per_joint = np.column_stack([spans[1:-1:2], spans[2:-1:2], travel]).ravel()
+    lengths = [float(spans[0]), *per_joint.tolist(), float(spans[-1])]
+    k = beyond_reach(lengths)
+    if k is None:
+        return
+    if k == 0 or k == len(lengths) - 1:
+        what = "the base" if k == 0 else "the tool"
+        label = f"robot {robot!r}: {what} translates by"
+    else:
+        i, part = divmod(k - 1, 3)
+        label = f"{_who(robot, i, joints[i])}: " + (
+            f"its {('pre', 'post')[part]} transform translates by"
+            if part < 2
+            else "its offset and travel reach"
+        )
+    raise InputError(f"{label} {lengths[k]:g} m; {REACH_RULE}")
 
 
 DH_KINDS = ("revolute", "prismatic", "fixed")
@@ -344,7 +412,8 @@ DH_KINDS = ("revolute", "prismatic", "fixed")
 
 def _check_rows(rows: Any) -> tuple[DHRow, ...]:
     """DH rows: each a DHRow with a name, a known kind, finite a/alpha/d/theta and, for
-    moving rows, real limits (infinite allowed: an unlimited joint) and a finite home."""
+    moving rows, real limits (infinite allowed: an unlimited joint) and a finite home; all
+    their lengths within MAX_REACH (:func:`kinchain.chain.dh_lengths`)."""
     if isinstance(rows, (str, bytes)):
         raise InputError(f"rows must be a sequence of kinchain.DHRow, got {type(rows).__name__}")
     try:
@@ -358,13 +427,25 @@ def _check_rows(rows: Any) -> tuple[DHRow, ...]:
             raise InputError(f"DH row {i} must be a kinchain.DHRow, got {type(r).__name__} {r!r}")
         if not isinstance(r.name, str) or not r.name:
             raise InputError(f"DH row {i}: name must be a non-empty str, got {r.name!r}")
-        who = f"DH row {i} ({r.name!r})"
         if not isinstance(r.kind, str) or r.kind not in DH_KINDS:
-            raise InputError(f"{who}: kind must be one of {list(DH_KINDS)}, got {r.kind!r}")
-        for key in ("a", "alpha", "d", "theta"):
-            V.real(getattr(r, key), f"{who}: {key}")
-        if r.kind != "fixed":
-            V.real(r.home, f"{who}: home")
-            V.real(r.lower, f"{who}: lower", finite=False)
-            V.real(r.upper, f"{who}: upper", finite=False)
+            raise InputError(
+                f"DH row {i} ({r.name!r}): kind must be one of {list(DH_KINDS)}, got {r.kind!r}"
+            )
+        plain = _finite(r.a) and _finite(r.alpha) and _finite(r.d) and _finite(r.theta)
+        moving = r.kind != "fixed"
+        if moving and not (_finite(r.home) and _real(r.lower) and _real(r.upper)):
+            plain = False
+        if not plain:  # the slow path says what is wrong
+            who = f"DH row {i} ({r.name!r})"
+            for key in ("a", "alpha", "d", "theta"):
+                V.real(getattr(r, key), f"{who}: {key}")
+            if moving:
+                V.real(r.home, f"{who}: home")
+                V.real(r.lower, f"{who}: lower", finite=False)
+                V.real(r.upper, f"{who}: upper", finite=False)
+    lengths = dh_lengths(out)
+    k = beyond_reach(length for _, _, length in lengths)
+    if k is not None:
+        i, key, value = lengths[k]
+        raise InputError(f"DH row {i} ({out[i].name!r}): {key} = {value:g} m; {REACH_RULE}")
     return out

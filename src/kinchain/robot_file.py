@@ -13,6 +13,7 @@ or ``"-L1"``), which :func:`load` lets the caller override.
 
 from __future__ import annotations
 
+import functools
 import math
 import re
 import tomllib
@@ -21,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from .chain import DHRow
+from .chain import REACH_RULE, DHRow, beyond_reach, dh_lengths
 from .errors import InputError, RobotFileError
 from .robot import Robot
 from .rotations import matrix_from_rpy
@@ -44,6 +45,20 @@ DEFAULT_UNITS = {"length": "m", "angle": "rad"}
 JOINT_KEYS = {"name", "type", "a", "alpha", "d", "theta", "lower", "upper", "home"}
 JOINT_TYPES = ("revolute", "prismatic", "fixed")
 POSE_KEYS = {"xyz", "rpy"}
+MAX_DEPTH = 32  # levels of arrays and tables; robot files use 3
+
+
+def _depth(value: Any) -> int:
+    """Levels of nesting of tables (dicts) and arrays (lists) in ``value``, without recursion."""
+    deepest, stack = 0, [(value, 0)]
+    while stack:
+        v, level = stack.pop()
+        deepest = max(deepest, level)
+        if isinstance(v, dict):
+            stack.extend((x, level + 1) for x in v.values())
+        elif isinstance(v, list):
+            stack.extend((x, level + 1) for x in v)
+    return deepest
 
 
 class _Lines:
@@ -74,9 +89,14 @@ class _Lines:
 
 class _Reader:
     def __init__(self, path: str, text: str, overrides: dict[str, float]) -> None:
-        self.path, self.lines = path, _Lines(text)
+        self.path, self.text = path, text
+        too_deep = (
+            f"{path}: malformed TOML: nested more than {MAX_DEPTH} levels deep (arrays, tables)"
+        )
         try:
             self.data = tomllib.loads(text)
+        except RecursionError:  # tomllib's parser recurses once per level
+            raise RobotFileError(too_deep) from None
         except tomllib.TOMLDecodeError as exc:
             m = re.search(r"\(at line (\d+), column (\d+)\)$", str(exc))
             if m:  # "path, line L, column C: malformed TOML: reason", as for URDF files
@@ -85,8 +105,15 @@ class _Reader:
             else:
                 reason, where = str(exc), ""
             raise RobotFileError(f"{path}{where}: malformed TOML: {reason}") from None
+        if _depth(self.data) > MAX_DEPTH:  # before any message shows (repr) a value
+            raise RobotFileError(too_deep)
         self.overrides = overrides
         self.si: dict[str, float] = {}
+
+    @functools.cached_property
+    def lines(self) -> _Lines:
+        """Where each key is written; only errors need it (a scan of the whole text)."""
+        return _Lines(self.text)
 
     def fail(self, table: str, index: int, key: str | None, msg: str) -> RobotFileError:
         where = self.lines.line(table, index, key)
@@ -125,12 +152,19 @@ class _Reader:
         rows = [self.row(i, j) for i, j in enumerate(d["joints"])]
         if all(r.kind == "fixed" for r in rows):
             raise self.fail("joints", 0, None, "every row is fixed; a robot needs a moving joint")
-        names = [r.name for r in rows]
-        for i, nm in enumerate(names):
-            if names.index(nm) != i:
+        seen: set[str] = set()
+        for i, r in enumerate(rows):
+            if r.name in seen:
                 raise self.fail(
-                    "joints", i, "name", f"duplicate joint name {nm!r}; names must be unique"
+                    "joints", i, "name", f"duplicate joint name {r.name!r}; names must be unique"
                 )
+            seen.add(r.name)
+        lengths = dh_lengths(rows)
+        k = beyond_reach(length for _, _, length in lengths)
+        if k is not None:
+            i, key, value = lengths[k]
+            msg = f"{d['joints'][i][key]!r} is {value:g} m; {REACH_RULE}"
+            raise self.fail("joints", i, key, msg)
         text = {"name": Path(self.path).stem, "description": "", "source": ""}
         for key in text:
             text[key] = d.get(key, text[key])
@@ -138,15 +172,19 @@ class _Reader:
                 raise self.fail("", 0, key, f"must be a string, got {text[key]!r}")
         if not text["name"].strip():
             raise self.fail("", 0, "name", "must be a non-empty string (the robot's name)")
-        return Robot.from_dh(
-            rows,
-            conv,
-            name=text["name"],
-            base=self.pose(d, "base"),
-            tool=self.pose(d, "tool"),
-            description=text["description"],
-            source=text["source"],
-        )
+        base, tool = self.pose(d, "base"), self.pose(d, "tool")
+        try:
+            return Robot.from_dh(
+                rows,
+                conv,
+                name=text["name"],
+                base=base,
+                tool=tool,
+                description=text["description"],
+                source=text["source"],
+            )
+        except InputError as exc:  # what only the whole chain shows (its reach with base, tool)
+            raise RobotFileError(f"{self.path}: {exc}") from None
 
     def unit(self, units: dict[str, Any], key: str, table: dict[str, float]) -> float:
         unit = units.get(key, DEFAULT_UNITS[key])
