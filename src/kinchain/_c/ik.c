@@ -563,22 +563,6 @@ static int solve_task(const void *job, ptrdiff_t k, void *scratch)
 }
 
 /* ------------------------------------------------------------------ Python interface */
-/* obj must be a C-contiguous, aligned, native float64 array of ndim dimensions, with the
- * given sizes where they are >= 0. Returns its data or NULL with a TypeError. */
-static const double *f64(PyObject *obj, const char *what, int ndim, const npy_intp *dims)
-{
-    PyArrayObject *a = (PyArrayObject *)obj;
-    int ok = PyArray_Check(obj) && PyArray_TYPE(a) == NPY_DOUBLE && PyArray_NDIM(a) == ndim &&
-             PyArray_IS_C_CONTIGUOUS(a) && PyArray_ISBEHAVED_RO(a);
-    for (int d = 0; ok && d < ndim; d++) ok = dims[d] < 0 || PyArray_DIM(a, d) == dims[d];
-    if (!ok) {
-        PyErr_Format(PyExc_TypeError, "ik_solve: %s must be a C-contiguous float64 array of %d "
-                     "dimension(s) with the sizes of the problem", what, ndim);
-        return NULL;
-    }
-    return (const double *)PyArray_DATA(a);
-}
-
 /* The options (N_OPTS,) = [method, eta, tol_p, tol_r, max_iter, posture gain, use posture,
  * patience], each checked before it is cast; 0, or -1 with a ValueError naming it. */
 static int parse_options(const double *o, Options *opt)
@@ -621,13 +605,13 @@ PyObject *py_ik_solve(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
     const npy_intp N = PyArray_DIM((PyArrayObject *)args[3], 0);
     const npy_intp d_box[2] = {4, n}, d_reach[1] = {5}, d_T[3] = {N, 4, 4}, d_w[2] = {N, 6},
                    d_q0[2] = {N, n}, d_opt[1] = {N_OPTS}, d_n[1] = {n};
-    const double *box = f64(args[1], "box", 2, d_box);
-    const double *reach = box ? f64(args[2], "reach", 1, d_reach) : NULL;
-    const double *targets = reach ? f64(args[3], "targets", 3, d_T) : NULL;
-    const double *weights = targets ? f64(args[4], "weights", 2, d_w) : NULL;
-    const double *q0s = weights ? f64(args[5], "q0s", 2, d_q0) : NULL;
-    const double *opts = q0s ? f64(args[6], "opts", 1, d_opt) : NULL;
-    P.posture = opts ? f64(args[7], "posture", 1, d_n) : NULL;
+    const double *box = f64_array(args[1], "box", 2, d_box);
+    const double *reach = box ? f64_array(args[2], "reach", 1, d_reach) : NULL;
+    const double *targets = reach ? f64_array(args[3], "targets", 3, d_T) : NULL;
+    const double *weights = targets ? f64_array(args[4], "weights", 2, d_w) : NULL;
+    const double *q0s = weights ? f64_array(args[5], "q0s", 2, d_q0) : NULL;
+    const double *opts = q0s ? f64_array(args[6], "opts", 1, d_opt) : NULL;
+    P.posture = opts ? f64_array(args[7], "posture", 1, d_n) : NULL;
     if (!P.posture || parse_options(opts, &P.opt)) return NULL;
     if (!(isfinite(reach[0]) && reach[0] > 0.0))
         return PyErr_Format(PyExc_ValueError, "ik_solve: the position scale must be finite, > 0");
