@@ -175,31 +175,14 @@ def run(chain: Chain, req: IKRequest, first: int = 0) -> tuple[np.ndarray, ...]:
     """The kernel on every target of ``req``, attempts ``first..restarts``:
     (q, status, iterations, position error, rotation error, E)."""
     o: Any = req.options
-    box, rch = kernel_bounds(chain)
-    n = chain.dof
-    posture = _no_posture(n) if o.posture is None else o.posture
-    opts = o.kernel_opts
-    N = req.poses.shape[0]
-    worst = N * (o.restarts + 1 - first) * o.max_iter * ITERATION_S * n
-    if worst <= INTERRUPTIBLE_S and (req.deadline == 0.0 or first > 0 or o.restarts == 0):
-        args = (req.poses, req.weights, req.q0, opts, posture, o.seed, first, o.restarts)
-        return B.ik_solve(chain.params, box, rch, *args, req.deadline, _NEVER)
-    cancel = np.zeros(1, dtype=np.int64)
-
-    def call(poses: np.ndarray, W: np.ndarray, Q0: np.ndarray, a: int, b: int) -> tuple:
-        args = (chain.params, box, rch, poses, W, Q0, opts, posture, o.seed, a, b)
-        return B.ik_solve(*args, req.deadline, cancel)
-
     if req.deadline == 0.0 or first > 0 or o.restarts == 0:
-        job = functools.partial(call, req.poses, req.weights, req.q0, first, o.restarts)
-        return _interruptible(job, cancel)
+        return _attempts(chain, req, first, o.restarts)
     # a timeout: attempt 0 of every target first, then the restarts of those unsolved
-    first_round = functools.partial(call, req.poses, req.weights, req.q0, 0, 0)
-    out = [np.array(a) for a in _interruptible(first_round, cancel)]
+    out = [np.array(a) for a in _attempts(chain, req, 0, 0)]
     todo = np.flatnonzero(~np.isin(out[1], (CONVERGED, NOT_ATTEMPTED, UNREACHABLE)))
     if todo.size:
         sub = req._replace(poses=req.poses[todo], weights=req.weights[todo], q0=req.q0[todo])
-        later = run(chain, sub, first=1)
+        later = _attempts(chain, sub, 1, o.restarts)
         take = (later[1] == CONVERGED) | (later[5] < out[5][todo])
         iterations = out[2][todo] + later[2]
         for a, b in zip(out, later):
@@ -208,6 +191,22 @@ def run(chain: Chain, req: IKRequest, first: int = 0) -> tuple[np.ndarray, ...]:
         untried = todo[later[1] == NOT_ATTEMPTED]  # restarts never began: out of time
         out[1][untried] = np.where(out[1][untried] == CONVERGED, CONVERGED, TIMEOUT)
     return tuple(out)
+
+
+def _attempts(chain: Chain, req: IKRequest, first: int, last: int) -> tuple[np.ndarray, ...]:
+    """One kernel call: attempts ``first..last`` of every target of ``req``; where Ctrl-C
+    can stop it when its worst case exceeds INTERRUPTIBLE_S."""
+    o: Any = req.options
+    box, rch = kernel_bounds(chain)
+    n = chain.dof
+    posture = _no_posture(n) if o.posture is None else o.posture
+    head = (chain.params, box, rch, req.poses, req.weights, req.q0, o.kernel_opts, posture)
+    tail = (o.seed, first, last, req.deadline)
+    worst = req.poses.shape[0] * (last + 1 - first) * o.max_iter * ITERATION_S * n
+    if worst <= INTERRUPTIBLE_S:
+        return B.ik_solve(*head, *tail, _NEVER)
+    cancel = np.zeros(1, dtype=np.int64)
+    return _interruptible(functools.partial(B.ik_solve, *head, *tail, cancel), cancel)
 
 
 def _interruptible(job: Callable[[], tuple], cancel: np.ndarray) -> tuple:
