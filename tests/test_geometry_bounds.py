@@ -4,6 +4,7 @@ bound every pose and Jacobian is finite and nothing but kinchain's messages reac
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 import warnings
@@ -137,7 +138,7 @@ def test_urdf_beyond_the_bound_is_refused_with_its_line(tmp_path, xyz, upper, ma
 def test_cli_jacobian_of_a_file_beyond_the_bound_prints_one_line(tmp_path):
     path = tmp_path / "big.toml"
     path.write_text(TOML.replace("A", "1e308"))
-    env = {"PYTHONPATH": str(SRC), "PATH": "/usr/bin:/bin"}
+    env = {**os.environ, "PYTHONPATH": str(SRC)}
     cmd = [sys.executable, "-m", "kinchain", "jacobian", str(path), "0"]
     done = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=60)
     assert done.returncode == 2
