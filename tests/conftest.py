@@ -39,11 +39,59 @@ def builtin(request) -> kinchain.Robot:
     return kinchain.load(request.param)
 
 
+def elementary(axis: str, value: float) -> np.ndarray:
+    """4x4 rotation about (``"rx"``, ``"rz"``) or translation along (``"tx"``, ``"tz"``) an axis."""
+    T = np.eye(4)
+    if axis[0] == "t":
+        T["xyz".index(axis[1]), 3] = value
+        return T
+    c, s = np.cos(value), np.sin(value)
+    i, j = (1, 2) if axis == "rx" else (0, 1)
+    T[i, i], T[i, j], T[j, i], T[j, j] = c, -s, s, c
+    return T
+
+
+def dh_link(convention: str, a: float, alpha: float, d: float, theta: float) -> np.ndarray:
+    """A DH link as the product of its four elementary transforms (not kinchain.transforms)."""
+    if convention == "standard":  # Rz(theta) Tz(d) Tx(a) Rx(alpha)
+        parts = [("rz", theta), ("tz", d), ("tx", a), ("rx", alpha)]
+    else:  # Rx(alpha) Tx(a) Rz(theta) Tz(d)
+        parts = [("rx", alpha), ("tx", a), ("rz", theta), ("tz", d)]
+    T = np.eye(4)
+    for axis, value in parts:
+        T = T @ elementary(axis, value)
+    return T
+
+
+def rpy_matrix(rpy) -> np.ndarray:
+    """URDF roll-pitch-yaw: Rz(yaw) Ry(pitch) Rx(roll), written out (not kinchain.rotations)."""
+    r, p, y = rpy
+    Rx = np.array([[1, 0, 0], [0, np.cos(r), -np.sin(r)], [0, np.sin(r), np.cos(r)]])
+    Ry = np.array([[np.cos(p), 0, np.sin(p)], [0, 1, 0], [-np.sin(p), 0, np.cos(p)]])
+    Rz = np.array([[np.cos(y), -np.sin(y), 0], [np.sin(y), np.cos(y), 0], [0, 0, 1]])
+    return Rz @ Ry @ Rx
+
+
+def rodrigues(axis, angle: float) -> np.ndarray:
+    """3x3 rotation by ``angle`` about ``axis`` (any length): Rodrigues' formula."""
+    k = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
+    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    return np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * K @ K
+
+
+def transform(R=None, p=(0, 0, 0)) -> np.ndarray:
+    """4x4 transform of a rotation (default identity) and a translation."""
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = np.eye(3) if R is None else R, p
+    return T
+
+
 def independent_fk(robot: kinchain.Robot, Q: np.ndarray) -> np.ndarray:
     """Plain numpy product of the DH matrices (not kinchain's kernels), for checking answers."""
-    from kinchain import transforms as tf
 
-    link = tf.dh_standard if robot.convention == "standard" else tf.dh_modified
+    def link(a: float, alpha: float, d: float, theta: float) -> np.ndarray:
+        return dh_link(robot.convention, a, alpha, d, theta)
+
     Q = np.atleast_2d(Q)
     out = np.empty((Q.shape[0], 4, 4))
     for n, q in enumerate(Q):

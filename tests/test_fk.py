@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import kinchain
-from conftest import independent_fk, random_q
+from conftest import dh_link, independent_fk, random_q
 from kinchain import transforms as tf
 from kinchain.chain import DHRow
 
@@ -129,12 +129,12 @@ def test_fixed_rows_fold_into_the_chain():
     k = 0
     for r in rows:
         if r.kind == "fixed":
-            T = T @ tf.dh_standard(r.a, r.alpha, r.d, r.theta)
+            T = T @ dh_link("standard", r.a, r.alpha, r.d, r.theta)
         elif r.kind == "revolute":
-            T = T @ tf.dh_standard(r.a, r.alpha, r.d, r.theta + q[k])
+            T = T @ dh_link("standard", r.a, r.alpha, r.d, r.theta + q[k])
             k += 1
         else:
-            T = T @ tf.dh_standard(r.a, r.alpha, r.d + q[k], r.theta)
+            T = T @ dh_link("standard", r.a, r.alpha, r.d + q[k], r.theta)
             k += 1
     assert np.abs(robot.fk(q) - T).max() < 1e-12
 
@@ -154,3 +154,12 @@ def test_robot_arrays_are_read_only():
     for arr in (robot.home, robot.lower, robot.upper, robot.base, robot.tool):
         with pytest.raises(ValueError):
             arr[0] = 1.0
+
+
+@pytest.mark.parametrize("convention", ["standard", "modified"])
+def test_dh_link_transforms_equal_the_product_of_their_elementary_transforms(convention):
+    link = tf.dh_standard if convention == "standard" else tf.dh_modified
+    rng = np.random.default_rng(4)
+    for a, alpha, d, theta in rng.uniform(-4.0, 4.0, (200, 4)):
+        expected = dh_link(convention, a, alpha, d, theta)
+        assert np.abs(link(a, alpha, d, theta) - expected).max() < 1e-15

@@ -13,6 +13,7 @@ command gives the same examples). Show the number of examples per test with
 from __future__ import annotations
 
 import dataclasses
+import tomllib
 from types import SimpleNamespace
 
 import numpy as np
@@ -22,9 +23,10 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 import kinchain
-from conftest import independent_fk, numeric_jacobian, pose_errors
+from conftest import independent_fk, numeric_jacobian, pose_errors, rodrigues, rpy_matrix, transform
 from kinchain import DHRow, Robot
 from kinchain.rotations import matrix_from_rotvec
+from kinchain.urdf import read_urdf
 
 PROFILE = settings(
     max_examples=40,
@@ -288,6 +290,206 @@ def test_corrupted_dh_rows_raise_only_kinchain_errors(rows, data):
     only_kinchain_errors(Robot.from_dh, rows)
 
 
+# ------------------------------------------------------------------ robot files
+# Random files end in a right answer (FK equal to an independent product of the transforms
+# the file describes) or a KinchainError, never another exception.
+FILES = {"urdf": 0, "urdf loaded": 0, "toml": 0, "toml loaded": 0}  # the others raised
+URDF_KINDS = ["revolute", "continuous", "prismatic", "fixed"]
+URDF_JUNK = {  # attribute -> values kinchain must refuse on the chain (off it, may ignore)
+    "xyz": ["nan 0 0", "1 2", "a b c", "1e400 0 0", "1e308 1e308 1e308", ""],
+    "rpy": ["0 inf 0", "0 0", "x y z"],
+    "axis": ["0 0 0", "1 0", "nan 1 0"],
+    "type": ["hinge", "floating", "planar", ""],
+    "lower": ["2", "nan", "-inf", "x", "1e400"],
+    "parent": ["nowhere", ""],
+    "name": ["j0"],  # a duplicate joint name
+}
+
+
+def vec3(lo: float, hi: float):
+    return st.tuples(unit(lo, hi), unit(lo, hi), unit(lo, hi))
+
+
+def text3(v) -> str:
+    return " ".join(repr(float(x)) for x in v)
+
+
+@st.composite
+def urdf_trees(draw) -> tuple[str, list[dict], str | None, str | None]:
+    """(file text, joints as written, base_link, tip_link): a random tree of 2-8 links, each
+    joint of a random type, origin and axis, one attribute made invalid one time in three;
+    mostly a tip and one of its ancestors, else the defaults or any two links."""
+    n = draw(st.integers(2, 8))
+    joints, parent = [], [0]  # parent[i]: the parent link of link i
+    for child in range(1, n):
+        parent.append(draw(st.integers(0, child - 1)))
+        kind = draw(st.sampled_from(URDF_KINDS))
+        axis = draw(vec3(-1.0, 1.0).filter(lambda v: np.linalg.norm(v) > 0.1))
+        lo, hi = -draw(unit(0.1, 3.0)), draw(unit(0.1, 3.0))
+        attrs = {"name": f"j{child}", "type": kind, "parent": f"l{parent[child]}",
+                 "child": f"l{child}", "xyz": text3(draw(vec3(-0.5, 0.5))),
+                 "rpy": text3(draw(vec3(-np.pi, np.pi))), "axis": text3(axis),
+                 "lower": repr(lo), "upper": repr(hi)}  # fmt: skip
+        joints.append(attrs)
+    if draw(st.sampled_from([False, False, True]), label="one attribute made invalid"):
+        j = draw(st.sampled_from(joints))
+        key = draw(st.sampled_from(sorted(URDF_JUNK)))
+        j[key] = draw(st.sampled_from(URDF_JUNK[key]))
+    order = draw(st.permutations(range(n - 1)))  # file order is not tree order
+    body = "".join(f'  <link name="l{i}"/>\n' for i in range(n))
+    for j in (joints[k] for k in order):
+        body += (
+            f'  <joint name="{j["name"]}" type="{j["type"]}">\n'
+            f'    <parent link="{j["parent"]}"/><child link="{j["child"]}"/>\n'
+            f'    <origin xyz="{j["xyz"]}" rpy="{j["rpy"]}"/><axis xyz="{j["axis"]}"/>\n'
+            f'    <limit lower="{j["lower"]}" upper="{j["upper"]}"/>\n  </joint>\n'
+        )
+    text = f'<?xml version="1.0"?>\n<robot name="tree">\n{body}</robot>\n'
+    tip = draw(st.integers(1, n - 1))
+    above = [tip]
+    while above[-1] != 0:
+        above.append(parent[above[-1]])
+    choice = draw(st.sampled_from(["a chain", "a chain", "defaults", "any links"]))
+    if choice == "defaults":  # the root and the unique leaf (an error where it branches)
+        return text, joints, None, None
+    if choice == "any links":  # tip may be above base, or equal to it
+        links = st.none() | st.integers(0, n - 1).map(lambda i: f"l{i}")
+        return text, joints, draw(links), draw(links)
+    return text, joints, f"l{draw(st.sampled_from(above[1:]))}", f"l{tip}"
+
+
+def urdf_chain(joints: list[dict], base: str, tip: str) -> list[dict]:
+    """The joints from base to tip, read from the tree as generated (raises if tip is not
+    below base)."""
+    parent_of = {j["child"]: j for j in joints}
+    path, link = [], tip
+    while link != base:
+        path.append(parent_of[link])
+        link = parent_of[link]["parent"]
+    return path[::-1]
+
+
+def urdf_fk(path: list[dict], q: np.ndarray) -> np.ndarray:
+    """prod (T_origin @ M(axis, q)) over the chain: URDF's joint transforms, written out."""
+    T, k = np.eye(4), 0
+    for j in path:
+        T = T @ transform(rpy_matrix([float(x) for x in j["rpy"].split()]),
+                          [float(x) for x in j["xyz"].split()])  # fmt: skip
+        if j["type"] == "fixed":
+            continue
+        axis = np.array([float(x) for x in j["axis"].split()])
+        if j["type"] == "prismatic":
+            T = T @ transform(p=q[k] * axis / np.linalg.norm(axis))
+        else:
+            T = T @ transform(rodrigues(axis, q[k]))
+        k += 1
+    return T
+
+
+@settings(PROFILE, max_examples=60)
+@given(urdf_trees(), st.data())
+def test_random_urdf_trees_load_to_the_right_chain_or_raise_kinchain_errors(
+    tmp_path_factory, tree, data
+):
+    text, joints, base, tip = tree
+    path = tmp_path_factory.mktemp("urdf") / "tree.urdf"
+    path.write_text(text)
+    FILES["urdf"] += 1
+    try:
+        robot = read_urdf(path, base_link=base, tip_link=tip)
+    except kinchain.KinchainError:
+        return
+    FILES["urdf loaded"] += 1
+    base, tip = robot.description.removeprefix("URDF chain ").split(" -> ")
+    chain = urdf_chain(joints, base, tip)
+    assert robot.joint_names == tuple(j["name"] for j in chain if j["type"] != "fixed")
+    u = data.draw(hnp.arrays(float, (3, robot.dof), elements=unit(0.0, 1.0)), label="u")
+    lo, hi = np.maximum(robot.lower, -np.pi), np.minimum(robot.upper, np.pi)
+    Q = lo + u * (hi - lo)
+    expected = np.array([urdf_fk(chain, q) for q in Q])
+    np.testing.assert_allclose(robot.fk(Q), expected, rtol=0, atol=1e-12)
+
+
+# values a robot file may hold where a number, name or unit belongs; None: the key left out
+TOML_JUNK = ['"L9"', '"x"', "true", "nan", "inf", "-inf", "1e400", "1e308", "[1, 2]",
+             "{a = 1}", "1979-05-27", '""', None]  # fmt: skip
+TOML_UNITS = {"m": 1.0, "mm": 1e-3, "rad": 1.0, "deg": np.pi / 180}
+
+
+@st.composite
+def toml_files(draw) -> str:
+    """A robot file of 1-6 rows in random units and convention, with a random base and
+    tool; often one of its values (a number, type, name or unit) replaced by junk."""
+
+    corrupt = draw(st.none() | st.integers(0, 70), label="entry made junk")
+    entries = 0
+
+    def entry(key: str, valid: str) -> list[str]:
+        nonlocal entries
+        entries += 1
+        v = draw(st.sampled_from(TOML_JUNK)) if entries - 1 == corrupt else valid
+        return [] if v is None else [f"{key} = {v}"]
+
+    def number(lo: float, hi: float, scale: float) -> str:
+        return repr(draw(unit(lo, hi)) / scale)
+
+    length, angle = draw(st.sampled_from(["m", "mm"])), draw(st.sampled_from(["rad", "deg"]))
+    lu, au = TOML_UNITS[length], TOML_UNITS[angle]
+    convention = draw(st.sampled_from(["standard", "modified"]))
+    lines = ['description = ""', 'source = ""', *entry("name", '"random"')]
+    lines += entry("convention", f'"{convention}"')
+    lines += ["[units]", *entry("length", f'"{length}"'), *entry("angle", f'"{angle}"')]
+    for i in range(draw(st.integers(1, 6))):
+        kind = draw(st.sampled_from(["revolute", "revolute", "prismatic", "fixed"]))
+        lines += ["[[joints]]", *entry("name", f'"j{i}"'), *entry("type", f'"{kind}"')]
+        lines += entry("a", number(-0.6, 0.6, lu)) + entry("alpha", number(-3.0, 3.0, au))
+        lines += entry("d", number(-0.6, 0.6, lu)) + entry("theta", number(-3.0, 3.0, au))
+        if kind != "fixed":
+            scale = au if kind == "revolute" else lu
+            lines += entry("lower", number(-1.0, -0.1, scale))
+            lines += entry("upper", number(0.1, 1.0, scale)) + entry("home", "0.0")
+    for pose in ("base", "tool"):
+        if draw(st.booleans()):
+            xyz = [draw(unit(-0.5, 0.5)) / lu for _ in range(3)]
+            rpy = [draw(unit(-3.0, 3.0)) / au for _ in range(3)]
+            lines += [f"[{pose}]", *entry("xyz", repr(xyz)), *entry("rpy", repr(rpy))]
+    return "\n".join(lines) + "\n"
+
+
+def toml_pose(table: dict | None, lu: float, au: float) -> np.ndarray:
+    """The 4x4 pose of a file's [base] or [tool] table (identity when absent)."""
+    if table is None:
+        return np.eye(4)
+    xyz = np.array(table.get("xyz", [0.0, 0.0, 0.0])) * lu
+    return transform(rpy_matrix(np.array(table.get("rpy", [0.0, 0.0, 0.0])) * au), xyz)
+
+
+@settings(PROFILE, max_examples=60)
+@given(toml_files(), st.data())
+def test_random_robot_files_load_to_the_right_chain_or_raise_kinchain_errors(
+    tmp_path_factory, text, data
+):
+    path = tmp_path_factory.mktemp("toml") / "random.toml"
+    path.write_text(text)
+    FILES["toml"] += 1
+    try:
+        robot = kinchain.load(path)
+    except kinchain.KinchainError:
+        return
+    FILES["toml loaded"] += 1
+    d = tomllib.loads(text)  # the reference reads the file with tomllib alone
+    lu, au = TOML_UNITS[d["units"]["length"]], TOML_UNITS[d["units"]["angle"]]
+    rows = [
+        DHRow(j["name"], j["type"], j["a"] * lu, j["alpha"] * au, j["d"] * lu, j["theta"] * au)
+        for j in d["joints"]
+    ]
+    base, tool = (toml_pose(d.get(key), lu, au) for key in ("base", "tool"))
+    ref = SimpleNamespace(dh=rows, convention=d["convention"], base=base, tool=tool)
+    u = data.draw(hnp.arrays(float, (3, robot.dof), elements=unit(0.0, 1.0)), label="u")
+    Q = robot.lower + u * (robot.upper - robot.lower)
+    np.testing.assert_allclose(robot.fk(Q), independent_fk(ref, Q), rtol=0, atol=1e-12)
+
+
 def test_count_of_generated_bad_inputs():
-    print(f"generated bad inputs: {COUNTS}")
+    print(f"generated bad inputs: {COUNTS}; random robot files: {FILES}")
     assert COUNTS["bad inputs"] == COUNTS["raised KinchainError"] + COUNTS["accepted"]

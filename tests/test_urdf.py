@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import kinchain
-from conftest import numeric_jacobian
+from conftest import numeric_jacobian, rodrigues, rpy_matrix, transform
 from kinchain.urdf import read_urdf
 
 DATA = Path(__file__).parent / "data"
@@ -34,26 +34,6 @@ ARM_JOINTS = [
 
 
 # ---------------------------------------------------------------------- independent reference
-def rpy_matrix(rpy) -> np.ndarray:
-    r, p, y = rpy
-    Rx = np.array([[1, 0, 0], [0, np.cos(r), -np.sin(r)], [0, np.sin(r), np.cos(r)]])
-    Ry = np.array([[np.cos(p), 0, np.sin(p)], [0, 1, 0], [-np.sin(p), 0, np.cos(p)]])
-    Rz = np.array([[np.cos(y), -np.sin(y), 0], [np.sin(y), np.cos(y), 0], [0, 0, 1]])
-    return Rz @ Ry @ Rx
-
-
-def rodrigues(axis, angle: float) -> np.ndarray:
-    k = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
-    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-    return np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * K @ K
-
-
-def transform(R=None, p=(0, 0, 0)) -> np.ndarray:
-    T = np.eye(4)
-    T[:3, :3], T[:3, 3] = np.eye(3) if R is None else R, p
-    return T
-
-
 def reference_links(q: np.ndarray) -> dict[str, np.ndarray]:
     """Pose of every link of arm.urdf in the world link: origin then axis-angle motion."""
     T, poses, i = np.eye(4), {"world": np.eye(4)}, 0
