@@ -486,7 +486,8 @@ def test_random_robot_files_load_to_the_right_chain_or_raise_kinchain_errors(
     base, tool = (toml_pose(d.get(key), lu, au) for key in ("base", "tool"))
     ref = SimpleNamespace(dh=rows, convention=d["convention"], base=base, tool=tool)
     u = data.draw(hnp.arrays(float, (3, robot.dof), elements=unit(0.0, 1.0)), label="u")
-    Q = robot.lower + u * (robot.upper - robot.lower)
+    lo, hi = np.maximum(robot.lower, -np.pi), np.minimum(robot.upper, np.pi)  # limits may be inf
+    Q = lo + u * (hi - lo)
     np.testing.assert_allclose(robot.fk(Q), independent_fk(ref, Q), rtol=0, atol=1e-12)
 
 
