@@ -4,8 +4,9 @@ is in pyproject.toml.
 Compilers: gcc and clang (Linux, macOS) get ``FLAGS`` and a persistent pool of POSIX
 threads (src/kinchain/_c/parallel.c, reset in a forked child); on the build machine gcc's
 ``target_clones`` is probed (the batch kernels compiled for AVX-512, AVX2 and baseline
-x86-64, picked at load time; without it, baseline code only). MSVC (Windows) gets ``MSVC_FLAGS`` only: C11 with its atomics, no
-threads (one thread per call), no clones; chain.h guards its gcc attributes with macros.
+x86-64, picked at load time; without it, baseline code only). MSVC (Windows) gets
+``MSVC_FLAGS`` only: C11 with its atomics, no threads (one thread per call), no clones;
+chain.h guards its gcc attributes with macros.
 Results are the same everywhere: no fast-math and no FMA contraction.
 """
 
