@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import _thread
 import ast
+import signal
 import threading
 import time
 from pathlib import Path
@@ -305,7 +306,18 @@ def test_position_never_drops_out_of_success_with_an_unlimited_prismatic_joint(c
     assert near.success and true_errors(robot, near.q, tf.trans(0.0, 0.3, 7.0))[0] <= 1e-6
 
 
-def test_ctrl_c_interrupts_a_long_batch_within_half_a_second_and_leaves_no_thread_computing():
+@pytest.fixture
+def ctrl_c(monkeypatch):
+    """Python's own SIGINT handler, even where the process started with SIGINT ignored (a
+    background job), so that ``_thread.interrupt_main`` raises KeyboardInterrupt."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
+
+def test_ctrl_c_interrupts_a_long_batch_within_half_a_second_and_leaves_no_thread_computing(
+    ctrl_c,
+):
     robot = kinchain.load("panda")
     T = np.tile(robot.fk(sample_q(robot, 1000)), (200, 1, 1))  # 200,000 targets
     before = {t for t in threading.enumerate() if t.is_alive()}
@@ -313,7 +325,8 @@ def test_ctrl_c_interrupts_a_long_batch_within_half_a_second_and_leaves_no_threa
     timer = threading.Timer(0.5, lambda: (fired.append(time.monotonic()), _thread.interrupt_main()))
     timer.start()
     with pytest.raises(KeyboardInterrupt):
-        robot.ik(T, tol_position=1e-300, restarts=10)  # never converges: runs for minutes
+        # never converges: minutes of work (the timeout only ends a test that fails)
+        robot.ik(T, tol_position=1e-300, restarts=10, timeout=30.0)
     latency = time.monotonic() - fired[0]
     assert latency < 0.5, f"KeyboardInterrupt {latency:.3f} s after Ctrl-C"
     timer.join()
@@ -323,7 +336,7 @@ def test_ctrl_c_interrupts_a_long_batch_within_half_a_second_and_leaves_no_threa
     assert time.process_time() - cpu < 0.05  # no kernel thread still computing
 
 
-def test_ctrl_c_interrupts_one_target_with_many_restarts(monkeypatch):
+def test_ctrl_c_interrupts_one_target_with_many_restarts(ctrl_c, monkeypatch):
     monkeypatch.setattr(numeric, "PATIENCE", 0)  # else "no progress" ends it within ms
     robot = kinchain.load("panda")
     T = robot.fk(robot.home)
@@ -332,7 +345,7 @@ def test_ctrl_c_interrupts_one_target_with_many_restarts(monkeypatch):
     timer.start()
     t = time.monotonic()
     with pytest.raises(KeyboardInterrupt):
-        robot.ik(T, restarts=10**8)
+        robot.ik(T, restarts=10**8, timeout=30.0)  # the timeout only ends a failing test
     assert time.monotonic() - t < 0.3 + 0.5
     timer.join()
 
