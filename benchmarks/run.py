@@ -216,37 +216,48 @@ def bench_robot(
             notes.append(f"{name}: IK {o.solver}: mean per target: {extra}")
 
 
-SINGLE_K = 400  # targets of the single-call rows
+SINGLE_K = 2000  # targets of the single-call rows (the issue measured 400; more is steadier)
 
 
 def single_rows(name: str, robot, tg: ikp.Targets, rtb: ikp.Outcome | None, table: Table) -> None:
-    """One ``robot.ik(T)`` per target against the same targets in a one-thread batch (the
-    kernel's own time): the single-call budget is 1.5x that plus 3 us; and against RTB."""
+    """One ``robot.ik(T)`` per target against its own solve inside a one-thread batch: the
+    batch gives the kernel's time per iteration, so a target's own solve is its iterations
+    (in the single call) times that. The budget is 1.5x the mean own solve plus 3 us."""
     from kinchain import _backend
 
     k = min(SINGLE_K, len(tg.T))
     sub = ikp.Targets(tg.Q[:k], tg.T[:k])
+    seed = ikp.RESTART_SEEDS["kinchain"]
     nt = _backend.threads()
     _backend.set_threads(1)
     try:
         log(f"{name}: IK, {k} targets: one-thread batch, then single calls")
-        batch = ikp.kinchain_batch(robot, sub, 5)
+        robot.ik(sub.T, seed=seed)  # warm-up
+        walls, its = [], 0
+        for _ in range(5):
+            t0 = time.perf_counter()
+            res = robot.ik(sub.T, seed=seed)
+            walls.append(time.perf_counter() - t0)
+            its = int(np.sum(res.iterations))
+        per_iteration = float(np.median(walls)) / max(its, 1)
         single = ikp.kinchain_loop(robot, sub)
+        iterations = np.array([robot.ik(T, seed=seed).iterations for T in sub.T])
     finally:
         _backend.set_threads(nt)
     t = single.times
     assert t is not None
+    own = float(np.mean(iterations)) * per_iteration
     p50, p99 = np.percentile(t, [50, 99])
-    budget = 1.5 * batch.mean + 3e-6
+    budget = 1.5 * own + 3e-6
     cells = {
         "kinchain": f"mean {tm.fmt_time(single.mean)}, p50 {tm.fmt_time(p50)}, p99 "
-        f"{tm.fmt_time(p99)}; one-thread batch {tm.fmt_time(batch.mean)}/target; "
-        f"{100 * single.success:.1f}% ok, {single.lies} lies"
+        f"{tm.fmt_time(p99)}; own solve {tm.fmt_time(own)} (one-thread batch: "
+        f"{tm.fmt_time(per_iteration)}/iteration); {100 * single.success:.1f}% ok, "
+        f"{single.lies} lies"
     }
     vs = (
-        f"single = {single.mean / batch.mean:.2f}x the batch's solve "
-        f"(budget 1.5x + 3 us = {tm.fmt_time(budget)}: "
-        f"{'met' if single.mean <= budget else 'NOT met'})"
+        f"single = own solve + {tm.fmt_time(single.mean - own)} (budget 1.5x + 3 us = "
+        f"{tm.fmt_time(budget)}: {'met' if single.mean <= budget else 'NOT met'})"
     )
     if rtb is not None and rtb.times is not None:
         r = rtb.times[:k]

@@ -73,7 +73,7 @@ class Options:
             return _defaults(cls)  # type: ignore[arg-type]
         key: tuple | None
         try:  # a control loop passes the same options every call: check them once
-            key = (cls, dof, tuple(sorted((k, type(v), v) for k, v in given.items())))
+            key = (cls, dof, *given.items(), *map(type, given.values()))
             hit = _PARSED.get(key)
         except TypeError:  # an unhashable value (an array): not cached
             key = hit = None
