@@ -14,6 +14,7 @@ from ._backend import MAX_JOINT_DIMS, rigid_defects
 from .errors import InputError
 
 NUMERIC_KINDS = "fiub"  # float, signed and unsigned int, bool: converted to float64 exactly
+RIGID_TOL = 1e-6  # of a transform: max |R^T R - I| and max |last row - [0 0 0 1]|
 INT_MAX = 2**62  # bound of integer options (seeds, budgets): they must fit the int64 kernels
 
 
@@ -86,7 +87,7 @@ def joints(q: ArrayLike, dof: int, what: str = "q", finite: bool = True) -> np.n
     return np.ascontiguousarray(arr)
 
 
-def transforms(T: ArrayLike, what: str = "T", tol: float = 1e-6) -> np.ndarray:
+def transforms(T: ArrayLike, what: str = "T", tol: float = RIGID_TOL) -> np.ndarray:
     """Validate homogeneous transforms ``(..., 4, 4)``: rigid rotation and last row [0 0 0 1].
 
     The rotation block must satisfy max |R^T R - I| <= tol and det R > 0, the last row must
@@ -121,7 +122,7 @@ def transforms(T: ArrayLike, what: str = "T", tol: float = 1e-6) -> np.ndarray:
     return out
 
 
-def transform(T: ArrayLike, what: str, tol: float = 1e-6) -> np.ndarray:
+def transform(T: ArrayLike, what: str, tol: float = RIGID_TOL) -> np.ndarray:
     """Validate one homogeneous transform of shape exactly ``(4, 4)`` (see :func:`transforms`)."""
     arr = as_float_array(T, what)
     if arr.shape != (4, 4):

@@ -345,16 +345,15 @@ def _check_joints(robot: str, joints: Sequence[Joint]) -> None:
             V.real(j.lower, f"{who}: lower", finite=False)
             V.real(j.upper, f"{who}: upper", finite=False)
     Ms = np.array([(j.pre, j.post) for j in joints], dtype=np.float64).reshape(-1, 4, 4)
-    defects = C.rigid_defects(Ms, RIGID_TOL)  # None: all rigid (NaN and inf are not)
+    defects = C.rigid_defects(Ms, V.RIGID_TOL)  # None: all rigid (NaN and inf are not)
     if defects is not None:
-        rigid = (defects[:, 0] <= RIGID_TOL) & (defects[:, 1] > 0) & (defects[:, 2] <= RIGID_TOL)
+        rigid = (
+            (defects[:, 0] <= V.RIGID_TOL) & (defects[:, 1] > 0) & (defects[:, 2] <= V.RIGID_TOL)
+        )
         k = int(np.argmin(rigid))
         what = f"{_who(robot, k // 2, joints[k // 2])}: {('pre', 'post')[k % 2]}"
-        V.transform(Ms[k], what, RIGID_TOL)  # raises the full message
+        V.transform(Ms[k], what, V.RIGID_TOL)  # raises the full message
         raise AssertionError("rigid_defects and transform disagree")
-
-
-RIGID_TOL = 1e-6  # the tolerance of V.transform, which base and tool pass
 
 
 def _who(robot: str, i: int, j: Joint) -> str:

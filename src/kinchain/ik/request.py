@@ -23,7 +23,6 @@ if TYPE_CHECKING:
     from .registry import Solver
 
 MAX_MAGNITUDE = 1e100  # target coordinates (m) and weights: r.r / 2 stays far from overflow
-RIGID_TOL = 1e-6  # of a target's rotation block and last row (as kinchain.transforms)
 
 
 def _constant(rows: list[float]) -> np.ndarray:
@@ -60,7 +59,7 @@ def make(chain: Chain, solver: Solver, target: Any, q0: Any, given: dict[str, An
     options = solver.options.parse(given, chain.dof, ("weights",) if solver.weights else ())
     timeout = getattr(options, "timeout", None)
     deadline = 0.0 if timeout is None else time.monotonic() + timeout
-    poses = B.ik_targets(target, RIGID_TOL, MAX_MAGNITUDE)  # None: not simply good poses
+    poses = B.ik_targets(target, V.RIGID_TOL, MAX_MAGNITUDE)  # None: not simply good poses
     if poses is not None:
         batch, position_only = target.shape[:-2], False
     else:
@@ -105,7 +104,7 @@ def _targets(target: Any) -> tuple[np.ndarray, tuple[int, ...], bool]:
             f"must not overflow float64), got {positions[i]:g} at index {i}"
         )
     if not position_only:
-        return V.transforms(arr, "target", RIGID_TOL).reshape(-1, 4, 4), batch, False
+        return V.transforms(arr, "target", V.RIGID_TOL).reshape(-1, 4, 4), batch, False
     poses = np.zeros(batch + (4, 4))
     poses[..., 0, 0] = poses[..., 1, 1] = poses[..., 2, 2] = poses[..., 3, 3] = 1.0
     poses[..., :3, 3] = arr
