@@ -105,7 +105,7 @@ def test_the_constants_shared_by_python_and_c_agree():
     assert ref.NJ == B.NJ == kinchain.chain.NJ
     assert len(MESSAGES) == B.IK_N_STATUS and len(set(MESSAGES)) == B.IK_N_STATUS
     codes = [getattr(B, k) for k in dir(B) if k.startswith("IK_") and k[3:] not in
-             ("DLS", "PINV", "TRANSPOSE", "N_OPTS", "N_STATUS")]  # fmt: skip
+             ("DLS", "PINV", "TRANSPOSE", "N_OPTS", "N_STATUS", "MAX_BUDGET")]  # fmt: skip
     assert sorted(codes) == list(range(B.IK_N_STATUS))
     for solver in registry.solvers():
         opts = solver.options()

@@ -61,6 +61,7 @@ IK_DLS: int = _C.IK_DLS
 IK_PINV: int = _C.IK_PINV
 IK_TRANSPOSE: int = _C.IK_TRANSPOSE
 IK_N_OPTS: int = _C.IK_N_OPTS
+IK_MAX_BUDGET: int = _C.IK_MAX_BUDGET  # iterations per attempt, attempts per target
 IK_N_STATUS: int = _C.IK_N_STATUS
 IK_CONVERGED: int = _C.IK_CONVERGED
 IK_BUDGET: int = _C.IK_BUDGET

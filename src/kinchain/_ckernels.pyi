@@ -51,6 +51,7 @@ IK_DLS: int
 IK_PINV: int
 IK_TRANSPOSE: int
 IK_N_OPTS: int
+IK_MAX_BUDGET: int
 IK_N_STATUS: int
 IK_CONVERGED: int
 IK_BUDGET: int

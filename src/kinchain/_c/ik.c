@@ -675,7 +675,7 @@ fail:
 }
 
 /* The IK constants as module attributes: IK_<METHOD>, IK_STATUS_<NAME>, IK_N_STATUS,
- * IK_N_OPTS. 0, or -1 with a Python error. */
+ * IK_N_OPTS, IK_MAX_BUDGET. 0, or -1 with a Python error. */
 int ik_constants(PyObject *m)
 {
     static const struct {
@@ -693,7 +693,8 @@ int ik_constants(PyObject *m)
              {"IK_NOT_ATTEMPTED", NOT_ATTEMPTED},
              {"IK_NO_PROGRESS", NO_PROGRESS},
              {"IK_N_STATUS", N_STATUS},
-             {"IK_N_OPTS", N_OPTS}};
+             {"IK_N_OPTS", N_OPTS},
+             {"IK_MAX_BUDGET", (int)MAX_BUDGET}};
     for (size_t i = 0; i < sizeof c / sizeof c[0]; i++)
         if (PyModule_AddIntConstant(m, c[i].name, c[i].value)) return -1;
     return 0;

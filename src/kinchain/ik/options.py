@@ -14,6 +14,7 @@ from typing import Any, TypeVar
 
 import numpy as np
 
+from .. import _backend as B
 from .. import _validate as V
 from ..errors import InputError
 
@@ -35,7 +36,8 @@ def optional_positive(name: str) -> Check:
 
 
 def count(name: str, lo: int) -> Check:
-    return lambda v, dof: V.integer(v, name, lo, 10**9)
+    """An integer in [lo, the kernel's budget bound]."""
+    return lambda v, dof: V.integer(v, name, lo, B.IK_MAX_BUDGET)
 
 
 def seed(v: Any, dof: int) -> int:
