@@ -6,6 +6,8 @@ Public surface::
     T = robot.fk(q)                         # (..., 4, 4)
     Ts = robot.frames(q)                    # (..., dof + 1, 4, 4)
     J = robot.jacobian(q)                   # (..., 6, dof), rows [v; omega], base frame
+    tree = kinchain.load_tree("quadruped")  # several chains from one base: a Tree
+    feet = tree.fk(q12, base=T_world_body)  # (..., n_tips, 4, 4)
 
 SI units (m, rad) throughout; quaternions are (w, x, y, z).
 """
@@ -24,7 +26,11 @@ from .errors import RobotFileError as RobotFileError
 from .errors import UnknownRobotError as UnknownRobotError
 from .errors import UnreachableError as UnreachableError
 from .loading import builtin_names as builtin_names
+from .loading import builtin_tree_names as builtin_tree_names
 from .loading import load as load
+from .loading import load_tree as load_tree
 from .robot import Robot as Robot
+from .tree import Tree as Tree
+from .tree_ik import TreeIKResult as TreeIKResult
 
 __version__ = "0.1.0"

@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from .errors import InputError, UnknownRobotError
 from .robot import Robot
+
+if TYPE_CHECKING:
+    from .tree import Tree
 
 
 def builtin_names() -> list[str]:
@@ -55,4 +59,47 @@ def load(name_or_path: str | Path, **parameters: Any) -> Robot:
     raise UnknownRobotError(
         f"unknown robot {key!r}: not a file, and not a built-in robot; built-ins are "
         f"{', '.join(builtin_names())}"
+    )
+
+
+def builtin_tree_names() -> list[str]:
+    """Names of the trees shipped with kinchain (``kinchain/trees/*.toml``)."""
+    folder = resources.files("kinchain") / "trees"
+    return sorted(p.name[: -len(".toml")] for p in folder.iterdir() if p.name.endswith(".toml"))
+
+
+def load_tree(
+    name_or_path: str | Path, *, base_link: str | None = None, tips: Sequence[str] | None = None
+) -> Tree:
+    """Return a :class:`kinchain.Tree`: a built-in tree name (``"quadruped"``), a tree file
+    (``.toml``, docs/robot-files.md) or a URDF file (``.urdf``).
+
+    ``tips`` (link names) chooses the chains and their order; by default every tip of a tree
+    file, and every leaf link of a URDF reached through at least one moving joint.
+    ``base_link`` (URDF only) is the link the chains start from, the root by default.
+    """
+    key = str(name_or_path)
+    path = Path(key)
+    try:
+        exists = path.is_file()
+    except OSError:  # e.g. a name too long for a path
+        exists = False
+    if path.suffix.lower() == ".urdf" and exists:
+        from .urdf import read_urdf_tree
+
+        return read_urdf_tree(path, base_link, tips)
+    if key in builtin_tree_names() or (path.suffix.lower() == ".toml" and exists):
+        from . import tree_file
+
+        if key in builtin_tree_names():
+            path = Path(str(resources.files("kinchain") / "trees" / f"{key}.toml"))
+        if base_link is not None:
+            raise InputError(
+                f"{key}: base_link chooses the base of a URDF tree; a tree file has one base"
+            )
+        tree = tree_file.read(path)
+        return tree if tips is None else tree.select(tips)
+    raise UnknownRobotError(
+        f"unknown tree {key!r}: not a .toml or .urdf file, and not a built-in tree; built-in "
+        f"trees are {', '.join(builtin_tree_names())} (serial robots: kinchain.load)"
     )

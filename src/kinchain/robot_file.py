@@ -318,8 +318,14 @@ def _default_home(lo: float, hi: float) -> float:
 def read(path: str | Path, **overrides: float) -> Robot:
     """Read a TOML robot file; ``overrides`` replace ``[parameters]`` values (SI units)."""
     p = Path(path)
+    return _Reader(str(p), read_text(p), overrides).robot()
+
+
+def read_text(p: Path) -> str:
+    """The text of a UTF-8 robot file (a byte-order mark is allowed); a RobotFileError
+    naming the file otherwise."""
     try:
-        text = p.read_text(encoding="utf-8-sig")  # a byte-order mark is not an error
+        return p.read_text(encoding="utf-8-sig")  # a byte-order mark is not an error
     except OSError as exc:
         raise RobotFileError(f"{p}: cannot read robot file: {exc.strerror}") from None
     except UnicodeDecodeError as exc:
@@ -328,4 +334,3 @@ def read(path: str | Path, **overrides: float) -> Robot:
             f"{p}, line {line}: not a UTF-8 text file (byte 0x{exc.object[exc.start]:02x} at "
             f"offset {exc.start}); robot files are UTF-8 TOML"
         ) from None
-    return _Reader(str(p), text, overrides).robot()

@@ -19,8 +19,10 @@ from __future__ import annotations
 import math
 import re
 import xml.etree.ElementTree as ET
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 from xml.parsers import expat
 
 import numpy as np
@@ -29,6 +31,9 @@ from .chain import REACH_RULE, Joint, JointKind, beyond_reach
 from .errors import InputError, RobotFileError
 from .robot import Robot
 from .rotations import matrix_from_rpy
+
+if TYPE_CHECKING:
+    from .tree import Tree
 
 MOVING = ("revolute", "continuous", "prismatic")
 UNSUPPORTED = ("floating", "planar")
@@ -174,32 +179,43 @@ class _Reader:
             reaches_root.update(walk)
             reaches_root.add(link)
 
-    def _known(self) -> str:
-        return ", ".join(sorted(self.links))
+    def leaves(self, link: str) -> list[str]:
+        """The leaf links below ``link`` (itself if it has no child), depth first in the
+        order of the file."""
+        leaves, stack = [], [link]
+        while stack:
+            link = stack.pop()
+            below = self.children[link]
+            if not below:
+                leaves.append(link)
+            stack.extend(j.child for j in reversed(below))
+        return leaves
 
-    def chain(self, base: str | None, tip: str | None) -> tuple[str, str, list[_UJoint]]:
+    def base(self, base: str | None) -> str:
+        """``base`` checked to be a link, or the root link when None."""
         if base is None:
             roots = sorted(n for n in self.links if n not in self.parent_of)
             if len(roots) != 1:
                 raise RobotFileError(
                     f"{self.path}: the tree has several root links {roots}; pass base_link"
                 )
-            base = roots[0]
-        elif base not in self.links:
+            return roots[0]
+        if base not in self.links:
             raise RobotFileError(
                 f"{self.path}: base_link {base!r} is not a link of the URDF; links: {self._known()}"
             )
+        return base
+
+    def _known(self) -> str:
+        return ", ".join(sorted(self.links))
+
+    def chain(self, base: str | None, tip: str | None) -> tuple[str, str, list[_UJoint]]:
+        base = self.base(base)
         if tip is None:
             fork = base  # the first link below base with more than one child
             while len(self.children[fork]) == 1:
                 fork = self.children[fork][0].child
-            leaves, stack = [], [fork]
-            while stack:
-                link = stack.pop()
-                below = self.children[link]
-                if not below:
-                    leaves.append(link)
-                stack.extend(j.child for j in below)
+            leaves = self.leaves(fork)
             if len(leaves) != 1:
                 raise RobotFileError(
                     f"{self.path}: the tree branches at link {fork!r} into the leaf links "
@@ -297,8 +313,16 @@ def read_urdf(path: str | Path, base_link: str | None = None, tip_link: str | No
     the unique leaf below it; FK and Jacobians are expressed in the ``base_link`` frame.
     Joints off the chain are not compiled (they may be of any type, mimic included).
     """
+    reader = open_urdf(path, base_link=base_link, tip_link=tip_link)
+    base, tip, path_joints = reader.chain(base_link, tip_link)
+    return compile_chain(reader, base, tip, path_joints)
+
+
+def open_urdf(path: str | Path, **links: str | None) -> _Reader:
+    """The parsed tree of a URDF file (links and joints checked), the link names ``links``
+    (``base_link=...``) checked to be str or None."""
     p = Path(path)
-    for arg, value in (("base_link", base_link), ("tip_link", tip_link)):
+    for arg, value in links.items():
         if value is not None and not isinstance(value, str):
             raise InputError(f"{p}: {arg} must be a link name (str), got {value!r}")
     try:
@@ -307,7 +331,12 @@ def read_urdf(path: str | Path, base_link: str | None = None, tip_link: str | No
         raise RobotFileError(f"{p}: cannot read URDF file: {exc.strerror}") from None
     reader = _Reader(str(p), data)
     reader.tree()
-    base, tip, path_joints = reader.chain(base_link, tip_link)
+    return reader
+
+
+def compile_chain(reader: _Reader, base: str, tip: str, path_joints: list[_UJoint]) -> Robot:
+    """The :class:`Robot` of the joints ``path_joints`` from ``base`` to ``tip`` (as
+    :meth:`_Reader.chain` returns them)."""
     reader.check_reach(path_joints)
     B = np.eye(4)
     joints: list[Joint] = []
@@ -324,11 +353,63 @@ def read_urdf(path: str | Path, base_link: str | None = None, tip_link: str | No
     # is base_link, and with_base() replaces only what the user put there
     joints[0] = replace(joints[0], pre=B @ joints[0].pre)
     return Robot(
-        reader.root.get("name", p.stem),
+        reader.root.get("name", Path(reader.path).stem),
         tuple(joints),
         np.eye(4),
         np.eye(4),
         description=f"URDF chain {base} -> {tip}",
-        source=str(p),
+        source=reader.path,
         convention="urdf",
     )
+
+
+def read_urdf_tree(
+    path: str | Path, base_link: str | None = None, tips: Sequence[str] | None = None
+) -> Tree:
+    """Read the chains ``base_link -> tip`` of a URDF file, for every tip, as a :class:`Tree`.
+
+    ``base_link`` defaults to the root link; ``tips`` to every leaf link below it reached
+    through at least one moving joint, in the order of the file. Each chain is compiled as
+    :func:`read_urdf` compiles one; frame i of a chain is named after its URDF link (the
+    parent link of moving joint i + 1, the tip for the last).
+    """
+    from .tree import Tree
+
+    reader = open_urdf(path, base_link=base_link)
+    base = reader.base(base_link)
+    if tips is None:
+        chosen = [t for t in reader.leaves(base) if _moves(reader, base, t)]
+        if not chosen:
+            raise RobotFileError(f"{reader.path}: no moving joint below base_link {base!r}")
+    elif isinstance(tips, str) or not all(isinstance(t, str) for t in tips):
+        raise InputError(f"{reader.path}: tips must be a list of link names, got {tips!r}")
+    else:
+        chosen = list(tips)
+        if not chosen or len(set(chosen)) != len(chosen):
+            raise InputError(f"{reader.path}: tips must be distinct link names, got {chosen}")
+    robots, names = [], []
+    for tip in chosen:
+        _, _, joints = reader.chain(base, tip)
+        robots.append(compile_chain(reader, base, tip, joints))
+        moving = [j for j in joints if j.kind != "fixed"]
+        names.append(tuple(j.parent for j in moving[1:]) + (tip,))
+    return Tree(
+        reader.root.get("name", Path(reader.path).stem),
+        base,
+        tuple(chosen),
+        tuple(robots),
+        tuple(names),
+        description=f"URDF tree {base} -> {', '.join(chosen)}",
+        source=reader.path,
+    )
+
+
+def _moves(reader: _Reader, base: str, tip: str) -> bool:
+    """Whether a moving joint lies between ``base`` and its descendant ``tip``."""
+    link = tip
+    while link != base:
+        j = reader.parent_of[link]
+        if j.kind != "fixed":
+            return True
+        link = j.parent
+    return False

@@ -1,0 +1,142 @@
+"""Inverse kinematics of a :class:`kinchain.tree.Tree`: every tip by its own chain's IK.
+
+The targets are checked here once for their shape (one per tip) and moved from the world
+into the base frame when a floating base is given; each tip's :meth:`kinchain.Robot.ik`
+then checks and solves its slice, batched over all configurations. Tips whose chains share
+no joint are independent problems, which is what this solves; a stacked solve of chains
+that share joints (a torso under two arms) is not supported yet.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from . import _validate as V
+from .errors import InputError
+from .ik.result import IKResult
+
+if TYPE_CHECKING:
+    from .tree import Tree
+
+
+@dataclass(frozen=True)
+class TreeIKResult:
+    """The joint values of a tree's IK and, per tip, how its chain's solve went.
+
+    For targets of batch shape ``(...)``: ``q`` ``(..., dof)`` (each tip's answer in its
+    columns, always within the limits), ``success`` ``(...)`` (every tip reached; a bool
+    for one configuration), ``tip_success``, ``position_error`` (m), ``rotation_error``
+    (rad, full angle) and ``status`` ``(..., n_tips)`` in the order of ``tips``, and
+    ``per_tip``: each tip's :class:`kinchain.ik.result.IKResult` (its ``solutions`` hold
+    every closed-form branch with ``method="analytic"``).
+    """
+
+    q: np.ndarray
+    success: np.ndarray | bool
+    tip_success: np.ndarray
+    position_error: np.ndarray
+    rotation_error: np.ndarray
+    status: np.ndarray
+    tips: tuple[str, ...]
+    per_tip: tuple[IKResult, ...]
+
+    @property
+    def message(self) -> np.ndarray:
+        """Why each tip's solve stopped ``(..., n_tips)``, e.g. "converged"."""
+        return np.stack([np.asarray(r.message, dtype=object) for r in self.per_tip], axis=-1)
+
+    @property
+    def solutions(self) -> tuple[np.ndarray | None, ...]:
+        """Every closed-form branch per tip, ``(..., B, chain dof)`` each (``None`` for a
+        numerical method)."""
+        return tuple(r.solutions for r in self.per_tip)
+
+    @property
+    def success_rate(self) -> float:
+        """Fraction of configurations whose tips all reached their targets."""
+        return float(np.mean(self.success))
+
+    def __repr__(self) -> str:
+        if np.ndim(self.success) == 0:
+            hits = ", ".join(f"{t}: {bool(s)}" for t, s in zip(self.tips, self.tip_success))
+            return f"TreeIKResult(success={bool(self.success)}, {hits})"
+        return f"TreeIKResult(batch {np.shape(self.success)}, success rate {self.success_rate:.4f})"
+
+
+def shared_joints(tree: Tree) -> tuple[str, str, list[str]] | None:
+    """The first two tips whose chains share joints, and those joints; None if none do."""
+    for a in range(len(tree.tips)):
+        for b in range(a + 1, len(tree.tips)):
+            common = np.intersect1d(tree.columns[a], tree.columns[b])
+            if common.size:
+                return tree.tips[a], tree.tips[b], [tree.joint_names[i] for i in common]
+    return None
+
+
+def solve(
+    tree: Tree, targets: Any, q0: Any, method: str, base: Any, options: dict[str, Any]
+) -> TreeIKResult:
+    """:meth:`kinchain.tree.Tree.ik`."""
+    from .tree import world_base
+
+    shared = shared_joints(tree)
+    if shared is not None:
+        a, b, names = shared
+        raise InputError(
+            f"tips {a!r} and {b!r} of tree {tree.name!r} share the joints {names}: a stacked "
+            "IK of chains that share joints is not supported yet; load the tree with tips "
+            "whose chains share no joint (load_tree(..., tips=[...]))"
+        )
+    n = len(tree.tips)
+    arr = V.as_float_array(targets, "targets")
+    if arr.ndim >= 3 and arr.shape[-3:] == (n, 4, 4):
+        batch, poses = arr.shape[:-3], True
+    elif arr.ndim >= 2 and arr.shape[-2:] == (n, 3):
+        batch, poses = arr.shape[:-2], False
+    else:
+        raise InputError(
+            f"targets must be poses (..., {n}, 4, 4) or positions (..., {n}, 3), one per tip "
+            f"{list(tree.tips)}, got shape {arr.shape}"
+        )
+    if base is not None:
+        B, batch = world_base(base, batch)
+        Binv = _inverse(B)[..., None, :, :]  # T_base_world
+        if poses:
+            arr = np.matmul(Binv, arr)
+        else:
+            arr = np.einsum("...ij,...j->...i", Binv[..., :3, :3], arr) + Binv[..., :3, 3]
+            arr = np.broadcast_to(arr, batch + (n, 3))
+    Q0 = None if q0 is None else V.joints(q0, tree.dof, "q0")
+    results = []
+    for k, (robot, cols) in enumerate(zip(tree.robots, tree.columns)):
+        t = np.ascontiguousarray(arr[..., k, :, :] if poses else arr[..., k, :])
+        start = None if Q0 is None else np.take(Q0, cols, axis=-1)
+        results.append(robot.ik(t, start, method=method, **options))
+    q = np.empty(np.shape(results[0].q)[:-1] + (tree.dof,))
+    for r, cols in zip(results, tree.columns):
+        q[..., cols] = r.q
+    tip_success = np.stack([np.asarray(r.success) for r in results], axis=-1)
+    success = np.all(tip_success, axis=-1)
+    return TreeIKResult(
+        q,
+        bool(success) if success.ndim == 0 else success,
+        tip_success,
+        np.stack([np.asarray(r.position_error, dtype=float) for r in results], axis=-1),
+        np.stack([np.asarray(r.rotation_error, dtype=float) for r in results], axis=-1),
+        np.stack([np.asarray(r.status) for r in results], axis=-1),
+        tree.tips,
+        tuple(results),
+    )
+
+
+def _inverse(T: np.ndarray) -> np.ndarray:
+    """Inverse of rigid transforms ``(..., 4, 4)``: ``[R^T, -R^T p; 0, 1]``."""
+    out = np.zeros_like(T)
+    Rt = np.swapaxes(T[..., :3, :3], -1, -2)
+    out[..., :3, :3] = Rt
+    out[..., :3, 3] = -np.einsum("...ij,...j->...i", Rt, T[..., :3, 3])
+    out[..., 3, 3] = 1.0
+    return out
