@@ -361,24 +361,29 @@ PIN_CASES = [
 ]
 
 
-def pinocchio_pose_and_jacobian(pin, model, data, robot, q, base, tip):
-    """T_base_tip and its [v; omega] Jacobian in the base frame, from Pinocchio."""
+def pinocchio_poses_and_jacobians(pin, model, data, joint_names, q, base, tips):
+    """T_base_tip (len(tips), 4, 4) of every tip and its [v; omega] Jacobian in the base
+    frame (len(tips), 6, len(joint_names)), columns in the order of joint_names, from
+    Pinocchio."""
     qp = pin.neutral(model)
     cols = []
-    for name, value in zip(robot.joint_names, q, strict=True):
+    for name, value in zip(joint_names, q, strict=True):
         jm = model.joints[model.getJointId(name)]
         if jm.nq == 2:  # continuous joint: (cos, sin)
             qp[jm.idx_q : jm.idx_q + 2] = np.cos(value), np.sin(value)
         else:
             qp[jm.idx_q] = value
         cols.append(jm.idx_v)
-    fb, ft = model.getFrameId(base, pin.BODY), model.getFrameId(tip, pin.BODY)
     pin.framesForwardKinematics(model, data, qp)
-    Tb = data.oMf[fb].homogeneous
-    J = pin.computeFrameJacobian(model, data, qp, ft, pin.LOCAL_WORLD_ALIGNED)[:, cols]
+    Tb = data.oMf[model.getFrameId(base, pin.BODY)].homogeneous
     Rb = Tb[:3, :3]
-    T = np.linalg.inv(Tb) @ data.oMf[ft].homogeneous
-    return T, np.vstack([Rb.T @ J[:3], Rb.T @ J[3:]])
+    Ts, Js = [], []
+    for tip in tips:
+        ft = model.getFrameId(tip, pin.BODY)
+        J = pin.computeFrameJacobian(model, data, qp, ft, pin.LOCAL_WORLD_ALIGNED)[:, cols]
+        Ts.append(np.linalg.inv(Tb) @ data.oMf[ft].homogeneous)
+        Js.append(np.vstack([Rb.T @ J[:3], Rb.T @ J[3:]]))
+    return np.array(Ts), np.array(Js)
 
 
 @pytest.mark.parametrize("case", PIN_CASES, ids=lambda c: f"{Path(c[0]).stem}-{c[2]}")
@@ -395,7 +400,8 @@ def test_fk_and_jacobian_match_pinocchio(case):
     Q = np.where(np.isinf(robot.upper), rng.uniform(-np.pi, np.pi, Q.shape), Q)
     fk_err = jac_err = 0.0
     for q in Q:
-        T, J = pinocchio_pose_and_jacobian(pin, model, data, robot, q, base, tip)
+        Ts, Js = pinocchio_poses_and_jacobians(pin, model, data, robot.joint_names, q, base, [tip])
+        T, J = Ts[0], Js[0]
         fk_err = max(fk_err, np.abs(robot.fk(q) - T).max())
         jac_err = max(jac_err, np.abs(robot.jacobian(q) - J).max())
     assert fk_err < 1e-10 and jac_err < 1e-10, (fk_err, jac_err)

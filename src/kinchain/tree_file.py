@@ -40,9 +40,9 @@ class _TreeFileReader(_Reader):
 
     def tree(self) -> Tree:
         d = self.data
-        self.check_keys(d, TOP_KEYS, "", 0)
         if "joints" in d:
             raise self.fail("", 0, None, "has [[joints]]: a serial robot file; use kinchain.load")
+        self.check_keys(d, TOP_KEYS, "", 0)
         units = d.get("units", DEFAULT_UNITS)
         if not isinstance(units, dict):
             raise self.fail("", 0, "units", "must be a table with keys 'length' and 'angle'")
@@ -51,7 +51,9 @@ class _TreeFileReader(_Reader):
         text = {"name": Path(self.path).stem, "description": "", "source": "", "base": "base"}
         for key in text:
             text[key] = d.get(key, text[key])
-            if not isinstance(text[key], str) or not text[key].strip():
+            if not isinstance(text[key], str) or (
+                key in ("name", "base") and not text[key].strip()
+            ):
                 raise self.fail("", 0, key, f"must be a non-empty string, got {text[key]!r}")
         chains = d.get("chains")
         if not isinstance(chains, list) or not chains:
