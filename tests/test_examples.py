@@ -4,8 +4,8 @@ Each example runs in a fresh interpreter (``sys.executable``) with the working d
 ``KINCHAIN_OUT`` set to a temporary directory and this checkout's ``src`` first on
 ``PYTHONPATH``. The convention checked here: ``examples/NAME.py`` exits with code 0 and writes
 at least ``NAME.png`` (a valid, non-empty PNG) into ``KINCHAIN_OUT``, and nothing else than
-PNG files. A new example is picked up by the glob; examples that write more pictures list
-them in EXTRA_PNGS.
+PNG files (and the animations listed in GIFS, written when pillow is installed). A new
+example is picked up by the glob; examples that write more pictures list them in EXTRA_PNGS.
 """
 
 from __future__ import annotations
@@ -20,6 +20,8 @@ import pytest
 REPO = Path(__file__).resolve().parents[1]
 EXAMPLES = sorted((REPO / "examples").glob("*.py"))
 EXTRA_PNGS: dict[str, list[str]] = {}  # example stem -> further PNG names it must write
+GIFS = {"quadruped_trot": "quadruped_trot.gif"}  # example stem -> the animation it may write
+GIF_SIGNATURE = b"GIF89a"
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 TIMEOUT = 300  # seconds, for the slowest example on a loaded machine
 
@@ -50,5 +52,8 @@ def test_example_runs_and_writes_its_png(script: Path, tmp_path: Path):
         assert png.is_file(), f"{script.name} did not write {name}; stdout:\n{proc.stdout}"
         assert png.read_bytes()[:8] == PNG_SIGNATURE, f"{name} is not a PNG file"
         assert png.stat().st_size > 10_000, f"{name} is suspiciously small"
-    others = sorted(p.name for p in tmp_path.iterdir() if p.suffix != ".png")
+    gif = tmp_path / GIFS.get(script.stem, "none.gif")
+    if gif.exists():
+        assert gif.read_bytes()[:6] == GIF_SIGNATURE, f"{gif.name} is not a GIF file"
+    others = sorted(p.name for p in tmp_path.iterdir() if p.suffix != ".png" and p != gif)
     assert not others, f"{script.name} left files other than pictures: {others}"
