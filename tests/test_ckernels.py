@@ -242,3 +242,20 @@ def test_number_arguments_are_checked_one_at_a_time():
 def test_kernel_arguments_are_checked_by_one_helper(call, match):
     with pytest.raises((TypeError, ValueError), match=match):
         call()
+
+
+@pytest.mark.parametrize("n", [1, 7, 5000])  # one, a partial SIMD block, the parallel path
+def test_fk_writes_into_a_given_array_and_refuses_a_wrong_one(n):
+    robot = kinchain.load("panda")
+    Q = random_q(robot, n, 3)
+    buf = np.full((2, n, 4, 4), np.nan)
+    assert C.fk(robot._params, Q, buf[1]) is not None
+    assert np.array_equal(buf[1], C.fk(robot._params, Q)) and np.isnan(buf[0]).all()
+    for bad in (np.empty((n, 4, 3)), np.empty((n + 1, 4, 4)), np.empty((n, 8, 4))[:, ::2],
+                np.empty((n, 4, 4), dtype=np.float32), np.empty((4, 4))):  # fmt: skip
+        with pytest.raises(ValueError, match="out must be a writeable C-contiguous float64"):
+            C.fk(robot._params, Q, bad)
+    frozen = np.empty((n, 4, 4))
+    frozen.setflags(write=False)
+    with pytest.raises(ValueError, match="out must be a writeable"):
+        C.fk(robot._params, Q, frozen)

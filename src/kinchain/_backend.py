@@ -14,6 +14,8 @@ Contract (sources in ``src/kinchain/_c``, arguments positional):
   ``jacobian(params, q[, link, point (3,), local])`` -> ``(..., 6, n)``, rows [v; omega].
   ``q`` must be a finite, C-contiguous, aligned, native float64 array ``(..., n)`` with at
   most 62 dimensions; anything else returns ``None`` (the caller converts or explains).
+  ``fk(params, q, out)`` writes into ``out`` (a writeable C-contiguous float64 array of the
+  result's shape, else a ValueError) and returns it.
 - ``rigid_defects(T (N, 4, 4)[, tol])`` -> ``(N, 3)`` [max |R^T R - I|, det R, max |last row
   - e4|]; ``rotation_defects(R (N, m, m)[, tol])`` -> ``(N, 2)``; with ``tol``, ``None`` when
   every transform passes.

@@ -211,11 +211,12 @@ class Chain:
     def dof(self) -> int:
         return len(self.joints)
 
-    def fk(self, q: np.ndarray) -> np.ndarray:
-        """``T_base_ee`` ``(..., 4, 4)`` of finite C-contiguous float64 joints ``(..., n)``."""
-        out = B.fk(self.params, q)
-        assert out is not None, "Chain.fk takes finite C-contiguous float64 joints"
-        return out
+    def fk(self, q: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        """``T_base_ee`` ``(..., 4, 4)`` of finite C-contiguous float64 joints ``(..., n)``,
+        written into ``out`` when given (C-contiguous float64 of that shape)."""
+        T = B.fk(self.params, q) if out is None else B.fk(self.params, q, out)
+        assert T is not None, "Chain.fk takes finite C-contiguous float64 joints"
+        return T
 
     def frames(self, q: np.ndarray) -> np.ndarray:
         """Frames ``(..., n + 1, 4, 4)`` of finite C-contiguous float64 joints ``(..., n)``."""

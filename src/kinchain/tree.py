@@ -59,6 +59,7 @@ class Tree:
     upper: np.ndarray = field(init=False, repr=False)
     home: np.ndarray = field(init=False, repr=False)
     _frame_picks: tuple[tuple[np.ndarray, np.ndarray], ...] = field(init=False, repr=False)
+    _gathers: tuple[slice | np.ndarray, ...] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         tips, robots, names = tuple(self.tips), tuple(self.robots), tuple(self.frame_names)
@@ -102,6 +103,7 @@ class Tree:
         init(self, "columns", columns)
         init(self, "links", tuple(links))
         init(self, "_frame_picks", tuple(picks))
+        init(self, "_gathers", tuple(_as_slice(c) for c in columns))
         for key in ("lower", "upper", "home"):
             init(self, key, _readonly([getattr(j, key) for j in joints.values()]))
 
@@ -153,15 +155,23 @@ class Tree:
             )
         return arr
 
+    def _gather(self, Q: np.ndarray, k: int) -> np.ndarray:
+        """Tip k's joint values ``(..., robot.dof)``, C-contiguous, of checked ``Q``."""
+        cols = self._gathers[k]
+        return Q[..., cols].copy() if isinstance(cols, slice) else np.take(Q, cols, axis=-1)
+
     def fk(self, q: ArrayLike, base: ArrayLike | None = None) -> np.ndarray:
         """Poses of every tip ``(..., n_tips, 4, 4)`` at joint values ``q`` ``(..., dof)``,
         in the order of :attr:`tips`: ``T_base_tip``, or ``T_world_tip = base @ T_base_tip``
         when ``base`` gives the pose of the base in the world, ``(4, 4)`` or ``(..., 4, 4)``
-        (broadcast against the batch of ``q``)."""
+        (broadcast against the batch of ``q``). Without ``base`` the array is laid out tip
+        by tip in memory (each tip's kernel writes its own block; ``np.ascontiguousarray``
+        reorders it)."""
         Q = self._q(q, 3)
-        out = np.empty(Q.shape[:-1] + (len(self.tips), 4, 4))
-        for k, (robot, cols) in enumerate(zip(self.robots, self.columns)):
-            out[..., k, :, :] = robot.chain.fk(np.take(Q, cols, axis=-1))
+        tip_major = np.empty((len(self.tips),) + Q.shape[:-1] + (4, 4))  # each kernel writes
+        for k, robot in enumerate(self.robots):  # its own block: no copy
+            robot.chain.fk(self._gather(Q, k), tip_major[k])
+        out = np.moveaxis(tip_major, 0, -3)
         return out if base is None else _in_world(base, out, Q.shape[:-1])
 
     def frames(self, q: ArrayLike, base: ArrayLike | None = None) -> np.ndarray:
@@ -172,9 +182,9 @@ class Tree:
         Q = self._q(q, 3)
         out = np.empty(Q.shape[:-1] + (len(self.links), 4, 4))
         out[..., 0, :, :] = np.eye(4)
-        for robot, cols, (dst, src) in zip(self.robots, self.columns, self._frame_picks):
+        for k, (robot, (dst, src)) in enumerate(zip(self.robots, self._frame_picks)):
             if src.size:
-                out[..., dst, :, :] = robot.chain.frames(np.take(Q, cols, axis=-1))[..., src, :, :]
+                out[..., dst, :, :] = robot.chain.frames(self._gather(Q, k))[..., src, :, :]
         return out if base is None else _in_world(base, out, Q.shape[:-1])
 
     def jacobian(self, q: ArrayLike) -> np.ndarray:
@@ -184,7 +194,7 @@ class Tree:
         Q = self._q(q, 3)
         out = np.zeros(Q.shape[:-1] + (len(self.tips), 6, self.dof))
         for k, (robot, cols) in enumerate(zip(self.robots, self.columns)):
-            J = robot.jacobian(np.take(Q, cols, axis=-1))
+            J = robot.jacobian(self._gather(Q, k))
             for i, c in enumerate(cols):
                 out[..., k, :, c] = J[..., :, i]
         return out
@@ -217,6 +227,13 @@ class Tree:
         from .tree_ik import solve
 
         return solve(self, targets, q0, method, base, options)
+
+
+def _as_slice(cols: np.ndarray) -> slice | np.ndarray:
+    """``cols`` as a slice when they are consecutive (a faster gather), else themselves."""
+    if cols.size and np.array_equal(cols, np.arange(cols[0], cols[0] + cols.size)):
+        return slice(int(cols[0]), int(cols[0]) + cols.size)
+    return cols
 
 
 def _in_world(base: ArrayLike, Ts: np.ndarray, batch: tuple[int, ...]) -> np.ndarray:

@@ -107,7 +107,10 @@ static PyArrayObject *fast_joints(PyObject *obj, int n)
     return nd >= 1 && nd <= MAX_JOINT_DIMS && PyArray_DIM(a, nd - 1) == n ? a : NULL;
 }
 
-static PyObject *evaluate(Job *job, PyArrayObject *Q, const npy_intp *tail, int ntail)
+/* The kernel's result (..., tail) for joints Q (..., n): a new array, or `given` (when not
+ * NULL: a writeable C-contiguous float64 array of exactly that shape, else a ValueError). */
+static PyObject *evaluate(Job *job, PyArrayObject *Q, const npy_intp *tail, int ntail,
+                          PyObject *given)
 {
     npy_intp dims[NPY_MAXDIMS];
     int nd = PyArray_NDIM(Q) - 1;
@@ -121,8 +124,21 @@ static PyObject *evaluate(Job *job, PyArrayObject *Q, const npy_intp *tail, int 
         dims[nd + d] = tail[d];
         job->out_size *= tail[d];
     }
-    PyObject *out = PyArray_SimpleNew(nd + ntail, dims, NPY_DOUBLE);
-    if (!out) return NULL;
+    PyObject *out;
+    if (given) {
+        PyArrayObject *g = (PyArrayObject *)given;
+        int ok = is_f64(given) && PyArray_ISWRITEABLE(g) && PyArray_NDIM(g) == nd + ntail;
+        for (int d = 0; ok && d < nd + ntail; d++) ok = PyArray_DIM(g, d) == dims[d];
+        if (!ok)
+            return PyErr_Format(PyExc_ValueError,
+                                "out must be a writeable C-contiguous float64 array of the "
+                                "result's shape");
+        Py_INCREF(given);
+        out = given;
+    } else {
+        out = PyArray_SimpleNew(nd + ntail, dims, NPY_DOUBLE);
+        if (!out) return NULL;
+    }
     job->q = (const double *)PyArray_DATA(Q);
     job->out = (double *)PyArray_DATA((PyArrayObject *)out);
     int status = run(job);
@@ -138,12 +154,13 @@ PyObject *py_fk(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
 {
     Job job = {.kind = FK};
     (void)self;
-    if (nargs != 2) return PyErr_Format(PyExc_TypeError, "fk(params, q) takes 2 arguments");
+    if (nargs != 2 && nargs != 3)
+        return PyErr_Format(PyExc_TypeError, "fk(params, q[, out]) takes 2 or 3 arguments");
     if (parse_params(args[0], &job.chain)) return NULL;
     PyArrayObject *Q = fast_joints(args[1], job.chain.n);
     if (!Q) Py_RETURN_NONE;
     const npy_intp tail[2] = {4, 4};
-    return evaluate(&job, Q, tail, 2);
+    return evaluate(&job, Q, tail, 2, nargs == 3 ? args[2] : NULL);
 }
 
 PyObject *py_frames(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
@@ -155,7 +172,7 @@ PyObject *py_frames(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
     PyArrayObject *Q = fast_joints(args[1], job.chain.n);
     if (!Q) Py_RETURN_NONE;
     const npy_intp tail[3] = {job.chain.n + 1, 4, 4};
-    return evaluate(&job, Q, tail, 3);
+    return evaluate(&job, Q, tail, 3, NULL);
 }
 
 /* jacobian(params, q[, link, point, local]): defaults n (end effector), origin, base frame */
@@ -185,7 +202,7 @@ PyObject *py_jacobian(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
     PyArrayObject *Q = fast_joints(args[1], job.chain.n);
     if (!Q) Py_RETURN_NONE;
     const npy_intp tail[2] = {6, job.chain.n};
-    return evaluate(&job, Q, tail, 2);
+    return evaluate(&job, Q, tail, 2, NULL);
 }
 
 /* rotation_defects(T (N, m, m), m >= 3, C-contiguous float64): per matrix, of its top-left

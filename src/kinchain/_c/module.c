@@ -34,7 +34,8 @@ const double *f64_array(PyObject *obj, const char *what, int ndim, const npy_int
 
 static PyMethodDef methods[] = {
     {"fk", (PyCFunction)(void (*)(void))py_fk, METH_FASTCALL,
-     "fk(params, q (..., n)) -> (..., 4, 4), or None unless q is finite C-contiguous float64"},
+     "fk(params, q (..., n)[, out]) -> (..., 4, 4) (into out if given), or None unless q is "
+     "finite C-contiguous float64"},
     {"frames", (PyCFunction)(void (*)(void))py_frames, METH_FASTCALL,
      "frames(params, q (..., n)) -> (..., n + 1, 4, 4), or None (see fk)"},
     {"jacobian", (PyCFunction)(void (*)(void))py_jacobian, METH_FASTCALL,
