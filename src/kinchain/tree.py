@@ -193,10 +193,13 @@ class Tree:
         the columns of joints not on a tip's chain are zero (report eqs. (2)-(4) per chain)."""
         Q = self._q(q, 3)
         out = np.zeros(Q.shape[:-1] + (len(self.tips), 6, self.dof))
-        for k, (robot, cols) in enumerate(zip(self.robots, self.columns)):
+        for k, (robot, cols) in enumerate(zip(self.robots, self._gathers)):
             J = robot.jacobian(self._gather(Q, k))
-            for i, c in enumerate(cols):
-                out[..., k, :, c] = J[..., :, i]
+            if isinstance(cols, slice):
+                out[..., k, :, cols] = J
+            else:
+                for i, c in enumerate(cols):
+                    out[..., k, :, c] = J[..., :, i]
         return out
 
     def within_limits(self, q: ArrayLike, tol: float = 0.0) -> np.ndarray:
