@@ -171,7 +171,8 @@ class Tree:
         tip_major = np.empty((len(self.tips),) + Q.shape[:-1] + (4, 4))  # each kernel writes
         for k, robot in enumerate(self.robots):  # its own block: no copy
             robot.chain.fk(self._gather(Q, k), tip_major[k])
-        out = np.moveaxis(tip_major, 0, -3)
+        nb = Q.ndim - 1  # batch axes: move the tip axis behind them (a view)
+        out = tip_major.transpose(*range(1, nb + 1), 0, nb + 1, nb + 2) if nb else tip_major
         return out if base is None else _in_world(base, out, Q.shape[:-1])
 
     def frames(self, q: ArrayLike, base: ArrayLike | None = None) -> np.ndarray:
