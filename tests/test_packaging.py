@@ -47,8 +47,9 @@ def test_sdist_holds_sources_headers_license_and_data(sdist: Path):
         names = {n.split("/", 1)[1] for n in tar.getnames() if "/" in n}
     c_dir = REPO / "src" / "kinchain" / "_c"
     wanted = {f"src/kinchain/_c/{p.name}" for p in c_dir.iterdir() if p.suffix in (".c", ".h")}
-    robots = (REPO / "src" / "kinchain" / "robots").glob("*.toml")
-    wanted |= {f"src/kinchain/robots/{p.name}" for p in robots}
+    for folder in ("robots", "trees"):
+        files = (REPO / "src" / "kinchain" / folder).glob("*.toml")
+        wanted |= {f"src/kinchain/{folder}/{p.name}" for p in files}
     wanted |= {"LICENSE", "setup.py", "pyproject.toml", "src/kinchain/py.typed"}
     assert sorted(wanted - names) == []
 
@@ -61,8 +62,9 @@ def test_sdist_installs_in_a_fresh_venv_and_runs_fk(sdist: Path, tmp_path: Path)
     _run([*pip, str(sdist)], tmp_path)
     code = (
         "import kinchain; r = kinchain.load('minibot7r'); T = r.fk(r.home); "
-        "print(kinchain.__file__); print(T[2, 3])"
+        "print(kinchain.__file__); print(T[2, 3]); print(kinchain.load_tree('quadruped').dof)"
     )
-    where, z = _run([str(python), "-c", code], tmp_path).split()
+    where, z, dof = _run([str(python), "-c", code], tmp_path).split()
     assert Path(where).is_relative_to(env), where  # the installed copy, not this checkout
     assert float(z) < 0  # minibot-7R hangs below its base
+    assert dof == "12"  # the built-in tree's file is installed too

@@ -238,6 +238,8 @@ def test_errors_name_what_was_received_and_what_is_allowed(quad, call, match):
 
 
 def test_load_tree_errors():
+    with pytest.raises(UnknownRobotError, match=r"'quadruped' is a built-in tree .*load_tree"):
+        kinchain.load("quadruped")
     with pytest.raises(UnknownRobotError, match=r"unknown tree 'quadrupod'.*trees are quadruped"):
         kinchain.load_tree("quadrupod")
     with pytest.raises(InputError, match=r"base_link chooses the base of a URDF tree"):

@@ -50,6 +50,11 @@ def load(name_or_path: str | Path, **parameters: Any) -> Robot:
         if unknown:
             raise InputError(f"{key}: a URDF takes only base_link and tip_link, not {unknown}")
         return read_urdf(path, **parameters)
+    if key in builtin_tree_names():
+        raise UnknownRobotError(
+            f"{key!r} is a built-in tree of several chains, not a serial robot: use "
+            f"kinchain.load_tree({key!r})"
+        )
     if is_dir:
         raise UnknownRobotError(f"{key!r}: is a directory, not a robot file (.toml or .urdf)")
     if exists:

@@ -224,8 +224,9 @@ class Tree:
         or positions ``(..., n_tips, 3)``, in the base frame, or in the world frame when
         ``base`` gives the pose of the base in the world (``(4, 4)`` or ``(..., 4, 4)``).
         ``q0`` ``(dof,)`` or ``(..., dof)``: the start (default: home). ``method`` and
-        ``options`` are those of :meth:`Robot.ik` and apply to every tip; each tip is solved
-        in one batched call. Chains that share a joint cannot be solved apart: an
+        ``options`` are those of :meth:`Robot.ik` and apply to every tip (a ``timeout``
+        bounds each tip's call); each tip is solved in one batched call. Chains that share a
+        joint cannot be solved apart: an
         InputError says so (a stacked solve is not supported yet).
         """
         from .tree_ik import solve
