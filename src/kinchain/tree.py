@@ -62,6 +62,9 @@ class Tree:
     _gathers: tuple[slice | np.ndarray, ...] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
+        for key in ("name", "base_link", "description", "source"):
+            if not isinstance(getattr(self, key), str):
+                raise InputError(f"tree {key} must be a str, got {getattr(self, key)!r}")
         tips, robots, names = tuple(self.tips), tuple(self.robots), tuple(self.frame_names)
         if not tips or len(robots) != len(tips) or len(names) != len(tips):
             raise InputError(
