@@ -354,3 +354,29 @@ def test_talos_two_arms_load_as_a_tree_sharing_the_torso():
     assert np.abs(tree.fk(q) - T).max() < 1e-12 and np.abs(tree.jacobian(q) - J).max() < 1e-12
     with pytest.raises(InputError, match=r"share the joints \['torso_1_joint', 'torso_2_joint'\]"):
         tree.ik(tree.fk(q))
+
+
+@pytest.mark.parametrize("name", ["a1", "solo12"])
+def test_every_frame_is_the_pinocchio_pose_of_the_link_it_is_named_after(name):
+    pin = pytest.importorskip("pinocchio")
+    path = erd_robots_dir() / QUADRUPEDS[name][0]
+    tree = kinchain.load_tree(path)  # every leaf: a1's shoulder links too
+    model = pin.buildModelFromUrdf(str(path))
+    data = model.createData()
+    for q in sample(tree, 5, 14):
+        Ts, _ = pinocchio_poses_and_jacobians(
+            pin, model, data, tree.joint_names, q, tree.base_link, tree.links
+        )
+        assert np.abs(tree.frames(q) - Ts).max() < 1e-12
+
+
+def test_floating_base_broadcasts_like_numpy_and_takes_pose_targets(quad):
+    Q = sample(quad, 5, 15).reshape(5, 1, 12)
+    bodies = np.array([pose([0.1, 0.2 * i, -0.3], [i, -1.0, 0.4]) for i in range(3)])
+    W = quad.fk(Q, base=bodies)
+    assert W.shape == (5, 3, 4, 4, 4)
+    assert np.allclose(W[2, 1], bodies[1] @ quad.fk(Q[2, 0]))
+    assert quad.frames(Q, base=bodies).shape == (5, 3, len(quad.links), 4, 4)
+    res = quad.ik(W, base=bodies, weights=[1, 1, 1, 0, 0, 0])  # world poses, body per column
+    assert res.q.shape == (5, 3, 12) and res.success_rate == 1.0
+    assert np.allclose(quad.fk(res.q, base=bodies)[..., :3, 3], W[..., :3, 3], atol=1e-6)

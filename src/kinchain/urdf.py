@@ -386,7 +386,9 @@ def read_urdf_tree(
     else:
         chosen = list(tips)
         if not chosen or len(set(chosen)) != len(chosen):
-            raise InputError(f"{reader.path}: tips must be distinct link names, got {chosen}")
+            raise InputError(
+                f"{reader.path}: tips must be a non-empty list of distinct link names, got {chosen}"
+            )
     robots, names = [], []
     for tip in chosen:
         _, _, joints = reader.chain(base, tip)
