@@ -249,13 +249,17 @@ def test_load_tree_errors():
     assert kinchain.load_tree("quadruped", tips=["RL_foot", "FR_foot"]).dof == 6
 
 
-def test_chains_that_share_joints_load_but_refuse_ik():
+def test_chains_that_share_joints_are_solved_stacked_by_auto_and_dls_only():
     path = erd_robots_dir() / QUADRUPEDS["a1"][0]
     every = kinchain.load_tree(path)  # the shoulder links are leaves too, fixed to the hips
     assert "FR_thigh_shoulder" in every.tips and every.dof == 12
-    msg = r"tips 'FR_thigh_shoulder' and 'FR_foot' .* share the joints \['FR_hip_joint'\]: a"
-    with pytest.raises(InputError, match=msg + r" stacked IK .* not supported yet"):
-        every.ik(every.fk(every.home)[..., :3, 3])
+    Q = sample(every, 20, 16)
+    res = every.ik(every.fk(Q)[..., :3, 3])  # 8 tips, 12 joints: the stacked solve
+    assert res.success_rate == 1.0 and res.q.shape == (20, 12)
+    assert np.abs(every.fk(res.q)[..., :3, 3] - every.fk(Q)[..., :3, 3]).max() < 1e-6
+    msg = r"tips 'FR_thigh_shoulder' and 'FR_foot' .* share the joints \['FR_hip_joint'\]: their"
+    with pytest.raises(InputError, match=msg + r" IK is one stacked .* 'auto' or 'dls', not 'an"):
+        every.ik(every.fk(every.home)[..., :3, 3], method="analytic")
 
 
 # ---------------------------------------------------------------------- tree files
@@ -353,7 +357,44 @@ def test_talos_two_arms_load_as_a_tree_sharing_the_torso():
     T, J = pinocchio_poses_and_jacobians(pin, model, data, tree.joint_names, q, "base_link", tips)
     assert np.abs(tree.fk(q) - T).max() < 1e-12 and np.abs(tree.jacobian(q) - J).max() < 1e-12
     with pytest.raises(InputError, match=r"share the joints \['torso_1_joint', 'torso_2_joint'\]"):
-        tree.ik(tree.fk(q))
+        tree.ik(tree.fk(q), method="pinv")
+
+
+def talos_arms() -> kinchain.Tree:
+    path = erd_robots_dir() / "talos_data/robots/talos_reduced.urdf"
+    return kinchain.load_tree(path, tips=["arm_left_7_link", "arm_right_7_link"])
+
+
+def test_stacked_ik_reaches_both_hands_with_the_shared_torso():
+    tree = talos_arms()
+    Q = sample(tree, 40, 17)
+    T = tree.fk(Q)
+    res = tree.ik(T, seed=3)
+    assert res.success_rate >= 0.95, res.success_rate
+    assert tree.within_limits(res.q).all()
+    got = tree.fk(res.q)[res.success]
+    pe = np.linalg.norm(got[..., :3, 3] - T[res.success][..., :3, 3], axis=-1)
+    assert pe.max() <= 1e-6
+    assert np.array_equal(res.tip_success.all(axis=-1), res.success)
+    again = tree.ik(T, seed=3)
+    assert np.array_equal(again.q, res.q)  # seeded restarts: reproducible
+    near = tree.ik(T, np.clip(Q + 0.05, tree.lower, tree.upper), method="dls", max_iter=50)
+    assert near.success_rate >= 0.95 and np.median(near.per_tip[0].iterations) <= 10
+    one = tree.ik(T[0, :, :3, 3])
+    assert one.success is True and one.q.shape == (16,) and one.position_error.shape == (2,)
+
+
+def test_stacked_ik_options_are_checked_once():
+    tree = talos_arms()
+    T = tree.fk(tree.home)
+    with pytest.raises(
+        InputError, match=r"unknown IK option\(s\) \['weights'\] for method 'stacked'"
+    ):
+        tree.ik(T, weights=[1, 1, 1, 0, 0, 0])
+    with pytest.raises(InputError, match=r"q0 must have shape \(16,\) or the targets' batch"):
+        tree.ik(np.stack([T, T]), q0=np.zeros((3, 16)))
+    with pytest.raises(InputError, match=r"max_iter"):
+        tree.ik(T, max_iter=0)
 
 
 @pytest.mark.parametrize("name", ["a1", "solo12"])

@@ -228,9 +228,10 @@ class Tree:
         ``base`` gives the pose of the base in the world (``(4, 4)`` or ``(..., 4, 4)``).
         ``q0`` ``(dof,)`` or ``(..., dof)``: the start (default: home). ``method`` and
         ``options`` are those of :meth:`Robot.ik` and apply to every tip (a ``timeout``
-        bounds each tip's call); each tip is solved in one batched call. Chains that share a
-        joint cannot be solved apart: an
-        InputError says so (a stacked solve is not supported yet).
+        bounds each tip's call); each tip is solved in one batched call. Chains that share
+        joints are solved together by a stacked damped least squares
+        (:mod:`kinchain.tree_stacked`; ``method`` "auto" or "dls", options
+        ``tol_position``, ``tol_rotation``, ``max_iter``, ``restarts``, ``seed``).
         """
         from .tree_ik import solve
 

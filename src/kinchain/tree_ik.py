@@ -1,10 +1,10 @@
 """Inverse kinematics of a :class:`kinchain.tree.Tree`: every tip by its own chain's IK.
 
 The targets are checked here once for their shape (one per tip) and moved from the world
-into the base frame when a floating base is given; each tip's :meth:`kinchain.Robot.ik`
-then checks and solves its slice, batched over all configurations. Tips whose chains share
-no joint are independent problems, which is what this solves; a stacked solve of chains
-that share joints (a torso under two arms) is not supported yet.
+into the base frame when a floating base is given. Tips whose chains share no joint are
+independent problems: each tip's :meth:`kinchain.Robot.ik` checks and solves its slice,
+batched over all configurations. Chains that share joints (a torso under two arms) are
+solved together, by the stacked damped least squares of :mod:`kinchain.tree_stacked`.
 """
 
 from __future__ import annotations
@@ -15,8 +15,11 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from . import _validate as V
+from . import tree_stacked as stacked
 from .errors import InputError
-from .ik.result import IKResult
+from .ik.request import RIGID_TOL
+from .ik.result import IKResult, make_result
+from .tree_stacked import STACKED_METHODS, StackedOptions
 
 if TYPE_CHECKING:
     from .tree import Tree
@@ -83,12 +86,11 @@ def solve(
     from .tree import world_base
 
     shared = shared_joints(tree)
-    if shared is not None:
+    if shared is not None and method not in STACKED_METHODS:
         a, b, names = shared
         raise InputError(
-            f"tips {a!r} and {b!r} of tree {tree.name!r} share the joints {names}: a stacked "
-            "IK of chains that share joints is not supported yet; load the tree with tips "
-            "whose chains share no joint (load_tree(..., tips=[...]))"
+            f"tips {a!r} and {b!r} of tree {tree.name!r} share the joints {names}: their IK "
+            f"is one stacked damped least squares, method 'auto' or 'dls', not {method!r}"
         )
     n = len(tree.tips)
     arr = V.as_float_array(targets, "targets")
@@ -110,14 +112,17 @@ def solve(
             arr = np.einsum("...ij,...j->...i", Binv[..., :3, :3], arr) + Binv[..., :3, 3]
             arr = np.broadcast_to(arr, batch + (n, 3))
     Q0 = None if q0 is None else V.joints(q0, tree.dof, "q0")
-    results = []
-    for k, (robot, cols) in enumerate(zip(tree.robots, tree.columns)):
-        t = np.ascontiguousarray(arr[..., k, :, :] if poses else arr[..., k, :])
-        start = None if Q0 is None else np.take(Q0, cols, axis=-1)
-        results.append(robot.ik(t, start, method=method, **options))
-    q = np.empty(np.shape(results[0].q)[:-1] + (tree.dof,))
-    for r, cols in zip(results, tree.columns):
-        q[..., cols] = r.q
+    if shared is not None:
+        q, results = _stacked(tree, arr, poses, batch, Q0, method, options)
+    else:
+        results = []
+        for k, (robot, cols) in enumerate(zip(tree.robots, tree.columns)):
+            t = np.ascontiguousarray(arr[..., k, :, :] if poses else arr[..., k, :])
+            start = None if Q0 is None else np.take(Q0, cols, axis=-1)
+            results.append(robot.ik(t, start, method=method, **options))
+        q = np.empty(np.shape(results[0].q)[:-1] + (tree.dof,))
+        for r, cols in zip(results, tree.columns):
+            q[..., cols] = r.q
     tip_success = np.stack([np.asarray(r.success) for r in results], axis=-1)
     success = np.all(tip_success, axis=-1)
     return TreeIKResult(
@@ -129,6 +134,57 @@ def solve(
         np.stack([np.asarray(r.status) for r in results], axis=-1),
         tree.tips,
         tuple(results),
+    )
+
+
+def _stacked(
+    tree: Tree,
+    arr: np.ndarray,
+    poses: bool,
+    batch: tuple[int, ...],
+    Q0: np.ndarray | None,
+    method: str,
+    options: dict[str, Any],
+) -> tuple[np.ndarray, list[IKResult]]:
+    """The stacked solve of :mod:`kinchain.tree_stacked`: (q batch + (dof,), per tip)."""
+    given = dict(options)
+    if method == "dls":  # one start, as the per-chain "dls"
+        given.setdefault("restarts", 0)
+    o = StackedOptions.parse(given, tree.dof)
+    n = len(tree.tips)
+    if poses:
+        T = V.transforms(arr, "targets", RIGID_TOL).reshape(-1, n, 4, 4)
+        axes = np.ones(6)
+    else:
+        T = np.tile(np.eye(4), (int(np.prod(batch)), n, 1, 1))
+        T[..., :3, 3] = arr.reshape(-1, n, 3)
+        axes = np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
+    N = T.shape[0]
+    if Q0 is None:
+        start = np.tile(tree.home, (N, 1))
+    else:
+        try:
+            start = np.broadcast_to(Q0, batch + (tree.dof,)).reshape(N, tree.dof).copy()
+        except ValueError:
+            raise InputError(
+                f"q0 must have shape ({tree.dof},) or the targets' batch shape + "
+                f"({tree.dof},) = {batch + (tree.dof,)}, got shape {Q0.shape}"
+            ) from None
+    q, per_tip = stacked.solve(tree, T, axes, start, o)
+    results = [_reshaped(r, batch) for r in per_tip]
+    return q.reshape(batch + (tree.dof,)), results
+
+
+def _reshaped(r: IKResult, batch: tuple[int, ...]) -> IKResult:
+    """An IKResult of N = prod(batch) solves in the batch shape (scalars for one)."""
+    q = np.asarray(r.q).reshape(-1, np.shape(r.q)[-1])
+    return make_result(
+        q,
+        np.asarray(r.status).reshape(-1),
+        np.asarray(r.iterations).reshape(-1),
+        np.asarray(r.position_error).reshape(-1),
+        np.asarray(r.rotation_error).reshape(-1),
+        batch,
     )
 
 
