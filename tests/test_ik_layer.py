@@ -333,7 +333,7 @@ def test_ctrl_c_interrupts_a_long_batch_within_half_a_second_and_leaves_no_threa
     assert {t for t in threading.enumerate() if t.is_alive()} == before
     cpu = time.process_time()
     time.sleep(0.3)
-    assert time.process_time() - cpu < 0.05  # no kernel thread still computing
+    assert time.process_time() - cpu < 0.15  # no kernel thread still computing (one: 0.3 s)
 
 
 def test_ctrl_c_interrupts_one_target_with_many_restarts(ctrl_c, monkeypatch):

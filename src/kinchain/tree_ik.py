@@ -17,7 +17,6 @@ import numpy as np
 from . import _validate as V
 from . import tree_stacked as stacked
 from .errors import InputError
-from .ik.request import RIGID_TOL
 from .ik.result import IKResult, make_result
 from .tree_stacked import STACKED_METHODS, StackedOptions
 
@@ -153,7 +152,7 @@ def _stacked(
     o = StackedOptions.parse(given, tree.dof)
     n = len(tree.tips)
     if poses:
-        T = V.transforms(arr, "targets", RIGID_TOL).reshape(-1, n, 4, 4)
+        T = V.transforms(arr, "targets").reshape(-1, n, 4, 4)
         axes = np.ones(6)
     else:
         T = np.tile(np.eye(4), (int(np.prod(batch)), n, 1, 1))
