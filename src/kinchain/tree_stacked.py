@@ -31,12 +31,8 @@ if TYPE_CHECKING:
 
 
 @dataclasses.dataclass(frozen=True)
-class StackedOptions(O.Options):
+class StackedOptions(O.Tolerances):
     method = "stacked"
-    tol_position: float = O.option(1e-6, O.positive("tol_position"), "position tolerance (m)")
-    tol_rotation: float = O.option(
-        1e-6, O.positive("tol_rotation"), "rotation tolerance (rad, full angle)"
-    )
     max_iter: int = O.option(100, O.count("max_iter", 1), "iterations per attempt")
     restarts: int = O.option(20, O.count("restarts", 0), "random restarts of unsolved targets")
     seed: int = O.option(0, O.seed, "seed of the restart points")

@@ -23,12 +23,8 @@ LIMIT_ULPS = 8  # a branch this many ulp beyond a limit is taken onto it
 
 
 @dataclasses.dataclass(frozen=True)
-class AnalyticOptions(O.Options):
+class AnalyticOptions(O.Tolerances):
     method = "analytic"
-    tol_position: float = O.option(1e-6, O.positive("tol_position"), "position tolerance (m)")
-    tol_rotation: float = O.option(
-        1e-6, O.positive("tol_rotation"), "rotation tolerance (rad, full angle)"
-    )
 
 
 def fit_limits(

@@ -132,16 +132,12 @@ def _fit_limits(q: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarr
 
 
 @dataclasses.dataclass(frozen=True)
-class DecoupledOptions(O.Options):
+class DecoupledOptions(O.Tolerances):
     method = "decoupled"
     position_method: str = O.option(
         "dls",
         O.one_of("position_method", ("auto", "dls", "pinv", "transpose")),
         "the report's M for the wrist-center stage",
-    )
-    tol_position: float = O.option(1e-6, O.positive("tol_position"), "position tolerance (m)")
-    tol_rotation: float = O.option(
-        1e-6, O.positive("tol_rotation"), "rotation tolerance (rad, full angle)"
     )
     max_iter: int | None = O.option(
         None,

@@ -31,11 +31,7 @@ ITERATION_S = 1.5e-7  # an over-estimate of one iteration's time per joint, one 
 
 
 @dataclasses.dataclass(frozen=True)
-class NumericOptions(O.Options):
-    tol_position: float = O.option(1e-6, O.positive("tol_position"), "position tolerance (m)")
-    tol_rotation: float = O.option(
-        1e-6, O.positive("tol_rotation"), "rotation tolerance (rad, full angle)"
-    )
+class NumericOptions(O.Tolerances):
     max_iter: int = O.option(100, O.count("max_iter", 1), "iterations per attempt")
     restarts: int = O.option(0, O.count("restarts", 0), "random restarts within the limits")
     seed: int = O.option(0, O.seed, "seed of the restart stream")

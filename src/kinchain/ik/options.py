@@ -103,6 +103,16 @@ PARSED_MAX = 1024  # distinct option sets remembered (options are immutable valu
 _PARSED: dict[tuple, Any] = {}
 
 
+@dataclasses.dataclass(frozen=True)
+class Tolerances(Options):
+    """The tolerances every IK method takes; success is judged against them."""
+
+    tol_position: float = option(1e-6, positive("tol_position"), "position tolerance (m)")
+    tol_rotation: float = option(
+        1e-6, positive("tol_rotation"), "rotation tolerance (rad, full angle)"
+    )
+
+
 @functools.cache
 def _fields(cls: type) -> dict[str, dataclasses.Field]:
     return {f.name: f for f in dataclasses.fields(cls)}
