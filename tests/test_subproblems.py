@@ -1,0 +1,150 @@
+"""Subproblems 1-4: every returned angle solves its equation, the counts match a brute-force
+root count, least-squares answers minimise the error, degenerate cases count right."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from kinchain.ik.subproblems import rotate, rotation, sp1, sp2, sp3, sp4
+
+GRID = np.linspace(-np.pi, np.pi, 20001)
+
+
+def _units(rng: np.random.Generator, n: int) -> np.ndarray:
+    v = rng.normal(size=(n, 3))
+    return v / np.linalg.norm(v, axis=-1, keepdims=True)
+
+
+def _roots(f: np.ndarray) -> int:
+    """Sign changes of f sampled over a full turn (periodic)."""
+    s = np.sign(f)
+    return int(np.count_nonzero(s != np.roll(s, 1)))
+
+
+def _count(t: np.ndarray) -> np.ndarray:
+    return np.isfinite(t).sum(axis=-1)
+
+
+def test_rotate_equals_the_rotation_matrix():
+    rng = np.random.default_rng(0)
+    k, v, t = _units(rng, 50), rng.normal(size=(50, 3)), rng.uniform(-4, 4, 50)
+    R = rotation(k, t)
+    np.testing.assert_allclose(R @ v[..., None], rotate(k, t, v)[..., None], atol=1e-15)
+    eye = np.broadcast_to(np.eye(3), R.shape)
+    np.testing.assert_allclose(R @ np.swapaxes(R, -1, -2), eye, atol=1e-15)
+    np.testing.assert_allclose(np.linalg.det(R), 1.0, atol=1e-14)
+
+
+def test_sp1_recovers_the_angle_and_flags_least_squares():
+    rng = np.random.default_rng(1)
+    k, p1, t = _units(rng, 1000), rng.normal(size=(1000, 3)), rng.uniform(-np.pi, np.pi, 1000)
+    p2 = rotate(k, t, p1)
+    got, ls = sp1(k, p1, p2)
+    assert not ls.any()
+    assert np.abs(rotate(k, got, p1) - p2).max() < 1e-12
+    # a longer p2: no exact answer; the angle still minimises |R p1 - p2|
+    got, ls = sp1(k[:20], p1[:20], 1.5 * p2[:20])
+    assert ls.all()
+    for i in range(20):
+        err = np.linalg.norm(rotate(k[i], GRID, p1[i]) - 1.5 * p2[i], axis=-1)
+        assert np.linalg.norm(rotate(k[i], got[i], p1[i]) - 1.5 * p2[i]) <= err.min() + 1e-9
+
+
+def test_sp1_on_the_axis_returns_zero():
+    k = np.array([0.0, 0.0, 1.0])
+    t, ls = sp1(k, 2 * k, 2 * k)
+    assert t == 0.0 and not ls
+    assert sp1(k, 2 * k, 3 * k)[1]  # along the axis but longer: least squares
+
+
+def test_sp2_both_solutions_solve_it():
+    rng = np.random.default_rng(2)
+    n = 1000
+    k1, k2, p1 = _units(rng, n), _units(rng, n), rng.normal(size=(n, 3))
+    x = rotate(k1, rng.uniform(-np.pi, np.pi, n), p1)
+    p2 = rotate(k2, rng.uniform(-np.pi, np.pi, n), x)
+    t1, t2, ls = sp2(k1, k2, p1, p2)
+    assert not ls.any() and (_count(t1) == 2).all() and (_count(t2) == 2).all()
+    lhs = rotate(k1[:, None], t1, p1[:, None])
+    rhs = rotate(k2[:, None], t2, p2[:, None])
+    assert np.abs(lhs - rhs).max() < 1e-12 * (1 + np.abs(p1).max())
+
+
+def test_sp2_tangent_cones_give_one_solution_and_missing_cones_least_squares():
+    z, x = np.array([0.0, 0.0, 1.0]), np.array([1.0, 0.0, 0.0])
+    a = np.deg2rad(30.0)
+    p1 = np.array([np.sin(a), 0.0, np.cos(a)])  # 30 deg from z
+    for b_deg, count, least in ((60.0, 1, False), (50.0, 1, True), (70.0, 2, False)):
+        b = np.deg2rad(b_deg)
+        p2 = np.array([np.cos(b), np.sin(b), 0.0])  # b from x
+        t1, t2, ls = sp2(z, x, p1, p2)
+        assert _count(t1) == count and _count(t2) == count and ls == least
+        err = np.linalg.norm(rotate(z, t1[0], p1) - rotate(x, t2[0], p2))
+        if not least:
+            assert err < 1e-12
+        else:  # the closest pair: no point of the 2-D grid does better
+            T1, T2 = np.meshgrid(GRID[::50], GRID[::50], indexing="ij")
+            best = np.linalg.norm(rotate(z, T1, p1) - rotate(x, T2, p2), axis=-1).min()
+            assert err <= best + 1e-9
+
+
+def test_sp3_counts_match_a_brute_force_root_count():
+    rng = np.random.default_rng(3)
+    n = 300
+    k, p1, p2 = _units(rng, n), rng.normal(size=(n, 3)), rng.normal(size=(n, 3))
+    d = rng.uniform(0, 3, n)
+    t, ls = sp3(k, p1, p2, d)
+    for i in range(n):
+        f = np.linalg.norm(rotate(k[i], GRID, p1[i]) - p2[i], axis=-1) - d[i]
+        roots = _roots(f)
+        assert _count(t[i]) == max(roots, 1) and ls[i] == (roots == 0), i
+        for r in t[i][np.isfinite(t[i])]:
+            gap = abs(np.linalg.norm(rotate(k[i], r, p1[i]) - p2[i]) - d[i])
+            if ls[i]:
+                assert gap <= np.abs(f).min() + 1e-9
+            else:
+                assert gap < 1e-12 * (1 + np.abs(p1[i]).max() + np.abs(p2[i]).max())
+
+
+def test_sp4_counts_match_a_brute_force_root_count():
+    rng = np.random.default_rng(4)
+    n = 300
+    h, k, p = rng.normal(size=(n, 3)), _units(rng, n), rng.normal(size=(n, 3))
+    d = rng.normal(size=n)
+    t, ls = sp4(h, k, p, d)
+    for i in range(n):
+        f = rotate(k[i], GRID, p[i]) @ h[i] - d[i]
+        roots = _roots(f)
+        assert _count(t[i]) == max(roots, 1) and ls[i] == (roots == 0), i
+        for r in t[i][np.isfinite(t[i])]:
+            gap = abs(rotate(k[i], r, p[i]) @ h[i] - d[i])
+            assert gap <= (np.abs(f).min() + 1e-9 if ls[i] else 1e-12 * (1 + abs(d[i])))
+
+
+def test_sp4_tangent_and_free_cases():
+    z, x = np.array([0.0, 0.0, 1.0]), np.array([1.0, 0.0, 0.0])
+    t, ls = sp4(x, z, x, 1.0)  # x . R(z, t) x = cos t = 1: t = 0 only
+    assert _count(t) == 1 and not ls and abs(t[0]) < 1e-12
+    t, ls = sp4(x, z, x, -1.0)  # cos t = -1: t = pi
+    assert _count(t) == 1 and not ls and abs(abs(t[0]) - np.pi) < 1e-12
+    t, ls = sp4(z, z, x + z, 1.0)  # h along k: h . R p = 1 whatever t
+    assert _count(t) == 1 and not ls and t[0] == 0.0
+    t, ls = sp4(z, z, x + z, 2.0)  # ... and never 2
+    assert _count(t) == 1 and ls
+
+
+@pytest.mark.parametrize("f", ["sp3", "sp4"])
+def test_batched_equals_one_at_a_time(f):
+    rng = np.random.default_rng(5)
+    k, p1, p2 = _units(rng, 40), rng.normal(size=(40, 3)), rng.normal(size=(40, 3))
+    d = rng.uniform(0, 2, 40)
+    g = sp3 if f == "sp3" else lambda k_, a, b, c: sp4(b, k_, a, c)
+    t, ls = g(k, p1, p2, d)
+    for i in range(40):
+        ti, li = g(k[i], p1[i], p2[i], d[i])
+        np.testing.assert_array_equal(ti, t[i])
+        assert li == ls[i]
+    # a (3,) axis shared by a (4, 10) batch
+    t2, _ = g(k[0], p1.reshape(4, 10, 3), p2.reshape(4, 10, 3), d.reshape(4, 10))
+    assert t2.shape == (4, 10, 2)
