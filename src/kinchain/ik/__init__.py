@@ -1,7 +1,8 @@
 """Inverse kinematics: closed forms (every branch) and the registered solvers.
 
 Closed forms of the lecture and the report: :func:`planar_2r`, :func:`quadruped_leg`,
-:func:`spherical_wrist_zyz`. :meth:`kinchain.Robot.ik` reaches every registered method by
+:func:`spherical_wrist_zyz`; every branch of a chain's closed form found by geometry:
+:func:`solve_all`. :meth:`kinchain.Robot.ik` reaches every registered method by
 name (:func:`methods` lists them); it returns an :class:`IKResult`.
 """
 
@@ -12,6 +13,8 @@ from . import numeric as numeric  # "auto", "dls", "pinv", "transpose"
 
 from . import decoupled as decoupled  # "decoupled"  # isort: skip
 from . import analytic as analytic  # "analytic"  # isort: skip
+from .analytic import IKBranches as IKBranches
+from .analytic import solve_all as solve_all
 from .closed_forms import planar_2r as planar_2r
 from .closed_forms import quadruped_leg as quadruped_leg
 from .closed_forms import spherical_wrist_zyz as spherical_wrist_zyz

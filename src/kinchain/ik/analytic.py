@@ -2,20 +2,25 @@
 
 The geometry is detected from the chain (:mod:`kinchain.ik.geometry`); ``.q`` is the branch
 within the limits nearest ``q0`` (home by default) among those that reach the target, and
-``.solutions`` holds every branch (NaN where out of reach).
+``.solutions`` holds every branch (NaN where out of reach). :func:`solve_all` returns the
+branches that reach, with a count and a within-limits flag each.
 """
 
 from __future__ import annotations
 
 import dataclasses
+from typing import Any, Protocol
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..chain import Chain
+from ..errors import InputError
 from ..rotations import rotvec_from_matrix
 from . import options as O
-from .geometry import closed_form
-from .registry import Solver, register
+from . import request
+from .geometry import ClosedForm, closed_form
+from .registry import Solver, get, register
 from .request import IKRequest
 from .result import AT_LIMIT, CONVERGED, UNREACHABLE, IKResult, make_result
 
@@ -62,10 +67,19 @@ def solve(chain: Chain, req: IKRequest) -> IKResult:
         return _solve(chain, req)
 
 
-def _solve(chain: Chain, req: IKRequest) -> IKResult:
+def _branches(
+    chain: Chain, req: IKRequest
+) -> tuple[ClosedForm, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(form, branches (N, B, n) fitted into the limits, finite (N, B), reaching the target
+    within the tolerances (N, B), within the limits (N, B))."""
     o = req.options
     assert isinstance(o, AnalyticOptions)
     form = closed_form(chain)
+    if form.poses and req.position_only:
+        raise InputError(
+            f"method 'analytic' on robot {chain.name!r} ({form.geometry}) needs full poses "
+            f"(..., 4, 4) as targets, got positions of shape {req.batch + (3,)}"
+        )
     poses, W = req.poses, req.weights
     N, n = poses.shape[0], chain.dof
     raw = form.branches(poses)  # (N, B, n)
@@ -78,6 +92,13 @@ def _solve(chain: Chain, req: IKRequest) -> IKResult:
     R_err = np.swapaxes(T[..., :3, :3], -1, -2) @ poses[:, None, :3, :3]
     re = np.linalg.norm(rotvec_from_matrix(R_err) * (W[:, None, 3:] > 0), axis=-1)
     hits = finite & (pe <= o.tol_position) & (re <= o.tol_rotation)
+    return form, sols, finite, hits, inside & finite
+
+
+def _solve(chain: Chain, req: IKRequest) -> IKResult:
+    _, sols, finite, hits, inside = _branches(chain, req)
+    poses, W = req.poses, req.weights
+    N = poses.shape[0]
     dist = np.linalg.norm(np.where(finite[..., None], sols, np.inf) - req.q0[:, None], axis=-1)
     # rank: reaching and within the limits, then reaching, then nearest
     near = np.where(np.isfinite(dist), dist / (1.0 + dist), 1.0) * 0.5  # in [0, 0.5]
@@ -99,11 +120,56 @@ def _solve(chain: Chain, req: IKRequest) -> IKResult:
     return make_result(q, status, its, pe_q, re_q, req.batch, sols)
 
 
+@dataclasses.dataclass(frozen=True)
+class IKBranches:
+    """Every closed-form answer of a target: :func:`solve_all`'s result.
+
+    For targets of batch shape ``(...)``: ``q`` ``(..., B, dof)``, the branches that reach
+    the target within the tolerances (revolute angles moved by multiples of 2 pi into the
+    limits where they fit, nearest ``q0``), NaN where a branch does not exist or misses the
+    target; ``count`` ``(...)``, how many reach; ``within_limits`` ``(..., B)``, which of
+    them lie within the joint limits; ``geometry``, the closed form's name. At a singular
+    target two branches may coincide (the elbow straight), or one stand for a family (the
+    wrist aligned: one of its angles is chosen).
+    """
+
+    q: np.ndarray
+    count: np.ndarray
+    within_limits: np.ndarray
+    geometry: str
+
+
+class _HasChain(Protocol):  # a kinchain.Robot (the ik package never imports robot.py)
+    @property
+    def chain(self) -> Chain: ...
+
+
+def solve_all(
+    robot: _HasChain, target: ArrayLike, q0: ArrayLike | None = None, **options: Any
+) -> IKBranches:
+    """Every branch of ``robot``'s closed form that reaches ``target`` (a pose ``(..., 4, 4)``,
+    or a position ``(..., 3)`` for the chains that solve positions), as an
+    :class:`IKBranches`. ``q0`` (default home) picks the turn of each revolute angle;
+    ``options``: ``tol_position`` (m) and ``tol_rotation`` (rad), as for
+    ``robot.ik(target, method="analytic")``. A chain without a closed form raises
+    InputError naming the geometries that have one."""
+    solver = get("analytic")
+    req = request.make(robot.chain, solver, target, q0, dict(options))
+    with np.errstate(invalid="ignore"):
+        form, sols, _, hits, inside = _branches(robot.chain, req)
+    q = np.where(hits[..., None], sols, np.nan)
+    shape = req.batch + sols.shape[1:]
+    q.setflags(write=False)
+    count = hits.sum(axis=-1).reshape(req.batch)
+    within = (inside & hits).reshape(shape[:-1])
+    return IKBranches(q.reshape(shape), count, within, form.geometry)
+
+
 register(
     Solver(
         "analytic",
-        "the closed form of the chain's geometry (planar 2R, 3-joint leg, spherical wrist), "
-        "every branch",
+        "the closed form of the chain's geometry (planar 2R, 3-joint leg, spherical wrist, "
+        "6R with a spherical wrist or three parallel axes), every branch",
         AnalyticOptions,
         solve,
     )

@@ -10,7 +10,10 @@ base, tool or lengths (axes compared at q = 0 with the tolerance ``GEOMETRY_TOL`
   solo12's legs): the hip angle puts the foot in the pitch plane (Paden-Kahan subproblem 4),
   then the planar 2R; 2 hip x 2 knee branches;
 - **spherical wrist**: three revolute joints whose axes meet in one point (Paden-Kahan
-  subproblems 2 and 1 on the target rotation): 2 branches.
+  subproblems 2 and 1 on the target rotation): 2 branches;
+- **6R arms** (:mod:`.six_joint`): a spherical wrist after axes 1, 2 meeting or axes 2, 3
+  parallel (Pieper: the Puma), or axes 2-4 parallel with axes 5, 6 meeting (the UR family):
+  8 branches.
 
 Branches are joint values ``q`` (offsets removed), NaN where the target is out of reach.
 """
@@ -27,6 +30,7 @@ from .. import _backend as B
 from .. import transforms as tf
 from ..chain import Chain
 from ..errors import InputError, NoSphericalWristError
+from . import six_joint
 from .decoupled import Wrist, find_wrist, wrist_angles  # the decoupled IK's wrist geometry
 
 GEOMETRY_TOL = 1e-9  # |n_a x n_b| of parallel axes; offsets relative to 1 m + the chain's span
@@ -34,6 +38,8 @@ GEOMETRIES = (
     "planar 2R (2 revolute joints, parallel axes)",
     "3-joint leg (a revolute hip-abduction joint, then 2 revolute joints with parallel axes)",
     "spherical wrist (3 revolute joints whose axes meet in one point)",
+    six_joint.SPHERICAL,
+    six_joint.THREE_PARALLEL,
 )
 
 
@@ -84,11 +90,13 @@ def _planar(M: np.ndarray, e: np.ndarray, offsets: tuple[float, float], scale: f
 @dataclass(frozen=True)
 class ClosedForm:
     """A chain's closed form: its geometry's name and ``branches(poses (N, 4, 4)) -> (N, B,
-    dof)``; ``positions`` says whether it solves positions (else rotations)."""
+    dof)``; ``positions`` says whether it solves positions (else rotations), ``poses``
+    whether it needs full poses (positions and rotations, a 6R arm)."""
 
     geometry: str
     branches: Callable[[np.ndarray], np.ndarray]
     positions: bool = True
+    poses: bool = False
 
 
 def _axes(chain: Chain) -> tuple[np.ndarray, np.ndarray]:
@@ -117,9 +125,9 @@ def closed_form(chain: Chain) -> ClosedForm:
     have one and what this chain lacks."""
     n = chain.dof
     kinds = "".join("R" if r else "P" for r in chain.revolute)
-    if n not in (2, 3) or "P" in kinds:
-        raise _none(chain, f"it has {n} joints ({kinds}); closed forms are for 2 or 3 revolute")
-    dirs, _ = _axes(chain)
+    if n not in (2, 3, 6) or "P" in kinds:
+        raise _none(chain, f"it has {n} joints ({kinds}); closed forms are for 2, 3 or 6 revolute")
+    dirs, points = _axes(chain)
     scale = (
         1.0
         + sum(
@@ -128,6 +136,11 @@ def closed_form(chain: Chain) -> ClosedForm:
         )
         + float(np.linalg.norm(chain.tool[:3, 3]))
     )
+    if n == 6:
+        found = six_joint.find(chain, dirs, points, scale, GEOMETRY_TOL)
+        if isinstance(found, str):
+            raise _none(chain, found)
+        return ClosedForm(*found, poses=True)
     J = chain.joints
     ee = (J[-1].post @ chain.tool)[:3, 3]
     F1inv = np.linalg.inv(chain.base @ J[0].pre)

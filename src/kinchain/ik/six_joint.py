@@ -1,0 +1,206 @@
+"""Closed forms of 6-joint revolute arms, every branch, by subproblem decomposition (IK-Geo).
+
+The chain is read in product-of-exponentials form at q = 0: joint i turns about the line
+through ``p_i`` along the unit ``h_i`` (base frame), so ``T(q) = e^{[h_1] q_1} ... e^{[h_6]
+q_6} T(0)`` whatever the DH convention, base or tool, with ``R_i = R(h_i, q_i)`` and the
+position ``p_t = p_1 + R_1 (p_2 - p_1) + R_1 R_2 (p_3 - p_2) + ... + R_1..R_6 (p_T - p_6)``
+for any points ``p_i`` on the axes (Elias & Wen's form). Two geometries (:func:`find`):
+
+- **spherical wrist** (Pieper): axes 4, 5, 6 meet in the wrist centre ``c``; the target
+  fixes it, ``w = p_t + R_t c_ee``, and ``w - p_1 = R_1 [(p_2 - p_1) + R_2 ((p_3 - p_2) +
+  R_3 (c - p_3))]``. With axes 1 and 2 meeting in ``o`` (``p_1 = p_2 = o``): subproblem 3 on
+  ``|w - o|`` gives q3, subproblem 2 then q1, q2. With axes 2 and 3 parallel: ``h_2 . R_1^T
+  (w - p_1) = h_2 . (c - p_1)`` (subproblem 4) gives q1, subproblem 3 q3, subproblem 1 q2.
+  4 arm branches, then the wrist's 2 (:func:`kinchain.ik.decoupled.wrist_angles`): 8.
+- **three parallel axes** (the UR family): axes 2, 3, 4 parallel, axes 5 and 6 meeting in
+  ``o_56``. With ``R = R_t R_T(0)^T = R_1 .. R_6``: ``h_2 . R_1^T (p_t - p_1 - R (p_T -
+  o_56)) = h_2 . (o_56 - p_1)`` (subproblem 4) gives q1; ``h_2 . R_5 h_6 = h_2 . R_1^T R h_6``
+  (subproblem 4) q5; ``R_6 (M^T h_2) = R_5^T h_2`` with ``M = R_1^T R`` (subproblem 1) q6;
+  ``R(h_2, q2 + q3 + q4) = M R_6^T R_5^T`` (subproblem 1) the sum; the planar 2R of joints 2,
+  3 (subproblems 3 and 1) q2, q3; q4 from the sum: 2 x 2 x 2 = 8 branches.
+
+Branches whose FK misses the target by more than ``EXACT_TOL`` (least-squares answers of a
+subproblem: the target is out of reach) are NaN.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Callable
+
+import numpy as np
+
+from ..chain import Chain
+from ..errors import NoSphericalWristError
+from . import subproblems as sp
+from .decoupled import Wrist, find_wrist, wrist_angles
+
+EXACT_TOL = 1e-9  # a branch's FK within this x (1 m + span) and rad of the target, or NaN
+SPHERICAL = "6R with a spherical wrist (axes 4-6 meet; axes 1, 2 meet or axes 2, 3 parallel)"
+THREE_PARALLEL = "6R with three parallel axes (axes 2-4 parallel, axes 5 and 6 meet)"
+
+Branches = Callable[[np.ndarray], np.ndarray]
+
+
+def _parallel(a: np.ndarray, b: np.ndarray, tol: float) -> bool:
+    return bool(np.linalg.norm(np.cross(a, b)) <= tol)
+
+
+def _meet(
+    pa: np.ndarray, ha: np.ndarray, pb: np.ndarray, hb: np.ndarray
+) -> tuple[np.ndarray, float]:
+    """The midpoint of the closest points of two non-parallel lines, and their distance."""
+    A = np.array([[ha @ ha, -ha @ hb], [ha @ hb, -hb @ hb]])
+    r = pb - pa
+    s, t = np.linalg.solve(A, [ha @ r, hb @ r])
+    a, b = pa + s * ha, pb + t * hb
+    return (a + b) / 2, float(np.linalg.norm(a - b))
+
+
+def find(
+    chain: Chain, dirs: np.ndarray, points: np.ndarray, scale: float, tol: float
+) -> tuple[str, Branches] | str:
+    """(geometry, branches) of a 6R chain with one of this module's geometries, else why not.
+
+    ``dirs``, ``points``: the joint axes at q = 0 in the base frame ``(6, 3)``; axes are
+    parallel when ``|h_a x h_b| <= tol``, lines meet within ``tol * scale``."""
+    h, p = dirs, points
+    T0 = chain.fk(np.zeros(6))
+    exact = functools.partial(_exact, chain, EXACT_TOL * scale)
+    three = _parallel(h[1], h[2], tol) and _parallel(h[2], h[3], tol)
+    if three:
+        if _parallel(h[0], h[1], tol) or _parallel(h[4], h[1], tol):
+            return "axes 2-4 are parallel, but so are axis 1 or axis 5 to them"
+        if _parallel(h[4], h[5], tol):
+            return "axes 2-4 are parallel, but axes 5 and 6 are parallel too"
+        o56, gap = _meet(p[4], h[4], p[5], h[5])
+        if gap > tol * scale:
+            return f"axes 2-4 are parallel, but axes 5 and 6 miss each other by {gap:.3g} m"
+        form = _ThreeParallel(h, p, o56, T0)
+        return THREE_PARALLEL, lambda poses: exact(poses, form.branches(poses))
+    try:
+        wrist = find_wrist(chain, tol)
+    except NoSphericalWristError as exc:
+        return f"its axes 2-4 are not parallel, and {str(exc).split(': ', 1)[1]}"
+    F3 = chain.frames(np.zeros(6))[3, :3, :3]
+    c = T0[:3, :3] @ wrist.center_ee + T0[:3, 3]
+    if not _parallel(h[0], h[1], tol):
+        o12, gap = _meet(p[0], h[0], p[1], h[1])
+        if gap <= tol * scale:
+            meet = _SphericalMeeting(h, p, o12, c, wrist, F3)
+            return SPHERICAL, lambda poses: exact(poses, meet.branches(poses))
+        if _parallel(h[1], h[2], tol):
+            par = _SphericalParallel(h, p, c, wrist, F3)
+            return SPHERICAL, lambda poses: exact(poses, par.branches(poses))
+    return (
+        "it has a spherical wrist, but neither do axes 1 and 2 meet nor are axes 2 and 3 "
+        "parallel (with 1 not parallel to 2): a general arm needs subproblem 5, not here yet"
+    )
+
+
+def _exact(chain: Chain, tol_p: float, poses: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """``q`` ``(N, B, 6)`` with NaN where a branch's FK misses its pose."""
+    N, nb, n = q.shape
+    finite = np.isfinite(q).all(axis=-1)
+    T = chain.fk(np.ascontiguousarray(np.where(finite[..., None], q, 0.0).reshape(-1, n)))
+    T = T.reshape(N, nb, 4, 4)
+    pe = np.linalg.norm(T[..., :3, 3] - poses[:, None, :3, 3], axis=-1)
+    re = np.abs(T[..., :3, :3] - poses[:, None, :3, :3]).max(axis=(-1, -2))
+    ok = finite & (pe <= tol_p) & (re <= EXACT_TOL)
+    return np.where(ok[..., None], q, np.nan)
+
+
+def _wrap(t: np.ndarray) -> np.ndarray:
+    return np.pi - np.mod(np.pi - t, 2 * np.pi)
+
+
+def _with_wrist(
+    wrist: Wrist, F3: np.ndarray, h: np.ndarray, arm: np.ndarray, R_t: np.ndarray
+) -> np.ndarray:
+    """Arm branches ``(N, A, 3)`` -> ``(N, 2 A, 6)`` with both wrist solutions of each."""
+    N, A, _ = arm.shape
+    R3 = sp.rotation(h[0], arm[..., 0]) @ sp.rotation(h[1], arm[..., 1])
+    R3 = R3 @ sp.rotation(h[2], arm[..., 2]) @ F3
+    R_rel = np.swapaxes(R3, -1, -2) @ R_t[:, None]
+    w = wrist_angles(wrist, R_rel) - wrist.offsets  # (N, A, 2, 3)
+    out = np.concatenate([np.broadcast_to(arm[:, :, None], (N, A, 2, 3)), _wrap(w)], axis=-1)
+    return out.reshape(N, 2 * A, 6)
+
+
+class _SphericalMeeting:
+    """Spherical wrist, axes 1 and 2 meeting in ``o``: subproblem 3 (q3), then 2 (q1, q2)."""
+
+    def __init__(self, h, p, o, c, wrist, F3):
+        self.h, self.p3, self.o, self.c, self.wrist, self.F3 = h, p[2], o, c, wrist, F3
+
+    def branches(self, poses: np.ndarray) -> np.ndarray:
+        h, o, c, p3 = self.h, self.o, self.c, self.p3
+        w = poses[:, :3, 3] + poses[:, :3, :3] @ self.wrist.center_ee - o  # (N, 3)
+        q3, _ = sp.sp3(h[2], c - p3, o - p3, np.linalg.norm(w, axis=-1))  # (N, 2)
+        v = (p3 - o) + sp.rotate(h[2], q3, c - p3)  # (N, 2, 3)
+        q1, q2, _ = sp.sp2(-h[0], h[1], w[:, None], v)  # R_1^T w = R_2 v: (N, 2, 2)
+        arm = np.stack([q1, q2, np.broadcast_to(q3[..., None], q1.shape)], axis=-1)
+        return _with_wrist(self.wrist, self.F3, h, arm.reshape(-1, 4, 3), poses[:, :3, :3])
+
+
+class _SphericalParallel:
+    """Spherical wrist, axes 2 and 3 parallel: subproblem 4 (q1), 3 (q3), then 1 (q2)."""
+
+    def __init__(self, h, p, c, wrist, F3):
+        self.h, self.p, self.c, self.wrist, self.F3 = h, p, c, wrist, F3
+
+    def branches(self, poses: np.ndarray) -> np.ndarray:
+        h, p, c = self.h, self.p, self.c
+        w = poses[:, :3, 3] + poses[:, :3, :3] @ self.wrist.center_ee - p[0]  # (N, 3)
+        q1, _ = sp.sp4(h[1], -h[0], w, np.full(w.shape[0], h[1] @ (c - p[0])))  # (N, 2)
+        delta = sp.rotate(h[0], -q1, w[:, None]) - (p[1] - p[0])  # R_1^T w - p_12: (N, 2, 3)
+        q3, _ = sp.sp3(h[2], c - p[2], p[1] - p[2], np.linalg.norm(delta, axis=-1))  # (N, 2, 2)
+        u = (p[2] - p[1]) + sp.rotate(h[2], q3, c - p[2])  # (N, 2, 2, 3)
+        q2, _ = sp.sp1(h[1], u, delta[:, :, None])
+        arm = np.stack([np.broadcast_to(q1[..., None], q2.shape), q2, q3], axis=-1)
+        return _with_wrist(self.wrist, self.F3, h, arm.reshape(-1, 4, 3), poses[:, :3, :3])
+
+
+class _ThreeParallel:
+    """Axes 2-4 parallel, axes 5 and 6 meeting in ``o56``: 8 branches (q1 x q5 x q3)."""
+
+    def __init__(self, h, p, o56, T0):
+        self.h, self.p, self.o56 = h, p, o56
+        self.R0, self.p6T = T0[:3, :3], T0[:3, 3] - o56
+        self.s3, self.s4 = float(np.sign(h[2] @ h[1])), float(np.sign(h[3] @ h[1]))
+        v = np.cross(h[1], [1.0, 0.0, 0.0])
+        if np.linalg.norm(v) < 0.5:
+            v = np.cross(h[1], [0.0, 1.0, 0.0])
+        self.v = v / np.linalg.norm(v)  # a unit vector normal to axis 2
+
+    def branches(self, poses: np.ndarray) -> np.ndarray:
+        h, p, o56 = self.h, self.p, self.o56
+        N = poses.shape[0]
+        R = poses[:, :3, :3] @ self.R0.T  # R_1 .. R_6
+        x = poses[:, :3, 3] - p[0] - R @ self.p6T  # (N, 3)
+        q1, _ = sp.sp4(h[1], -h[0], x, np.full(N, h[1] @ (o56 - p[0])))  # (N, 2)
+        M = sp.rotation(h[0], -q1) @ R[:, None]  # R_1^T R: (N, 2, 3, 3)
+        q5, _ = sp.sp4(h[1], h[4], h[5], (M @ h[5]) @ h[1])  # (N, 2, 2)
+        M = M[:, :, None]  # (N, 2, 1, 3, 3)
+        q6, _ = sp.sp1(h[5], np.swapaxes(M, -1, -2) @ h[1], sp.rotate(h[4], -q5, h[1]))
+        back = sp.rotate(h[5], -q6, sp.rotate(h[4], -q5, self.v))  # R_6^T R_5^T v
+        total, _ = sp.sp1(h[1], self.v, (M @ back[..., None])[..., 0])  # q2 + s3 q3 + s4 q4
+        xr = sp.rotate(h[0], -q1, x[:, None])[:, :, None]  # R_1^T x: (N, 2, 1, 3)
+        delta = xr - (p[1] - p[0]) - sp.rotate(h[1], total, o56 - p[3])  # (N, 2, 2, 3)
+        p23, p34 = p[2] - p[1], p[3] - p[2]
+        q3, _ = sp.sp3(h[2], p34, -p23, np.linalg.norm(delta, axis=-1))  # (N, 2, 2, 2)
+        q2, _ = sp.sp1(h[1], p23 + sp.rotate(h[2], q3, p34), delta[..., None, :])
+        q4 = _wrap(self.s4 * (total[..., None] - q2 - self.s3 * q3))
+        shape = q3.shape
+        q = np.stack(
+            [
+                np.broadcast_to(q1[:, :, None, None], shape),
+                q2,
+                q3,
+                q4,
+                np.broadcast_to(q5[..., None], shape),
+                np.broadcast_to(q6[..., None], shape),
+            ],
+            axis=-1,
+        )
+        return q.reshape(N, 8, 6)
