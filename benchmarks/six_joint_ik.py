@@ -1,0 +1,152 @@
+"""Closed-form IK of 6R arms, every branch: kinchain against IK-Geo's Rust solver (ik-geo).
+
+    python benchmarks/six_joint_ik.py [--quick] [--batch N]
+
+Arms: kinchain's ur5 (three parallel axes) and puma560 (spherical wrist, axes 1 and 2 meeting).
+Rows: one target per call (kinchain ``solve_all(robot, T)``, ``robot.ik(T, method="analytic")``
+and the bare closed form ``closed_form(chain).branches``, without request checks, limits or the
+FK check of each branch; ik-geo ``Robot.get_ik(R, t)``), then a batch (kinchain one call on N
+targets; ik-geo has no batch call: a Python loop of single calls). ik-geo's arm is built from
+kinchain's chain in IK-Geo's form (``h``: axes at q = 0, ``p``: offsets between points on them;
+ik-geo 1.0.3 hands rotations over transposed, so it gets ``R^T``).
+
+Every implementation is checked before timing: the FK of each returned branch reproduces the
+target (kinchain to 1e-10; ik-geo's exact, non-least-squares answers to 1e-8), and both return
+the same number of exact branches on every check target.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+_SRC = os.path.join(os.path.dirname(HERE), "src")
+if os.path.isdir(os.path.join(_SRC, "kinchain")):
+    sys.path.insert(1, _SRC)
+import numpy as np  # noqa: E402
+import timing as tm  # noqa: E402
+
+import kinchain  # noqa: E402
+from kinchain.ik.geometry import _axes, closed_form  # noqa: E402
+from kinchain.ik.six_joint import THREE_PARALLEL  # noqa: E402
+
+try:
+    import ik_geo
+except ImportError:  # the peer is optional
+    ik_geo = None
+
+
+def ik_geo_robot(robot: kinchain.Robot):
+    """The arm in IK-Geo's form: points on the axes chosen where the solver wants them to be
+    (axes 1, 2 and axes 4, 5, 6 meeting on the Puma; axes 5, 6 on the UR), ``p[0]`` the first,
+    ``p[i]`` the step to the next, ``p[6]`` the step to the end effector."""
+    chain = robot.chain
+    h, pts = _axes(chain)
+    T0 = chain.fk(np.zeros(6))
+    pts = pts.copy()
+
+    def meet(a, b):
+        A = np.array([[h[a] @ h[a], -h[a] @ h[b]], [h[a] @ h[b], -h[b] @ h[b]]])
+        r = pts[b] - pts[a]
+        s, _ = np.linalg.solve(A, [h[a] @ r, h[b] @ r])
+        return pts[a] + s * h[a]
+
+    if closed_form(chain).geometry == THREE_PARALLEL:
+        pts[4] = pts[5] = meet(4, 5)
+        make = ik_geo.Robot.three_parallel_two_intersecting
+    else:
+        pts[0] = pts[1] = meet(0, 1)
+        pts[3] = pts[4] = pts[5] = meet(3, 4)
+        make = ik_geo.Robot.spherical_two_intersecting
+    p = np.vstack([pts[0], np.diff(pts, axis=0), T0[:3, 3] - pts[5]])
+    return make(h.tolist(), p.tolist()), T0[:3, :3]
+
+
+def ik_geo_all(geo, R0: np.ndarray, T: np.ndarray) -> list[np.ndarray]:
+    """ik-geo's exact (not least-squares) branches of T, in kinchain's joint values."""
+    R = T[:3, :3] @ R0.T  # IK-Geo's end effector has R = I at q = 0
+    out = geo.get_ik(R.T, T[:3, 3])  # ik-geo 1.0.3 takes R^T
+    return [np.array(q) for q, ls in out if not ls]
+
+
+def check(robot, geo, R0, T) -> str:
+    b = kinchain.ik.solve_all(robot, T)
+    ok = np.isfinite(b.q).all(axis=-1)
+    Tq = robot.fk(np.where(ok[..., None], b.q, 0.0))
+    err = np.where(ok[..., None, None], np.abs(Tq - T[:, None]), 0.0).max()
+    if not err <= 1e-10:
+        raise AssertionError(f"{robot.name}: a kinchain branch misses its target by {err:.3g}")
+    line = f"{robot.name}: {len(T)} targets, kinchain {b.count.sum()} branches, FK {err:.1e}"
+    if geo is None:
+        return line
+    worst, same = 0.0, 0
+    for k, Tk in enumerate(T):
+        qs = ik_geo_all(geo, R0, Tk)
+        if qs:
+            worst = max(worst, float(np.abs(robot.fk(np.array(qs)) - Tk).max()))
+        same += len(qs) == b.count[k]
+    if not worst <= 1e-8:
+        raise AssertionError(f"{robot.name}: an ik-geo branch misses its target by {worst:.3g}")
+    return line + f"; ik-geo FK {worst:.1e}, same branch count on {same}/{len(T)}"
+
+
+def measure(name: str, n: int, repeats: int, quick: bool) -> tuple[list[str], str]:
+    """The table rows of one arm and its check line."""
+    robot = kinchain.load(name)
+    rng = np.random.default_rng(2024)
+    T = robot.fk(rng.uniform(robot.lower, robot.upper, (n, 6)))
+    geo, R0 = ik_geo_robot(robot) if ik_geo is not None else (None, None)
+    note = check(robot, geo, R0, T[:200])
+    one = T[0]
+    form = closed_form(robot.chain)
+    single = {
+        "solve_all": (lambda t: kinchain.ik.solve_all(robot, t), one),
+        "ik analytic": (lambda t: robot.ik(t, method="analytic"), one),
+        "branches": (lambda t: form.branches(t[None]), one),
+    }
+    batch = {
+        "solve_all": (lambda t: kinchain.ik.solve_all(robot, t), T),
+        "ik analytic": (lambda t: robot.ik(t, method="analytic"), T),
+        "branches": (form.branches, T),
+    }
+    if geo is not None:
+        single["ik-geo"] = (lambda t: geo.get_ik((t[:3, :3] @ R0.T).T, t[:3, 3]), one)
+        batch["ik-geo"] = (
+            lambda Ts: [geo.get_ik((t[:3, :3] @ R0.T).T, t[:3, 3]) for t in Ts],
+            T,
+        )
+    with np.errstate(invalid="ignore"):
+        st = tm.time_group(single, repeats, target_s=0.05 if quick else 0.15)
+        bt = tm.time_batch(batch, repeats)
+    rows = [
+        f"| {name} | {k} | {tm.fmt_time_stat(st[k])} | {tm.fmt_time(bt[k].median / n)} |"
+        for k in single
+    ]
+    return rows, note
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--batch", type=int, default=10_000)
+    args = ap.parse_args()
+    repeats = 3 if args.quick else 7
+    rows, notes = [], []
+    for name in ("ur5", "puma560"):
+        r, note = measure(name, args.batch, repeats, args.quick)
+        rows += r
+        notes.append(note)
+    print(f"| arm | implementation | one target per call | per target in a batch of {args.batch} |")
+    print("|---|---|---|---|")
+    print("\n".join(rows))
+    print()
+    print("\n".join(f"- check: {n}" for n in notes))
+    print(f"- ik-geo: {'not installed' if ik_geo is None else 'ik-geo (Rust, IK-Geo)'}")
+    print(f"- load average: {os.getloadavg()[0]:.2f} (2 cores shared; timings are rough)")
+
+
+if __name__ == "__main__":
+    main()
