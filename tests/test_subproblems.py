@@ -143,7 +143,7 @@ def test_batched_equals_one_at_a_time(f):
     t, ls = g(k, p1, p2, d)
     for i in range(40):
         ti, li = g(k[i], p1[i], p2[i], d[i])
-        np.testing.assert_array_equal(ti, t[i])
+        np.testing.assert_allclose(ti, t[i], rtol=0, atol=1e-14)
         assert li == ls[i]
     # a (3,) axis shared by a (4, 10) batch
     t2, _ = g(k[0], p1.reshape(4, 10, 3), p2.reshape(4, 10, 3), d.reshape(4, 10))

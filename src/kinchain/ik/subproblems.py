@@ -21,13 +21,28 @@ LS_TOL = 1e-12  # relative: an equation off by more than this x its size has no 
 
 
 def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    if np.ndim(b) == 1:
+        return a @ b
+    if np.ndim(a) == 1:
+        return b @ a
     return np.einsum("...i,...i->...", a, b)
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a x b`` over the last axis (np.cross costs 4x more on small arrays)."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+
+
+def _norm(v: np.ndarray) -> np.ndarray:
+    return np.sqrt(_dot(v, v))
 
 
 def rotate(k: np.ndarray, t: np.ndarray, v: np.ndarray) -> np.ndarray:
     """``R(k, t) v`` by Rodrigues' formula, ``v cos t + (k x v) sin t + k (k.v)(1 - cos t)``."""
     c, s = np.cos(t)[..., None], np.sin(t)[..., None]
-    return v * c + np.cross(k, v) * s + k * (_dot(k, v)[..., None] * (1.0 - c))
+    return v * c + _cross(k, v) * s + k * (_dot(k, v)[..., None] * (1.0 - c))
 
 
 def rotation(k: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -50,9 +65,9 @@ def sp1(k: np.ndarray, p1: np.ndarray, p2: np.ndarray) -> tuple[np.ndarray, np.n
     """
     a = p1 - _dot(p1, k)[..., None] * k
     b = p2 - _dot(p2, k)[..., None] * k
-    t = np.arctan2(_dot(k, np.cross(a, b)), _dot(a, b))
-    size = LS_TOL * (1.0 + np.maximum(np.linalg.norm(p1, axis=-1), np.linalg.norm(p2, axis=-1)))
-    off = np.abs(_dot(k, p1 - p2)) + np.abs(np.linalg.norm(a, axis=-1) - np.linalg.norm(b, axis=-1))
+    t = np.arctan2(_dot(k, _cross(a, b)), _dot(a, b))
+    size = LS_TOL * (1.0 + np.maximum(_norm(p1), _norm(p2)))
+    off = np.abs(_dot(k, p1 - p2)) + np.abs(_norm(a) - _norm(b))
     return t, off > size
 
 
@@ -69,10 +84,10 @@ def sp4(
     """
     kp = _dot(k, p)
     A = _dot(h, p) - kp * _dot(k, h)
-    B = _dot(h, np.cross(k, p))
+    B = _dot(h, _cross(k, p))
     C = d - kp * _dot(k, h)
     r = np.hypot(A, B)
-    scale = np.linalg.norm(h, axis=-1) * np.linalg.norm(p, axis=-1)
+    scale = _norm(h) * _norm(p)
     free = r <= LS_TOL * (scale + np.abs(d))  # C does not depend on t
     ratio = C / np.where(free, 1.0, r)
     phi = np.arctan2(B, A)
@@ -111,8 +126,8 @@ def sp2(
     c``; then ``t1``, ``t2`` by subproblem 1. Least squares where ``|p1| != |p2|`` or the
     cones miss each other (``g = 0``: the closest pair). Returns (t1, t2, ls).
     """
-    n1 = np.linalg.norm(p1, axis=-1)
-    n2 = np.linalg.norm(p2, axis=-1)
+    n1 = _norm(p1)
+    n2 = _norm(p2)
     u1 = p1 / np.where(n1 > 0, n1, 1.0)[..., None]
     u2 = p2 / np.where(n2 > 0, n2, 1.0)[..., None]
     c = _dot(k1, k2)
@@ -120,7 +135,7 @@ def sp2(
     s2 = 1.0 - c * c
     a = (a1 - c * a2) / s2
     b = (a2 - c * a1) / s2
-    cr = np.cross(k1, k2)
+    cr = _cross(k1, k2)
     g2 = (1.0 - a * a - b * b - 2.0 * a * b * c) / s2  # |k1 x k2|^2 = 1 - c^2
     one = np.abs(g2) <= TANGENT_TOL
     ls = (g2 < 0) & ~one
