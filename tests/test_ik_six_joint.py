@@ -284,3 +284,27 @@ def test_six_joint_arm_without_a_closed_form_says_why():
     assert "6R with three parallel axes" in str(exc.value)
     with pytest.raises(kinchain.InputError, match="closed forms are for 2, 3 or 6 revolute"):
         solve_all(kinchain.load("panda"), np.eye(4))
+
+
+@pytest.mark.parametrize("name", ["puma560", "ur5", "ur-like", "puma-mdh"])
+def test_branches_equal_ik_geos(name):
+    """IK-Geo's Rust solver (ik-geo), built from the same chain, finds the same branches."""
+    pytest.importorskip("ik_geo")
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).parents[1] / "benchmarks" / "six_joint_ik.py"
+    spec = importlib.util.spec_from_file_location("six_joint_ik", path)
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    robot = ARMS[name]
+    geo, R0 = bench.ik_geo_robot(robot)
+    Q = np.random.default_rng(13).uniform(robot.lower, robot.upper, (50, 6))
+    T = robot.fk(Q)
+    b = solve_all(robot, T)
+    for k in range(50):
+        theirs = bench.ik_geo_all(geo, R0, T[k])
+        ours = b.q[k][np.isfinite(b.q[k]).all(axis=-1)]
+        assert len(theirs) == b.count[k]
+        for q in theirs:
+            assert _wrapped(ours - q).max(axis=-1).min() < 1e-8
