@@ -18,9 +18,10 @@ import numpy as np
 from .. import transforms as tf
 from ..chain import Chain
 from ..errors import NoSphericalWristError
-from ..rotations import matrix_from_rotvec, rotvec_from_matrix
+from ..rotations import rotvec_from_matrix
 from . import numeric
 from . import options as O
+from . import subproblems as sp
 from .registry import Solver, get, register
 from .request import POSITION_AXES, IKRequest
 from .result import CONVERGED, STALLED, UNREACHABLE, IKResult, make_result
@@ -87,38 +88,30 @@ def find_wrist(chain: Chain, tol: float = WRIST_TOL) -> Wrist:
     return Wrist(centers[0], centers[1], ax, R0, offsets, arm)
 
 
-def _sp1(w: np.ndarray, p: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Paden-Kahan subproblem 1: angle about unit axis w taking p to q (batched (..., 3))."""
-    pp = p - (p @ w)[..., None] * w
-    qq = q - (q @ w)[..., None] * w
-    return np.arctan2(np.cross(pp, qq) @ w, np.einsum("...i,...i->...", pp, qq))
-
-
 def wrist_angles(wrist: Wrist, R_rel: np.ndarray) -> np.ndarray:
-    """Both wrist solutions (N, 2, 3) (joint angles theta = q + offset) for R_rel (N, 3, 3)."""
+    """Both wrist solutions (N, 2, 3) (joint angles theta = q + offset) for R_rel (N, 3, 3).
+
+    With ``G = R_rel R0^T = e^{w1 t1} e^{w2 t2} e^{w3 t3}``: ``e^{w2 t2} w3 = e^{-w1 t1} G w3``
+    gives (t1, t2) (subproblem 2), then ``e^{w3 t3} p = e^{-w2 t2} e^{-w1 t1} G p`` for a ``p``
+    normal to w3 gives t3 (subproblem 1). Where the two solutions of subproblem 2 are one
+    (the wrist singular, or the least-squares case) both branches hold it."""
     w1, w2, w3 = wrist.axes
     G = R_rel @ wrist.R0.T
-    q = G @ w3  # e^{w1 t1} e^{w2 t2} w3 = G w3   (subproblem 2 with p = w3)
-    c12 = w1 @ w2
-    a = (c12 * (w2 @ w3) - q @ w1) / (c12 * c12 - 1)
-    b = (c12 * (q @ w1) - w2 @ w3) / (c12 * c12 - 1)
-    cr = np.cross(w1, w2)
-    g2 = np.maximum((1.0 - a * a - b * b - 2 * a * b * c12) / (cr @ cr), 0.0)
-    out = np.empty(R_rel.shape[:-2] + (2, 3))
+    t1, t2, _ = sp.sp2(-w1, w2, G @ w3, w3)
+    t1, t2 = t1[..., ::-1], t2[..., ::-1]  # branch 0: the intermediate axis on the w1 x w2 side
+    one = np.isnan(t1[..., 0])
+    t1[..., 0] = np.where(one, t1[..., 1], t1[..., 0])
+    t2[..., 0] = np.where(one, t2[..., 1], t2[..., 0])
+    one = np.isnan(t1[..., 1])
+    t1[..., 1] = np.where(one, t1[..., 0], t1[..., 1])
+    t2[..., 1] = np.where(one, t2[..., 0], t2[..., 1])
     p3 = np.cross(w3, [1.0, 0.0, 0.0])
     if np.linalg.norm(p3) < 0.5:
         p3 = np.cross(w3, [0.0, 1.0, 0.0])
     p3 /= np.linalg.norm(p3)
-    for k, sgn in enumerate((1.0, -1.0)):
-        c = a[..., None] * w1 + b[..., None] * w2 + (sgn * np.sqrt(g2))[..., None] * cr
-        t2 = _sp1(w2, np.broadcast_to(w3, c.shape), c)
-        t1 = _sp1(w1, c, q)
-        E1 = matrix_from_rotvec(w1 * t1[..., None])
-        E2 = matrix_from_rotvec(w2 * t2[..., None])
-        v = np.swapaxes(E2, -1, -2) @ np.swapaxes(E1, -1, -2) @ G @ p3
-        t3 = _sp1(w3, np.broadcast_to(p3, v.shape), v)
-        out[..., k, :] = np.stack([t1, t2, t3], axis=-1)
-    return out
+    v = sp.rotate(w2, -t2, sp.rotate(w1, -t1, (G @ p3)[..., None, :]))
+    t3, _ = sp.sp1(w3, p3, v)
+    return np.stack([t1, t2, t3], axis=-1)
 
 
 def _fit_limits(q: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
