@@ -13,6 +13,7 @@ from . import numeric as numeric  # "auto", "dls", "pinv", "transpose"
 
 from . import decoupled as decoupled  # "decoupled"  # isort: skip
 from . import analytic as analytic  # "analytic"  # isort: skip
+from . import subproblems as subproblems
 from .analytic import IKBranches as IKBranches
 from .analytic import solve_all as solve_all
 from .closed_forms import planar_2r as planar_2r
