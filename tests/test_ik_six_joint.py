@@ -98,7 +98,10 @@ def _check_branches(robot, Q, tol=1e-10):
     pe, re = _fk_errors(robot, b.q, T)
     assert pe.max() <= tol and re.max() <= tol
     assert (b.count >= 1).all()
-    assert (b.count == np.isfinite(b.q).all(axis=-1).sum(axis=-1)).all()
+    finite = np.isfinite(b.q).all(axis=-1)
+    assert (b.count == finite.sum(axis=-1)).all()
+    inside = robot.within_limits(np.where(finite[..., None], b.q, robot.home))
+    assert np.array_equal(b.within_limits, finite & inside)
     return b
 
 
@@ -200,12 +203,13 @@ def test_spherical_wrist_arms_at_singular_targets(name):
         assert (b.count <= 4).all()  # the two elbows are one
 
 
-def test_wrist_centre_on_the_shoulder_axis():
-    robot = ZERO_OFFSET
+@pytest.mark.parametrize("name", ["zero-offset", "offset-shoulder"])  # both arm solutions
+def test_wrist_centre_on_the_shoulder_axis(name):
+    robot = ARMS[name]
     rng = np.random.default_rng(8)
     Q = rng.uniform(-PI, PI, (20, 6))
-    # move joint 3 until the wrist centre (frame 4) is on axis 1 (the base z axis), by bisection
-    lo, hi = np.full(20, -PI), np.full(20, 0.0)
+    # move joint 3 until the wrist centre (frame 4) is on axis 1 (the base z axis): the first
+    # sign change of its distance along the arm's plane on a grid, then bisection
 
     def radial(q3):
         q = Q.copy()
@@ -213,6 +217,10 @@ def test_wrist_centre_on_the_shoulder_axis():
         c = robot.frames(q)[:, 4, :3, 3]
         return c[:, 0] * np.cos(Q[:, 0]) + c[:, 1] * np.sin(Q[:, 0])
 
+    grid = np.linspace(-PI, PI, 65)
+    f = np.stack([radial(np.full(20, g)) for g in grid], axis=1)  # (20, 65)
+    first = np.argmax(np.sign(f[:, :-1]) != np.sign(f[:, 1:]), axis=1)
+    lo, hi = grid[first], grid[first + 1]
     flo = radial(lo)
     for _ in range(80):
         mid = (lo + hi) / 2

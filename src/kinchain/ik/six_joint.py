@@ -130,7 +130,10 @@ def _with_wrist(
 class _SphericalMeeting:
     """Spherical wrist, axes 1 and 2 meeting in ``o``: subproblem 3 (q3), then 2 (q1, q2)."""
 
-    def __init__(self, h, p, o, c, wrist, F3):
+    def __init__(
+        self, h: np.ndarray, p: np.ndarray, o: np.ndarray, c: np.ndarray, wrist: Wrist,
+        F3: np.ndarray,
+    ) -> None:  # fmt: skip
         self.h, self.p3, self.o, self.c, self.wrist, self.F3 = h, p[2], o, c, wrist, F3
 
     def branches(self, poses: np.ndarray) -> np.ndarray:
@@ -146,7 +149,9 @@ class _SphericalMeeting:
 class _SphericalParallel:
     """Spherical wrist, axes 2 and 3 parallel: subproblem 4 (q1), 3 (q3), then 1 (q2)."""
 
-    def __init__(self, h, p, c, wrist, F3):
+    def __init__(
+        self, h: np.ndarray, p: np.ndarray, c: np.ndarray, wrist: Wrist, F3: np.ndarray
+    ) -> None:
         self.h, self.p, self.c, self.wrist, self.F3 = h, p, c, wrist, F3
 
     def branches(self, poses: np.ndarray) -> np.ndarray:
@@ -164,7 +169,7 @@ class _SphericalParallel:
 class _ThreeParallel:
     """Axes 2-4 parallel, axes 5 and 6 meeting in ``o56``: 8 branches (q1 x q5 x q3)."""
 
-    def __init__(self, h, p, o56, T0):
+    def __init__(self, h: np.ndarray, p: np.ndarray, o56: np.ndarray, T0: np.ndarray) -> None:
         self.h, self.p, self.o56 = h, p, o56
         self.R0, self.p6T = T0[:3, :3], T0[:3, 3] - o56
         self.s3, self.s4 = float(np.sign(h[2] @ h[1])), float(np.sign(h[3] @ h[1]))
