@@ -67,6 +67,18 @@ ZERO_OFFSET = _dh(
      (0, 0, 0.08, 0)],
 )  # fmt: skip
 
+# Scheinman's Stanford arm (RRPRRR; Robotics Toolbox's models.DH.Stanford, as in
+# examples/custom_dh_robot.py): a prismatic joint 3, axes 1 and 2 meeting
+STANFORD = Robot.from_dh(
+    [DHRow("waist", "revolute", 0, -D90, 0.412, 0, -2.97, 2.97),
+     DHRow("shoulder", "revolute", 0, D90, 0.154, 0, -2.97, 2.97),
+     DHRow("boom", "prismatic", 0.0203, 0, 0, -D90, 0.3048, 1.27, 0.5),
+     DHRow("wrist_roll", "revolute", 0, -D90, 0, 0, -2.97, 2.97),
+     DHRow("wrist_pitch", "revolute", 0, D90, 0, 0, -D90, D90),
+     DHRow("flange", "revolute", 0, 0, 0, 0, -2.97, 2.97)],
+    name="stanford", tool=_pose([0, 0, 0], [0, 0, 0.12]),
+)  # fmt: skip
+
 ARMS = {
     "puma560": kinchain.load("puma560"),
     "ur5": kinchain.load("ur5"),
@@ -75,8 +87,9 @@ ARMS = {
     "offset-shoulder": OFFSET_SHOULDER,
     "crossed-elbow": CROSSED_ELBOW,
     "zero-offset": ZERO_OFFSET,
+    "stanford": STANFORD,
 }
-SPHERICAL = ("puma560", "puma-mdh", "offset-shoulder", "crossed-elbow", "zero-offset")
+SPHERICAL = ("puma560", "puma-mdh", "offset-shoulder", "crossed-elbow", "zero-offset", "stanford")
 
 
 def _wrapped(a):
@@ -145,7 +158,9 @@ def _clusters(q: np.ndarray, tol: float = 1e-4) -> list[np.ndarray]:
     return reps
 
 
-@pytest.mark.parametrize("name", ["puma560", "ur5", "ur-like", "puma-mdh", "crossed-elbow"])
+@pytest.mark.parametrize(
+    "name", ["puma560", "ur5", "ur-like", "puma-mdh", "crossed-elbow", "stanford"]
+)
 def test_branch_counts_agree_with_a_many_start_numerical_solve(name):
     robot = ARMS[name].with_limits(np.full(6, -TWO_PI), np.full(6, TWO_PI))
     rng = np.random.default_rng(11)
@@ -197,7 +212,8 @@ def test_spherical_wrist_arms_at_singular_targets(name):
     def centre(q):
         return robot.frames(q)[..., 4, :3, 3]  # DH frame 4: on the wrist centre
 
-    if name != "offset-shoulder":  # axes 1 and 2 meet: on standard DH frame 1, MDH frame 0
+    if name not in ("offset-shoulder", "stanford"):  # axes 1, 2 meet, an elbow that turns:
+        # the meeting point is on standard DH frame 1, modified DH frame 0
         shoulder = robot.frames(np.zeros(6))[0 if name == "puma-mdh" else 1, :3, 3]
         b = _singular_checks(robot, _elbow_straight(robot, Q, centre, shoulder))
         assert (b.count <= 4).all()  # the two elbows are one

@@ -125,8 +125,11 @@ def closed_form(chain: Chain) -> ClosedForm:
     have one and what this chain lacks."""
     n = chain.dof
     kinds = "".join("R" if r else "P" for r in chain.revolute)
-    if n not in (2, 3, 6) or "P" in kinds:
-        raise _none(chain, f"it has {n} joints ({kinds}); closed forms are for 2, 3 or 6 revolute")
+    if n not in (2, 3, 6) or "P" in kinds.replace("RRPRRR", "RRRRRR"):
+        raise _none(
+            chain,
+            f"it has {n} joints ({kinds}); closed forms are for 2, 3 or 6 revolute (or RRPRRR)",
+        )
     dirs, points = _axes(chain)
     scale = (
         1.0

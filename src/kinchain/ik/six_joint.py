@@ -11,7 +11,9 @@ for any points ``p_i`` on the axes (Elias & Wen's form). Two geometries (:func:`
   R_3 (c - p_3))]``. With axes 1 and 2 meeting in ``o`` (``p_1 = p_2 = o``): subproblem 3 on
   ``|w - o|`` gives q3, subproblem 2 then q1, q2. With axes 2 and 3 parallel: ``h_2 . R_1^T
   (w - p_1) = h_2 . (c - p_1)`` (subproblem 4) gives q1, subproblem 3 q3, subproblem 1 q2.
-  4 arm branches, then the wrist's 2 (:func:`kinchain.ik.decoupled.wrist_angles`): 8.
+  4 arm branches, then the wrist's 2 (:func:`kinchain.ik.decoupled.wrist_angles`): 8. A
+  prismatic joint 3 (RRPRRR, the Stanford arm) with axes 1 and 2 meeting: q3 where the line
+  ``c - o + h_3 q3`` meets the sphere of radius ``|w - o|``, then subproblem 2: 8 too.
 - **three parallel axes** (the UR family): axes 2, 3, 4 parallel, axes 5 and 6 meeting in
   ``o_56``. With ``R = R_t R_T(0)^T = R_1 .. R_6``: ``h_2 . R_1^T (p_t - p_1 - R (p_T -
   o_56)) = h_2 . (o_56 - p_1)`` (subproblem 4) gives q1; ``h_2 . R_5 h_6 = h_2 . R_1^T R h_6``
@@ -36,7 +38,10 @@ from . import subproblems as sp
 from .decoupled import Wrist, find_wrist, wrist_angles
 
 EXACT_TOL = 1e-9  # a branch's FK within this x (1 m + span) and rad of the target, or NaN
-SPHERICAL = "6R with a spherical wrist (axes 4-6 meet; axes 1, 2 meet or axes 2, 3 parallel)"
+SPHERICAL = (
+    "6R with a spherical wrist (axes 4-6 meet; axes 1, 2 meet or axes 2, 3 parallel; "
+    "joint 3 may be prismatic when axes 1, 2 meet)"
+)
 THREE_PARALLEL = "6R with three parallel axes (axes 2-4 parallel, axes 5 and 6 meet)"
 
 Branches = Callable[[np.ndarray], np.ndarray]
@@ -67,7 +72,8 @@ def find(
     h, p = dirs, points
     T0 = chain.fk(np.zeros(6))
     exact = functools.partial(_exact, chain, EXACT_TOL * scale)
-    three = _parallel(h[1], h[2], tol) and _parallel(h[2], h[3], tol)
+    slide = not chain.revolute[2]  # RRPRRR: the Stanford arm
+    three = not slide and _parallel(h[1], h[2], tol) and _parallel(h[2], h[3], tol)
     if three:
         if _parallel(h[0], h[1], tol) or _parallel(h[4], h[1], tol):
             return "axes 2-4 are parallel, but so are axis 1 or axis 5 to them"
@@ -81,17 +87,20 @@ def find(
     try:
         wrist = find_wrist(chain, tol)
     except NoSphericalWristError as exc:
-        return f"its axes 2-4 are not parallel, and {str(exc).split(': ', 1)[1]}"
+        why = str(exc).split(": ", 1)[1]
+        return why if slide else f"its axes 2-4 are not parallel, and {why}"
     F3 = chain.frames(np.zeros(6))[3, :3, :3]
     c = T0[:3, :3] @ wrist.center_ee + T0[:3, 3]
     if not _parallel(h[0], h[1], tol):
         o12, gap = _meet(p[0], h[0], p[1], h[1])
         if gap <= tol * scale:
-            meet = _SphericalMeeting(h, p, o12, c, wrist, F3)
+            meet = _SphericalMeeting(h, p, o12, c, wrist, F3, slide)
             return SPHERICAL, lambda poses: exact(poses, meet.branches(poses))
-        if _parallel(h[1], h[2], tol):
+        if _parallel(h[1], h[2], tol) and not slide:
             par = _SphericalParallel(h, p, c, wrist, F3)
             return SPHERICAL, lambda poses: exact(poses, par.branches(poses))
+    if slide:
+        return "it has a spherical wrist after a prismatic joint 3, but axes 1 and 2 do not meet"
     return (
         "it has a spherical wrist, but neither do axes 1 and 2 meet nor are axes 2 and 3 "
         "parallel (with 1 not parallel to 2): a general arm needs subproblem 5, not here yet"
@@ -115,12 +124,14 @@ def _wrap(t: np.ndarray) -> np.ndarray:
 
 
 def _with_wrist(
-    wrist: Wrist, F3: np.ndarray, h: np.ndarray, arm: np.ndarray, R_t: np.ndarray
-) -> np.ndarray:
-    """Arm branches ``(N, A, 3)`` -> ``(N, 2 A, 6)`` with both wrist solutions of each."""
+    wrist: Wrist, F3: np.ndarray, h: np.ndarray, arm: np.ndarray, R_t: np.ndarray,
+    slide: bool = False,
+) -> np.ndarray:  # fmt: skip
+    """Arm branches ``(N, A, 3)`` -> ``(N, 2 A, 6)`` with both wrist solutions of each
+    (``slide``: joint 3 is prismatic, it does not turn the wrist)."""
     N, A, _ = arm.shape
     R3 = sp.rotation(h[0], arm[..., 0]) @ sp.rotation(h[1], arm[..., 1])
-    R3 = R3 @ sp.rotation(h[2], arm[..., 2]) @ F3
+    R3 = (R3 if slide else R3 @ sp.rotation(h[2], arm[..., 2])) @ F3
     R_rel = np.swapaxes(R3, -1, -2) @ R_t[:, None]
     w = wrist_angles(wrist, R_rel) - wrist.offsets  # (N, A, 2, 3)
     out = np.concatenate([np.broadcast_to(arm[:, :, None], (N, A, 2, 3)), _wrap(w)], axis=-1)
@@ -128,22 +139,36 @@ def _with_wrist(
 
 
 class _SphericalMeeting:
-    """Spherical wrist, axes 1 and 2 meeting in ``o``: subproblem 3 (q3), then 2 (q1, q2)."""
+    """Spherical wrist, axes 1 and 2 meeting in ``o``: subproblem 3 (q3), then 2 (q1, q2).
+
+    A prismatic joint 3 (``slide``, the Stanford arm) moves the wrist centre along ``h_3``:
+    ``|c - o + h_3 q3| = |w - o|``, a line meeting a sphere, gives q3 instead."""
 
     def __init__(
         self, h: np.ndarray, p: np.ndarray, o: np.ndarray, c: np.ndarray, wrist: Wrist,
-        F3: np.ndarray,
+        F3: np.ndarray, slide: bool = False,
     ) -> None:  # fmt: skip
         self.h, self.p3, self.o, self.c, self.wrist, self.F3 = h, p[2], o, c, wrist, F3
+        self.slide = slide
 
     def branches(self, poses: np.ndarray) -> np.ndarray:
         h, o, c, p3 = self.h, self.o, self.c, self.p3
         w = poses[:, :3, 3] + poses[:, :3, :3] @ self.wrist.center_ee - o  # (N, 3)
-        q3, _ = sp.sp3(h[2], c - p3, o - p3, np.linalg.norm(w, axis=-1))  # (N, 2)
-        v = (p3 - o) + sp.rotate(h[2], q3, c - p3)  # (N, 2, 3)
+        r = np.linalg.norm(w, axis=-1)
+        if self.slide:
+            u = c - o
+            b = h[2] @ u
+            disc = b * b - u @ u + r * r  # (h_3 q3)^2 + 2 b q3 + |u|^2 - r^2 = 0
+            root = np.sqrt(np.maximum(disc, 0.0))
+            q3 = np.stack([-b + root, np.where(disc > 0, -b - root, np.nan)], axis=-1)
+            v = u + q3[..., None] * h[2]  # (N, 2, 3)
+        else:
+            q3, _ = sp.sp3(h[2], c - p3, o - p3, r)  # (N, 2)
+            v = (p3 - o) + sp.rotate(h[2], q3, c - p3)  # (N, 2, 3)
         q1, q2, _ = sp.sp2(-h[0], h[1], w[:, None], v)  # R_1^T w = R_2 v: (N, 2, 2)
         arm = np.stack([q1, q2, np.broadcast_to(q3[..., None], q1.shape)], axis=-1)
-        return _with_wrist(self.wrist, self.F3, h, arm.reshape(-1, 4, 3), poses[:, :3, :3])
+        R_t = poses[:, :3, :3]
+        return _with_wrist(self.wrist, self.F3, h, arm.reshape(-1, 4, 3), R_t, self.slide)
 
 
 class _SphericalParallel:
