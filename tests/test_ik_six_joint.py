@@ -252,8 +252,10 @@ def test_wrist_centre_on_the_shoulder_axis(name):
 
 
 def test_ur_arms_at_singular_targets():
+    # regression: with axis 6 along axis 2 the sum q2 + q3 + q4 is free; an arbitrary choice
+    # left some reachable targets without any branch
     for robot in (ARMS["ur5"], UR_LIKE):
-        Q = np.random.default_rng(9).uniform(-PI, PI, (40, 6))
+        Q = np.random.default_rng(9).uniform(-PI, PI, (300, 6))
         for joint, value in ((4, 0.0), (4, PI), (2, 0.0), (2, PI)):  # wrist aligned; elbow
             S = Q.copy()
             S[:, joint] = value
@@ -332,3 +334,19 @@ def test_branches_equal_ik_geos(name):
         assert len(theirs) == b.count[k]
         for q in theirs:
             assert _wrapped(ours - q).max(axis=-1).min() < 1e-8
+
+
+@pytest.mark.parametrize("name", ["puma560", "ur5", "ur-like", "offset-shoulder", "stanford"])
+def test_near_singular_wrists_keep_every_branch_to_full_precision(name):
+    # regression: subproblem 2 computed g^2 = 1 - a^2 - ... (and q5 of the UR came from
+    # subproblem 4, an acos near 1): 1e-8 rad off within 1e-8 of the singularity, so the
+    # exactness check dropped the branches
+    robot = ARMS[name]
+    Q = np.random.default_rng(14).uniform(-PI, PI, (100, 6))
+    Q[:, 4] = 1e-3  # near, and well conditioned: the branch counts to compare with
+    ref = solve_all(robot, robot.fk(Q)).count
+    for eps in (1e-12, 1e-10, 1e-9, 1e-8, 1e-7, 1e-6):
+        Q[:, 4] = eps
+        b = _check_branches(robot, Q, tol=1e-9)
+        if eps >= 1e-9:  # FREE_TOL of the UR: below it, one split of the free sum only
+            assert np.mean(b.count == ref) > 0.9, eps

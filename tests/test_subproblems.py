@@ -89,6 +89,21 @@ def test_sp2_tangent_cones_give_one_solution_and_missing_cones_least_squares():
             assert err <= best + 1e-9
 
 
+def test_sp2_keeps_full_precision_near_an_axis():
+    # regression: g^2 = 1 - a^2 - b^2 - 2abc cancels where p1 is near k1 (a wrist near its
+    # singularity): the two solutions, 2e-8 apart, came out 1e-8 off
+    z, x, y = np.eye(3)[2], np.eye(3)[0], np.eye(3)[1]
+    for eps in (1e-12, 1e-10, 1e-8, 1e-6):
+        p1 = np.array([np.sin(eps), 0.0, np.cos(eps)])  # eps from k1 = z
+        t1, t2, ls = sp2(z, y, p1, x)  # k2 = y; p2 = x on the great circle normal to y
+        assert not ls and _count(t1) == 2
+        err = np.linalg.norm(rotate(z, t1, p1) - rotate(y, t2, x), axis=-1)
+        assert err.max() < 1e-15
+        np.testing.assert_allclose(
+            np.abs(np.pi / 2 - np.abs(t2)), [eps, eps], rtol=1e-6, atol=1e-15
+        )
+
+
 def test_sp3_counts_match_a_brute_force_root_count():
     rng = np.random.default_rng(3)
     n = 300

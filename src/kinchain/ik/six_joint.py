@@ -16,13 +16,15 @@ for any points ``p_i`` on the axes (Elias & Wen's form). Two geometries (:func:`
   ``c - o + h_3 q3`` meets the sphere of radius ``|w - o|``, then subproblem 2: 8 too.
 - **three parallel axes** (the UR family): axes 2, 3, 4 parallel, axes 5 and 6 meeting in
   ``o_56``. With ``R = R_t R_T(0)^T = R_1 .. R_6``: ``h_2 . R_1^T (p_t - p_1 - R (p_T -
-  o_56)) = h_2 . (o_56 - p_1)`` (subproblem 4) gives q1; ``h_2 . R_5 h_6 = h_2 . R_1^T R h_6``
-  (subproblem 4) q5; ``R_6 (M^T h_2) = R_5^T h_2`` with ``M = R_1^T R`` (subproblem 1) q6;
-  ``R(h_2, q2 + q3 + q4) = M R_6^T R_5^T`` (subproblem 1) the sum; the planar 2R of joints 2,
-  3 (subproblems 3 and 1) q2, q3; q4 from the sum: 2 x 2 x 2 = 8 branches.
+  o_56)) = h_2 . (o_56 - p_1)`` (subproblem 4) gives q1; with ``M = R_1^T R = R(h_2, s)
+  R_5 R_6``, ``s = q2 + q3 + q4``: ``R(h_2, -s) M h_6 = R_5 h_6`` (subproblem 2) the sum
+  and q5 (IK-Geo takes subproblem 4 for q5, which loses half the digits near the wrist
+  singularity), ``R_6 v = R_5^T R(h_2, -s) M v`` (subproblem 1) q6; the planar 2R of joints
+  2, 3 (subproblems 3 and 1) q2, q3; q4 from the sum: 2 x 2 x 2 = 8 branches.
 
-Branches whose FK misses the target by more than ``EXACT_TOL`` (least-squares answers of a
-subproblem: the target is out of reach) are NaN.
+Near a singularity the subproblems' roots lose half their digits; such branches are polished
+by a few Newton steps. Branches whose FK then misses the target by more than ``EXACT_TOL``
+(least-squares answers of a subproblem: the target is out of reach) are NaN.
 """
 
 from __future__ import annotations
@@ -32,12 +34,17 @@ from collections.abc import Callable
 
 import numpy as np
 
+from .. import _backend as B
 from ..chain import Chain
 from ..errors import NoSphericalWristError
+from ..rotations import rotvec_from_matrix
 from . import subproblems as sp
 from .decoupled import Wrist, find_wrist, wrist_angles
 
 EXACT_TOL = 1e-9  # a branch's FK within this x (1 m + span) and rad of the target, or NaN
+POLISH_TOL = 1e-6  # a branch this close (same units) is polished by Newton steps
+POLISH_STEPS = 3
+FREE_TOL = 1e-10  # |h_2 x R_1^T R h_6| below this: the UR wrist singular (a family of answers)
 SPHERICAL = (
     "6R with a spherical wrist (axes 4-6 meet; axes 1, 2 meet or axes 2, 3 parallel; "
     "joint 3 may be prismatic when axes 1, 2 meet)"
@@ -71,7 +78,7 @@ def find(
     parallel when ``|h_a x h_b| <= tol``, lines meet within ``tol * scale``."""
     h, p = dirs, points
     T0 = chain.fk(np.zeros(6))
-    exact = functools.partial(_exact, chain, EXACT_TOL * scale)
+    exact = functools.partial(_exact, chain, scale)
     slide = not chain.revolute[2]  # RRPRRR: the Stanford arm
     three = not slide and _parallel(h[1], h[2], tol) and _parallel(h[2], h[3], tol)
     if three:
@@ -107,16 +114,35 @@ def find(
     )
 
 
-def _exact(chain: Chain, tol_p: float, poses: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """``q`` ``(N, B, 6)`` with NaN where a branch's FK misses its pose."""
+def _exact(chain: Chain, scale: float, poses: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """``q`` ``(N, B, 6)``, polished, with NaN where a branch's FK misses its pose.
+
+    Near a singularity a subproblem's root loses half its digits (an acos or a square root
+    near 0: 1e-8 of 1e-16); a branch within ``POLISH_TOL`` of its pose gets up to
+    ``POLISH_STEPS`` damped Newton steps ``dq = J^T (J J^T + 1e-12 I)^-1 e`` (e: position and
+    rotation-vector errors in the base frame); it is kept if it then lies within
+    ``EXACT_TOL``."""
     N, nb, n = q.shape
-    finite = np.isfinite(q).all(axis=-1)
-    T = chain.fk(np.ascontiguousarray(np.where(finite[..., None], q, 0.0).reshape(-1, n)))
-    T = T.reshape(N, nb, 4, 4)
-    pe = np.linalg.norm(T[..., :3, 3] - poses[:, None, :3, 3], axis=-1)
-    re = np.abs(T[..., :3, :3] - poses[:, None, :3, :3]).max(axis=(-1, -2))
-    ok = finite & (pe <= tol_p) & (re <= EXACT_TOL)
-    return np.where(ok[..., None], q, np.nan)
+    finite = np.isfinite(q).reshape(-1, n).all(axis=-1)
+    flat = np.ascontiguousarray(np.where(finite[:, None], q.reshape(-1, n), 0.0))
+    targets = np.repeat(poses, nb, axis=0)
+    for step in range(POLISH_STEPS + 1):
+        T = chain.fk(flat)
+        e = np.empty((N * nb, 6))
+        e[:, :3] = targets[:, :3, 3] - T[:, :3, 3]
+        e[:, 3:] = rotvec_from_matrix(targets[:, :3, :3] @ np.swapaxes(T[:, :3, :3], -1, -2))
+        err = np.maximum(
+            np.linalg.norm(e[:, :3], axis=-1) / scale, np.linalg.norm(e[:, 3:], axis=-1)
+        )
+        rough = finite & (err > EXACT_TOL / 1000) & (err <= POLISH_TOL)
+        if step == POLISH_STEPS or not rough.any():
+            break
+        J = B.jacobian(chain.params, np.ascontiguousarray(flat[rough]))  # (k, 6, 6)
+        assert J is not None, "finite C-contiguous float64 joints"
+        JJ = J @ np.swapaxes(J, -1, -2) + 1e-12 * np.eye(6)
+        flat[rough] += (np.swapaxes(J, -1, -2) @ np.linalg.solve(JJ, e[rough][..., None]))[..., 0]
+    ok = finite & (err <= EXACT_TOL)
+    return np.where(ok[:, None], flat, np.nan).reshape(N, nb, n)
 
 
 def _wrap(t: np.ndarray) -> np.ndarray:
@@ -198,10 +224,10 @@ class _ThreeParallel:
         self.h, self.p, self.o56 = h, p, o56
         self.R0, self.p6T = T0[:3, :3], T0[:3, 3] - o56
         self.s3, self.s4 = float(np.sign(h[2] @ h[1])), float(np.sign(h[3] @ h[1]))
-        v = np.cross(h[1], [1.0, 0.0, 0.0])
+        v = np.cross(h[5], [1.0, 0.0, 0.0])
         if np.linalg.norm(v) < 0.5:
-            v = np.cross(h[1], [0.0, 1.0, 0.0])
-        self.v = v / np.linalg.norm(v)  # a unit vector normal to axis 2
+            v = np.cross(h[5], [0.0, 1.0, 0.0])
+        self.v = v / np.linalg.norm(v)  # a unit vector normal to axis 6
 
     def branches(self, poses: np.ndarray) -> np.ndarray:
         h, p, o56 = self.h, self.p, self.o56
@@ -210,14 +236,25 @@ class _ThreeParallel:
         x = poses[:, :3, 3] - p[0] - R @ self.p6T  # (N, 3)
         q1, _ = sp.sp4(h[1], -h[0], x, np.full(N, h[1] @ (o56 - p[0])))  # (N, 2)
         M = sp.rotation(h[0], -q1) @ R[:, None]  # R_1^T R: (N, 2, 3, 3)
-        q5, _ = sp.sp4(h[1], h[4], h[5], (M @ h[5]) @ h[1])  # (N, 2, 2)
-        M = M[:, :, None]  # (N, 2, 1, 3, 3)
-        q6, _ = sp.sp1(h[5], np.swapaxes(M, -1, -2) @ h[1], sp.rotate(h[4], -q5, h[1]))
-        back = sp.rotate(h[5], -q6, sp.rotate(h[4], -q5, self.v))  # R_6^T R_5^T v
-        total, _ = sp.sp1(h[1], self.v, (M @ back[..., None])[..., 0])  # q2 + s3 q3 + s4 q4
+        # M = R(h_2, total) R_5 R_6, total = q2 + s3 q3 + s4 q4: R(h_2, -total) M h_6 = R_5 h_6
+        y = M @ h[5]
+        minus, q5, _ = sp.sp2(h[1], h[4], y, h[5])  # (N, 2, 2)
+        total = -minus
         xr = sp.rotate(h[0], -q1, x[:, None])[:, :, None]  # R_1^T x: (N, 2, 1, 3)
-        delta = xr - (p[1] - p[0]) - sp.rotate(h[1], total, o56 - p[3])  # (N, 2, 2, 3)
-        p23, p34 = p[2] - p[1], p[3] - p[2]
+        p23, p34, p45 = p[2] - p[1], p[3] - p[2], o56 - p[3]
+        # the wrist singular (axis 6 along axis 2): total and q6 turn about one axis, any split
+        # holds the rotation; take the total that puts the planar arm of joints 2, 3 mid-reach
+        free = np.linalg.norm(np.cross(h[1], y), axis=-1) <= FREE_TOL  # (N, 2)
+        if free.any():
+            A = xr[:, :, 0] - (p[1] - p[0])  # delta = A - R(h_2, total) p45
+            mid = 0.5 * (A @ A.T if A.ndim == 1 else np.sum(A * A, axis=-1)) + 0.5 * (
+                p45 @ p45 - p23 @ p23 - p34 @ p34
+            )
+            pick, _ = sp.sp4(A, h[1], p45, mid)  # A . R(h_2, t) p45 = mid: (N, 2, 2)
+            total = np.where(free[..., None], pick[..., :1], total)
+        Mv = (M @ self.v)[:, :, None]  # (N, 2, 1, 3)
+        q6, _ = sp.sp1(h[5], self.v, sp.rotate(h[4], -q5, sp.rotate(h[1], -total, Mv)))
+        delta = xr - (p[1] - p[0]) - sp.rotate(h[1], total, p45)  # (N, 2, 2, 3)
         q3, _ = sp.sp3(h[2], p34, -p23, np.linalg.norm(delta, axis=-1))  # (N, 2, 2, 2)
         q2, _ = sp.sp1(h[1], p23 + sp.rotate(h[2], q3, p34), delta[..., None, :])
         q4 = _wrap(self.s4 * (total[..., None] - q2 - self.s3 * q3))

@@ -7,16 +7,17 @@ returns every solution, NaN where a slot has none, and ``ls`` ``(...)`` bool: Tr
 equation has no exact solution and the angles returned minimise its error (least squares).
 
 Counts: subproblem 1 has one solution; 2, 3 and 4 have two, or one (slot 0, slot 1 NaN) where
-the two coincide within ``TANGENT_TOL`` (tangency), where the equation holds for every angle
-(slot 0 is then 0), or in the least-squares case. Tolerances are relative to the problem's
-size (unit vectors: absolute).
+the two coincide within rounding (for 3 and 4: within ``TANGENT_TOL``; a tangency), where the
+equation holds for every angle (slot 0 is then 0), or in the least-squares case. Tolerances
+are relative to the problem's size (unit vectors: absolute).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-TANGENT_TOL = 1e-12  # |cos| within 1 +- this of 1: the two roots are one (a tangency)
+TANGENT_TOL = 1e-14  # |cos| within 1 +- this of 1: the two roots are one (a tangency)
+EPS = float(np.finfo(np.float64).eps)
 LS_TOL = 1e-12  # relative: an equation off by more than this x its size has no exact root
 
 
@@ -59,12 +60,13 @@ def rotation(k: np.ndarray, t: np.ndarray) -> np.ndarray:
 def sp1(k: np.ndarray, p1: np.ndarray, p2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Subproblem 1: ``t`` with ``R(k, t) p1 = p2``.
 
-    ``t = atan2(k . (a x b), a . b)`` of the parts ``a``, ``b`` of ``p1``, ``p2`` normal to
-    ``k``. Least squares (``ls``) where ``|a| != |b|`` or ``k.p1 != k.p2``; every ``t`` solves
-    it where ``p1`` and ``p2`` lie on the axis (``t = 0`` is returned). Returns (t, ls).
+    ``t = atan2(k . (a x b), a . b)`` of ``a = k x p1``, ``b = k x p2`` (the parts normal to
+    ``k`` turned by 90 degrees, without the cancellation of ``p - (k.p) k`` near the axis).
+    Least squares (``ls``) where ``|a| != |b|`` or ``k.p1 != k.p2``; every ``t`` solves it
+    where ``p1`` and ``p2`` lie on the axis (``t = 0`` is returned). Returns (t, ls).
     """
-    a = p1 - _dot(p1, k)[..., None] * k
-    b = p2 - _dot(p2, k)[..., None] * k
+    a = _cross(k, p1)
+    b = _cross(k, p2)
     t = np.arctan2(_dot(k, _cross(a, b)), _dot(a, b))
     size = LS_TOL * (1.0 + np.maximum(_norm(p1), _norm(p2)))
     off = np.abs(_dot(k, p1 - p2)) + np.abs(_norm(a) - _norm(b))
@@ -121,10 +123,13 @@ def sp2(
 
     The common image ``x`` of the unit vectors ``u1 = p1 / |p1|``, ``u2 = p2 / |p2|`` lies on
     both cones: ``k1 . x = k1 . u1``, ``k2 . x = k2 . u2``, ``|x| = 1``; with
-    ``x = a k1 + b k2 + g (k1 x k2)`` and ``c = k1 . k2``, ``a = (k1.u1 - c k2.u2) / (1 -
-    c^2)``, ``b = (k2.u2 - c k1.u1) / (1 - c^2)``, ``g^2 |k1 x k2|^2 = 1 - a^2 - b^2 - 2 a b
-    c``; then ``t1``, ``t2`` by subproblem 1. Least squares where ``|p1| != |p2|`` or the
-    cones miss each other (``g = 0``: the closest pair). Returns (t1, t2, ls).
+    ``x = a k1 + b k2 + g (k1 x k2)``, ``c = k1 . k2``, ``s = |k1 x k2|^2 = 1 - c^2``,
+    ``a = (k1.u1 - c k2.u2) / s``, ``b = (k2.u2 - c k1.u1) / s`` and ``g^2 = (r - d)(r + d)
+    / s^2`` with ``r = |k1 x u1| sqrt(s)``, ``d = k2.u2 - c k1.u1`` (the same as ``(1 - a^2 -
+    b^2 - 2 a b c) / s``, without its cancellation where ``u1`` is near ``k1``: a wrist near
+    its singularity); then ``t1``, ``t2`` by subproblem 1. The roots are one where ``g^2`` is 0
+    within rounding. Least squares where ``|p1| != |p2|`` or the cones miss each other
+    (``g = 0``: the closest pair). Returns (t1, t2, ls).
     """
     n1 = _norm(p1)
     n2 = _norm(p2)
@@ -132,12 +137,14 @@ def sp2(
     u2 = p2 / np.where(n2 > 0, n2, 1.0)[..., None]
     c = _dot(k1, k2)
     a1, a2 = _dot(k1, u1), _dot(k2, u2)
-    s2 = 1.0 - c * c
+    cr = _cross(k1, k2)
+    s2 = _dot(cr, cr)
     a = (a1 - c * a2) / s2
     b = (a2 - c * a1) / s2
-    cr = _cross(k1, k2)
-    g2 = (1.0 - a * a - b * b - 2.0 * a * b * c) / s2  # |k1 x k2|^2 = 1 - c^2
-    one = np.abs(g2) <= TANGENT_TOL
+    r = _norm(_cross(k1, u1)) * np.sqrt(s2)
+    d = a2 - c * a1
+    g2 = (r - d) * (r + d) / (s2 * s2)
+    one = np.abs(g2) <= 8 * EPS * np.square((r + np.abs(d)) / s2)  # 0 within rounding
     ls = (g2 < 0) & ~one
     ls |= np.abs(n1 - n2) > LS_TOL * (1.0 + np.maximum(n1, n2))
     g = np.sqrt(np.maximum(g2, 0.0))
