@@ -29,8 +29,18 @@ def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.einsum("...i,...i->...", a, b)
 
 
+def _skew(k: np.ndarray) -> np.ndarray:
+    """``K`` with ``K v = k x v`` for one vector ``k`` ``(3,)``."""
+    return np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+
+
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``a x b`` over the last axis (np.cross costs 4x more on small arrays)."""
+    """``a x b`` over the last axis (np.cross costs 4x more on small arrays; one shared
+    vector is one matrix product)."""
+    if np.ndim(a) == 1:
+        return b @ _skew(a).T
+    if np.ndim(b) == 1:
+        return a @ _skew(b)
     a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
     b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
     return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
@@ -61,7 +71,8 @@ def sp1(k: np.ndarray, p1: np.ndarray, p2: np.ndarray) -> tuple[np.ndarray, np.n
     """Subproblem 1: ``t`` with ``R(k, t) p1 = p2``.
 
     ``t = atan2(k . (a x b), a . b)`` of ``a = k x p1``, ``b = k x p2`` (the parts normal to
-    ``k`` turned by 90 degrees, without the cancellation of ``p - (k.p) k`` near the axis).
+    ``k`` turned by 90 degrees, without the cancellation of ``p - (k.p) k`` near the axis; the
+    equal ``a . p2`` for the sine would bring it back).
     Least squares (``ls``) where ``|a| != |b|`` or ``k.p1 != k.p2``; every ``t`` solves it
     where ``p1`` and ``p2`` lie on the axis (``t = 0`` is returned). Returns (t, ls).
     """
