@@ -54,10 +54,11 @@ def test_sp1_recovers_the_angle_and_flags_least_squares():
 def test_sp1_keeps_full_precision_near_the_axis():
     # p1 and p2 1e-9 from the axis: the angle between their normal parts, to 1e-6 of itself
     # (regression: the sine as (k x p1) . p2 was rounding noise there)
-    k = np.array([0.0, 0.0, 1.0])
+    R = np.linalg.qr(np.random.default_rng(6).normal(size=(3, 3)))[0]  # an oblique frame
+    k = R[:, 2]
     for a, b in ((0.3, 2.9), (-1.0, 0.5), (2.0, -2.5)):
-        p1 = k + 1e-9 * np.array([np.cos(a), np.sin(a), 0.0])
-        p2 = k + 1e-9 * np.array([np.cos(b), np.sin(b), 0.0])
+        p1 = R @ [1e-9 * np.cos(a), 1e-9 * np.sin(a), 1.0]
+        p2 = R @ [1e-9 * np.cos(b), 1e-9 * np.sin(b), 1.0]
         t, ls = sp1(k, p1, p2)
         assert not ls and abs(np.angle(np.exp(1j * (t - (b - a))))) < 1e-6
 
