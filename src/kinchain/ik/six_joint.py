@@ -244,7 +244,7 @@ class _ThreeParallel:
         p23, p34, p45 = p[2] - p[1], p[3] - p[2], o56 - p[3]
         # the wrist singular (axis 6 along axis 2): total and q6 turn about one axis, any split
         # holds the rotation; take the total that puts the planar arm of joints 2, 3 mid-reach
-        free = np.linalg.norm(np.cross(h[1], y), axis=-1) <= FREE_TOL  # (N, 2)
+        free = np.linalg.norm(sp.cross(h[1], y), axis=-1) <= FREE_TOL  # (N, 2)
         if free.any():
             A = xr[:, :, 0] - (p[1] - p[0])  # delta = A - R(h_2, total) p45
             mid = 0.5 * (A @ A.T if A.ndim == 1 else np.sum(A * A, axis=-1)) + 0.5 * (

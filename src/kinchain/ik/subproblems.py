@@ -34,7 +34,7 @@ def _skew(k: np.ndarray) -> np.ndarray:
     return np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
 
 
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """``a x b`` over the last axis (np.cross costs 4x more on small arrays; one shared
     vector is one matrix product)."""
     if np.ndim(a) == 1:
@@ -53,7 +53,7 @@ def _norm(v: np.ndarray) -> np.ndarray:
 def rotate(k: np.ndarray, t: np.ndarray, v: np.ndarray) -> np.ndarray:
     """``R(k, t) v`` by Rodrigues' formula, ``v cos t + (k x v) sin t + k (k.v)(1 - cos t)``."""
     c, s = np.cos(t)[..., None], np.sin(t)[..., None]
-    return v * c + _cross(k, v) * s + k * (_dot(k, v)[..., None] * (1.0 - c))
+    return v * c + cross(k, v) * s + k * (_dot(k, v)[..., None] * (1.0 - c))
 
 
 def rotation(k: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -76,9 +76,9 @@ def sp1(k: np.ndarray, p1: np.ndarray, p2: np.ndarray) -> tuple[np.ndarray, np.n
     Least squares (``ls``) where ``|a| != |b|`` or ``k.p1 != k.p2``; every ``t`` solves it
     where ``p1`` and ``p2`` lie on the axis (``t = 0`` is returned). Returns (t, ls).
     """
-    a = _cross(k, p1)
-    b = _cross(k, p2)
-    t = np.arctan2(_dot(k, _cross(a, b)), _dot(a, b))
+    a = cross(k, p1)
+    b = cross(k, p2)
+    t = np.arctan2(_dot(k, cross(a, b)), _dot(a, b))
     size = LS_TOL * (1.0 + np.maximum(_norm(p1), _norm(p2)))
     off = np.abs(_dot(k, p1 - p2)) + np.abs(_norm(a) - _norm(b))
     return t, off > size
@@ -97,7 +97,7 @@ def sp4(
     """
     kp = _dot(k, p)
     A = _dot(h, p) - kp * _dot(k, h)
-    B = _dot(h, _cross(k, p))
+    B = _dot(h, cross(k, p))
     C = d - kp * _dot(k, h)
     r = np.hypot(A, B)
     scale = _norm(h) * _norm(p)
@@ -148,11 +148,11 @@ def sp2(
     u2 = p2 / np.where(n2 > 0, n2, 1.0)[..., None]
     c = _dot(k1, k2)
     a1, a2 = _dot(k1, u1), _dot(k2, u2)
-    cr = _cross(k1, k2)
+    cr = cross(k1, k2)
     s2 = _dot(cr, cr)
     a = (a1 - c * a2) / s2
     b = (a2 - c * a1) / s2
-    r = _norm(_cross(k1, u1)) * np.sqrt(s2)
+    r = _norm(cross(k1, u1)) * np.sqrt(s2)
     d = a2 - c * a1
     g2 = (r - d) * (r + d) / (s2 * s2)
     one = np.abs(g2) <= 8 * EPS * np.square((r + np.abs(d)) / s2)  # 0 within rounding
