@@ -154,3 +154,19 @@ def test_analytic_ik_with_every_branch_outside_the_limits_says_so():
     assert not res.success
     assert res.message == "stalled at a joint limit"
     assert robot.within_limits(res.q)
+
+
+def test_solve_all_lists_the_reaching_branches_of_every_closed_form():
+    arm = kinchain.load("planar2r")
+    b = kinchain.ik.solve_all(arm, [0.6, 0.35, 0.0])
+    assert b.count == 2 and b.q.shape == (2, 2) and b.within_limits.all()
+    assert "planar 2R" in b.geometry and not b.q.flags.writeable
+    off = kinchain.ik.solve_all(arm, [0.6, 0.35, 0.1])  # off the plane: no branch reaches it
+    assert off.count == 0 and np.isnan(off.q).all()
+    leg = kinchain.load("quadruped_leg")
+    P = leg.fk(random_q(leg, 6, seed=25))[:, :3, 3].reshape(2, 3, 3)
+    b = kinchain.ik.solve_all(leg, P)
+    assert b.q.shape == (2, 3, 4, 3) and b.count.shape == (2, 3) and (b.count == 4).all()
+    assert np.abs(leg.fk(b.q)[..., :3, 3] - P[..., None, :]).max() < 1e-12
+    with pytest.raises(kinchain.InputError, match="no closed-form IK"):
+        kinchain.ik.solve_all(kinchain.load("panda"), np.eye(4))
