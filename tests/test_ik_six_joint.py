@@ -159,7 +159,8 @@ def _clusters(q: np.ndarray, tol: float = 1e-4) -> list[np.ndarray]:
 
 
 @pytest.mark.parametrize(
-    "name", ["puma560", "ur5", "ur-like", "puma-mdh", "crossed-elbow", "stanford"]
+    "name",
+    ["puma560", "ur5", "ur-like", "puma-mdh", "crossed-elbow", "offset-shoulder", "stanford"],
 )
 def test_branch_counts_agree_with_a_many_start_numerical_solve(name):
     robot = ARMS[name].with_limits(np.full(6, -TWO_PI), np.full(6, TWO_PI))
