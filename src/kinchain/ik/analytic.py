@@ -89,8 +89,13 @@ def _branches(
     flat = np.ascontiguousarray(np.where(finite[..., None], sols, 0.0).reshape(-1, n))
     T = chain.fk(flat).reshape(N, nb, 4, 4)
     pe = np.linalg.norm((T[..., :3, 3] - poses[:, None, :3, 3]) * (W[:, None, :3] > 0), axis=-1)
-    R_err = np.swapaxes(T[..., :3, :3], -1, -2) @ poses[:, None, :3, :3]
-    re = np.linalg.norm(rotvec_from_matrix(R_err) * (W[:, None, 3:] > 0), axis=-1)
+    rotation = bool(np.any(W[:, 3:] > 0))  # else every rotation error is 0: skip them
+    R_err = np.swapaxes(T[..., :3, :3], -1, -2) @ poses[:, None, :3, :3] if rotation else None
+    re = (
+        np.linalg.norm(rotvec_from_matrix(R_err) * (W[:, None, 3:] > 0), axis=-1)
+        if R_err is not None
+        else np.zeros(pe.shape)
+    )
     hits = finite & (pe <= o.tol_position) & (re <= o.tol_rotation)
     return form, sols, finite, hits, inside & finite
 
@@ -112,9 +117,14 @@ def _solve(chain: Chain, req: IKRequest) -> IKResult:
     )
     q_T = chain.fk(np.ascontiguousarray(q))
     pe_q = np.linalg.norm((q_T[:, :3, 3] - poses[:, :3, 3]) * (W[:, :3] > 0), axis=-1)
-    re_q = np.linalg.norm(
-        rotvec_from_matrix(np.swapaxes(q_T[:, :3, :3], -1, -2) @ poses[:, :3, :3]) * (W[:, 3:] > 0),
-        axis=-1,
+    re_q = (
+        np.linalg.norm(
+            rotvec_from_matrix(np.swapaxes(q_T[:, :3, :3], -1, -2) @ poses[:, :3, :3])
+            * (W[:, 3:] > 0),
+            axis=-1,
+        )
+        if np.any(W[:, 3:] > 0)
+        else np.zeros(N)
     )
     its = np.zeros(N, dtype=np.int64)
     return make_result(q, status, its, pe_q, re_q, req.batch, sols)
