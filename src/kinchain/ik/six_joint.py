@@ -1,0 +1,273 @@
+"""Closed forms of 6-joint revolute arms, every branch, by subproblem decomposition (IK-Geo).
+
+The chain is read in product-of-exponentials form at q = 0: joint i turns about the line
+through ``p_i`` along the unit ``h_i`` (base frame), so ``T(q) = e^{[h_1] q_1} ... e^{[h_6]
+q_6} T(0)`` whatever the DH convention, base or tool, with ``R_i = R(h_i, q_i)`` and the
+position ``p_t = p_1 + R_1 (p_2 - p_1) + R_1 R_2 (p_3 - p_2) + ... + R_1..R_6 (p_T - p_6)``
+for any points ``p_i`` on the axes (Elias & Wen's form). Two geometries (:func:`find`):
+
+- **spherical wrist** (Pieper): axes 4, 5, 6 meet in the wrist centre ``c``; the target
+  fixes it, ``w = p_t + R_t c_ee``, and ``w - p_1 = R_1 [(p_2 - p_1) + R_2 ((p_3 - p_2) +
+  R_3 (c - p_3))]``. With axes 1 and 2 meeting in ``o`` (``p_1 = p_2 = o``): subproblem 3 on
+  ``|w - o|`` gives q3, subproblem 2 then q1, q2. With axes 2 and 3 parallel: ``h_2 . R_1^T
+  (w - p_1) = h_2 . (c - p_1)`` (subproblem 4) gives q1, subproblem 3 q3, subproblem 1 q2.
+  4 arm branches, then the wrist's 2 (:func:`kinchain.ik.decoupled.wrist_angles`): 8. A
+  prismatic joint 3 (RRPRRR, the Stanford arm) with axes 1 and 2 meeting: q3 where the line
+  ``c - o + h_3 q3`` meets the sphere of radius ``|w - o|``, then subproblem 2: 8 too.
+- **three parallel axes** (the UR family): axes 2, 3, 4 parallel, axes 5 and 6 meeting in
+  ``o_56``. With ``R = R_t R_T(0)^T = R_1 .. R_6``: ``h_2 . R_1^T (p_t - p_1 - R (p_T -
+  o_56)) = h_2 . (o_56 - p_1)`` (subproblem 4) gives q1; with ``M = R_1^T R = R(h_2, s)
+  R_5 R_6``, ``s = q2 + q3 + q4``: ``R(h_2, -s) M h_6 = R_5 h_6`` (subproblem 2) the sum
+  and q5 (IK-Geo takes subproblem 4 for q5, which loses half the digits near the wrist
+  singularity), ``R_6 v = R_5^T R(h_2, -s) M v`` (subproblem 1) q6; the planar 2R of joints
+  2, 3 (subproblems 3 and 1) q2, q3; q4 from the sum: 2 x 2 x 2 = 8 branches.
+
+Near a singularity the subproblems' roots lose half their digits; such branches are polished
+by a few Newton steps. Branches whose FK then misses the target by more than ``EXACT_TOL``
+(least-squares answers of a subproblem: the target is out of reach) are NaN.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Callable
+
+import numpy as np
+
+from .. import _backend as B
+from ..chain import Chain
+from ..errors import NoSphericalWristError
+from ..rotations import rotvec_from_matrix
+from . import subproblems as sp
+from .decoupled import Wrist, find_wrist, wrist_angles
+
+EXACT_TOL = 1e-9  # a branch's FK within this x (1 m + span) and rad of the target, or NaN
+POLISH_TOL = 1e-6  # a branch this close (same units) is polished by Newton steps
+POLISH_STEPS = 3
+FREE_TOL = 1e-10  # |h_2 x R_1^T R h_6| below this: the UR wrist singular (a family of answers)
+SPHERICAL = (
+    "6R with a spherical wrist (axes 4-6 meet; axes 1, 2 meet or axes 2, 3 parallel; "
+    "joint 3 may be prismatic when axes 1, 2 meet)"
+)
+THREE_PARALLEL = "6R with three parallel axes (axes 2-4 parallel, axes 5 and 6 meet)"
+
+Branches = Callable[[np.ndarray], np.ndarray]
+
+
+def _parallel(a: np.ndarray, b: np.ndarray, tol: float) -> bool:
+    return bool(np.linalg.norm(np.cross(a, b)) <= tol)
+
+
+def _meet(
+    pa: np.ndarray, ha: np.ndarray, pb: np.ndarray, hb: np.ndarray
+) -> tuple[np.ndarray, float]:
+    """The midpoint of the closest points of two non-parallel lines, and their distance."""
+    A = np.array([[ha @ ha, -ha @ hb], [ha @ hb, -hb @ hb]])
+    r = pb - pa
+    s, t = np.linalg.solve(A, [ha @ r, hb @ r])
+    a, b = pa + s * ha, pb + t * hb
+    return (a + b) / 2, float(np.linalg.norm(a - b))
+
+
+def find(
+    chain: Chain, dirs: np.ndarray, points: np.ndarray, scale: float, tol: float
+) -> tuple[str, Branches] | str:
+    """(geometry, branches) of a 6R chain with one of this module's geometries, else why not.
+
+    ``dirs``, ``points``: the joint axes at q = 0 in the base frame ``(6, 3)``; axes are
+    parallel when ``|h_a x h_b| <= tol``, lines meet within ``tol * scale``."""
+    h, p = dirs, points
+    T0 = chain.fk(np.zeros(6))
+    exact = functools.partial(_exact, chain, scale)
+    slide = not chain.revolute[2]  # RRPRRR: the Stanford arm
+    three = not slide and _parallel(h[1], h[2], tol) and _parallel(h[2], h[3], tol)
+    if three:
+        if _parallel(h[0], h[1], tol) or _parallel(h[4], h[1], tol):
+            return "axes 2-4 are parallel, but so are axis 1 or axis 5 to them"
+        if _parallel(h[4], h[5], tol):
+            return "axes 2-4 are parallel, but axes 5 and 6 are parallel too"
+        o56, gap = _meet(p[4], h[4], p[5], h[5])
+        if gap > tol * scale:
+            return f"axes 2-4 are parallel, but axes 5 and 6 miss each other by {gap:.3g} m"
+        form = _ThreeParallel(h, p, o56, T0)
+        return THREE_PARALLEL, lambda poses: exact(poses, form.branches(poses))
+    try:
+        wrist = find_wrist(chain, tol)
+    except NoSphericalWristError as exc:
+        why = str(exc).split(": ", 1)[1]
+        return why if slide else f"its axes 2-4 are not parallel, and {why}"
+    F3 = chain.frames(np.zeros(6))[3, :3, :3]
+    c = T0[:3, :3] @ wrist.center_ee + T0[:3, 3]
+    if not _parallel(h[0], h[1], tol):
+        o12, gap = _meet(p[0], h[0], p[1], h[1])
+        if gap <= tol * scale:
+            meet = _SphericalMeeting(h, p, o12, c, wrist, F3, slide)
+            return SPHERICAL, lambda poses: exact(poses, meet.branches(poses))
+        if _parallel(h[1], h[2], tol) and not slide:
+            par = _SphericalParallel(h, p, c, wrist, F3)
+            return SPHERICAL, lambda poses: exact(poses, par.branches(poses))
+    if slide:
+        return "it has a spherical wrist after a prismatic joint 3, but axes 1 and 2 do not meet"
+    return (
+        "it has a spherical wrist, but neither do axes 1 and 2 meet nor are axes 2 and 3 "
+        "parallel (with 1 not parallel to 2): a general arm needs subproblem 5, not here yet"
+    )
+
+
+def _exact(chain: Chain, scale: float, poses: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """``q`` ``(N, B, 6)``, polished, with NaN where a branch's FK misses its pose.
+
+    Near a singularity a subproblem's root loses half its digits (an acos or a square root
+    near 0: 1e-8 of 1e-16); a branch within ``POLISH_TOL`` of its pose gets up to
+    ``POLISH_STEPS`` damped Newton steps ``dq = J^T (J J^T + 1e-12 I)^-1 e`` (e: position and
+    rotation-vector errors in the base frame); it is kept if it then lies within
+    ``EXACT_TOL``."""
+    N, nb, n = q.shape
+    finite = np.isfinite(q).reshape(-1, n).all(axis=-1)
+    flat = np.ascontiguousarray(np.where(finite[:, None], q.reshape(-1, n), 0.0))
+    targets = np.repeat(poses, nb, axis=0)
+    for step in range(POLISH_STEPS + 1):
+        T = chain.fk(flat)
+        e = np.empty((N * nb, 6))
+        e[:, :3] = targets[:, :3, 3] - T[:, :3, 3]
+        e[:, 3:] = rotvec_from_matrix(targets[:, :3, :3] @ np.swapaxes(T[:, :3, :3], -1, -2))
+        err = np.maximum(
+            np.linalg.norm(e[:, :3], axis=-1) / scale, np.linalg.norm(e[:, 3:], axis=-1)
+        )
+        rough = finite & (err > EXACT_TOL / 1000) & (err <= POLISH_TOL)
+        if step == POLISH_STEPS or not rough.any():
+            break
+        J = B.jacobian(chain.params, np.ascontiguousarray(flat[rough]))  # (k, 6, 6)
+        assert J is not None, "finite C-contiguous float64 joints"
+        JJ = J @ np.swapaxes(J, -1, -2) + 1e-12 * np.eye(6)
+        flat[rough] += (np.swapaxes(J, -1, -2) @ np.linalg.solve(JJ, e[rough][..., None]))[..., 0]
+    ok = finite & (err <= EXACT_TOL)
+    return np.where(ok[:, None], flat, np.nan).reshape(N, nb, n)
+
+
+def _wrap(t: np.ndarray) -> np.ndarray:
+    return np.pi - np.mod(np.pi - t, 2 * np.pi)
+
+
+def _with_wrist(
+    wrist: Wrist, F3: np.ndarray, h: np.ndarray, arm: np.ndarray, R_t: np.ndarray,
+    slide: bool = False,
+) -> np.ndarray:  # fmt: skip
+    """Arm branches ``(N, A, 3)`` -> ``(N, 2 A, 6)`` with both wrist solutions of each
+    (``slide``: joint 3 is prismatic, it does not turn the wrist)."""
+    N, A, _ = arm.shape
+    R3 = sp.rotation(h[0], arm[..., 0]) @ sp.rotation(h[1], arm[..., 1])
+    R3 = (R3 if slide else R3 @ sp.rotation(h[2], arm[..., 2])) @ F3
+    R_rel = np.swapaxes(R3, -1, -2) @ R_t[:, None]
+    w = wrist_angles(wrist, R_rel) - wrist.offsets  # (N, A, 2, 3)
+    out = np.concatenate([np.broadcast_to(arm[:, :, None], (N, A, 2, 3)), _wrap(w)], axis=-1)
+    return out.reshape(N, 2 * A, 6)
+
+
+class _SphericalMeeting:
+    """Spherical wrist, axes 1 and 2 meeting in ``o``: subproblem 3 (q3), then 2 (q1, q2).
+
+    A prismatic joint 3 (``slide``, the Stanford arm) moves the wrist centre along ``h_3``:
+    ``|c - o + h_3 q3| = |w - o|``, a line meeting a sphere, gives q3 instead."""
+
+    def __init__(
+        self, h: np.ndarray, p: np.ndarray, o: np.ndarray, c: np.ndarray, wrist: Wrist,
+        F3: np.ndarray, slide: bool = False,
+    ) -> None:  # fmt: skip
+        self.h, self.p3, self.o, self.c, self.wrist, self.F3 = h, p[2], o, c, wrist, F3
+        self.slide = slide
+
+    def branches(self, poses: np.ndarray) -> np.ndarray:
+        h, o, c, p3 = self.h, self.o, self.c, self.p3
+        w = poses[:, :3, 3] + poses[:, :3, :3] @ self.wrist.center_ee - o  # (N, 3)
+        r = np.linalg.norm(w, axis=-1)
+        if self.slide:
+            u = c - o
+            b = h[2] @ u
+            disc = b * b - u @ u + r * r  # (h_3 q3)^2 + 2 b q3 + |u|^2 - r^2 = 0
+            root = np.sqrt(np.maximum(disc, 0.0))
+            q3 = np.stack([-b + root, np.where(disc > 0, -b - root, np.nan)], axis=-1)
+            v = u + q3[..., None] * h[2]  # (N, 2, 3)
+        else:
+            q3, _ = sp.sp3(h[2], c - p3, o - p3, r)  # (N, 2)
+            v = (p3 - o) + sp.rotate(h[2], q3, c - p3)  # (N, 2, 3)
+        q1, q2, _ = sp.sp2(-h[0], h[1], w[:, None], v)  # R_1^T w = R_2 v: (N, 2, 2)
+        arm = np.stack([q1, q2, np.broadcast_to(q3[..., None], q1.shape)], axis=-1)
+        R_t = poses[:, :3, :3]
+        return _with_wrist(self.wrist, self.F3, h, arm.reshape(-1, 4, 3), R_t, self.slide)
+
+
+class _SphericalParallel:
+    """Spherical wrist, axes 2 and 3 parallel: subproblem 4 (q1), 3 (q3), then 1 (q2)."""
+
+    def __init__(
+        self, h: np.ndarray, p: np.ndarray, c: np.ndarray, wrist: Wrist, F3: np.ndarray
+    ) -> None:
+        self.h, self.p, self.c, self.wrist, self.F3 = h, p, c, wrist, F3
+
+    def branches(self, poses: np.ndarray) -> np.ndarray:
+        h, p, c = self.h, self.p, self.c
+        w = poses[:, :3, 3] + poses[:, :3, :3] @ self.wrist.center_ee - p[0]  # (N, 3)
+        q1, _ = sp.sp4(h[1], -h[0], w, np.full(w.shape[0], h[1] @ (c - p[0])))  # (N, 2)
+        delta = sp.rotate(h[0], -q1, w[:, None]) - (p[1] - p[0])  # R_1^T w - p_12: (N, 2, 3)
+        q3, _ = sp.sp3(h[2], c - p[2], p[1] - p[2], np.linalg.norm(delta, axis=-1))  # (N, 2, 2)
+        u = (p[2] - p[1]) + sp.rotate(h[2], q3, c - p[2])  # (N, 2, 2, 3)
+        q2, _ = sp.sp1(h[1], u, delta[:, :, None])
+        arm = np.stack([np.broadcast_to(q1[..., None], q2.shape), q2, q3], axis=-1)
+        return _with_wrist(self.wrist, self.F3, h, arm.reshape(-1, 4, 3), poses[:, :3, :3])
+
+
+class _ThreeParallel:
+    """Axes 2-4 parallel, axes 5 and 6 meeting in ``o56``: 8 branches (q1 x q5 x q3)."""
+
+    def __init__(self, h: np.ndarray, p: np.ndarray, o56: np.ndarray, T0: np.ndarray) -> None:
+        self.h, self.p, self.o56 = h, p, o56
+        self.R0, self.p6T = T0[:3, :3], T0[:3, 3] - o56
+        self.s3, self.s4 = float(np.sign(h[2] @ h[1])), float(np.sign(h[3] @ h[1]))
+        v = np.cross(h[5], [1.0, 0.0, 0.0])
+        if np.linalg.norm(v) < 0.5:
+            v = np.cross(h[5], [0.0, 1.0, 0.0])
+        self.v = v / np.linalg.norm(v)  # a unit vector normal to axis 6
+
+    def branches(self, poses: np.ndarray) -> np.ndarray:
+        h, p, o56 = self.h, self.p, self.o56
+        N = poses.shape[0]
+        R = poses[:, :3, :3] @ self.R0.T  # R_1 .. R_6
+        x = poses[:, :3, 3] - p[0] - R @ self.p6T  # (N, 3)
+        q1, _ = sp.sp4(h[1], -h[0], x, np.full(N, h[1] @ (o56 - p[0])))  # (N, 2)
+        M = sp.rotation(h[0], -q1) @ R[:, None]  # R_1^T R: (N, 2, 3, 3)
+        # M = R(h_2, total) R_5 R_6, total = q2 + s3 q3 + s4 q4: R(h_2, -total) M h_6 = R_5 h_6
+        y = M @ h[5]
+        minus, q5, _ = sp.sp2(h[1], h[4], y, h[5])  # (N, 2, 2)
+        total = -minus
+        xr = sp.rotate(h[0], -q1, x[:, None])[:, :, None]  # R_1^T x: (N, 2, 1, 3)
+        p23, p34, p45 = p[2] - p[1], p[3] - p[2], o56 - p[3]
+        # the wrist singular (axis 6 along axis 2): total and q6 turn about one axis, any split
+        # holds the rotation; take the total that puts the planar arm of joints 2, 3 mid-reach
+        free = np.linalg.norm(sp.cross(h[1], y), axis=-1) <= FREE_TOL  # (N, 2)
+        if free.any():
+            A = xr[:, :, 0] - (p[1] - p[0])  # delta = A - R(h_2, total) p45
+            mid = 0.5 * (A @ A.T if A.ndim == 1 else np.sum(A * A, axis=-1)) + 0.5 * (
+                p45 @ p45 - p23 @ p23 - p34 @ p34
+            )
+            pick, _ = sp.sp4(A, h[1], p45, mid)  # A . R(h_2, t) p45 = mid: (N, 2, 2)
+            total = np.where(free[..., None], pick[..., :1], total)
+        Mv = (M @ self.v)[:, :, None]  # (N, 2, 1, 3)
+        q6, _ = sp.sp1(h[5], self.v, sp.rotate(h[4], -q5, sp.rotate(h[1], -total, Mv)))
+        delta = xr - (p[1] - p[0]) - sp.rotate(h[1], total, p45)  # (N, 2, 2, 3)
+        q3, _ = sp.sp3(h[2], p34, -p23, np.linalg.norm(delta, axis=-1))  # (N, 2, 2, 2)
+        q2, _ = sp.sp1(h[1], p23 + sp.rotate(h[2], q3, p34), delta[..., None, :])
+        q4 = _wrap(self.s4 * (total[..., None] - q2 - self.s3 * q3))
+        shape = q3.shape
+        q = np.stack(
+            [
+                np.broadcast_to(q1[:, :, None, None], shape),
+                q2,
+                q3,
+                q4,
+                np.broadcast_to(q5[..., None], shape),
+                np.broadcast_to(q6[..., None], shape),
+            ],
+            axis=-1,
+        )
+        return q.reshape(N, 8, 6)
