@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import os
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -140,3 +143,33 @@ def pytest_collection_modifyitems(config, items):
     for item in items:
         if "slow" in item.keywords:
             item.add_marker(skip)
+
+
+@pytest.fixture(scope="session")
+def dask_client():
+    """A dask.distributed client of two single-threaded worker processes on 127.0.0.1
+    that import this kinchain (the environment they inherit is set while the cluster
+    starts them); closed, with its cluster, at the end of the session."""
+    distributed = pytest.importorskip("distributed")
+    here = str(Path(kinchain.__file__).parents[1])
+    old = {k: os.environ.get(k) for k in ("PYTHONPATH", "KINCHAIN_NUM_THREADS")}
+    os.environ["PYTHONPATH"] = os.pathsep.join(p for p in (here, old["PYTHONPATH"]) if p)
+    os.environ["KINCHAIN_NUM_THREADS"] = "1"  # one worker process per core
+    try:
+        cluster = distributed.LocalCluster(
+            n_workers=2,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address=None,
+        )
+    finally:
+        for key, value in old.items():
+            if value is None:
+                del os.environ[key]
+            else:
+                os.environ[key] = value
+    with cluster, distributed.Client(cluster) as c:
+        paths = set(c.run(lambda: kinchain.__file__).values())
+        assert paths == {kinchain.__file__}, paths
+        yield c

@@ -2,10 +2,8 @@
 
 from __future__ import annotations
 
-import os
 import pickle
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,36 +13,7 @@ from conftest import random_q
 
 dask = pytest.importorskip("dask")
 da = pytest.importorskip("dask.array")
-distributed = pytest.importorskip("distributed")
 kd = pytest.importorskip("kinchain.dask")
-
-
-@pytest.fixture(scope="module")
-def client():
-    """Two single-threaded worker processes on 127.0.0.1 that import this kinchain (the
-    environment they inherit is set while the cluster starts them)."""
-    here = str(Path(kinchain.__file__).parents[1])
-    old = {k: os.environ.get(k) for k in ("PYTHONPATH", "KINCHAIN_NUM_THREADS")}
-    os.environ["PYTHONPATH"] = os.pathsep.join(p for p in (here, old["PYTHONPATH"]) if p)
-    os.environ["KINCHAIN_NUM_THREADS"] = "1"  # one worker process per core
-    try:
-        cluster = distributed.LocalCluster(
-            n_workers=2,
-            threads_per_worker=1,
-            processes=True,
-            host="127.0.0.1",
-            dashboard_address=None,
-        )
-    finally:
-        for key, value in old.items():
-            if value is None:
-                del os.environ[key]
-            else:
-                os.environ[key] = value
-    with cluster, distributed.Client(cluster) as c:
-        paths = set(c.run(lambda: kinchain.__file__).values())
-        assert paths == {kinchain.__file__}, paths
-        yield c
 
 
 @pytest.fixture(scope="module")
@@ -52,7 +21,7 @@ def robot():
     return kinchain.load("minibot7r")
 
 
-def test_dask_fk_and_jacobian_equal_the_batch_bit_for_bit(client, robot):
+def test_dask_fk_and_jacobian_equal_the_batch_bit_for_bit(dask_client, robot):
     Q = random_q(robot, 1001, 0)
     dq = da.from_array(Q, chunks=250)
     T = kd.fk(robot, dq)
@@ -61,7 +30,7 @@ def test_dask_fk_and_jacobian_equal_the_batch_bit_for_bit(client, robot):
     assert np.array_equal(kd.jacobian(robot, dq).compute(), robot.jacobian(Q))
 
 
-def test_dask_ik_equals_robot_ik_chunk_by_chunk(client, robot):
+def test_dask_ik_equals_robot_ik_chunk_by_chunk(dask_client, robot):
     T = robot.fk(random_q(robot, 600, 1))
     res = kd.ik(robot, da.from_array(T, chunks=(200, 4, 4)), seed=5)
     assert res.q.shape == (600, robot.dof) and res.status.dtype == np.int64
@@ -76,7 +45,7 @@ def test_dask_ik_equals_robot_ik_chunk_by_chunk(client, robot):
     assert np.allclose(robot.fk(out.q), T, atol=1e-5)
 
 
-def test_dask_ik_takes_positions_and_reports_failure(client, robot):
+def test_dask_ik_takes_positions_and_reports_failure(dask_client, robot):
     P = np.array([[0.3, 0.1, 0.4], [50.0, 0.0, 0.0], [0.2, -0.2, 0.5]])
     out = kd.ik(robot, da.from_array(P, chunks=2)).compute()
     ref = robot.ik(P[:2])

@@ -1,4 +1,5 @@
-"""The ``kinchain`` command line: robots, show, fk, jacobian, ik, demo, plot, workspace, bench.
+"""The ``kinchain`` command line: robots, show, fk, jacobian, ik, demo, plot, workspace,
+reachability, bench.
 
 Run ``kinchain COMMAND --help`` for each command. Joint values are rad (revolute) and m
 (prismatic); ``--deg`` reads and prints angles in degrees (prismatic joints stay in m).
@@ -278,6 +279,12 @@ def cmd_workspace(args: Args) -> int:
     return 0
 
 
+def cmd_reachability(args: Args) -> int:
+    from ._cli_reach import cmd_reachability as run
+
+    return run(args, _load(args))
+
+
 def cmd_bench(args: Args) -> int:
     for run in (Path("benchmarks/run.py"), Path(__file__).parents[2] / "benchmarks" / "run.py"):
         if run.is_file():
@@ -400,6 +407,10 @@ def build_parser() -> tuple[argparse.ArgumentParser, dict[str, argparse.Argument
     p.add_argument("-o", "--output", required=True, help=PICTURE_HELP)
     p.add_argument("--samples", type=int, default=20000, help="number of samples (20000)")
     p.add_argument("--seed", type=int, default=0, help="seed of the sampling (default 0)")
+    from . import _cli_reach
+
+    p = add("reachability", cmd_reachability, _cli_reach.HELP, "robot")
+    _cli_reach.add_options(p)
     _add_bench(add("bench", cmd_bench, BENCH_HELP))
     return parser, subs
 

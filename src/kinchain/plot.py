@@ -9,7 +9,8 @@ renderer, without pyplot or any global backend change. Lengths are in metres.
   the end effector, optionally a target pose (dashed triad) or point;
 - :func:`ik_trace`, :func:`plot_convergence`, :func:`plot_ik`: error per iteration of the
   library's numerical IK (``robot.ik`` re-run with a growing iteration budget);
-- :func:`plot_workspace`: end-effector positions of joint vectors sampled within limits.
+- :func:`plot_workspace`: end-effector positions of joint vectors sampled within limits;
+- :func:`plot_reachability`: slices through a :mod:`kinchain.reach` map.
 
 In a notebook, draw into a figure of your own and let the cell display it (no pyplot)::
 
@@ -36,6 +37,7 @@ from .rotations import rotation_error
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
+    from .reach import ReachabilityMap
     from .robot import Robot
 
 RGB = ("tab:red", "tab:green", "tab:blue")
@@ -272,4 +274,29 @@ def plot_workspace(robot: Robot, n: int, path: str | Path, seed: int = 0) -> Pat
     fig.suptitle(
         f"{robot.name}: {n} end-effector positions, joints uniform within limits (seed {seed})"
     )
+    return _save(fig, path)
+
+
+def plot_reachability(rmap: ReachabilityMap, path: str | Path) -> Path:
+    """Three slices through the centre of a reachability map (the first joint's origin):
+    the x-y, x-z and y-z planes of voxels, coloured by the fraction of orientations reached
+    (white: outside the reach ball or not done yet)."""
+    res, C = rmap.resolution, rmap.centers
+    origin = C[np.argmin(np.abs(C - C.mean(0)).sum(1))]  # the lattice point at the centre
+    idx = np.rint((C - origin) / res).astype(int)
+    k = int(np.abs(idx).max())
+    fig = _figure(figsize=(16, 5.5), layout="constrained")
+    for n, (i, j, d) in enumerate(((0, 1, 2), (0, 2, 1), (1, 2, 0))):
+        ax = fig.add_subplot(1, 3, n + 1)
+        img = np.full((2 * k + 1, 2 * k + 1), np.nan)
+        on = idx[:, d] == 0
+        img[idx[on, j] + k, idx[on, i] + k] = rmap.reachability[on]
+        h = (k + 0.5) * res
+        ext = (origin[i] - h, origin[i] + h, origin[j] - h, origin[j] + h)
+        im = ax.imshow(img, origin="lower", extent=ext, vmin=0, vmax=1, cmap="viridis")
+        ax.set_xlabel(f"{'xyz'[i]} [m]")
+        ax.set_ylabel(f"{'xyz'[j]} [m]")
+        ax.set_title(f"{'xyz'[i]}-{'xyz'[j]} slice, {'xyz'[d]} = {origin[d]:.3g} m", fontsize=10)
+    fig.colorbar(im, ax=fig.axes, shrink=0.8, label="fraction of orientations reached")
+    fig.suptitle(f"{rmap.robot}: reachability, {res:g} m voxels x {rmap.orientations} orientations")
     return _save(fig, path)

@@ -1,0 +1,248 @@
+"""Reachability maps: for each voxel of the space around a robot, the fraction of evenly
+spread orientations the end effector can take there, each verified by IK and FK.
+
+The voxels are the cubes of side ``resolution`` on a lattice centred on the first joint's
+origin; only those whose centre lies within the reach ball (:func:`kinchain.ik.numeric.reach`,
+a ball that holds every position the end effector can take) are solved, the others are
+unreachable by construction and left out. The orientations are a super-Fibonacci spiral
+(Alexa, "Super-Fibonacci Spirals: Fast, Low-Discrepancy Sampling of SO(3)", CVPR 2022):
+``n`` deterministic unit quaternions evenly spread over S^3, so over SO(3). Voxel ``v`` and
+orientation ``k`` make target ``T = [R_k, c_v; 0, 1]``; it counts as reached when
+``robot.ik(T, seed=seed)`` succeeds and the FK of its answer, evaluated again here, is
+within the tolerances. The work goes in chunks of voxels, each one ``robot.ik`` call,
+in order or on a Dask cluster, and each finished chunk can be saved at once, so an
+interrupted map resumes where it stopped.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import _validate as V
+from . import rotations as rot
+from .errors import InputError
+from .ik import registry
+from .ik.numeric import reach
+from .robot import Robot
+
+PHI, PSI = math.sqrt(2.0), 1.533751168755204288118041  # Alexa's constants (eq. 8)
+RESTARTS = 20  # per target: a map is mostly unreachable poses; 200 found no more (docs/scale.md)
+TOL = 1e-6  # m and rad, the IK default
+
+
+def orientations(n: int) -> np.ndarray:
+    """``n`` rotation matrices ``(n, 3, 3)`` of the super-Fibonacci spiral (Alexa 2022,
+    Algorithm 1): for s = i + 1/2, r = sqrt(s/n), R = sqrt(1 - s/n), alpha = 2 pi s / phi,
+    beta = 2 pi s / psi, the quaternion (r sin alpha, r cos alpha, R sin beta, R cos beta)
+    taken as (w, x, y, z)."""
+    n = V.integer(n, "orientations", 1)
+    s = np.arange(n) + 0.5
+    r, R = np.sqrt(s / n), np.sqrt(1.0 - s / n)
+    a, b = 2 * np.pi * s / PHI, 2 * np.pi * s / PSI
+    q = np.stack([r * np.sin(a), r * np.cos(a), R * np.sin(b), R * np.cos(b)], axis=-1)
+    return rot.matrix_from_quat(q)
+
+
+def voxel_centers(robot: Robot, resolution: float) -> np.ndarray:
+    """Centres ``(V, 3)`` (m, base frame) of the lattice voxels within the reach ball."""
+    res = V.real(resolution, "resolution", nonnegative=True)
+    center, radius = reach(robot.chain)
+    if not (res > 0 and math.isfinite(radius)):
+        raise InputError(
+            f"need resolution > 0 and a finite reach; got resolution {res:g} m, "
+            f"reach {radius:g} m (an unlimited prismatic joint has no finite reach)"
+        )
+    k = math.floor(radius / res)
+    if (2 * k + 1) ** 3 > 50_000_000:
+        raise InputError(
+            f"resolution {res:g} m makes about {(2 * k + 1) ** 3:.3g} voxels in a reach of "
+            f"{radius:g} m; choose a coarser one"
+        )
+    axis = np.arange(-k, k + 1) * res
+    grid = np.stack(np.meshgrid(axis, axis, axis, indexing="ij"), axis=-1).reshape(-1, 3)
+    return center + grid[np.linalg.norm(grid, axis=1) <= radius]
+
+
+@dataclass(frozen=True)
+class ReachabilityMap:
+    """A reachability map: ``reachability`` ``(V,)`` in [0, 1] of voxel centres ``centers``
+    ``(V, 3)``; ``manipulability`` ``(V,)``, the best Yoshikawa measure among the reached
+    orientations (0 where none); NaN in both where a voxel is not done yet."""
+
+    robot: str
+    centers: np.ndarray
+    reachability: np.ndarray
+    manipulability: np.ndarray
+    resolution: float
+    orientations: int
+    seed: int
+    chunk: int
+
+    @property
+    def done(self) -> np.ndarray:
+        """Boolean ``(V,)``: the voxels solved so far."""
+        return ~np.isnan(self.reachability)
+
+    @property
+    def complete(self) -> bool:
+        return bool(self.done.all())
+
+    def save(self, path: str | Path) -> None:
+        """Write an ``.npz`` atomically (a temporary file renamed over ``path``)."""
+        path = Path(path)
+        tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+        with open(tmp, "wb") as f:
+            np.savez(
+                f,
+                robot=self.robot,
+                centers=self.centers,
+                reachability=self.reachability,
+                manipulability=self.manipulability,
+                resolution=self.resolution,
+                orientations=self.orientations,
+                seed=self.seed,
+                chunk=self.chunk,
+            )
+        os.replace(tmp, path)
+
+    @classmethod
+    def load(cls, path: str | Path) -> ReachabilityMap:
+        """A map written by :meth:`save` (complete or not)."""
+        try:
+            with np.load(path) as z:
+                return cls(
+                    str(z["robot"]),
+                    z["centers"],
+                    z["reachability"],
+                    z["manipulability"],
+                    float(z["resolution"]),
+                    int(z["orientations"]),
+                    int(z["seed"]),
+                    int(z["chunk"]),
+                )
+        except (OSError, KeyError, ValueError, EOFError) as exc:
+            raise InputError(f"{path}: not a kinchain reachability map ({exc})") from None
+
+
+def solve_voxels(
+    robot: Robot, centers: np.ndarray, rotations: np.ndarray, seed: int, options: dict[str, Any]
+) -> tuple[np.ndarray, np.ndarray]:
+    """(reachability, best manipulability) ``(v,)`` of ``centers`` ``(v, 3)``: one
+    ``robot.ik`` call on the ``v * m`` targets, each answer checked again by FK."""
+    v, m = len(centers), len(rotations)
+    T = np.zeros((v, m, 4, 4))
+    T[..., :3, :3] = rotations
+    T[..., :3, 3] = centers[:, None, :]
+    T[..., 3, 3] = 1.0
+    res = robot.ik(T.reshape(-1, 4, 4), **ik_options(seed, options))
+    F = robot.fk(res.q).reshape(v, m, 4, 4)
+    pos = np.linalg.norm(F[..., :3, 3] - T[..., :3, 3], axis=-1)
+    cos = (np.einsum("...ij,...ij->...", F[..., :3, :3], T[..., :3, :3]) - 1.0) / 2.0
+    angle = np.arccos(np.clip(cos, -1.0, 1.0))
+    slack = 1.0 + 1e-6  # FK in numpy may differ from the kernel's in the last bits
+    tp, tr = options.get("tol_position", TOL) * slack, options.get("tol_rotation", TOL) * slack
+    ok = np.asarray(res.success).reshape(v, m) & (pos <= tp + 1e-12) & (angle <= tr + 1e-9)
+    w = np.where(ok, robot.manipulability(res.q).reshape(v, m), 0.0)
+    return ok.mean(axis=1), w.max(axis=1)
+
+
+def ik_options(seed: int, options: dict[str, Any]) -> dict[str, Any]:
+    """``options`` for ``robot.ik`` with ``seed`` and ``restarts`` (default RESTARTS) added
+    where the method takes them."""
+    takes = {name for name, _, _ in registry.get(options.get("method", "auto")).options.describe()}
+    extra = {"seed": seed, "restarts": RESTARTS}
+    return {**{k: v for k, v in extra.items() if k in takes}, **options}
+
+
+def reachability_map(
+    robot: Robot,
+    resolution: float = 0.05,
+    orientations_per_voxel: int = 64,
+    *,
+    seed: int = 0,
+    chunk: int = 256,
+    options: dict[str, Any] | None = None,
+    resume: ReachabilityMap | None = None,
+    client: Any = None,
+    on_chunk: Callable[[ReachabilityMap, int], None] | None = None,
+) -> ReachabilityMap:
+    """The reachability map of ``robot`` (see the module docstring), ``chunk`` voxels per
+    ``robot.ik`` call with ``options`` (``restarts`` default 20, tolerances, ``method``).
+
+    ``resume``: a partial map of the same robot and parameters; its done voxels are kept.
+    ``client``: a ``dask.distributed.Client``; the chunks run on its workers (the robot
+    scattered to each once), else here, in order. ``on_chunk(map, voxels_just_done)`` is
+    called after every chunk with the map so far (e.g. to save it and show progress); a
+    KeyboardInterrupt between chunks leaves the map of the chunks done with it.
+    """
+    seed = V.integer(seed, "seed", 0)
+    chunk = V.integer(chunk, "chunk", 1)
+    opts = dict(options or {})
+    robot.ik(robot.fk(robot.home), **ik_options(seed, opts))  # a bad option fails here, at once
+    rotations = orientations(orientations_per_voxel)
+    centers = voxel_centers(robot, resolution)
+    nan = np.full(len(centers), np.nan)
+    state = ReachabilityMap(
+        robot.name, centers, nan, nan.copy(), float(resolution), len(rotations), seed, chunk
+    )
+    if resume is not None:
+        _check_resume(state, resume)
+        state = resume
+    todo = [i for i in range(0, len(centers), chunk) if not state.done[i : i + chunk].all()]
+    for start, (r, w) in _run(robot, centers, rotations, seed, opts, chunk, todo, client):
+        state.reachability[start : start + len(r)] = r
+        state.manipulability[start : start + len(r)] = w
+        if on_chunk is not None:
+            on_chunk(state, len(r))
+    return state
+
+
+def _check_resume(new: ReachabilityMap, old: ReachabilityMap) -> None:
+    keys = ("robot", "resolution", "orientations", "seed", "chunk")
+    diff = [
+        f"{k} {getattr(old, k)!r} (now {getattr(new, k)!r})"
+        for k in keys
+        if getattr(old, k) != getattr(new, k)
+    ]
+    if not diff and not np.array_equal(old.centers, new.centers):
+        diff = ["the voxel centres (the robot's geometry changed)"]
+    if diff:
+        raise InputError(f"cannot resume: the saved map has {', '.join(diff)}")
+
+
+def _run(
+    robot: Robot,
+    centers: np.ndarray,
+    rotations: np.ndarray,
+    seed: int,
+    options: dict[str, Any],
+    chunk: int,
+    starts: list[int],
+    client: Any,
+) -> Iterator[tuple[int, tuple[np.ndarray, np.ndarray]]]:
+    """(start, result) of each chunk, in order here or as they finish on the cluster."""
+    if client is None:
+        for s in starts:
+            yield s, solve_voxels(robot, centers[s : s + chunk], rotations, seed, options)
+        return
+    from distributed import as_completed
+
+    shipped = client.scatter(robot, broadcast=True, hash=False)
+    futures = {
+        client.submit(
+            solve_voxels, shipped, centers[s : s + chunk], rotations, seed, options, pure=False
+        ): s
+        for s in starts
+    }
+    try:
+        for fut in as_completed(futures):
+            yield futures[fut], fut.result()
+    finally:  # an interrupt or error: what was not done is not left running
+        client.cancel(list(futures))
