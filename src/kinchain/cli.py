@@ -13,14 +13,14 @@ import argparse
 import os
 import subprocess
 import sys
-import warnings
 from pathlib import Path
 from typing import Any, TextIO, cast
 
 import numpy as np
 
+from . import _cli_batch
 from . import rotations as rot
-from ._cli_files import Output, input_file, output_file
+from ._cli_files import Output, output_file
 from ._cli_report import _ik_lines, _jac_report, _pose, _print_jac, _print_pose
 from ._cli_util import (
     Escaping,
@@ -36,9 +36,7 @@ from ._cli_util import (
     _unit,
     _user,
     _vec,
-    _warn,
 )
-from ._validate import as_float_array
 from .errors import InputError, KinchainError
 from .ik import registry
 from .loading import builtin_names, load
@@ -106,45 +104,10 @@ def cmd_show(args: Args) -> int:
     return 0
 
 
-def _fk_batch(robot: Robot, args: Args) -> int:
-    if args.q or args.json or args.frames:
-        raise InputError("--input takes no Q values, --json or --frames")
-    path = input_file(args.input, "--input: joint values, .csv or .npy")
-    out = None if args.output is None else output_file(args.output, BATCH_FORMATS)
-    try:
-        with warnings.catch_warnings():  # an empty file is reported below, not warned about
-            warnings.simplefilter("ignore", UserWarning)
-            if path.suffix == ".npy":
-                Q = np.load(path)
-            else:
-                Q = np.loadtxt(path, delimiter=",", ndmin=2)
-    except (ValueError, UnicodeDecodeError, EOFError) as exc:
-        raise InputError(f"{path}: cannot read joint values ({exc})") from None
-    if Q.size == 0:
-        raise InputError(f"{path}: contains no joint values; need {robot.dof} per line")
-    Q = as_float_array(Q, f"{path}: joint values", finite=False)
-    if Q.ndim != 2 or Q.shape[1] != robot.dof:
-        raise InputError(f"{path}: need {robot.dof} values per configuration, got shape {Q.shape}")
-    Q = Q * _scale(robot, args.deg)
-    T = robot.fk(Q)  # one batched call
-    if n_out := int((~robot.within_limits(Q)).sum()):
-        _warn(f"{n_out} of {len(Q)} configurations are outside the joint limits")
-    if out is not None and out.path.suffix.lower() == ".npy":
-        np.save(out.path, T)
-    else:
-        head = f"kinchain fk {robot.name}: T_base_ee of {len(Q)} configurations, row-major"
-        head += " r11,r12,r13,x,r21,r22,r23,y,r31,r32,r33,z,0,0,0,1"
-        dest = sys.stdout if out is None else out.path
-        np.savetxt(dest, T.reshape(-1, 16), delimiter=",", fmt="%.17g", header=head)
-    if out is not None:
-        print(f"{out.written()}: {len(Q)} poses ({len(Q)}, 4, 4)")
-    return 0
-
-
 def cmd_fk(args: Args) -> int:
     robot, deg = _load(args), args.deg
     if args.input is not None:
-        return _fk_batch(robot, args)
+        return _cli_batch.fk(robot, args)
     if args.output is not None:
         raise InputError("--output needs --input")
     q = _joints(robot, args.q, deg)
@@ -164,6 +127,10 @@ def cmd_fk(args: Args) -> int:
 
 def cmd_jacobian(args: Args) -> int:
     robot = _load(args)
+    if args.input is not None:
+        return _cli_batch.jacobian(robot, args)
+    if args.output is not None:
+        raise InputError("--output needs --input")
     q = _joints(robot, args.q, args.deg)
     ok = _check_limits(robot, q, args.deg)
     J = robot.jacobian(q, frame=args.frame)
@@ -199,8 +166,16 @@ def _target(args: Args) -> np.ndarray:
 
 def cmd_ik(args: Args) -> int:
     robot, deg = _load(args), args.deg
-    target = _target(args)
     q0 = None if args.q0 is None else _joints(robot, args.q0, deg, "--q0")
+    if args.input is not None:
+        if args.position is not None or args.all or args.json:
+            raise InputError("--input takes no --position, --all or --json")
+        return _cli_batch.ik(robot, args, q0, _seed_option(args.method, args.seed))
+    if args.output is not None:
+        raise InputError("--output needs --input")
+    if args.position is None:
+        raise InputError("the following arguments are required: --position (or --input FILE)")
+    target = _target(args)
     method = "analytic" if args.all and args.method == "auto" else args.method
     if args.all and method != "analytic":
         raise InputError("--all lists the closed-form branches: use it with --method analytic")
@@ -373,18 +348,20 @@ def build_parser() -> tuple[argparse.ArgumentParser, dict[str, argparse.Argument
     h = "forward kinematics: end-effector pose (matrix, position, quaternion, ZYZ, RPY)"
     p = add("fk", cmd_fk, h, "robot", "q", "deg", "json")
     _flag(p, "--frames", "also print every frame 0..n")
-    h = "batch: joint values, .csv (one configuration per line, # comments) or .npy (N, dof)"
-    p.add_argument("--input", metavar="FILE", help=h)
-    h = "batch output: .csv (16 numbers per line, row-major) or .npy (N, 4, 4); default stdout;"
-    h += " an existing file is replaced (and said so), a symbolic link refused"
-    p.add_argument("--output", metavar="FILE", help=h)
+    h = "joint values, .csv (one configuration per line, # comments) or .npy (N, dof)"
+    _cli_batch.add_options(p, h, ".csv (16 numbers per line, row-major) or .npy (N, 4, 4)")
     h = "geometric Jacobian, rank, condition number, manipulability"
     p = add("jacobian", cmd_jacobian, h, "robot", "q", "deg", "json")
     h = "express v and omega in the base (default) or end-effector frame"
     p.add_argument("--frame", choices=("base", "local"), default="base", help=h)
+    h = "joint values, .csv (one configuration per line) or .npy (N, dof)"
+    _cli_batch.add_options(p, h, ".csv (6 dof numbers per line, row-major) or .npy (N, 6, dof)")
     h = "inverse kinematics to a position or pose (exit code 1 if not reached)"
     p = add("ik", cmd_ik, h, "robot", "deg", "json")
-    _add_target(p, required=True)
+    _add_target(p, required=False)  # required without --input: cmd_ik says so
+    h = "targets, .csv (16 numbers of a pose, row-major, or 3 of a position, per line) or .npy"
+    h += " (N, 4, 4) or (N, 3)"
+    _cli_batch.add_options(p, h, ".csv or .npy records: q, success, errors, iterations, status")
     h = "solver, one of: " + "; ".join(f"{s.name}: {s.summary}" for s in registry.solvers())
     p.add_argument("--method", default="auto", choices=registry.methods(), help=h)
     p.add_argument("--seed", type=int, default=0, help="seed of the random restarts (default 0)")

@@ -25,7 +25,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .errors import InputError, KinchainError
-from .ik.result import IKResult
+from .ik.result import IKResult, as_records, record_dtype
 from .robot import Robot
 
 if TYPE_CHECKING:
@@ -139,20 +139,6 @@ class DaskIKResult:
         return IKResult(q, ok, it, pe, re_, st)
 
 
-def result_dtype(dof: int) -> np.dtype:
-    """The structured dtype of one solved target: the fields of an IKResult."""
-    return np.dtype(
-        [
-            ("q", np.float64, (dof,)),
-            ("success", np.bool_),
-            ("position_error", np.float64),
-            ("rotation_error", np.float64),
-            ("iterations", np.int64),
-            ("status", np.int64),
-        ]
-    )
-
-
 def ik(robot: Robot, targets: Any, q0: Any = None, **options: Any) -> DaskIKResult:
     """IK of ``targets`` — poses ``(N, 4, 4)`` or positions ``(N, 3)`` chunked along N —
     each chunk one ``robot.ik(chunk, q0, **options)`` call (``method=``, ``seed=``,
@@ -174,18 +160,15 @@ def ik(robot: Robot, targets: Any, q0: Any = None, **options: Any) -> DaskIKResu
         _shipped(robot),
         q0,
         options,
-        dtype=result_dtype(robot.dof),
+        dtype=record_dtype(robot.dof),
         drop_axis=drop,
         chunks=(T.chunks[0],),
-        meta=np.empty((0,), result_dtype(robot.dof)),
+        meta=np.empty((0,), record_dtype(robot.dof)),
     )
-    return DaskIKResult(*(blocks[name] for name in result_dtype(robot.dof).names or ()))
+    return DaskIKResult(*(blocks[name] for name in record_dtype(robot.dof).names or ()))
 
 
 def _ik_block(targets: np.ndarray, robot: Robot, q0: Any, options: dict[str, Any]) -> np.ndarray:
-    out = np.empty(len(targets), result_dtype(robot.dof))
-    if len(targets):
-        res = robot.ik(targets, q0, **options)
-        for name in out.dtype.names or ():
-            out[name] = getattr(res, name)
-    return out
+    if not len(targets):
+        return np.empty(0, record_dtype(robot.dof))
+    return as_records(robot.ik(targets, q0, **options))

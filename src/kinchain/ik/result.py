@@ -71,6 +71,31 @@ class IKResult:
         return f"IKResult(batch {np.shape(self.status)}, success rate {self.success_rate:.4f})"
 
 
+def record_dtype(dof: int) -> np.dtype:
+    """The structured dtype of one solved target, the fields of an IKResult: ``q``
+    ``(dof,)``, ``success``, ``position_error``, ``rotation_error``, ``iterations``,
+    ``status`` (for record arrays: batch files, Dask blocks)."""
+    return np.dtype(
+        [
+            ("q", np.float64, (dof,)),
+            ("success", np.bool_),
+            ("position_error", np.float64),
+            ("rotation_error", np.float64),
+            ("iterations", np.int64),
+            ("status", np.int64),
+        ]
+    )
+
+
+def as_records(res: IKResult) -> np.ndarray:
+    """A batch result ``(N,)`` as a record array of :func:`record_dtype`."""
+    q = np.asarray(res.q)
+    out = np.empty(len(q), record_dtype(q.shape[-1]))
+    for name in out.dtype.names or ():
+        out[name] = getattr(res, name)
+    return out
+
+
 def make_result(
     q: np.ndarray,
     status: np.ndarray,
