@@ -71,6 +71,7 @@ def test_reachability_map_resumes_where_it_was_interrupted(robot, small_map, tmp
     part = reach.ReachabilityMap.load(tmp_path / "m.npz")
     assert part.done.sum() == 80 and not part.complete
     done = reach.reachability_map(robot, 0.3, 6, chunk=40, resume=part)
+    assert part.done.sum() == 80  # the map resumed from is not changed
     assert np.array_equal(done.reachability, small_map.reachability)
     assert np.array_equal(done.manipulability, small_map.manipulability)
     with pytest.raises(kinchain.InputError, match="orientations 6 \\(now 8\\)"):
@@ -95,6 +96,14 @@ def test_cli_reachability_writes_the_map_and_a_picture(tmp_path, capsys):
     captured = capsys.readouterr()
     assert "100.0%" in captured.err and "voxels/s" in captured.err
     assert main([*args, "-o", str(out), "--resume"]) == 0  # complete: nothing left to do
+
+
+def test_cli_reachability_runs_on_the_scheduler_it_is_given(tmp_path, dask_client, small_map):
+    out = tmp_path / "map.npz"
+    address = dask_client.scheduler.address
+    args = ["reachability", "minibot7r", "--resolution", "0.3", "--orientations", "6"]
+    assert main([*args, "--chunk", "40", "-o", str(out), "--scheduler", address]) == 0
+    assert np.array_equal(reach.ReachabilityMap.load(out).reachability, small_map.reachability)
 
 
 def test_cli_reachability_resume_needs_the_map(tmp_path):

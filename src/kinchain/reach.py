@@ -16,6 +16,7 @@ interrupted map resumes where it stopped.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 from collections.abc import Callable, Iterator
@@ -74,7 +75,8 @@ def voxel_centers(robot: Robot, resolution: float) -> np.ndarray:
 class ReachabilityMap:
     """A reachability map: ``reachability`` ``(V,)`` in [0, 1] of voxel centres ``centers``
     ``(V, 3)``; ``manipulability`` ``(V,)``, the best Yoshikawa measure among the reached
-    orientations (0 where none); NaN in both where a voxel is not done yet."""
+    orientations (0 where none); NaN in both where a voxel is not done yet. The arrays of a
+    finished map are read-only; ``on_chunk`` sees the map while it is being filled."""
 
     robot: str
     centers: np.ndarray
@@ -192,15 +194,22 @@ def reachability_map(
     state = ReachabilityMap(
         robot.name, centers, nan, nan.copy(), float(resolution), len(rotations), seed, chunk
     )
-    if resume is not None:
+    if resume is not None:  # its arrays copied: the caller's map is not changed
         _check_resume(state, resume)
-        state = resume
+        state = dataclasses.replace(
+            resume,
+            centers=resume.centers.copy(),
+            reachability=resume.reachability.copy(),
+            manipulability=resume.manipulability.copy(),
+        )
     todo = [i for i in range(0, len(centers), chunk) if not state.done[i : i + chunk].all()]
     for start, (r, w) in _run(robot, centers, rotations, seed, opts, chunk, todo, client):
         state.reachability[start : start + len(r)] = r
         state.manipulability[start : start + len(r)] = w
         if on_chunk is not None:
             on_chunk(state, len(r))
+    for a in (state.centers, state.reachability, state.manipulability):
+        a.setflags(write=False)
     return state
 
 
