@@ -108,3 +108,19 @@ def test_ik_batch_refuses_position_with_input(tmp_path, capsys):
     with pytest.raises(SystemExit):
         main(["ik", "planar2r", "--input", str(tmp_path / "p.npy"), "--position", "1", "0", "0"])
     assert "--input takes no --position" in capsys.readouterr().err
+
+
+def test_interrupted_batch_leaves_no_partial_output(
+    tmp_path, robot, small_chunks, monkeypatch, capsys
+):
+    np.save(tmp_path / "q.npy", random_q(robot, 300, 6))
+
+    def ctrl_c(self, done):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(_cli_batch.Progress, "__call__", ctrl_c)
+    out = tmp_path / "T.npy"
+    with pytest.raises(SystemExit) as exit_:
+        main(["fk", "minibot7r", "--input", str(tmp_path / "q.npy"), "--output", str(out)])
+    assert exit_.value.code == 130 and not out.exists()
+    assert "interrupted after 64 of 300 rows; removed the partial" in capsys.readouterr().err

@@ -79,34 +79,48 @@ def stream(
     label: str,
 ) -> int:
     """``compute`` on each chunk of ``X`` (checked finite, float64), into ``out`` (``.npy``
-    through a memory map, ``.csv`` or stdout line by line); returns the row count."""
+        through a memory map, ``.csv`` or stdout line by line); returns the row count. An error
+    or a Ctrl-C (exit code 130) removes the output file that was being written."""
     n = len(X)
     first = compute(np.asarray(X[:0], dtype=np.float64))  # the result's dtype and row shape
     npy = out is not None and out.path.suffix.lower() == ".npy"
     progress = Progress(label, n) if n > CHUNK else None
-    with ExitStack() as stack:
-        if npy:
-            assert out is not None
-            shape = (n, *first.shape[1:])
-            Y = np.lib.format.open_memmap(out.path, mode="w+", dtype=first.dtype, shape=shape)
-            stack.callback(Y.flush)
-        else:
-            dest = sys.stdout if out is None else stack.enter_context(open(out.path, "w"))
-            dest.write(f"# {header}\n")
-        for a in range(0, n, CHUNK):
-            chunk = as_float_array(np.asarray(X[a : a + CHUNK]), f"{path}: {what}", finite=False)
-            if not np.isfinite(chunk).all():
-                i = np.argwhere(~np.isfinite(chunk))[0]
-                raise InputError(
-                    f"{path}: {what} must be finite, got {chunk[tuple(i)]} at row {a + i[0]}"
-                )
-            result = compute(chunk)
+    done = 0
+    try:
+        with ExitStack() as stack:
             if npy:
-                Y[a : a + len(result)] = result
+                assert out is not None
+                shape = (n, *first.shape[1:])
+                Y = np.lib.format.open_memmap(out.path, mode="w+", dtype=first.dtype, shape=shape)
+                stack.callback(Y.flush)
             else:
-                np.savetxt(dest, flat(result), delimiter=",", fmt="%.17g")
-            if progress is not None:
-                progress(a + len(result))
+                dest = sys.stdout if out is None else stack.enter_context(open(out.path, "w"))
+                dest.write(f"# {header}\n")
+            for a in range(0, n, CHUNK):
+                chunk = as_float_array(
+                    np.asarray(X[a : a + CHUNK]), f"{path}: {what}", finite=False
+                )
+                if not np.isfinite(chunk).all():
+                    i = np.argwhere(~np.isfinite(chunk))[0]
+                    raise InputError(
+                        f"{path}: {what} must be finite, got {chunk[tuple(i)]} at row {a + i[0]}"
+                    )
+                result = compute(chunk)
+                if npy:
+                    Y[a : a + len(result)] = result
+                else:
+                    np.savetxt(dest, flat(result), delimiter=",", fmt="%.17g")
+                done = a + len(result)
+                if progress is not None:
+                    progress(done)
+    except BaseException as exc:  # no partial file that looks like a whole one
+        if out is not None:
+            out.path.unlink(missing_ok=True)
+        if isinstance(exc, KeyboardInterrupt):
+            gone = f"; removed the partial {out.path}" if out is not None else ""
+            print(f"\nkinchain: interrupted after {done:,} of {n:,} rows{gone}", file=sys.stderr)
+            raise SystemExit(130) from None
+        raise
     return n
 
 
