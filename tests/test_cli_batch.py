@@ -107,7 +107,7 @@ def test_ik_batch_refuses_position_with_input(tmp_path, capsys):
     np.save(tmp_path / "p.npy", np.zeros((2, 3)))
     with pytest.raises(SystemExit):
         main(["ik", "planar2r", "--input", str(tmp_path / "p.npy"), "--position", "1", "0", "0"])
-    assert "--input takes no --position" in capsys.readouterr().err
+    assert "--input takes no --position: the targets are in the file" in capsys.readouterr().err
 
 
 def test_interrupted_batch_leaves_no_partial_output(

@@ -42,7 +42,6 @@ from .ik import registry
 from .loading import builtin_names, load
 from .robot import Robot
 
-BATCH_FORMATS = {"csv": "16 numbers per line", "npy": "numpy (N, 4, 4)"}
 Args = argparse.Namespace
 
 
@@ -168,8 +167,14 @@ def cmd_ik(args: Args) -> int:
     robot, deg = _load(args), args.deg
     q0 = None if args.q0 is None else _joints(robot, args.q0, deg, "--q0")
     if args.input is not None:
-        if args.position is not None or args.all or args.json:
-            raise InputError("--input takes no --position, --all or --json")
+        given = [
+            f
+            for f in ("position", "quaternion", "rpy", "matrix", "all", "json")
+            if getattr(args, f) not in (None, False)
+        ]
+        if given:
+            flags = ", ".join(f"--{f}" for f in given)
+            raise InputError(f"--input takes no {flags}: the targets are in the file")
         return _cli_batch.ik(robot, args, q0, _seed_option(args.method, args.seed))
     if args.output is not None:
         raise InputError("--output needs --input")
