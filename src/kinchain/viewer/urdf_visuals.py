@@ -1,0 +1,170 @@
+"""The ``<visual>`` elements of a URDF chain's links as :class:`~.parts.Part` meshes.
+
+Each link of the file is attached to the chain frame it moves with: the frame of the last
+chain joint above it (through fixed joints, and through joints off the chain, which stay at
+0), the base for the links above or beside the chain. Its constant pose in that frame is
+``C_L = inv(Ts_k(0)) @ T_base_L(0)``, both sides at q = 0 (``Ts_k`` the chain's frames,
+``T_base_L`` the walk of the URDF tree from the root with every joint at 0, moved to the
+robot's base frame).
+
+Meshes (STL, OBJ, PLY, DAE where trimesh reads it) are found by their ``filename``: a
+``package://PKG/rest`` names the folder ``PKG`` found next to the URDF (in the URDF's folder
+or one above it) or in a folder of ``ROS_PACKAGE_PATH``; ``file://`` and plain paths are
+taken relative to the URDF. A visual mesh that cannot be read falls back to the link's
+collision mesh, then to a grey box (:data:`MISSING`); :func:`urdf_parts` says which.
+"""
+
+from __future__ import annotations
+
+import os
+import xml.etree.ElementTree as ET
+from collections.abc import Mapping
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..rotations import matrix_from_rpy
+from ..urdf import _floats, _UJoint, open_urdf
+from .parts import LINK, Part, part
+
+if TYPE_CHECKING:
+    import trimesh
+
+    from ..robot import Robot
+
+MISSING = (120, 120, 120)
+
+
+def resolve(filename: str, urdf: Path) -> Path | None:
+    """The file a URDF mesh ``filename`` names, or None when it is nowhere to be found."""
+    if filename.startswith("package://"):
+        pkg, _, rest = filename[len("package://") :].partition("/")
+        roots = [*urdf.resolve().parents]
+        roots += [Path(p) for p in os.environ.get("ROS_PACKAGE_PATH", "").split(os.pathsep) if p]
+        for root in roots:
+            for folder in (root, root / pkg):
+                if folder.name == pkg and (folder / rest).is_file():
+                    return folder / rest
+        return None
+    path = Path(filename.removeprefix("file://"))
+    path = path if path.is_absolute() else urdf.parent / path
+    return path if path.is_file() else None
+
+
+def _pose(e: ET.Element | None) -> np.ndarray:
+    """The 4x4 transform of an ``<origin xyz rpy>`` (identity when absent or malformed)."""
+    T = np.eye(4)
+    if e is not None:
+        xyz, rpy = _floats(e.get("xyz", "0 0 0")), _floats(e.get("rpy", "0 0 0"))
+        T[:3, 3] = xyz if len(xyz) == 3 else 0.0
+        T[:3, :3] = matrix_from_rpy(np.array(rpy if len(rpy) == 3 else [0.0, 0.0, 0.0]))
+    return T
+
+
+def _color(visual: ET.Element, named: dict[str, tuple[int, int, int]]) -> tuple[int, int, int]:
+    m = visual.find("material")
+    if m is None:
+        return LINK
+    c = m.find("color")
+    rgba = _floats(c.get("rgba", "")) if c is not None else []
+    if len(rgba) == 4:
+        return tuple(int(255 * min(max(x, 0.0), 1.0)) for x in rgba[:3])  # type: ignore[return-value]
+    return named.get(m.get("name", ""), LINK)
+
+
+def _mesh(geom: ET.Element, urdf: Path) -> trimesh.Trimesh | None:
+    """The mesh of a ``<geometry>`` (box, cylinder, sphere or a mesh file), or None."""
+    import trimesh
+
+    if (e := geom.find("box")) is not None and len(size := _floats(e.get("size", ""))) == 3:
+        return trimesh.creation.box(extents=size)
+    if (e := geom.find("cylinder")) is not None:
+        r, h = _floats(e.get("radius", "")), _floats(e.get("length", ""))
+        return trimesh.creation.cylinder(radius=r[0], height=h[0]) if r and h else None
+    if (e := geom.find("sphere")) is not None and (r := _floats(e.get("radius", ""))):
+        return trimesh.creation.icosphere(subdivisions=2, radius=r[0])
+    if (e := geom.find("mesh")) is None or (path := resolve(e.get("filename", ""), urdf)) is None:
+        return None
+    try:
+        mesh = trimesh.load(path, force="mesh")
+    except Exception:  # trimesh raises many kinds (a DAE without pycollada, a bad file)
+        return None
+    if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
+        return None
+    scale = _floats(e.get("scale", "1 1 1"))
+    if len(scale) == 3:
+        mesh.apply_scale(scale)
+    return mesh
+
+
+def _walk(root: ET.Element, parent_of: Mapping[str, _UJoint]) -> dict[str, np.ndarray]:
+    """Every link's pose in the root link's frame with every joint at 0."""
+    W: dict[str, np.ndarray] = {}
+
+    def pose(link: str) -> np.ndarray:
+        if link not in W:
+            j = parent_of.get(link)
+            W[link] = np.eye(4) if j is None else pose(j.parent) @ _pose(j.elem.find("origin"))
+        return W[link]
+
+    for e in root.findall("link"):
+        pose(e.get("name", ""))
+    return W
+
+
+def urdf_parts(robot: Robot) -> tuple[list[Part], list[str]]:
+    """The visuals of the URDF ``robot.source`` as parts, and a note per mesh not found."""
+    urdf = Path(robot.source)
+    reader = open_urdf(urdf)
+    root, parent_of = reader.root, reader.parent_of
+    W = _walk(root, parent_of)
+    chain_base = robot.description.removeprefix("URDF chain ").split(" -> ")[0]
+    chain_base = chain_base if chain_base in W else next(iter(W))  # read_urdf names it so
+    moving = {name: i + 1 for i, name in enumerate(robot.joint_names)}
+    Ts0 = robot.frames(np.zeros(robot.dof))
+    to_base = robot.base @ np.linalg.inv(W[chain_base])
+    named = {
+        m.get("name", ""): _color(ET.fromstring(f"<v>{ET.tostring(m, 'unicode')}</v>"), {})
+        for m in root.findall("material")
+    }
+    parts: list[Part] = []
+    notes: list[str] = []
+    for e in root.findall("link"):
+        link = e.get("name", "")
+        k, up = 0, link
+        while up != chain_base and (j := parent_of.get(up)) is not None:
+            if j.name in moving:
+                k = moving[j.name]
+                break
+            up = j.parent
+        C = np.linalg.solve(Ts0[k], to_base @ W[link])
+        for n, visual in enumerate(e.findall("visual")):
+            geom = visual.find("geometry")
+            mesh = None if geom is None else _mesh(geom, urdf)
+            T, color = _pose(visual.find("origin")), _color(visual, named)
+            if mesh is None:
+                mesh, color = _stand_in(e, urdf, n, T)
+                what = "its collision mesh" if mesh.metadata.get("collision") else "a box"
+                notes.append(f"link {link!r}: visual {n} not read; {what} stands in")
+                T = np.eye(4)
+            mesh.apply_transform(C @ T)
+            parts.append(part(f"{link}_visual{n}", k, mesh, color))
+    return parts, notes
+
+
+def _stand_in(
+    link: ET.Element, urdf: Path, n: int, T_visual: np.ndarray
+) -> tuple[trimesh.Trimesh, tuple[int, int, int]]:
+    """The ``n``-th collision mesh of ``link`` (or another of its collision meshes) in the
+    link's frame, else a 4 cm box at the visual's origin."""
+    import trimesh
+
+    cols = link.findall("collision")
+    for c in ([cols[n]] if n < len(cols) else []) + cols:
+        geom = c.find("geometry")
+        if geom is not None and (mesh := _mesh(geom, urdf)) is not None:
+            mesh.apply_transform(_pose(c.find("origin")))
+            mesh.metadata["collision"] = True
+            return mesh, MISSING
+    return trimesh.creation.box(extents=[0.04] * 3, transform=T_visual), MISSING
