@@ -8,6 +8,7 @@ Public surface::
     J = robot.jacobian(q)                   # (..., 6, dof), rows [v; omega], base frame
     tree = kinchain.load_tree("quadruped")  # several chains from one base: a Tree
     feet = tree.fk(q12, base=T_world_body)  # (..., n_tips, 4, 4)
+    viewer = kinchain.view(robot)           # in the browser (the viewer extra): viewer.url
 
 SI units (m, rad) throughout; quaternions are (w, x, y, z).
 """
@@ -32,5 +33,6 @@ from .loading import load_tree as load_tree
 from .robot import Robot as Robot
 from .tree import Tree as Tree
 from .tree_ik import TreeIKResult as TreeIKResult
+from .viewer import view as view
 
 __version__ = "0.1.0"

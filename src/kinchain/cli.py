@@ -1,4 +1,5 @@
-"""The ``kinchain`` command line: robots, show, fk, jacobian, ik, demo, plot, workspace, bench.
+"""The ``kinchain`` command line: robots, show, fk, jacobian, ik, demo, plot, workspace, view,
+bench.
 
 Run ``kinchain COMMAND --help`` for each command. Joint values are rad (revolute) and m
 (prismatic); ``--deg`` reads and prints angles in degrees (prismatic joints stay in m).
@@ -400,6 +401,9 @@ def build_parser() -> tuple[argparse.ArgumentParser, dict[str, argparse.Argument
     p.add_argument("-o", "--output", required=True, help=PICTURE_HELP)
     p.add_argument("--samples", type=int, default=20000, help="number of samples (20000)")
     p.add_argument("--seed", type=int, default=0, help="seed of the sampling (default 0)")
+    from ._cli_view import HELP, add_arguments, cmd_view
+
+    add_arguments(add("view", cmd_view, HELP, "robot", "q", "deg"))
     _add_bench(add("bench", cmd_bench, BENCH_HELP))
     return parser, subs
 

@@ -131,7 +131,11 @@ class Viewer:
                 f = 180.0 / np.pi if rev else 1.0
                 label = f"{name} ({'deg' if rev else 'm'})"
                 sl = gui.add_slider(
-                    label, min=lo * f, max=hi * f, step=0.1 if rev else 0.001, initial_value=0.5 * (lo + hi) * f
+                    label,
+                    min=lo * f,
+                    max=hi * f,
+                    step=0.1 if rev else 0.001,
+                    initial_value=0.5 * (lo + hi) * f,
                 )
                 sl.on_update(lambda _: self._from_sliders())
                 self.sliders.append(sl)

@@ -1,0 +1,209 @@
+"""The viewer through viser's Python API: drawing at q, the IK target gizmo, URDF meshes, the
+missing extra and the command line. The browser itself: test_viewer_browser.py."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+import urllib.request
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import kinchain
+
+pytest.importorskip("viser")
+pytest.importorskip("trimesh")
+
+from kinchain.viewer import app  # noqa: E402
+from kinchain.viewer.urdf_visuals import resolve, urdf_parts  # noqa: E402
+
+SRC = str(Path(kinchain.__file__).parents[1])
+Q_DEG = [20.0, -30.0, 40.0, 60.0, -20.0, 45.0, 10.0]
+
+
+@pytest.fixture(scope="module")
+def viewer():
+    v = kinchain.view(kinchain.load("minibot7r"))
+    yield v
+    v.close()
+
+
+def test_import_kinchain_loads_no_viewer_dependency():
+    code = "import sys, kinchain; print('viser' in sys.modules, 'trimesh' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["False", "False"]
+
+
+def test_set_q_poses_every_frame_node_and_slider(viewer):
+    q = np.deg2rad(Q_DEG)
+    viewer.set_q(q)
+    Ts = viewer.robot.frames(q)
+    for handle, T in zip(viewer.frames, Ts):
+        np.testing.assert_allclose(handle.position, T[:3, 3], atol=1e-6)
+    np.testing.assert_allclose([s.value for s in viewer.sliders], Q_DEG, atol=1e-9)
+    assert viewer.url.startswith("http://127.0.0.1:")
+
+
+def test_moving_a_slider_moves_the_robot(viewer):
+    viewer.set_q(viewer.robot.home)
+    viewer.sliders[1].value = 30.0  # as the browser sets it; its callback runs set_q
+    deadline = time.monotonic() + 5
+    while abs(viewer.q[1] - np.deg2rad(30.0)) > 1e-9 and time.monotonic() < deadline:
+        time.sleep(0.01)
+    assert viewer.q[1] == pytest.approx(np.deg2rad(30.0))
+
+
+def test_singular_home_is_reported(viewer):
+    viewer.set_q(viewer.robot.home)  # minibot7r's home has rank 5
+    assert "near a singularity" in viewer.measures.content
+
+
+@pytest.mark.parametrize("method", ["auto", "dls", "decoupled"])
+def test_dragging_the_gizmo_moves_the_arm_by_ik(viewer, method):
+    robot = viewer.robot
+    viewer.set_q(robot.home)
+    target = robot.fk(np.deg2rad(Q_DEG))
+    viewer.method.value = method
+    viewer.target.position = target[:3, 3]  # as a drag in the browser sets it
+    viewer.target.wxyz = kinchain.rotations.quat_from_matrix(target[:3, :3])
+    res = viewer.follow_target()  # the gizmo's update callback
+    assert res is not None and res.success
+    np.testing.assert_allclose(robot.fk(viewer.q), target, atol=1e-6)
+    assert viewer.marker.color == app.REACHED
+    assert "**reached**" in viewer.ik_status.content and "iterations" in viewer.ik_status.content
+
+
+def test_unreachable_target_turns_red_and_keeps_the_best_answer(viewer):
+    viewer.method.value = "auto"
+    T = np.eye(4)
+    T[:3, 3] = [3.0, 0.0, 0.0]  # minibot7r reaches about 0.77 m
+    res = viewer.show_target(T)
+    assert res is not None and not res.success
+    np.testing.assert_array_equal(viewer.q, res.q)
+    assert viewer.marker.color == app.MISSED
+    assert "**not reached**" in viewer.ik_status.content
+
+
+def test_a_method_that_does_not_apply_shows_its_error(viewer):
+    viewer.method.value = "analytic"  # minibot7r has no closed form of that kind
+    q_before = viewer.q.copy()
+    assert viewer.show_target(viewer.robot.fk(np.deg2rad(Q_DEG))) is None
+    assert viewer.ik_status.content.startswith("**error**")
+    np.testing.assert_array_equal(viewer.q, q_before)
+    viewer.method.value = "auto"
+
+
+def test_view_checks_q_and_port():
+    robot = kinchain.load("planar2r")
+    with pytest.raises(kinchain.KinchainError, match=r"got shape \(3,\)"):
+        kinchain.view(robot, [0.0, 0.0, 0.0])
+    with pytest.raises(kinchain.KinchainError, match=r"q must have shape \(2,\)"):
+        kinchain.view(robot, np.zeros((4, 2)))
+    with pytest.raises(kinchain.KinchainError, match="port"):
+        kinchain.view(robot, port=0)
+
+
+def test_without_viser_the_error_names_the_extra(monkeypatch):
+    monkeypatch.setitem(sys.modules, "viser", None)
+    with pytest.raises(kinchain.KinchainError, match=r"pip install 'kinchain\[viewer\]'"):
+        kinchain.view(kinchain.load("planar2r"))
+
+
+def test_cli_without_viser_prints_one_line_and_exits_2():
+    code = "import sys; sys.modules['viser'] = None; from kinchain.cli import main; "
+    code += "sys.exit(main(['view', 'planar2r']))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 2
+    assert out.stderr.strip().splitlines() == [
+        "kinchain: error: the viewer needs viser and trimesh (viser is not installed): "
+        "pip install 'kinchain[viewer]'"
+    ]
+
+
+def test_cli_view_serves_until_ctrl_c_and_exits_0():
+    env = {**os.environ, "PYTHONPATH": SRC}
+    cmd = [sys.executable, "-m", "kinchain", "view", "planar2r", "30", "45", "--deg"]
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    try:
+        url = ""
+        deadline = time.monotonic() + 30
+        while not url and time.monotonic() < deadline:
+            line = p.stdout.readline()
+            if "serving http://127.0.0.1:" in line:
+                url = line.split("serving ")[1].split()[0]
+        assert url, "no 'serving URL' line"
+        with urllib.request.urlopen(url, timeout=10) as page:
+            assert page.status == 200
+        p.send_signal(signal.SIGINT)
+        out, err = p.communicate(timeout=15)
+    finally:
+        if p.poll() is None:
+            p.kill()
+            p.wait()
+    assert p.returncode == 0, err
+    assert "Traceback" not in err
+
+
+def urdf_with_mesh(tmp: Path, filename: str) -> Path:
+    """A one-joint URDF whose child link has a visual mesh ``filename``."""
+    path = tmp / "robots" / "arm_description" / "urdf" / "arm.urdf"
+    path.parent.mkdir(parents=True)
+    path.write_text(
+        textwrap.dedent(f"""\
+        <robot name="arm">
+          <link name="base"/>
+          <link name="arm"><visual><geometry><mesh filename="{filename}"/></geometry>
+            <material name="red"><color rgba="1 0 0 1"/></material></visual></link>
+          <joint name="j1" type="revolute"><parent link="base"/><child link="arm"/>
+            <origin xyz="0 0 0.1"/><axis xyz="0 0 1"/><limit lower="-1" upper="1"/></joint>
+        </robot>""")
+    )
+    return path
+
+
+def test_package_urls_resolve_next_to_the_urdf_and_on_ros_package_path(tmp_path, monkeypatch):
+    import trimesh
+
+    urdf = urdf_with_mesh(tmp_path, "package://arm_description/meshes/arm.stl")
+    mesh = urdf.parents[1] / "meshes" / "arm.stl"
+    mesh.parent.mkdir()
+    trimesh.creation.box(extents=[0.1, 0.2, 0.3]).export(mesh)
+    assert resolve("package://arm_description/meshes/arm.stl", urdf) == mesh
+    other = tmp_path / "elsewhere" / "tools_pkg" / "m.stl"
+    other.parent.mkdir(parents=True)
+    other.write_bytes(mesh.read_bytes())
+    assert resolve("package://tools_pkg/m.stl", urdf) is None
+    monkeypatch.setenv("ROS_PACKAGE_PATH", str(tmp_path / "elsewhere"))
+    assert resolve("package://tools_pkg/m.stl", urdf) == other
+    parts, notes = urdf_parts(kinchain.load(urdf))
+    assert notes == [] and [p.name for p in parts] == ["arm_visual0"]
+    (p,) = parts
+    assert p.frame == 1 and p.color == (255, 0, 0)
+    np.testing.assert_allclose(np.ptp(p.vertices, axis=0), [0.1, 0.2, 0.3], atol=1e-6)
+
+
+def test_a_missing_mesh_gets_a_box_and_a_note(tmp_path):
+    urdf = urdf_with_mesh(tmp_path, "package://nowhere/arm.stl")
+    parts, notes = urdf_parts(kinchain.load(urdf))
+    assert notes == ["link 'arm': visual 0 not read; a box stands in"]
+    assert len(parts) == 1 and parts[0].frame == 1
+
+
+def test_urdf_meshes_of_example_robot_data_move_with_their_links():
+    from test_urdf import erd_robots_dir
+
+    robot = kinchain.load(
+        erd_robots_dir() / "panda_description/urdf/panda.urdf", tip_link="panda_hand"
+    )
+    parts, notes = urdf_parts(robot)
+    frames = {p.frame for p in parts}
+    assert frames == set(range(robot.dof + 1))  # every link drawn, on its own frame
+    # the mesh of link 4 sits around the origin of joint 4's frame (its parent link)
+    p4 = next(p for p in parts if p.name == "panda_link4_visual0")
+    assert np.linalg.norm(p4.vertices.mean(axis=0)) < 0.15
