@@ -103,7 +103,7 @@ class Viewer:
                 )
             )
         Ts = robot.frames(self.q)
-        self.target = s.add_transform_controls("/target", scale=6 * r)
+        self.target = s.add_transform_controls("/target", scale=9 * r)
         _pose(self.target, Ts[-1])
         self.marker = s.add_icosphere("/target/marker", radius=0.8 * r, color=REACHED)
         self._frame_camera(Ts[:, :3, 3], size)
