@@ -10,7 +10,7 @@ an IK answer) goes through :meth:`Viewer.set_q`; every move of the target gizmo 
 from __future__ import annotations
 
 import threading
-from typing import TYPE_CHECKING, Any, cast
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -19,6 +19,7 @@ from .. import _validate as V
 from ..errors import KinchainError
 from ..ik import registry
 from ..rotations import matrix_from_quat, quat_from_matrix
+from .panel import JointSliders
 from .parts import Part, chain_parts, link_radius, robot_size
 
 if TYPE_CHECKING:
@@ -55,7 +56,6 @@ class Viewer:
         self.q = q.copy()
         self.result: IKResult | None = None
         self._lock = threading.RLock()
-        self._syncing = False
         self.notes: list[str] = []
         self._scene()
         self._panel()
@@ -120,26 +120,11 @@ class Viewer:
     # ------------------------------------------------------------------ panel
     def _panel(self) -> None:
         gui, robot = self.server.gui, self.robot
-        self.sliders = []
-        with gui.add_folder("joints"):
-            for name, kind, lo, hi in zip(
-                robot.joint_names, robot.joint_kinds, robot.lower, robot.upper
-            ):
-                rev = kind == "revolute"
-                span = np.pi if rev else 1.0
-                lo, hi = (lo if np.isfinite(lo) else -span), (hi if np.isfinite(hi) else span)
-                f = 180.0 / np.pi if rev else 1.0
-                label = f"{name} ({'deg' if rev else 'm'})"
-                sl = gui.add_slider(
-                    label,
-                    min=lo * f,
-                    max=hi * f,
-                    step=0.1 if rev else 0.001,
-                    initial_value=0.5 * (lo + hi) * f,
-                )
-                sl.on_update(lambda _: self._from_sliders())
-                self.sliders.append(sl)
-            gui.add_button("home").on_click(lambda _: self.set_q(robot.home))
+        self.joints = JointSliders(
+            gui, robot.joint_names, robot.joint_kinds, robot.lower, robot.upper, robot.home,
+            self.set_q,
+        )  # fmt: skip
+        self.sliders = self.joints.sliders
         with gui.add_folder("IK target"):
             self.method = gui.add_dropdown("method", registry.methods(), initial_value="auto")
             self.position_only = gui.add_checkbox("position only", initial_value=robot.dof < 6)
@@ -149,12 +134,6 @@ class Viewer:
                 box = gui.add_checkbox(label, initial_value=True)
                 box.on_update(_toggle(box, handles))
         self.measures = gui.add_markdown("")
-
-    def _from_sliders(self) -> None:
-        if self._syncing:
-            return
-        scale = np.where(np.array(self.robot.joint_kinds) == "revolute", np.pi / 180.0, 1.0)
-        self.set_q(np.array([s.value for s in self.sliders]) * scale)
 
     # ------------------------------------------------------------------ state
     def set_q(self, q: ArrayLike) -> None:
@@ -168,13 +147,7 @@ class Viewer:
             self.q = q.copy()
             for handle, T in zip(self.frames, self.robot.frames(q)):
                 _pose(handle, T)
-            self._syncing = True
-            try:
-                f = np.where(np.array(self.robot.joint_kinds) == "revolute", 180.0 / np.pi, 1.0)
-                for s, v in zip(self.sliders, q * f):
-                    cast(Any, s).value = float(np.clip(v, s.min, s.max))
-            finally:
-                self._syncing = False
+            self.joints.show(q)
             self.measures.content = self._measures_text()
 
     def _measures_text(self) -> str:
