@@ -10,7 +10,7 @@ an IK answer) goes through :meth:`Viewer.set_q`; every move of the target gizmo 
 from __future__ import annotations
 
 import threading
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -18,9 +18,10 @@ from numpy.typing import ArrayLike
 from .. import _validate as V
 from ..errors import KinchainError
 from ..ik import registry
-from ..rotations import matrix_from_quat, quat_from_matrix
+from ..rotations import matrix_from_quat
 from .panel import JointSliders
 from .parts import Part, chain_parts, link_radius, robot_size
+from .scene import add_chain, add_ground, add_toggles, frame_camera, pose, pose_chain
 
 if TYPE_CHECKING:
     import viser
@@ -31,21 +32,6 @@ if TYPE_CHECKING:
 SINGULAR_CONDITION = 1e3  # condition numbers above this are reported as near a singularity
 REACHED = (40, 180, 80)
 MISSED = (220, 30, 30)
-
-
-def _pose(handle: Any, T: np.ndarray) -> None:
-    handle.position = T[:3, 3]
-    handle.wxyz = quat_from_matrix(T[:3, :3])
-
-
-def _toggle(box: Any, handles: list[Any]) -> Any:
-    """The callback of a checkbox that shows or hides ``handles``."""
-
-    def show(_: Any) -> None:
-        for h in handles:
-            h.visible = box.value
-
-    return show
 
 
 class Viewer:
@@ -76,46 +62,17 @@ class Viewer:
         return chain_parts(self.robot)
 
     def _scene(self) -> None:
-        s, robot = self.server.scene, self.robot
+        robot, s = self.robot, self.server.scene
         size, r = robot_size(robot), link_radius(robot)
-        s.set_up_direction("+z")
-        s.add_grid(
-            "/grid", width=4 * size, height=4 * size, cell_size=size / 10, section_size=size / 2
-        )
-        self.frames = [
-            s.add_frame(f"/robot/frame_{k}", show_axes=False) for k in range(robot.dof + 1)
-        ]
-        for p in self._parts():
-            s.add_mesh_simple(
-                f"/robot/frame_{p.frame}/{p.name}", p.vertices, p.faces, color=p.color
-            )
-        self.triads = [
-            s.add_frame(f"/robot/frame_{k}/axes", axes_length=4 * r, axes_radius=0.25 * r)
-            for k in range(robot.dof + 1)
-        ]
-        self.axes = []
-        for i, j in enumerate(robot.joints):
-            o, z = j.pre[:3, 3], j.pre[:3, 2]
-            pts = np.array([[o - 3 * r * z, o + 3 * r * z]], dtype=np.float32)
-            self.axes.append(
-                s.add_line_segments(
-                    f"/robot/frame_{i}/axis_{j.name}", pts, (140, 60, 200), thickness=0.3 * r
-                )
-            )
+        add_ground(self.server, size)
+        self.chain = add_chain(s, "/robot", robot.joints, self._parts(), r)
+        self.frames = self.chain.frames
         Ts = robot.frames(self.q)
         self.target = s.add_transform_controls("/target", scale=9 * r)
-        _pose(self.target, Ts[-1])
+        pose(self.target, Ts[-1])
         self.marker = s.add_icosphere("/target/marker", radius=0.8 * r, color=REACHED)
-        self._frame_camera(Ts[:, :3, 3], size)
+        frame_camera(self.server, Ts[:, :3, 3], size)
         self.target.on_update(lambda _: None if self.follow_target() else None)
-
-    def _frame_camera(self, P: np.ndarray, size: float) -> None:
-        """Look at the middle of the frame origins from far enough to see the whole robot."""
-        center = 0.5 * (P.min(axis=0) + P.max(axis=0))
-        eye = center + 0.8 * size * np.array([1.0, -1.4, 0.6])
-        cam = self.server.initial_camera
-        cam.position, cam.look_at = eye, center
-        cam.up = (0.0, 0.0, 1.0)
 
     # ------------------------------------------------------------------ panel
     def _panel(self) -> None:
@@ -129,10 +86,7 @@ class Viewer:
             self.method = gui.add_dropdown("method", registry.methods(), initial_value="auto")
             self.position_only = gui.add_checkbox("position only", initial_value=robot.dof < 6)
             self.ik_status = gui.add_markdown("drag the gizmo: the arm follows by robot.ik")
-        with gui.add_folder("show"):
-            for label, handles in (("frames", self.triads), ("joint axes", self.axes)):
-                box = gui.add_checkbox(label, initial_value=True)
-                box.on_update(_toggle(box, handles))
+        add_toggles(gui, [self.chain])
         self.measures = gui.add_markdown("")
 
     # ------------------------------------------------------------------ state
@@ -145,8 +99,7 @@ class Viewer:
             )
         with self._lock, self.server.atomic():
             self.q = q.copy()
-            for handle, T in zip(self.frames, self.robot.frames(q)):
-                _pose(handle, T)
+            pose_chain(self.chain, self.robot.frames(q))
             self.joints.show(q)
             self.measures.content = self._measures_text()
 
@@ -160,7 +113,7 @@ class Viewer:
     def show_target(self, T: ArrayLike) -> IKResult | None:
         """Put the target gizmo at pose ``T`` ``(4, 4)`` and let the arm follow it."""
         T = V.transforms(np.asarray(T, dtype=float), "target pose")
-        _pose(self.target, T)
+        pose(self.target, T)
         return self.follow_target()
 
     def target_pose(self) -> np.ndarray:
