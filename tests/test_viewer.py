@@ -126,9 +126,10 @@ def test_cli_without_viser_prints_one_line_and_exits_2():
     ]
 
 
-def test_cli_view_serves_until_ctrl_c_and_exits_0():
+@pytest.mark.parametrize("args", [["planar2r", "30", "45", "--deg"], ["quadruped"]])
+def test_cli_view_serves_until_ctrl_c_and_exits_0(args):
     env = {**os.environ, "PYTHONPATH": SRC}
-    cmd = [sys.executable, "-m", "kinchain", "view", "planar2r", "30", "45", "--deg"]
+    cmd = [sys.executable, "-m", "kinchain", "view", *args]
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
     try:
         url = ""
@@ -148,6 +149,36 @@ def test_cli_view_serves_until_ctrl_c_and_exits_0():
             p.wait()
     assert p.returncode == 0, err
     assert "Traceback" not in err
+
+
+def test_cli_view_of_a_tree_refuses_tip_link():
+    out = subprocess.run(
+        [sys.executable, "-m", "kinchain", "view", "quadruped", "--tip-link", "FR_foot"],
+        capture_output=True, text=True, timeout=60, env={**os.environ, "PYTHONPATH": SRC},
+    )  # fmt: skip
+    assert out.returncode == 2 and "a tree is shown with all its chains" in out.stderr
+
+
+def test_a_tree_stands_on_its_feet_and_keeps_them_when_the_body_moves():
+    tree = kinchain.load_tree("quadruped")
+    v = kinchain.view(tree)
+    try:
+        assert v.feet[:, 2] == pytest.approx(0.0)  # the lowest foot on the ground
+        B = v.body.copy()
+        B[:3, 3] += [0.03, -0.02, -0.05]  # crouch and lean
+        res = v.set_body(B)
+        assert res is not None and res.success
+        np.testing.assert_allclose(tree.fk(v.q, base=B)[:, :3, 3], v.feet, atol=1e-6)
+        np.testing.assert_allclose(v.body_node.position, B[:3, 3])
+        assert all(m.color == app.REACHED for m in v.foot_markers)
+        B[2, 3] += 1.0  # far above the legs' reach
+        res = v.set_body(B)
+        assert res is not None and not res.success
+        assert all(m.color == app.MISSED for m in v.foot_markers)
+        assert "**not reached**" in v.status.content
+        np.testing.assert_array_equal(v.q, res.q)
+    finally:
+        v.close()
 
 
 def urdf_with_mesh(tmp: Path, filename: str) -> Path:

@@ -5,8 +5,16 @@ from __future__ import annotations
 import argparse
 import time
 import webbrowser
+from typing import TYPE_CHECKING
+
+import numpy as np
 
 from ._cli_util import _check_limits, _joints
+from .errors import InputError
+from .loading import builtin_tree_names, load_tree
+
+if TYPE_CHECKING:
+    from .tree import Tree
 
 Args = argparse.Namespace
 HELP = (
@@ -16,6 +24,8 @@ HELP = (
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
+    h = "show a tree file or URDF whole, every chain from the base (built-in trees always are)"
+    p.add_argument("--tree", action="store_true", help=h)
     h = "port to serve on (default: a free one)"
     p.add_argument("--port", type=int, metavar="N", help=h)
     p.add_argument("--open", action="store_true", help="also open the page in a web browser")
@@ -24,15 +34,23 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def cmd_view(args: Args) -> int:
     from .cli import _load
     from .viewer import view
+    from .viewer.tree_app import TreeViewer
 
-    robot = _load(args)
-    q = robot.home if not args.q else _joints(robot, args.q, args.deg)
-    _check_limits(robot, q, args.deg)
-    viewer = view(robot, q, port=args.port)
+    if args.tree or args.robot in builtin_tree_names():
+        if args.tip_link is not None:
+            raise InputError("--tip-link picks one chain; a tree is shown with all its chains")
+        tree = load_tree(args.robot, base_link=args.base_link)
+        viewer = view(tree, _tree_q(tree, args.q, args.deg), port=args.port)
+    else:
+        robot = _load(args)
+        q = robot.home if not args.q else _joints(robot, args.q, args.deg)
+        _check_limits(robot, q, args.deg)
+        viewer = view(robot, q, port=args.port)
     try:
         for note in viewer.notes:
             print(f"kinchain: note: {note}")
-        print(f"{robot.name}: serving {viewer.url} (Ctrl-C to stop)", flush=True)
+        name = viewer.tree.name if isinstance(viewer, TreeViewer) else viewer.robot.name
+        print(f"{name}: serving {viewer.url} (Ctrl-C to stop)", flush=True)
         if args.open:
             webbrowser.open(viewer.url)
         while True:
@@ -42,3 +60,14 @@ def cmd_view(args: Args) -> int:
         return 0
     finally:
         viewer.close()
+
+
+def _tree_q(tree: Tree, values: list[float], deg: bool) -> np.ndarray:
+    """The tree's joint values from the command line (home when none), rad and m."""
+    if not values:
+        return tree.home
+    if len(values) != tree.dof:
+        raise InputError(f"{tree.name} has {tree.dof} joints; got {len(values)} values for Q")
+    kinds = {n: k for r in tree.robots for n, k in zip(r.joint_names, r.joint_kinds)}
+    revolute = np.array([kinds[n] == "revolute" for n in tree.joint_names])
+    return np.array(values) * np.where(revolute & deg, np.pi / 180.0, 1.0)

@@ -20,7 +20,9 @@ from ..errors import KinchainError
 
 if TYPE_CHECKING:
     from ..robot import Robot
+    from ..tree import Tree
     from .app import Viewer
+    from .tree_app import TreeViewer
 
 EXTRA = "pip install 'kinchain[viewer]'"
 
@@ -36,9 +38,13 @@ def free_port() -> int:
         return int(s.getsockname()[1])
 
 
-def view(robot: Robot, q: ArrayLike | None = None, *, port: int | None = None) -> Viewer:
+def view(
+    robot: Robot | Tree, q: ArrayLike | None = None, *, port: int | None = None
+) -> Viewer | TreeViewer:
     """Serve ``robot`` at joint values ``q`` ``(dof,)`` (default home) on 127.0.0.1 and return
     the running :class:`Viewer`: ``.url``, ``.set_q(q)``, ``.show_target(T)``, ``.close()``.
+    A :class:`kinchain.Tree` gives a :class:`~kinchain.viewer.tree_app.TreeViewer`, standing
+    on its feet: ``.set_q(q)``, ``.set_body(T_world_body)`` (the feet stay), ``.close()``.
 
     ``port`` defaults to a free one. Raises :class:`ViewerUnavailableError` (a
     ``KinchainError``) naming the ``viewer`` extra when viser or trimesh is missing."""
@@ -49,7 +55,9 @@ def view(robot: Robot, q: ArrayLike | None = None, *, port: int | None = None) -
         raise ViewerUnavailableError(
             f"the viewer needs viser and trimesh ({exc.name} is not installed): {EXTRA}"
         ) from None
+    from ..tree import Tree
     from .app import Viewer
+    from .tree_app import TreeViewer
 
     q0 = robot.home if q is None else V.joints(q, robot.dof)
     if q0.shape != (robot.dof,):
@@ -60,6 +68,8 @@ def view(robot: Robot, q: ArrayLike | None = None, *, port: int | None = None) -
         host="127.0.0.1", port=free_port() if port is None else port, verbose=False
     )
     try:
+        if isinstance(robot, Tree):
+            return TreeViewer(robot, np.asarray(q0, dtype=float), server)
         return Viewer(robot, np.asarray(q0, dtype=float), server)
     except BaseException:
         server.stop()
