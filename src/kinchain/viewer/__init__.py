@@ -9,6 +9,8 @@ when a viewer is asked for, so ``import kinchain`` never loads them. docs/viewer
 
 from __future__ import annotations
 
+import contextlib
+import io
 import socket
 from typing import TYPE_CHECKING
 
@@ -19,6 +21,8 @@ from .. import _validate as V
 from ..errors import KinchainError
 
 if TYPE_CHECKING:
+    import viser
+
     from ..robot import Robot
     from ..tree import Tree
     from .app import Viewer
@@ -64,13 +68,20 @@ def view(
         raise KinchainError(f"q must have shape ({robot.dof},), got shape {q0.shape}")
     if port is not None and not (isinstance(port, int) and 0 < port < 65536):
         raise KinchainError(f"port must be an int in 1..65535, got {port!r}")
-    server = viser.ViserServer(
-        host="127.0.0.1", port=free_port() if port is None else port, verbose=False
-    )
+    with contextlib.redirect_stdout(io.StringIO()):  # viser's banner: the caller says the URL
+        server = viser.ViserServer(
+            host="127.0.0.1", port=free_port() if port is None else port, verbose=False
+        )
     try:
         if isinstance(robot, Tree):
             return TreeViewer(robot, np.asarray(q0, dtype=float), server)
         return Viewer(robot, np.asarray(q0, dtype=float), server)
     except BaseException:
-        server.stop()
+        stop(server)
         raise
+
+
+def stop(server: viser.ViserServer) -> None:
+    """Stop ``server`` without its "Server stopped" line."""
+    with contextlib.redirect_stdout(io.StringIO()):
+        server.stop()

@@ -153,4 +153,6 @@ class Viewer:
 
     def close(self) -> None:
         """Stop the server (the page in the browser disconnects)."""
-        self.server.stop()
+        from . import stop
+
+        stop(self.server)

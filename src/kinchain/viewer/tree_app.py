@@ -130,4 +130,6 @@ class TreeViewer:
 
     def close(self) -> None:
         """Stop the server (the page in the browser disconnects)."""
-        self.server.stop()
+        from . import stop
+
+        stop(self.server)
