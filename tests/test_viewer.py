@@ -1,5 +1,6 @@
-"""The viewer through viser's Python API: drawing at q, the IK target gizmo, URDF meshes, the
-missing extra and the command line. The browser itself: test_viewer_browser.py."""
+"""The viewer through viser's Python API: drawing at q, the IK target gizmo, URDF meshes,
+trees and the command line. The browser itself: test_viewer_browser.py; the missing extra:
+test_viewer_extra.py."""
 
 from __future__ import annotations
 
@@ -32,12 +33,6 @@ def viewer():
     v = kinchain.view(kinchain.load("minibot7r"))
     yield v
     v.close()
-
-
-def test_import_kinchain_loads_no_viewer_dependency():
-    code = "import sys, kinchain; print('viser' in sys.modules, 'trimesh' in sys.modules)"
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.split() == ["False", "False"]
 
 
 def test_set_q_poses_every_frame_node_and_slider(viewer):
@@ -99,6 +94,10 @@ def test_a_method_that_does_not_apply_shows_its_error(viewer):
     viewer.method.value = "auto"
 
 
+def test_a_notebook_shows_the_page_in_a_frame(viewer):
+    assert f'src="{viewer.url}"' in viewer._repr_html_()
+
+
 def test_view_checks_q_and_port():
     robot = kinchain.load("planar2r")
     with pytest.raises(kinchain.KinchainError, match=r"got shape \(3,\)"):
@@ -107,23 +106,6 @@ def test_view_checks_q_and_port():
         kinchain.view(robot, np.zeros((4, 2)))
     with pytest.raises(kinchain.KinchainError, match="port"):
         kinchain.view(robot, port=0)
-
-
-def test_without_viser_the_error_names_the_extra(monkeypatch):
-    monkeypatch.setitem(sys.modules, "viser", None)
-    with pytest.raises(kinchain.KinchainError, match=r"pip install 'kinchain\[viewer\]'"):
-        kinchain.view(kinchain.load("planar2r"))
-
-
-def test_cli_without_viser_prints_one_line_and_exits_2():
-    code = "import sys; sys.modules['viser'] = None; from kinchain.cli import main; "
-    code += "sys.exit(main(['view', 'planar2r']))"
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
-    assert out.returncode == 2
-    assert out.stderr.strip().splitlines() == [
-        "kinchain: error: the viewer needs viser and trimesh (viser is not installed): "
-        "pip install 'kinchain[viewer]'"
-    ]
 
 
 @pytest.mark.parametrize("args", [["planar2r", "30", "45", "--deg"], ["quadruped"]])

@@ -21,8 +21,6 @@ from .. import _validate as V
 from ..errors import KinchainError
 
 if TYPE_CHECKING:
-    import viser
-
     from ..robot import Robot
     from ..tree import Tree
     from .app import Viewer
@@ -61,6 +59,7 @@ def view(
         ) from None
     from ..tree import Tree
     from .app import Viewer
+    from .served import stop
     from .tree_app import TreeViewer
 
     q0 = robot.home if q is None else V.joints(q, robot.dof)
@@ -79,9 +78,3 @@ def view(
     except BaseException:
         stop(server)
         raise
-
-
-def stop(server: viser.ViserServer) -> None:
-    """Stop ``server`` without its "Server stopped" line."""
-    with contextlib.redirect_stdout(io.StringIO()):
-        server.stop()

@@ -22,6 +22,7 @@ from ..rotations import matrix_from_quat
 from .panel import JointSliders
 from .parts import Part, chain_parts, link_radius, robot_size
 from .scene import add_chain, add_ground, add_toggles, frame_camera, pose, pose_chain
+from .served import Served
 
 if TYPE_CHECKING:
     import viser
@@ -34,7 +35,7 @@ REACHED = (40, 180, 80)
 MISSED = (220, 30, 30)
 
 
-class Viewer:
+class Viewer(Served):
     """A running viewer of ``robot`` at ``http://127.0.0.1:port`` (see :func:`kinchain.view`)."""
 
     def __init__(self, robot: Robot, q: np.ndarray, server: viser.ViserServer) -> None:
@@ -46,10 +47,6 @@ class Viewer:
         self._scene()
         self._panel()
         self.set_q(q)
-
-    @property
-    def url(self) -> str:
-        return f"http://127.0.0.1:{self.server.get_port()}"
 
     # ------------------------------------------------------------------ scene
     def _parts(self) -> list[Part]:
@@ -150,9 +147,3 @@ class Viewer:
             )
             self.set_q(res.q)
         return res
-
-    def close(self) -> None:
-        """Stop the server (the page in the browser disconnects)."""
-        from . import stop
-
-        stop(self.server)

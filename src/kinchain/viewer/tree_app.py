@@ -24,6 +24,7 @@ from .app import MISSED, REACHED
 from .panel import JointSliders
 from .parts import BASE, chain_parts, link_radius, part, robot_size
 from .scene import add_chain, add_ground, add_toggles, frame_camera, pose, pose_chain
+from .served import Served
 
 if TYPE_CHECKING:
     import viser
@@ -32,7 +33,7 @@ if TYPE_CHECKING:
     from ..tree_ik import TreeIKResult
 
 
-class TreeViewer:
+class TreeViewer(Served):
     """A running viewer of ``tree`` at ``http://127.0.0.1:port`` (see :func:`kinchain.view`)."""
 
     def __init__(self, tree: Tree, q: np.ndarray, server: viser.ViserServer) -> None:
@@ -85,10 +86,6 @@ class TreeViewer:
             kinds.update(zip(r.joint_names, r.joint_kinds))
         return [kinds[n] for n in self.tree.joint_names]
 
-    @property
-    def url(self) -> str:
-        return f"http://127.0.0.1:{self.server.get_port()}"
-
     def set_q(self, q: ArrayLike) -> None:
         """Draw the tree at joint values ``q`` ``(tree.dof,)`` (rad and m), the body kept."""
         q = V.joints(q, self.tree.dof)
@@ -127,9 +124,3 @@ class TreeViewer:
             ) + f"; largest foot error {float(np.max(res.position_error)):.2e} m"
             self.set_q(res.q)
         return res
-
-    def close(self) -> None:
-        """Stop the server (the page in the browser disconnects)."""
-        from . import stop
-
-        stop(self.server)
