@@ -133,12 +133,19 @@ def test_cli_view_serves_until_ctrl_c_and_exits_0(args):
     assert "Traceback" not in err
 
 
-def test_cli_view_of_a_tree_refuses_tip_link():
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["quadruped", "--tip-link", "FR_foot"], "a tree is shown with all its chains"),
+        (["planar2r", "--tips", "a"], "--tips picks the chains of a tree: use it with --tree"),
+    ],
+)
+def test_cli_view_refuses_chain_options_on_trees_and_tree_options_on_chains(args, message):
     out = subprocess.run(
-        [sys.executable, "-m", "kinchain", "view", "quadruped", "--tip-link", "FR_foot"],
+        [sys.executable, "-m", "kinchain", "view", *args],
         capture_output=True, text=True, timeout=60, env={**os.environ, "PYTHONPATH": SRC},
     )  # fmt: skip
-    assert out.returncode == 2 and "a tree is shown with all its chains" in out.stderr
+    assert out.returncode == 2 and message in out.stderr
 
 
 def test_a_tree_stands_on_its_feet_and_keeps_them_when_the_body_moves():

@@ -26,6 +26,8 @@ HELP = (
 def add_arguments(p: argparse.ArgumentParser) -> None:
     h = "show a tree file or URDF whole, every chain from the base (built-in trees always are)"
     p.add_argument("--tree", action="store_true", help=h)
+    h = "with --tree: the tips (link names) of the chains to show (default: every leaf link)"
+    p.add_argument("--tips", nargs="+", metavar="LINK", help=h)
     h = "port to serve on (default: a free one)"
     p.add_argument("--port", type=int, metavar="N", help=h)
     p.add_argument("--open", action="store_true", help="also open the page in a web browser")
@@ -39,9 +41,11 @@ def cmd_view(args: Args) -> int:
     if args.tree or args.robot in builtin_tree_names():
         if args.tip_link is not None:
             raise InputError("--tip-link picks one chain; a tree is shown with all its chains")
-        tree = load_tree(args.robot, base_link=args.base_link)
+        tree = load_tree(args.robot, base_link=args.base_link, tips=args.tips)
         viewer = view(tree, _tree_q(tree, args.q, args.deg), port=args.port)
     else:
+        if args.tips is not None:
+            raise InputError("--tips picks the chains of a tree: use it with --tree")
         robot = _load(args)
         q = robot.home if not args.q else _joints(robot, args.q, args.deg)
         _check_limits(robot, q, args.deg)
