@@ -15,6 +15,8 @@ from .loading import builtin_tree_names, load_tree
 
 if TYPE_CHECKING:
     from .tree import Tree
+    from .viewer.app import Viewer
+    from .viewer.tree_app import TreeViewer
 
 Args = argparse.Namespace
 HELP = (
@@ -34,23 +36,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def cmd_view(args: Args) -> int:
-    from .cli import _load
-    from .viewer import view
     from .viewer.tree_app import TreeViewer
 
-    if args.tree or args.robot in builtin_tree_names():
-        if args.tip_link is not None:
-            raise InputError("--tip-link picks one chain; a tree is shown with all its chains")
-        tree = load_tree(args.robot, base_link=args.base_link, tips=args.tips)
-        viewer = view(tree, _tree_q(tree, args.q, args.deg), port=args.port)
-    else:
-        if args.tips is not None:
-            raise InputError("--tips picks the chains of a tree: use it with --tree")
-        robot = _load(args)
-        q = robot.home if not args.q else _joints(robot, args.q, args.deg)
-        _check_limits(robot, q, args.deg)
-        viewer = view(robot, q, port=args.port)
-    try:
+    viewer = None
+    try:  # Ctrl-C while it starts stops it as quietly as Ctrl-C later
+        viewer = _start(args)
         for note in viewer.notes:
             print(f"kinchain: note: {note}")
         name = viewer.tree.name if isinstance(viewer, TreeViewer) else viewer.robot.name
@@ -63,7 +53,26 @@ def cmd_view(args: Args) -> int:
         print("stopped")
         return 0
     finally:
-        viewer.close()
+        if viewer is not None:
+            viewer.close()
+
+
+def _start(args: Args) -> Viewer | TreeViewer:
+    """The viewer of the robot or tree the command line names, serving."""
+    from .cli import _load
+    from .viewer import view
+
+    if args.tree or args.robot in builtin_tree_names():
+        if args.tip_link is not None:
+            raise InputError("--tip-link picks one chain; a tree is shown with all its chains")
+        tree = load_tree(args.robot, base_link=args.base_link, tips=args.tips)
+        return view(tree, _tree_q(tree, args.q, args.deg), port=args.port)
+    if args.tips is not None:
+        raise InputError("--tips picks the chains of a tree: use it with --tree")
+    robot = _load(args)
+    q = robot.home if not args.q else _joints(robot, args.q, args.deg)
+    _check_limits(robot, q, args.deg)
+    return view(robot, q, port=args.port)
 
 
 def _tree_q(tree: Tree, values: list[float], deg: bool) -> np.ndarray:
