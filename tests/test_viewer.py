@@ -227,3 +227,25 @@ def test_urdf_meshes_of_example_robot_data_move_with_their_links():
     # the mesh of link 4 sits around the origin of joint 4's frame (its parent link)
     p4 = next(p for p in parts if p.name == "panda_link4_visual0")
     assert np.linalg.norm(p4.vertices.mean(axis=0)) < 0.15
+
+
+def test_a_urdf_tree_draws_its_meshes_and_its_body_once():
+    from test_urdf import erd_robots_dir
+
+    path = erd_robots_dir() / "a1_description/urdf/a1.urdf"
+    feet = ["FR_foot", "FL_foot", "RR_foot", "RL_foot"]
+    tree = kinchain.load_tree(path, tips=feet)
+    v = kinchain.view(tree)
+    try:
+        names = [p.name for k, r in enumerate(tree.robots) for p in v._parts(k, r)]
+        assert names.count("trunk_visual0") == 1
+        for leg in ("FR", "FL", "RR", "RL"):  # each leg's links once, on its own chain
+            assert names.count(f"{leg}_calf_visual0") == 1
+            assert names.count(f"{leg}_thigh_visual0") == 1
+        B = v.body.copy()
+        B[2, 3] -= 0.04
+        res = v.set_body(B)
+        assert res is not None and res.success
+        np.testing.assert_allclose(tree.fk(v.q, base=B)[:, :3, 3], v.feet, atol=1e-6)
+    finally:
+        v.close()

@@ -1,8 +1,9 @@
 """The :class:`TreeViewer`: a whole :class:`kinchain.Tree` (a quadruped) standing on its feet.
 
 The tree's base (the body) is the scene node ``/body`` at ``T_world_body``; each chain's
-frame nodes hang under it (``/body/chain_k/frame_i``), drawn with the stand-in solids of
-:func:`~.parts.chain_parts`, and a box spans the chains' first joints (the trunk). At start
+frame nodes hang under it (``/body/chain_k/frame_i``), drawn with their URDF visuals (the body's
+once, with the first chain) or else the stand-in solids of :func:`~.parts.chain_parts` and
+a box spanning the chains' first joints (the trunk). At start
 the body is raised until the lowest foot touches the ground (z = 0) and the feet positions
 in the world are kept: the stance. Dragging the body's gizmo moves the body and solves
 ``tree.ik(feet, q, base=T_world_body)`` so that the feet stay where they stand; a foot its
@@ -22,13 +23,14 @@ from ..errors import KinchainError
 from ..rotations import matrix_from_quat
 from .app import MISSED, REACHED
 from .panel import JointSliders
-from .parts import BASE, chain_parts, link_radius, part, robot_size
+from .parts import BASE, Part, chain_parts, link_radius, part, robot_size
 from .scene import add_chain, add_ground, add_toggles, frame_camera, pose, pose_chain
 from .served import Served
 
 if TYPE_CHECKING:
     import viser
 
+    from ..robot import Robot
     from ..tree import Tree
     from ..tree_ik import TreeIKResult
 
@@ -54,12 +56,13 @@ class TreeViewer(Served):
         size = max(float(np.linalg.norm(np.ptp(points, axis=0))), *map(robot_size, tree.robots))
         add_ground(server, size)
         self.body_node = s.add_frame("/body", show_axes=False)
-        trunk = trimesh.creation.box(extents=np.ptp(hips, axis=0) + [4 * rad, 4 * rad, 3 * rad])
-        trunk.apply_translation(hips.mean(axis=0))
-        p = part("trunk", 0, trunk, BASE)
-        s.add_mesh_simple("/body/trunk", p.vertices, p.faces, color=p.color)
+        if tree.robots[0].convention != "urdf":
+            trunk = trimesh.creation.box(extents=np.ptp(hips, axis=0) + [4 * rad, 4 * rad, 3 * rad])
+            trunk.apply_translation(hips.mean(axis=0))
+            p = part("trunk", 0, trunk, BASE)
+            s.add_mesh_simple("/body/trunk", p.vertices, p.faces, color=p.color)
         self.chains = [
-            add_chain(s, f"/body/chain_{k}", r.joints, chain_parts(r)[1:], rad)  # no pedestal
+            add_chain(s, f"/body/chain_{k}", r.joints, self._parts(k, r), rad)
             for k, r in enumerate(tree.robots)
         ]
         self.foot_markers = [
@@ -79,6 +82,19 @@ class TreeViewer(Served):
         self.set_body(self.body, solve=False)
         self.set_q(q)
         self.target.on_update(lambda _: None if self.follow_body() else None)
+
+    def _parts(self, k: int, robot: Robot) -> list[Part]:
+        """Chain ``k``'s parts: its URDF visuals (the body's with the first chain only), else
+        the stand-in solids without the pedestal (the trunk box stands for the body)."""
+        if robot.convention == "urdf":
+            from .urdf_visuals import urdf_parts
+
+            others = set(self.tree.joint_names) - set(robot.joint_names)
+            parts, notes = urdf_parts(robot, base=k == 0, others=others)
+            self.notes += [n for n in notes if n not in self.notes]
+            if parts or k > 0:
+                return parts
+        return chain_parts(robot)[1:]
 
     def _kinds(self) -> list[str]:
         kinds: dict[str, str] = {}

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import os
 import xml.etree.ElementTree as ET
-from collections.abc import Mapping
+from collections.abc import Collection, Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -113,8 +113,14 @@ def _walk(root: ET.Element, parent_of: Mapping[str, _UJoint]) -> dict[str, np.nd
     return W
 
 
-def urdf_parts(robot: Robot) -> tuple[list[Part], list[str]]:
-    """The visuals of the URDF ``robot.source`` as parts, and a note per mesh not found."""
+def urdf_parts(
+    robot: Robot, *, base: bool = True, others: Collection[str] = ()
+) -> tuple[list[Part], list[str]]:
+    """The visuals of the URDF ``robot.source`` as parts, and a note per mesh not found.
+
+    ``base=False`` leaves out the links on frame 0 (those the chain's joints do not move),
+    and so do ``others``, joints of other chains, for the links they move: a tree draws
+    its body once, with its first chain, and each leg with its own chain."""
     urdf = Path(robot.source)
     reader = open_urdf(urdf)
     root, parent_of = reader.root, reader.parent_of
@@ -132,12 +138,15 @@ def urdf_parts(robot: Robot) -> tuple[list[Part], list[str]]:
     notes: list[str] = []
     for e in root.findall("link"):
         link = e.get("name", "")
-        k, up = 0, link
+        k, up, elsewhere = 0, link, False
         while up != chain_base and (j := parent_of.get(up)) is not None:
             if j.name in moving:
                 k = moving[j.name]
                 break
+            elsewhere |= j.name in others
             up = j.parent
+        if k == 0 and (elsewhere or not base):
+            continue
         C = np.linalg.solve(Ts0[k], to_base @ W[link])
         for n, visual in enumerate(e.findall("visual")):
             geom = visual.find("geometry")
