@@ -1,5 +1,5 @@
 """The ``kinchain`` command line: robots, show, fk, jacobian, ik, demo, plot, workspace,
-reachability, bench.
+reachability, view, bench.
 
 Run ``kinchain COMMAND --help`` for each command. Joint values are rad (revolute) and m
 (prismatic); ``--deg`` reads and prints angles in degrees (prismatic joints stay in m).
@@ -393,6 +393,10 @@ def build_parser() -> tuple[argparse.ArgumentParser, dict[str, argparse.Argument
 
     p = add("reachability", cmd_reachability, _cli_reach.HELP, "robot")
     _cli_reach.add_options(p)
+
+    from ._cli_view import HELP, add_arguments, cmd_view
+
+    add_arguments(add("view", cmd_view, HELP, "robot", "q", "deg"))
     _add_bench(add("bench", cmd_bench, BENCH_HELP))
     return parser, subs
 
