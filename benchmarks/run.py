@@ -221,40 +221,44 @@ SINGLE_K = 2000  # targets of the single-call rows (the issue measured 400; more
 
 
 def single_rows(name: str, robot, tg: ikp.Targets, rtb: ikp.Outcome | None, table: Table) -> None:
-    """One ``robot.ik(T)`` per target against its own solve inside a one-thread batch: the
-    batch gives the kernel's time per iteration, so a target's own solve is its iterations
-    (in the single call) times that. The budget is 1.5x the mean own solve plus 3 us."""
+    """One ``robot.ik(T)`` per target against its own solve: the kernel called directly on
+    that one target (the same attempts, the same restart stream), one thread. The budget is
+    1.5x the mean own solve plus 3 us. The one-thread batch's time per target is shown too
+    (its targets draw other restart streams, so its mean differs by their luck)."""
     from kinchain import _backend
+    from kinchain.ik import numeric, registry, request
 
     k = min(SINGLE_K, len(tg.T))
     sub = ikp.Targets(tg.Q[:k], tg.T[:k])
     seed = ikp.RESTART_SEEDS["kinchain"]
+    solver = registry.get("auto")
+    reqs = [request.make(robot.chain, solver, T, None, {"seed": seed}) for T in sub.T]
+    box, reach = numeric.kernel_bounds(robot.chain)
+    o = reqs[0].options
+    none = np.zeros(robot.dof)
     nt = _backend.threads()
     _backend.set_threads(1)
     try:
-        log(f"{name}: IK, {k} targets: one-thread batch, then single calls")
-        robot.ik(sub.T, seed=seed)  # warm-up
-        walls, its = [], 0
-        for _ in range(5):
+        log(f"{name}: IK, {k} targets: own solves, single calls, a one-thread batch")
+        own_t = []
+        for r in reqs:
+            args = (r.poses, r.weights, r.q0, o.kernel_opts, none, seed, 0, o.restarts, 0.0)
             t0 = time.perf_counter()
-            res = robot.ik(sub.T, seed=seed)
-            walls.append(time.perf_counter() - t0)
-            its = int(np.sum(res.iterations))
-        per_iteration = float(np.median(walls)) / max(its, 1)
+            _backend.ik_solve(robot.chain.params, box, reach, *args, numeric._NEVER)
+            own_t.append(time.perf_counter() - t0)
         single = ikp.kinchain_loop(robot, sub)
-        iterations = np.array([robot.ik(T, seed=seed).iterations for T in sub.T])
+        batch = ikp.kinchain_batch(robot, sub, 5)
     finally:
         _backend.set_threads(nt)
     t = single.times
     assert t is not None
-    own = float(np.mean(iterations)) * per_iteration
+    own = float(np.mean(own_t))
     p50, p99 = np.percentile(t, [50, 99])
     budget = 1.5 * own + 3e-6
     cells = {
         "kinchain": f"mean {tm.fmt_time(single.mean)}, p50 {tm.fmt_time(p50)}, p99 "
-        f"{tm.fmt_time(p99)}; own solve {tm.fmt_time(own)} (one-thread batch: "
-        f"{tm.fmt_time(per_iteration)}/iteration); {100 * single.success:.1f}% ok, "
-        f"{single.lies} lies"
+        f"{tm.fmt_time(p99)}; own solve {tm.fmt_time(own)}; one-thread batch "
+        f"{tm.fmt_time(batch.mean)}/target; {100 * single.success:.1f}% ok, {single.lies} lies"
     }
     vs = (
         f"single = own solve + {tm.fmt_time(single.mean - own)} (budget 1.5x + 3 us = "

@@ -199,17 +199,15 @@ class Chain:
     upper: np.ndarray = field(init=False, repr=False)
     home: np.ndarray = field(init=False, repr=False)
     revolute: np.ndarray = field(init=False, repr=False)
+    dof: int = field(init=False, repr=False)  # the number of joints
 
     def __post_init__(self) -> None:
         init = object.__setattr__
+        init(self, "dof", len(self.joints))
         init(self, "params", pack(self.base, self.joints, self.tool))
         for key in ("lower", "upper", "home"):
             init(self, key, _readonly([getattr(j, key) for j in self.joints]))
         init(self, "revolute", _readonly([j.kind == "revolute" for j in self.joints], bool))
-
-    @property
-    def dof(self) -> int:
-        return len(self.joints)
 
     def fk(self, q: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
         """``T_base_ee`` ``(..., 4, 4)`` of finite C-contiguous float64 joints ``(..., n)``,

@@ -47,6 +47,11 @@ class NumericOptions(O.Tolerances):
     eta = 1.0
 
     @functools.cached_property
+    def worst_attempt(self) -> float:
+        """An over-estimate of one attempt's time per joint (s)."""
+        return self.max_iter * ITERATION_S
+
+    @functools.cached_property
     def kernel_opts(self) -> np.ndarray:
         """The kernel's option vector (see :mod:`kinchain._backend`)."""
         use = self.posture is not None
@@ -194,15 +199,13 @@ def _attempts(chain: Chain, req: IKRequest, first: int, last: int) -> tuple[np.n
     can stop it when its worst case exceeds INTERRUPTIBLE_S."""
     o: Any = req.options
     box, rch = kernel_bounds(chain)
-    n = chain.dof
-    posture = _no_posture(n) if o.posture is None else o.posture
-    head = (chain.params, box, rch, req.poses, req.weights, req.q0, o.kernel_opts, posture)
-    tail = (o.seed, first, last, req.deadline)
-    worst = req.poses.shape[0] * (last + 1 - first) * o.max_iter * ITERATION_S * n
+    posture = _no_posture(chain.dof) if o.posture is None else o.posture
+    args = (chain.params, box, rch, *req[:3], o.kernel_opts, posture, o.seed, first, last)
+    worst = len(req.poses) * (last + 1 - first) * o.worst_attempt * chain.dof
     if worst <= INTERRUPTIBLE_S:
-        return B.ik_solve(*head, *tail, _NEVER)
+        return B.ik_solve(*args, req.deadline, _NEVER)
     cancel = np.zeros(1, dtype=np.int64)
-    return _interruptible(functools.partial(B.ik_solve, *head, *tail, cancel), cancel)
+    return _interruptible(functools.partial(B.ik_solve, *args, req.deadline, cancel), cancel)
 
 
 def _interruptible(job: Callable[[], tuple], cancel: np.ndarray) -> tuple:

@@ -110,14 +110,18 @@ def make_result(
     if batch == ():  # the single-call path: fields set directly (a frozen __init__ is slow)
         s = status.item(0)
         one = object.__new__(IKResult)
-        one.__dict__.update(
-            q=q[0],
-            success=s == CONVERGED,
-            iterations=iterations.item(0),
-            position_error=position_error.item(0),
-            rotation_error=rotation_error.item(0),
-            status=s,
-            solutions=None if solutions is None else solutions[0],
+        object.__setattr__(
+            one,
+            "__dict__",
+            {
+                "q": q[0],
+                "success": s == CONVERGED,
+                "iterations": iterations.item(0),
+                "position_error": position_error.item(0),
+                "rotation_error": rotation_error.item(0),
+                "status": s,
+                "solutions": None if solutions is None else solutions[0],
+            },
         )
         return one
     return IKResult(
