@@ -172,12 +172,12 @@ def _no_posture(n: int) -> np.ndarray:
     return np.zeros(n)
 
 
-def run(chain: Chain, req: IKRequest, first: int = 0) -> tuple[np.ndarray, ...]:
-    """The kernel on every target of ``req``, attempts ``first..restarts``:
+def run(chain: Chain, req: IKRequest) -> tuple[np.ndarray, ...]:
+    """The kernel on every target of ``req``, all its attempts:
     (q, status, iterations, position error, rotation error, E)."""
     o: Any = req.options
-    if req.deadline == 0.0 or first > 0 or o.restarts == 0:
-        return _attempts(chain, req, first, o.restarts)
+    if req.deadline == 0.0 or o.restarts == 0:
+        return _attempts(chain, req, 0, o.restarts)
     # a timeout: attempt 0 of every target first, then the restarts of those unsolved
     out = [np.array(a) for a in _attempts(chain, req, 0, 0)]
     todo = np.flatnonzero(~np.isin(out[1], (CONVERGED, NOT_ATTEMPTED, UNREACHABLE)))
@@ -200,7 +200,8 @@ def _attempts(chain: Chain, req: IKRequest, first: int, last: int) -> tuple[np.n
     o: Any = req.options
     box, rch = kernel_bounds(chain)
     posture = _no_posture(chain.dof) if o.posture is None else o.posture
-    args = (chain.params, box, rch, *req[:3], o.kernel_opts, posture, o.seed, first, last)
+    targets = (req.poses, req.weights, req.q0)
+    args = (chain.params, box, rch, *targets, o.kernel_opts, posture, o.seed, first, last)
     worst = len(req.poses) * (last + 1 - first) * o.worst_attempt * chain.dof
     if worst <= INTERRUPTIBLE_S:
         return B.ik_solve(*args, req.deadline, _NEVER)
