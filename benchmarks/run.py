@@ -28,25 +28,17 @@ if os.path.isdir(os.path.join(_SRC, "kinchain")):
 import analytic_ik  # noqa: E402
 import dh_numpy  # noqa: E402
 import ik_protocol as ikp  # noqa: E402
+import ik_rows  # noqa: E402
 import machine  # noqa: E402
 import numpy as np  # noqa: E402
 import peers as P  # noqa: E402
 import startup  # noqa: E402
 import timing as tm  # noqa: E402
 import tree as trees  # noqa: E402
+from report import PEER_KEYS, Table, log, throughput_cells, versus_rate, versus_time  # noqa: E402
 
 import kinchain  # noqa: E402, F401
 
-COLUMNS = [  # key, header
-    ("kinchain", "kinchain"),
-    ("pin", "Pinocchio"),
-    ("rtb", "RTB DHRobot"),
-    ("rtb_ets", "RTB ETS (C++)"),
-    ("ikpy", "ikpy"),
-    ("numpy", "plain numpy"),
-]
-PEER_KEYS = ("pin", "rtb", "rtb_ets", "ikpy")  # "best peer" = best of these (not numpy)
-LABEL = dict(COLUMNS)
 VERIFY_SEED = 99
 BATCH_SEED = 7
 
@@ -69,58 +61,6 @@ def settings(args) -> dict:
         ik_batch_repeats=3 if quick else 5,
         startup_runs=5,
         analytic_n=args.batch,
-    )
-
-
-def log(msg: str) -> None:
-    print(f"[{time.strftime('%H:%M:%S')}] {msg}", file=sys.stderr, flush=True)
-
-
-class Table:
-    def __init__(self) -> None:
-        self.rows: list[tuple[str, dict[str, str], str]] = []
-
-    def add(self, label: str, cells: dict[str, str], versus: str = "") -> None:
-        self.rows.append((label, cells, versus))
-
-    def markdown(self, present: list[str]) -> str:
-        cols = [(k, h) for k, h in COLUMNS if k in present]
-        head = "| row | " + " | ".join(h for _, h in cols) + " | kinchain vs best peer |"
-        sep = "|---|" + "---|" * len(cols) + "---|"
-        lines = [head, sep]
-        for label, cells, versus in self.rows:
-            lines.append(
-                f"| {label} | "
-                + " | ".join(cells.get(k, "—") for k, _ in cols)
-                + f" | {versus or '—'} |"
-            )
-        return "\n".join(lines)
-
-
-def versus_time(stats: dict[str, tm.Stat]) -> str:
-    """kinchain's median time against the fastest peer's: 'x slower/faster than'."""
-    peers = {k: s.median for k, s in stats.items() if k in PEER_KEYS}
-    if "kinchain" not in stats or not peers:
-        return ""
-    best = min(peers, key=peers.get)
-    r = stats["kinchain"].median / peers[best]
-    if abs(r - 1) < 0.05:
-        return f"on par with {LABEL[best]} (time ratio {r:.2f})"
-    word = "slower" if r > 1 else "faster"
-    f = r if r > 1 else 1 / r
-    return f"{f:.2g}x {word} than {LABEL[best]} (time ratio {r:.2f})"
-
-
-def versus_rate(rates: dict[str, float]) -> str:
-    peers = {k: v for k, v in rates.items() if k in PEER_KEYS}
-    if "kinchain" not in rates or not peers:
-        return ""
-    best = max(peers, key=peers.get)
-    r = rates["kinchain"] / peers[best]
-    return (
-        f"{r:.3g}x the throughput of {LABEL[best]}"
-        if r >= 1
-        else f"{1 / r:.3g}x LOWER throughput than {LABEL[best]}"
     )
 
 
@@ -184,11 +124,7 @@ def bench_robot(
             + ", ".join(f"{k}:{len(a)}" for k, (_, a) in funcs.items())
         )
         st = tm.time_batch(funcs, cfg["batch_repeats"])
-        cells, rates = {}, {}
-        for k, s in st.items():
-            m = len(funcs[k][1])
-            cells[k] = tm.fmt_rate_stat(s, m) + ("" if m == N else f" [{m} configs]")
-            rates[k] = m / s.median
+        cells, rates = throughput_cells(st, {k: len(a) for k, (_, a) in funcs.items()}, N)
         table.add(f"{name}: {what}, {N:,} configs, throughput", cells, versus_rate(rates))
 
     # row 5: numerical IK
@@ -209,115 +145,12 @@ def bench_robot(
         m = min(cfg["ikpy_targets"], len(tg.T))
         log(f"{name}: IK, ikpy ({m} targets)")
         outs["ikpy"] = ikp.ikpy_frame(robot, by["ikpy"], tg, m)
-    ik_rows(name, len(tg.T), outs, table)
-    single_rows(name, robot, tg, outs.get("rtb_ets"), table)
+    ik_rows.ik_rows(name, len(tg.T), outs, table)
+    ik_rows.single_rows(name, robot, tg, outs.get("rtb_ets"), table)
     for o in outs.values():
         extra = ", ".join(f"{a} {b:.3g}" for a, b in o.extra.items())
         if extra:
             notes.append(f"{name}: IK {o.solver}: mean per target: {extra}")
-
-
-SINGLE_K = 2000  # targets of the single-call rows (the issue measured 400; more is steadier)
-
-
-def single_rows(name: str, robot, tg: ikp.Targets, rtb: ikp.Outcome | None, table: Table) -> None:
-    """One ``robot.ik(T)`` per target against its own solve: the kernel called directly on
-    that one target (the same attempts, the same restart stream), one thread. The budget is
-    1.5x the mean own solve plus 3 us. The one-thread batch's time per target is shown too
-    (its targets draw other restart streams, so its mean differs by their luck)."""
-    from kinchain import _backend
-    from kinchain.ik import numeric, registry, request
-
-    k = min(SINGLE_K, len(tg.T))
-    sub = ikp.Targets(tg.Q[:k], tg.T[:k])
-    seed = ikp.RESTART_SEEDS["kinchain"]
-    solver = registry.get("auto")
-    reqs = [request.make(robot.chain, solver, T, None, {"seed": seed}) for T in sub.T]
-    box, reach = numeric.kernel_bounds(robot.chain)
-    o = reqs[0].options
-    none = np.zeros(robot.dof)
-    nt = _backend.threads()
-    _backend.set_threads(1)
-    try:
-        log(f"{name}: IK, {k} targets: own solves, single calls, a one-thread batch")
-        own_t = []
-        for r in reqs:
-            args = (r.poses, r.weights, r.q0, o.kernel_opts, none, seed, 0, o.restarts, 0.0)
-            t0 = time.perf_counter()
-            _backend.ik_solve(robot.chain.params, box, reach, *args, numeric._NEVER)
-            own_t.append(time.perf_counter() - t0)
-        single = ikp.kinchain_loop(robot, sub)
-        batch = ikp.kinchain_batch(robot, sub, 5)
-    finally:
-        _backend.set_threads(nt)
-    t = single.times
-    assert t is not None
-    own = float(np.mean(own_t))
-    p50, p99 = np.percentile(t, [50, 99])
-    budget = 1.5 * own + 3e-6
-    cells = {
-        "kinchain": f"mean {tm.fmt_time(single.mean)}, p50 {tm.fmt_time(p50)}, p99 "
-        f"{tm.fmt_time(p99)}; own solve {tm.fmt_time(own)}; one-thread batch "
-        f"{tm.fmt_time(batch.mean)}/target; {100 * single.success:.1f}% ok, {single.lies} lies"
-    }
-    vs = (
-        f"single = own solve + {tm.fmt_time(single.mean - own)} (budget 1.5x + 3 us = "
-        f"{tm.fmt_time(budget)}: {'met' if single.mean <= budget else 'NOT met'})"
-    )
-    if rtb is not None and rtb.times is not None:
-        r = rtb.times[:k]
-        cells["rtb_ets"] = (
-            f"mean {tm.fmt_time(float(np.mean(r)))}, p50 {tm.fmt_time(float(np.median(r)))}, "
-            f"p99 {tm.fmt_time(float(np.percentile(r, 99)))}"
-        )
-        vs += f"; {float(np.mean(r)) / single.mean:.1f}x lower mean than RTB ik_LM"
-    table.add(f"{name}: IK single call robot.ik(T), {k} targets, time/call", cells, vs)
-
-
-def ik_rows(name: str, ntg: int, outs: dict[str, ikp.Outcome], table: Table) -> None:
-    kb, kl = outs["kinchain_batch"], outs["kinchain_loop"]
-    peer_out = {k: o for k, o in outs.items() if not k.startswith("kinchain")}
-
-    def pct(o):
-        s = f"{100 * o.success:.1f}%"
-        return s if o.n == ntg else s + f" [{o.n} targets]"
-
-    succ = {"kinchain": f"batch {pct(kb)}; loop {pct(kl)}"}
-    succ.update({k: pct(o) for k, o in peer_out.items()})
-    walls = tm.Stat(tuple(w / kb.n for w in kb.batch_walls))
-    mean = {
-        "kinchain": f"batch {tm.fmt_time_stat(walls)} (wall/N, all cores); "
-        f"loop {tm.fmt_time(kl.mean)}"
-    }
-    mean.update({k: tm.fmt_time(o.mean) for k, o in peer_out.items()})
-    med = {"kinchain": f"loop {tm.fmt_time(kl.median)} (IQR {_iqr(kl)})"}
-    med.update({k: f"{tm.fmt_time(o.median)} (IQR {_iqr(o)})" for k, o in peer_out.items()})
-    lies = {"kinchain": f"batch {kb.lies}; loop {kl.lies}"}
-    lies.update({k: ("n/a" if o.lies is None else str(o.lies)) for k, o in peer_out.items()})
-
-    # versus: kinchain batched mean against the fastest peer mean, with success next to it
-    vs = ""
-    if peer_out:
-        best = min(peer_out, key=lambda k: peer_out[k].mean)
-        r = peer_out[best].mean / kb.mean
-        vs = (
-            f"batch mean {r:.2g}x lower than {LABEL[best]} ({100 * kb.success:.1f}% vs "
-            f"{100 * peer_out[best].success:.1f}%)"
-            if r >= 1
-            else f"batch mean {1 / r:.2g}x HIGHER than {LABEL[best]} ({100 * kb.success:.1f}% vs "
-            f"{100 * peer_out[best].success:.1f}%)"
-        )
-        rl = peer_out[best].mean / kl.mean
-        vs += f"; loop mean {rl:.2g}x lower" if rl >= 1 else f"; loop mean {1 / rl:.2g}x HIGHER"
-    table.add(f"{name}: IK {ntg} poses, success (independent check)", succ, "")
-    table.add(f"{name}: IK, mean time/solve", mean, vs)
-    table.add(f"{name}: IK, median time/solve", med, "")
-    table.add(f"{name}: IK, lies (claimed success, failed check)", lies, "")
-
-
-def _iqr(o: ikp.Outcome) -> str:
-    q1, q3 = np.percentile(o.times, [25, 75])
-    return f"{tm.fmt_time(q1)}–{tm.fmt_time(q3)}"
 
 
 # ----------------------------------------------------------------------------- rows 6, 7
@@ -379,11 +212,7 @@ def bench_tree(cfg: dict, present: dict, table: Table, notes: list[str], checks:
         versus_time(st),
     )
     st = tm.time_batch(batch, cfg["batch_repeats"])
-    cells, rates = {}, {}
-    for k, s in st.items():
-        m = len(batch[k][1])
-        cells[k] = tm.fmt_rate_stat(s, m) + ("" if m == N else f" [{m} configs]")
-        rates[k] = m / s.median
+    cells, rates = throughput_cells(st, {k: len(a) for k, (_, a) in batch.items()}, N)
     table.add(f"solo12 tree: FK of 4 feet, {N:,} configs, throughput", cells, versus_rate(rates))
     leg, cols = solo.chain(solo.tips[0])
     legs = np.ascontiguousarray(np.concatenate([Q[:, c] for c in solo.columns]))  # (4N, 3)
