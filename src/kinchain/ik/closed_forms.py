@@ -50,7 +50,9 @@ def planar_2r(x: ArrayLike, y: ArrayLike, l1: float, l2: float) -> np.ndarray:
             raise InputError(
                 f"planar_2r: x and y must have broadcastable shapes, got {x.shape} and {y.shape}"
             ) from None
-    sols, ok = planar_2r_branches(x, y, l1, l2)
+    flat = [np.ascontiguousarray(v, dtype=np.float64).reshape(-1) for v in (x, y)]
+    sols, ok = C.planar_2r(flat[0], flat[1], l1, l2)  # NaN where out of reach
+    sols, ok = sols.reshape(x.shape + (2, 2)), ok.reshape(x.shape)
     if not ok.all():
         i = tuple(int(k) for k in np.argwhere(~ok)[0])
         r = float(np.hypot(x[i], y[i]))
@@ -60,16 +62,6 @@ def planar_2r(x: ArrayLike, y: ArrayLike, l1: float, l2: float) -> np.ndarray:
             f"r = {r:.6g} m, outside the reachable annulus [{abs(l1 - l2):.6g}, {l1 + l2:.6g}] m"
         )
     return sols
-
-
-def planar_2r_branches(
-    x: np.ndarray, y: np.ndarray, l1: float, l2: float
-) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`planar_2r` without the error, for ``x`` and ``y`` of one shape: (branches,
-    reachable); NaN where unreachable."""
-    flat = [np.ascontiguousarray(v, dtype=np.float64).reshape(-1) for v in (x, y)]
-    sols, ok = C.planar_2r(flat[0], flat[1], l1, l2)
-    return sols.reshape(x.shape + (2, 2)), ok.reshape(x.shape)
 
 
 def quadruped_leg(p: ArrayLike, l1: float, l2: float, l3: float) -> np.ndarray:
@@ -90,7 +82,9 @@ def quadruped_leg(p: ArrayLike, l1: float, l2: float, l3: float) -> np.ndarray:
     l1 = _positive_length(l1, "l1", zero=True)  # no hip offset: a leg all in one plane
     l2, l3 = _positive_length(l2, "l2"), _positive_length(l3, "l3")
     p = V.vectors(p, 3, "p")
-    sols, ok = quadruped_leg_branches(p, l1, l2, l3)
+    flat = np.ascontiguousarray(p).reshape(-1, 3)
+    sols, ok = C.quadruped_leg(flat, l1, l2, l3, 1.0)  # the lecture's hip; NaN out of reach
+    sols, ok = sols.reshape(p.shape[:-1] + (2, 3)), ok.reshape(p.shape[:-1])
     if not ok.all():
         i = tuple(int(k) for k in np.argwhere(~ok)[0])
         x, y, z = -p[i]
@@ -104,19 +98,6 @@ def quadruped_leg(p: ArrayLike, l1: float, l2: float, l3: float) -> np.ndarray:
         at = f" at index {i}" if i else ""
         raise UnreachableError(f"quadruped_leg: foot {p[i].tolist()}{at} is {why}")
     return sols
-
-
-def quadruped_leg_branches(
-    p: np.ndarray, l1: float, l2: float, l3: float, hip: float = 1.0
-) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`quadruped_leg` without the error: (branches, reachable); NaN where unreachable.
-
-    ``hip=-1`` gives the second hip solution (``sqrt(x4^2 + y4^2 - L1^2)`` negated in the
-    lecture's formulas), which the lecture does not print.
-    """
-    flat = np.ascontiguousarray(p, dtype=np.float64).reshape(-1, 3)
-    sols, ok = C.quadruped_leg(flat, l1, l2, l3, hip)
-    return sols.reshape(p.shape[:-1] + (2, 3)), ok.reshape(p.shape[:-1])
 
 
 def spherical_wrist_zyz(R: ArrayLike) -> np.ndarray:
