@@ -209,6 +209,14 @@ class Chain:
             init(self, key, _readonly([getattr(j, key) for j in self.joints]))
         init(self, "revolute", _readonly([j.kind == "revolute" for j in self.joints], bool))
 
+    def link_length(self) -> float:
+        """The sum of the chain's constant translations (m): every joint's pre and post and
+        the tool; a length scale of the chain without its prismatic travel."""
+        total = sum(
+            float(np.linalg.norm(j.pre[:3, 3]) + np.linalg.norm(j.post[:3, 3])) for j in self.joints
+        )
+        return total + float(np.linalg.norm(self.tool[:3, 3]))
+
     def fk(self, q: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
         """``T_base_ee`` ``(..., 4, 4)`` of finite C-contiguous float64 joints ``(..., n)``,
         written into ``out`` when given (C-contiguous float64 of that shape)."""

@@ -131,14 +131,7 @@ def closed_form(chain: Chain) -> ClosedForm:
             f"it has {n} joints ({kinds}); closed forms are for 2, 3 or 6 revolute (or RRPRRR)",
         )
     dirs, points = _axes(chain)
-    scale = (
-        1.0
-        + sum(
-            float(np.linalg.norm(j.pre[:3, 3]) + np.linalg.norm(j.post[:3, 3]))
-            for j in chain.joints
-        )
-        + float(np.linalg.norm(chain.tool[:3, 3]))
-    )
+    scale = 1.0 + chain.link_length()
     if n == 6:
         found = six_joint.find(chain, dirs, points, scale, GEOMETRY_TOL)
         if isinstance(found, str):

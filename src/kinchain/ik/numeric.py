@@ -99,7 +99,7 @@ def kernel_bounds(chain: Chain) -> tuple[np.ndarray, np.ndarray]:
     """(box (4, n) = [lower, upper, sampling low, sampling high], reach (5,) = [position
     scale, centre (3), radius]) of a chain, for the kernel."""
     center, radius = reach(chain)
-    finite = _finite_length(chain)
+    finite = chain.link_length()
     length = radius if np.isfinite(radius) and radius > 0 else finite
     slo, shi = sampling_box(chain.lower, chain.upper, chain.revolute, max(finite, 1e-3))
     box = np.ascontiguousarray(np.stack([chain.lower, chain.upper, slo, shi]))
@@ -153,14 +153,6 @@ def reach(chain: Chain) -> tuple[np.ndarray, float]:
         if j.kind == "prismatic":
             total += max(abs(j.lower + j.offset), abs(j.upper + j.offset))
     return (chain.base @ chain.joints[0].pre)[:3, 3], total
-
-
-def _finite_length(chain: Chain) -> float:
-    """The sum of the chain's constant link offsets (m), a length scale without travels."""
-    total = sum(
-        float(np.linalg.norm(j.pre[:3, 3]) + np.linalg.norm(j.post[:3, 3])) for j in chain.joints
-    )
-    return total + float(np.linalg.norm(chain.tool[:3, 3]))
 
 
 # ------------------------------------------------------------------------------- solving
