@@ -22,6 +22,12 @@ Contract (sources in ``src/kinchain/_c``, arguments positional):
 - ``planar_2r(x (N,), y (N,), l1, l2)``, ``quadruped_leg(p (N, 3), l1, l2, l3, hip)`` ->
   (branches ``(N, 2, dof)``, reachable ``(N,)`` bool), NaN where out of reach;
   ``euler_zyz(R (N, 3, 3))`` -> ``(N, 2, 3)``.
+- ``check_branches(params, box (4, n), raw (N, B, n), poses (N, 4, 4), weights (N, 6), q0
+  (N, n), tol_p, tol_r)`` -> (branches fitted into the limits nearest q0 ``(N, B, n)``, hits
+  ``(N, B)`` bool, within the limits ``(N, B)`` bool, q ``(N, n)``, status ``(N,)`` int64,
+  position and rotation errors of q ``(N,)``): a closed form's branches checked by FK
+  against the targets and the chosen one (``branches.c``; the fit's numpy version is
+  :func:`kinchain._reference.fit_limits`).
 - ``ik_solve(params, box (4, n), reach (5,), targets (N, 4, 4), weights (N, 6), q0s (N, n),
   opts (IK_N_OPTS,), posture (n,), seed, first, last, deadline, cancel (1,) int64)`` ->
   ``(q (N, n), status (N,) int64, iterations (N,) int64, position error (N,), rotation error
@@ -53,6 +59,7 @@ rotation_defects = _C.rotation_defects
 planar_2r = _C.planar_2r
 quadruped_leg = _C.quadruped_leg
 euler_zyz = _C.euler_zyz
+check_branches = _C.check_branches
 ik_solve = _C.ik_solve
 ik_targets = _C.ik_targets
 threads = _C.threads

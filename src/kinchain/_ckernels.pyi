@@ -28,6 +28,17 @@ def quadruped_leg(
     p: np.ndarray, l1: float, l2: float, l3: float, hip: float, /
 ) -> tuple[np.ndarray, np.ndarray]: ...
 def euler_zyz(R: np.ndarray, /) -> np.ndarray: ...
+def check_branches(
+    params: np.ndarray,
+    box: np.ndarray,
+    raw: np.ndarray,
+    poses: np.ndarray,
+    weights: np.ndarray,
+    q0: np.ndarray,
+    tol_p: float,
+    tol_r: float,
+    /,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]: ...
 def ik_solve(
     params: np.ndarray,
     box: np.ndarray,

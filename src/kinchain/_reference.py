@@ -1,5 +1,6 @@
 """Plain-numpy reference of the kernels behind :mod:`kinchain._backend`: FK, frames, the
-Jacobian and one damped-least-squares IK step, read from the same packed chain.
+Jacobian and one damped-least-squares IK step, read from the same packed chain, and the fit
+of closed-form branches into the joint limits (``branches.c``).
 
 It is the tests' oracle and the template of another backend: it reads the layout of
 :func:`kinchain.chain.pack` with its own constants (``NJ``, ``KIND_PRISMATIC``), which a test
@@ -14,6 +15,7 @@ import numpy as np
 NJ = 26  # numbers per joint in the packed chain: pre (12), post (12), kind, offset
 KIND_PRISMATIC = 1.0
 LAMBDA_FLOOR, LAMBDA_MIN = 0.1, 1e-12  # the DLS damping lambda = 0.1 (E + 1e-12) (ik.c)
+LIMIT_ULPS = 8  # a branch this many ulp beyond a limit is taken onto it (branches.c)
 
 
 def _h(rows12: np.ndarray) -> np.ndarray:
@@ -121,3 +123,28 @@ def dls_step(
     if blocked.any():
         dq = step(np.where(blocked[None, :], 0.0, Jw))
     return np.clip(q + dq, lower, upper)
+
+
+def fit_limits(
+    q: np.ndarray, ref: np.ndarray, lower: np.ndarray, upper: np.ndarray, revolute: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Branches ``q`` ``(N, B, n)`` moved into the limits where they can be: revolute angles
+    by the multiple of 2 pi nearest ``ref`` ``(N, n)`` that lies within them, and values
+    within LIMIT_ULPS ulp of a limit onto it. Returns (q, within limits (N, B))."""
+    r = ref[:, None, :]
+    k0 = np.round((r - q) / (2 * np.pi))
+    best = np.full_like(q, np.nan)
+    gap = np.full(q.shape, np.inf)
+    slack_lo = LIMIT_ULPS * np.spacing(np.maximum(np.abs(lower), 1.0))
+    slack_hi = LIMIT_ULPS * np.spacing(np.maximum(np.abs(upper), 1.0))
+    for dk in (0.0, -1.0, 1.0):
+        c = np.where(revolute, q + 2 * np.pi * (k0 + dk), q)
+        c = np.where((c < lower) & (c >= lower - slack_lo), lower, c)
+        c = np.where((c > upper) & (c <= upper + slack_hi), upper, c)
+        ok = (c >= lower) & (c <= upper)
+        d = np.where(ok, np.abs(c - r), np.inf)
+        better = d < gap
+        best = np.where(better, c, best)
+        gap = np.where(better, d, gap)
+    inside = np.all(np.isfinite(gap), axis=-1)
+    return np.where(np.isnan(best), q, best), inside

@@ -269,8 +269,10 @@ class Robot:
         ``(dof,)`` or ``(..., dof)``: the starting point (default: home). ``method`` names a
         registered solver (``kinchain.ik.methods()``; ``kinchain ik --help`` lists them):
 
-        - ``"auto"`` (default): damped least squares with seeded restarts within the limits
-          until the tolerances are met or the budget is spent;
+        - ``"auto"`` (default): the chain's closed form where it has one (the branch within
+          the limits nearest ``q0``, exact; ``closed_form=False`` skips it), else and for the
+          targets it leaves unsolved damped least squares with seeded restarts within the
+          limits until the tolerances are met or the budget is spent;
         - ``"dls"``, ``"pinv"``, ``"transpose"``: the report's clamped iteration (eq. 5) with
           M the damped, the plain pseudo-inverse (``step`` = the lecture's eta) or the
           transpose with Buss's step, fully coupled (report IV-B), one start unless
@@ -283,7 +285,8 @@ class Robot:
         Options (each method takes its own; an unknown one is an error naming those it
         takes): ``tol_position`` (1e-6 m), ``tol_rotation`` (1e-6 rad, full angle),
         ``max_iter``, ``restarts``, ``seed``, ``timeout`` (s), ``posture`` (preferred joints,
-        reached in the null space without degrading the target) and ``posture_gain``.
+        reached in the null space without degrading the target), ``posture_gain`` and
+        ``closed_form`` (auto's).
         The input is checked once here; an unreachable target gives ``success=False`` and
         says why in ``.message``.
         """

@@ -54,6 +54,9 @@ PyObject *py_planar_2r(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
 PyObject *py_quadruped_leg(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
 PyObject *py_euler_zyz(PyObject *self, PyObject *arg);
 
+/* branches.c */
+PyObject *py_check_branches(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
+
 /* ik.c */
 PyObject *py_ik_solve(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
 PyObject *py_ik_targets(PyObject *self, PyObject *const *args, Py_ssize_t nargs);

@@ -55,6 +55,10 @@ static PyMethodDef methods[] = {
     {"quadruped_leg", (PyCFunction)(void (*)(void))py_quadruped_leg, METH_FASTCALL,
      "quadruped_leg(p (N, 3), l1, l2, l3, hip) -> (both branches (N, 2, 3), reachable (N,))"},
     {"euler_zyz", py_euler_zyz, METH_O, "euler_zyz(R (N, 3, 3)) -> both solutions (N, 2, 3)"},
+    {"check_branches", (PyCFunction)(void (*)(void))py_check_branches, METH_FASTCALL,
+     "check_branches(params, box, raw (N, B, n), poses, weights, q0, tol_p, tol_r) -> "
+     "(branches fitted into the limits, hits, inside, q, status, position_error, "
+     "rotation_error); see branches.c"},
     {"ik_solve", (PyCFunction)(void (*)(void))py_ik_solve, METH_FASTCALL,
      "ik_solve(params, box, reach, targets, weights, q0s, opts, posture, seed, first, last, "
      "deadline) -> (q, status, iterations, position_error, rotation_error, E); see ik.c"},

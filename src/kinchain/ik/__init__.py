@@ -9,10 +9,11 @@ name (:func:`methods` lists them); it returns an :class:`IKResult`.
 from __future__ import annotations
 
 # each solver module registers its methods on import, in this order
-from . import numeric as numeric  # "auto", "dls", "pinv", "transpose"
+from . import numeric as numeric  # "dls", "pinv", "transpose"
 
 from . import decoupled as decoupled  # "decoupled"  # isort: skip
 from . import analytic as analytic  # "analytic"  # isort: skip
+from . import auto as auto  # "auto", the default  # isort: skip
 from . import subproblems as subproblems
 from .analytic import IKBranches as IKBranches
 from .analytic import solve_all as solve_all

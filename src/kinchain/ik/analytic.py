@@ -14,47 +14,21 @@ from typing import Any, Protocol
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .. import _backend as B
 from ..chain import Chain
 from ..errors import InputError
-from ..rotations import rotvec_from_matrix
 from . import options as O
 from . import request
 from .geometry import ClosedForm, closed_form
+from .numeric import kernel_bounds
 from .registry import Solver, get, register
 from .request import IKRequest
-from .result import AT_LIMIT, CONVERGED, UNREACHABLE, IKResult, make_result
-
-LIMIT_ULPS = 8  # a branch this many ulp beyond a limit is taken onto it
+from .result import IKResult, make_result
 
 
 @dataclasses.dataclass(frozen=True)
 class AnalyticOptions(O.Tolerances):
     method = "analytic"
-
-
-def fit_limits(
-    q: np.ndarray, ref: np.ndarray, lower: np.ndarray, upper: np.ndarray, revolute: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
-    """Branches ``q`` ``(N, B, n)`` moved into the limits where they can be: revolute angles
-    by the multiple of 2 pi nearest ``ref`` ``(N, n)`` that lies within them, and values
-    within LIMIT_ULPS ulp of a limit onto it. Returns (q, within limits (N, B))."""
-    r = ref[:, None, :]
-    k0 = np.round((r - q) / (2 * np.pi))
-    best = np.full_like(q, np.nan)
-    gap = np.full(q.shape, np.inf)
-    slack_lo = LIMIT_ULPS * np.spacing(np.maximum(np.abs(lower), 1.0))
-    slack_hi = LIMIT_ULPS * np.spacing(np.maximum(np.abs(upper), 1.0))
-    for dk in (0.0, -1.0, 1.0):
-        c = np.where(revolute, q + 2 * np.pi * (k0 + dk), q)
-        c = np.where((c < lower) & (c >= lower - slack_lo), lower, c)
-        c = np.where((c > upper) & (c <= upper + slack_hi), upper, c)
-        ok = (c >= lower) & (c <= upper)
-        d = np.where(ok, np.abs(c - r), np.inf)
-        better = d < gap
-        best = np.where(better, c, best)
-        gap = np.where(better, d, gap)
-    inside = np.all(np.isfinite(gap), axis=-1)
-    return np.where(np.isnan(best), q, best), inside
 
 
 def solve(chain: Chain, req: IKRequest) -> IKResult:
@@ -63,11 +37,11 @@ def solve(chain: Chain, req: IKRequest) -> IKResult:
         return _solve(chain, req)
 
 
-def _branches(
-    chain: Chain, req: IKRequest
-) -> tuple[ClosedForm, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """(form, branches (N, B, n) fitted into the limits, finite (N, B), reaching the target
-    within the tolerances (N, B), within the limits (N, B))."""
+def checked(chain: Chain, req: IKRequest) -> tuple[ClosedForm, tuple[np.ndarray, ...]]:
+    """The closed form's branches of every target of ``req`` (NaN warnings silenced by the
+    caller), checked: (form, the kernel's check of its branches: (branches (N, B, n) fitted into the
+    limits nearest q0, hits (N, B), within the limits (N, B), q (N, n), status (N,),
+    position and rotation errors of q (N,))); see ``src/kinchain/_c/branches.c``."""
     o = req.options
     assert isinstance(o, AnalyticOptions)
     form = closed_form(chain)
@@ -76,54 +50,16 @@ def _branches(
             f"method 'analytic' on robot {chain.name!r} ({form.geometry}) needs full poses "
             f"(..., 4, 4) as targets, got positions of shape {req.batch + (3,)}"
         )
-    poses, W = req.poses, req.weights
-    N, n = poses.shape[0], chain.dof
-    raw = form.branches(poses)  # (N, B, n)
-    nb = raw.shape[1]
-    sols, inside = fit_limits(raw, req.q0, chain.lower, chain.upper, chain.revolute)
-    finite = np.isfinite(sols).all(axis=-1)
-    flat = np.ascontiguousarray(np.where(finite[..., None], sols, 0.0).reshape(-1, n))
-    T = chain.fk(flat).reshape(N, nb, 4, 4)
-    pe = np.linalg.norm((T[..., :3, 3] - poses[:, None, :3, 3]) * (W[:, None, :3] > 0), axis=-1)
-    rotation = bool(np.any(W[:, 3:] > 0))  # else every rotation error is 0: skip them
-    R_err = np.swapaxes(T[..., :3, :3], -1, -2) @ poses[:, None, :3, :3] if rotation else None
-    re = (
-        np.linalg.norm(rotvec_from_matrix(R_err) * (W[:, None, 3:] > 0), axis=-1)
-        if R_err is not None
-        else np.zeros(pe.shape)
-    )
-    hits = finite & (pe <= o.tol_position) & (re <= o.tol_rotation)
-    return form, sols, finite, hits, inside & finite
+    raw = np.ascontiguousarray(form.branches(req.poses), dtype=np.float64)  # (N, B, n)
+    box, _ = kernel_bounds(chain)
+    args = (req.poses, req.weights, req.q0, o.tol_position, o.tol_rotation)
+    return form, B.check_branches(chain.params, box, raw, *args)
 
 
 def _solve(chain: Chain, req: IKRequest) -> IKResult:
-    _, sols, finite, hits, inside = _branches(chain, req)
-    poses, W = req.poses, req.weights
-    N = poses.shape[0]
-    dist = np.linalg.norm(np.where(finite[..., None], sols, np.inf) - req.q0[:, None], axis=-1)
-    # rank: reaching and within the limits, then reaching, then nearest
-    near = np.where(np.isfinite(dist), dist / (1.0 + dist), 1.0) * 0.5  # in [0, 0.5]
-    rank = np.where(hits & inside, 0.0, np.where(hits, 1.0, 2.0)) + near
-    pick = np.argmin(np.where(finite, rank, np.inf), axis=1)
-    rows = np.arange(N)
-    good = (hits & inside)[rows, pick]
-    q = np.where(good[:, None], sols[rows, pick], np.clip(req.q0, chain.lower, chain.upper))
-    status = np.where(good, CONVERGED, np.where(hits.any(axis=1), AT_LIMIT, UNREACHABLE)).astype(
-        np.int64
-    )
-    q_T = chain.fk(np.ascontiguousarray(q))
-    pe_q = np.linalg.norm((q_T[:, :3, 3] - poses[:, :3, 3]) * (W[:, :3] > 0), axis=-1)
-    re_q = (
-        np.linalg.norm(
-            rotvec_from_matrix(np.swapaxes(q_T[:, :3, :3], -1, -2) @ poses[:, :3, :3])
-            * (W[:, 3:] > 0),
-            axis=-1,
-        )
-        if np.any(W[:, 3:] > 0)
-        else np.zeros(N)
-    )
-    its = np.zeros(N, dtype=np.int64)
-    return make_result(q, status, its, pe_q, re_q, req.batch, sols)
+    _, (sols, _, _, q, status, pe, re) = checked(chain, req)
+    its = np.zeros(len(q), dtype=np.int64)
+    return make_result(q, status, its, pe, re, req.batch, sols)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -162,7 +98,7 @@ def solve_all(
     solver = get("analytic")
     req = request.make(robot.chain, solver, target, q0, dict(options))
     with np.errstate(invalid="ignore"):
-        form, sols, _, hits, inside = _branches(robot.chain, req)
+        form, (sols, hits, inside, *_) = checked(robot.chain, req)
     q = np.where(hits[..., None], sols, np.nan)
     shape = req.batch + sols.shape[1:]
     q.setflags(write=False)

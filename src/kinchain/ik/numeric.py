@@ -1,5 +1,5 @@
-"""Numerical IK: the report's clamped iteration (eq. 5) in the C kernel, methods auto, dls,
-pinv and transpose.
+"""Numerical IK: the report's clamped iteration (eq. 5) in the C kernel, methods dls, pinv
+and transpose, and the fallback of auto (:mod:`kinchain.ik.auto`).
 
 The kernel (``src/kinchain/_c/ik.c``, reached through :mod:`kinchain._backend`) makes every
 attempt of every target; this module gives it the chain's sampling box and reach, runs it
@@ -60,13 +60,6 @@ class NumericOptions(O.Tolerances):
              self.posture_gain, float(use), PATIENCE if self.restarts > PATIENCE else 0],
             dtype=np.float64,
         )  # fmt: skip
-
-
-@dataclasses.dataclass(frozen=True)
-class AutoOptions(NumericOptions):
-    method = "auto"
-    max_iter: int = O.option(30, O.count("max_iter", 1), "iterations per attempt")
-    restarts: int = O.option(200, O.count("restarts", 0), "random restarts within the limits")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -234,14 +227,6 @@ def solve(chain: Chain, req: IKRequest) -> IKResult:
     return make_result(q, status, it, pe, re, req.batch)
 
 
-register(
-    Solver(
-        "auto",
-        "damped least squares with up to 200 seeded restarts within the limits (default)",
-        AutoOptions,
-        solve,
-    )
-)
 register(Solver("dls", "damped least squares (Levenberg-Marquardt), one start", DLSOptions, solve))
 register(
     Solver("pinv", "the lecture's pseudo-inverse step eta J^+ e, one start", PinvOptions, solve)

@@ -57,6 +57,15 @@ def configuration(name: str) -> Check:
     return check
 
 
+def boolean(name: str) -> Check:
+    def check(v: Any, dof: int) -> bool:
+        if not isinstance(v, (bool, np.bool_)):
+            raise InputError(f"{name} must be True or False, got {v!r}")
+        return bool(v)
+
+    return check
+
+
 def one_of(name: str, choices: tuple[str, ...]) -> Check:
     return lambda v, dof: V.choice(v, name, choices)
 

@@ -50,14 +50,17 @@ def get(method: object) -> Solver:
     """The solver registered as ``method``; an InputError naming the methods otherwise."""
     solver = _SOLVERS.get(method) if isinstance(method, str) else None
     if solver is None:
-        raise InputError(f"unknown IK method {method!r}; choose one of {list(_SOLVERS)}")
+        raise InputError(f"unknown IK method {method!r}; choose one of {list(methods())}")
     return solver
 
 
+DEFAULT = "auto"  # Robot.ik's default method, listed first
+
+
 def methods() -> tuple[str, ...]:
-    """The registered method names, in registration order ("auto" first)."""
-    return tuple(_SOLVERS)
+    """The registered method names: the default first, then in registration order."""
+    return tuple(s.name for s in solvers())
 
 
 def solvers() -> tuple[Solver, ...]:
-    return tuple(_SOLVERS.values())
+    return tuple(sorted(_SOLVERS.values(), key=lambda s: s.name != DEFAULT))

@@ -1,0 +1,197 @@
+/* The branches of a closed form, checked and chosen (the compiled half of
+ * kinchain.ik.analytic; the branches themselves come from the geometry's formulas).
+ *
+ * For target k with pose Tt, weights w, start q0 and branches q_b (B of them, NaN where a
+ * branch does not exist):
+ *   - fit: each revolute angle moves by the multiple of 2 pi that puts it within its limits
+ *     nearest q0 (of k0 = round((q0 - q) / 2 pi) and k0 -+ 1); a value within LIMIT_ULPS
+ *     ulp beyond a limit is taken onto it; a branch some of whose values fit nowhere keeps
+ *     them and is not `inside`;
+ *   - hit: the FK of the fitted branch is within tol_p (m) and tol_r (rad) of Tt on the
+ *     axes whose weight is not 0 (the errors of pose_error.h, unweighted);
+ *   - choice: the nearest to q0 (Euclidean) of the hits within the limits; else of the
+ *     hits (AT_LIMIT), else of the finite branches (UNREACHABLE); the answer q is the
+ *     chosen branch where it hits within the limits (CONVERGED), else q0 clamped into the
+ *     limits, with the errors of q.
+ * Batches of at least BRANCHES_PARALLEL_MIN targets are shared among the cores, without the
+ * GIL. Every target is computed alone, so a batch gives the results of single calls.
+ */
+#include "kinchain.h"
+
+#include "parallel.h"
+#include "pose_error.h"
+
+#define LIMIT_ULPS 8
+#define BRANCHES_PARALLEL_MIN 512 /* targets: ~0.3 ms of work for 8 branches of 6 joints */
+#define MAX_BRANCHES 64
+
+typedef struct {
+    Chain chain;
+    int B;
+    const double *raw, *poses, *weights, *q0, *lower, *upper; /* (N,B,n) (N,4,4) (N,6) (N,n) */
+    double tol_p, tol_r;
+    double *sols;            /* (N, B, n) */
+    npy_bool *hits, *inside; /* (N, B) */
+    double *q, *pe, *re;     /* (N, n), (N,), (N,) */
+    int64_t *status;         /* (N,) */
+} Job;
+
+/* numpy's spacing(max(|x|, 1)) * LIMIT_ULPS: the slack at a finite limit x */
+static double slack(double x)
+{
+    const double a = fabs(x) > 1.0 ? fabs(x) : 1.0;
+    return LIMIT_ULPS * (nextafter(a, INFINITY) - a);
+}
+
+/* v moved into [lo, hi] nearest ref (see the header); *ok = 0 where it fits nowhere. */
+static double fit(double v, double ref, double lo, double hi, int revolute, int *ok)
+{
+    const double twopi = 2.0 * M_PI;
+    const double k0 = revolute ? nearbyint((ref - v) / twopi) : 0.0;
+    double best = NAN, gap = INFINITY;
+    for (int t = 0; t < (revolute ? 3 : 1); t++) {
+        const double dk = t == 0 ? 0.0 : t == 1 ? -1.0 : 1.0;
+        double c = revolute ? v + twopi * (k0 + dk) : v;
+        if (c < lo && isfinite(lo) && c >= lo - slack(lo)) c = lo;
+        if (c > hi && isfinite(hi) && c <= hi + slack(hi)) c = hi;
+        if (c >= lo && c <= hi && fabs(c - ref) < gap) {
+            best = c;
+            gap = fabs(c - ref);
+        }
+    }
+    *ok = isfinite(gap);
+    return *ok ? best : v;
+}
+
+/* pose errors of q against target k; 0, or -1 where the FK is not finite */
+static int pose_errors(const Job *J, npy_intp k, const double *q, double *pe, double *re)
+{
+    double T[16], e[6], r[6];
+    if (fk_lanes(&J->chain, q, T, 1)) return -1;
+    residual(J->poses + 16 * k, J->weights + 6 * k, T, e, r);
+    errors(e, J->weights + 6 * k, pe, re);
+    return 0;
+}
+
+static int target_task(const void *arg, ptrdiff_t k, void *unused)
+{
+    (void)unused;
+    const Job *J = arg;
+    const int n = J->chain.n, B = J->B;
+    const double *q0 = J->q0 + (npy_intp)n * k;
+    double rank_best = INFINITY, best_pe = NAN, best_re = NAN;
+    int pick = -1;
+    for (int b = 0; b < B; b++) {
+        const npy_intp row = (npy_intp)B * k + b;
+        const double *raw = J->raw + n * row;
+        double *s = J->sols + n * row;
+        int finite = 1, in = 1;
+        for (int i = 0; i < n; i++) finite &= isfinite(raw[i]) != 0;
+        double pe = INFINITY, re = INFINITY, d2 = 0.0;
+        for (int i = 0; i < n; i++) {
+            int ok = 0;
+            const int revolute = J->chain.p[12 + NJ * i + 24] == 0.0;
+            s[i] = finite ? fit(raw[i], q0[i], J->lower[i], J->upper[i], revolute, &ok) : raw[i];
+            in &= ok;
+            d2 += (s[i] - q0[i]) * (s[i] - q0[i]);
+        }
+        if (finite && pose_errors(J, k, s, &pe, &re)) finite = 0;
+        const int hit = finite && pe <= J->tol_p && re <= J->tol_r;
+        J->hits[row] = (npy_bool)hit;
+        J->inside[row] = (npy_bool)(finite && in);
+        if (!finite) continue;
+        const double d = sqrt(d2);
+        const double rank = (hit && in ? 0.0 : hit ? 1.0 : 2.0) + 0.5 * (d / (1.0 + d));
+        if (rank < rank_best) {
+            rank_best = rank;
+            pick = b;
+            best_pe = pe;
+            best_re = re;
+        }
+    }
+    double *q = J->q + (npy_intp)n * k;
+    const int good = pick >= 0 && rank_best < 1.0;
+    if (good) {
+        memcpy(q, J->sols + n * ((npy_intp)B * k + pick), sizeof(double) * n);
+        J->pe[k] = best_pe;
+        J->re[k] = best_re;
+        J->status[k] = CONVERGED;
+        return 0;
+    }
+    for (int i = 0; i < n; i++)
+        q[i] = q0[i] < J->lower[i] ? J->lower[i] : q0[i] > J->upper[i] ? J->upper[i] : q0[i];
+    if (pose_errors(J, k, q, &J->pe[k], &J->re[k])) J->pe[k] = J->re[k] = INFINITY;
+    J->status[k] = pick >= 0 && rank_best < 2.0 ? AT_LIMIT : UNREACHABLE;
+    return 0;
+}
+
+/* check_branches(params, box (4, n), raw (N, B, n), poses (N, 4, 4), weights (N, 6),
+ * q0 (N, n), tol_p, tol_r) -> (fitted branches (N, B, n), hits (N, B), inside (N, B),
+ * q (N, n), status (N,), position error (N,), rotation error (N,)) */
+PyObject *py_check_branches(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    (void)self;
+    if (nargs != 8) {
+        PyErr_SetString(PyExc_TypeError,
+                        "check_branches(params, box, raw, poses, weights, q0, tol_p, tol_r)");
+        return NULL;
+    }
+    Job J = {0};
+    if (parse_params(args[0], &J.chain)) return NULL;
+    const int n = J.chain.n;
+    const npy_intp box_dims[2] = {4, n}, raw_dims[3] = {-1, -1, n};
+    const double *box = f64_array(args[1], "box", 2, box_dims);
+    if (!box || !(J.raw = f64_array(args[2], "raw", 3, raw_dims))) return NULL;
+    const npy_intp N = PyArray_DIM((PyArrayObject *)args[2], 0);
+    const npy_intp B = PyArray_DIM((PyArrayObject *)args[2], 1);
+    const npy_intp pose_dims[3] = {N, 4, 4}, w_dims[2] = {N, 6}, q_dims[2] = {N, n};
+    if (!(J.poses = f64_array(args[3], "poses", 3, pose_dims)) ||
+        !(J.weights = f64_array(args[4], "weights", 2, w_dims)) ||
+        !(J.q0 = f64_array(args[5], "q0", 2, q_dims)))
+        return NULL;
+    J.tol_p = PyFloat_AsDouble(args[6]);
+    if (J.tol_p == -1.0 && PyErr_Occurred()) return NULL;
+    J.tol_r = PyFloat_AsDouble(args[7]);
+    if (J.tol_r == -1.0 && PyErr_Occurred()) return NULL;
+    if (B < 1 || B > MAX_BRANCHES) {
+        PyErr_Format(PyExc_ValueError, "raw must have 1 to %d branches, got %ld", MAX_BRANCHES,
+                     (long)B);
+        return NULL;
+    }
+    J.B = (int)B;
+    J.lower = box;
+    J.upper = box + n;
+    const npy_intp sol_dims[3] = {N, B, n}, nb_dims[2] = {N, B}, one[1] = {N};
+    PyObject *sols = PyArray_SimpleNew(3, sol_dims, NPY_DOUBLE);
+    PyObject *hits = PyArray_SimpleNew(2, nb_dims, NPY_BOOL);
+    PyObject *inside = PyArray_SimpleNew(2, nb_dims, NPY_BOOL);
+    PyObject *q = PyArray_SimpleNew(2, q_dims, NPY_DOUBLE);
+    PyObject *status = PyArray_SimpleNew(1, one, NPY_INT64);
+    PyObject *pe = PyArray_SimpleNew(1, one, NPY_DOUBLE);
+    PyObject *re = PyArray_SimpleNew(1, one, NPY_DOUBLE);
+    if (!sols || !hits || !inside || !q || !status || !pe || !re) goto fail;
+    J.sols = PyArray_DATA((PyArrayObject *)sols);
+    J.hits = PyArray_DATA((PyArrayObject *)hits);
+    J.inside = PyArray_DATA((PyArrayObject *)inside);
+    J.q = PyArray_DATA((PyArrayObject *)q);
+    J.status = PyArray_DATA((PyArrayObject *)status);
+    J.pe = PyArray_DATA((PyArrayObject *)pe);
+    J.re = PyArray_DATA((PyArrayObject *)re);
+    PyThreadState *saved = gil_release(N);
+    if (N >= BRANCHES_PARALLEL_MIN) {
+        parallel_run(&J, N, target_task, 0, NULL, kinchain_threads());
+    } else {
+        for (npy_intp k = 0; k < N; k++) target_task(&J, k, NULL);
+    }
+    gil_restore(saved);
+    return Py_BuildValue("(NNNNNNN)", sols, hits, inside, q, status, pe, re);
+fail:
+    Py_XDECREF(sols);
+    Py_XDECREF(hits);
+    Py_XDECREF(inside);
+    Py_XDECREF(q);
+    Py_XDECREF(status);
+    Py_XDECREF(pe);
+    Py_XDECREF(re);
+    return NULL;
+}

@@ -1,0 +1,111 @@
+"""``method="auto"`` (the default): the chain's closed form where it has one, else (and for
+the targets it leaves unsolved) the numerical solver with seeded restarts.
+
+Where the chain's geometry has a closed form (:mod:`kinchain.ik.geometry`) and a target
+constrains what that form solves (a 6R arm: every axis of a full pose; a planar 2R or a
+3-joint leg: the position), the answer is the branch within the limits nearest ``q0`` among
+those that reach the target, exact to rounding (``iterations`` 0). Every other target, and
+every target the closed form does not reach within the limits, goes to the numerical solver
+of :mod:`kinchain.ik.numeric` with the same start, tolerances, budget and deadline: a
+singular target whose family of answers has members within the limits the closed form did
+not pick is still found, and an unreachable target is still reported so by the kernel.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+
+import numpy as np
+
+from ..chain import Chain
+from ..errors import InputError
+from . import analytic, numeric
+from . import options as O
+from .geometry import ClosedForm, closed_form
+from .registry import Solver, register
+from .request import IKRequest
+from .result import CONVERGED, IKResult, make_result
+
+
+@dataclasses.dataclass(frozen=True)
+class AutoOptions(numeric.NumericOptions):
+    method = "auto"
+    max_iter: int = O.option(30, O.count("max_iter", 1), "iterations per attempt")
+    restarts: int = O.option(200, O.count("restarts", 0), "random restarts within the limits")
+    closed_form: bool = O.option(
+        True, O.boolean("closed_form"), "use the chain's closed form where it has one"
+    )
+
+
+@functools.lru_cache(maxsize=256)  # chains are immutable and hash by identity
+def _form(chain: Chain) -> ClosedForm | None:
+    try:
+        return closed_form(chain)
+    except InputError:  # no closed form: the numerical solver alone
+        return None
+
+
+@functools.lru_cache(maxsize=64)
+def _tolerances(tol_position: float, tol_rotation: float) -> analytic.AnalyticOptions:
+    return analytic.AnalyticOptions(tol_position=tol_position, tol_rotation=tol_rotation)
+
+
+def _closed(form: ClosedForm, req: IKRequest) -> np.ndarray | None:
+    """Which targets ``(N,)`` the closed form takes, or None for none."""
+    if form.poses:  # a 6R arm: a full pose with every axis weighted
+        if req.position_only:
+            return None
+        return np.all(req.weights > 0, axis=1)
+    return np.ones(len(req.poses), dtype=bool)
+
+
+def solve(chain: Chain, req: IKRequest) -> IKResult:
+    """The closed form's nearest in-limit branch where it reaches; the kernel elsewhere."""
+    o = req.options
+    assert isinstance(o, AutoOptions)
+    form = _form(chain) if o.closed_form else None
+    take = None if form is None else _closed(form, req)
+    if take is None or not take.any():
+        return numeric.solve(chain, req)
+    every = bool(take.all())
+    sub = req if every else _subset(req, take)
+    with np.errstate(invalid="ignore"):  # NaN marks the branches out of reach
+        _, (_, _, _, *exact) = analytic.checked(
+            chain, sub._replace(options=_tolerances(o.tol_position, o.tol_rotation))
+        )
+    q, status, pe, re = exact
+    done = status == CONVERGED
+    if every and done.all():  # the common case: no numerical solve
+        return make_result(q, status, np.zeros(len(q), dtype=np.int64), pe, re, req.batch)
+    n = len(req.poses)
+    out = [np.empty((n,) + a.shape[1:], a.dtype) for a in (q, status, status, pe, re)]
+    rows = np.flatnonzero(take)
+    for a, r in zip(out, (q, status, np.zeros_like(status), pe, re)):
+        a[rows] = r
+    solved = np.zeros(n, dtype=bool)
+    solved[rows[done]] = True
+    if not solved.all():
+        rest = np.flatnonzero(~solved)
+        for a, r in zip(out, numeric.run(chain, _subset(req, ~solved))[:5]):
+            a[rest] = r
+    q, status, its, pe, re = out
+    return make_result(q, status, its, pe, re, req.batch)
+
+
+def _subset(req: IKRequest, rows: np.ndarray) -> IKRequest:
+    idx = np.flatnonzero(rows)
+    return req._replace(
+        poses=req.poses[idx], weights=req.weights[idx], q0=req.q0[idx], batch=(len(idx),)
+    )
+
+
+register(
+    Solver(
+        "auto",
+        "the chain's closed form where it has one (nearest q0), else damped least squares "
+        "with up to 200 seeded restarts within the limits (default)",
+        AutoOptions,
+        solve,
+    )
+)

@@ -1,0 +1,145 @@
+"""The default method: the chain's closed form where it has one, the numerical solver for
+the rest; and the compiled check of closed-form branches against its numpy reference."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import kinchain
+from conftest import random_q
+from kinchain import _backend as B
+from kinchain import _reference as ref
+from kinchain.ik.numeric import kernel_bounds
+
+CLOSED = [("ur5", True), ("puma560", True), ("planar2r", False), ("quadruped_leg", False)]
+
+
+def _targets(robot, n, seed, poses):
+    T = robot.fk(random_q(robot, n, seed=seed))
+    return T if poses else T[:, :3, 3]
+
+
+@pytest.mark.parametrize("name, poses", CLOSED)
+def test_auto_answers_with_the_nearest_in_limit_branch_of_the_closed_form(name, poses):
+    robot = kinchain.load(name)
+    targets = _targets(robot, 300, 31, poses)
+    q0 = random_q(robot, 300, seed=32)
+    res = robot.ik(targets, q0)
+    assert res.success.all() and (res.iterations == 0).all()  # no numerical iteration
+    assert res.position_error.max() < 1e-12 and res.rotation_error.max() < 1e-12
+    assert np.all((res.q >= robot.lower) & (res.q <= robot.upper))
+    every = kinchain.ik.solve_all(robot, targets, q0)
+    inside = np.where(every.within_limits[..., None], every.q, np.inf)
+    d = np.linalg.norm(inside - q0[:, None], axis=-1)
+    best = np.take_along_axis(every.q, np.nanargmin(d, axis=1)[:, None, None], axis=1)[:, 0]
+    np.testing.assert_allclose(res.q, best, atol=1e-14)  # the nearest in-limit branch to q0
+
+
+@pytest.mark.parametrize("name, poses", CLOSED)
+def test_auto_batched_equals_single_calls(name, poses):
+    robot = kinchain.load(name)
+    targets = _targets(robot, 20, 33, poses)
+    batch = robot.ik(targets)
+    for k in range(len(targets)):
+        one = robot.ik(targets[k])
+        np.testing.assert_array_equal(one.q, batch.q[k])
+        assert one.status == batch.status[k] and one.iterations == batch.iterations[k]
+
+
+def test_auto_without_the_closed_form_iterates():
+    robot = kinchain.load("ur5")
+    T = _targets(robot, 50, 34, True)
+    res = robot.ik(T, closed_form=False)
+    assert res.success.all() and (res.iterations > 0).all()
+    with pytest.raises(kinchain.InputError, match="closed_form must be True or False, got 1"):
+        robot.ik(T, closed_form=1)
+
+
+def test_targets_the_closed_form_does_not_take_go_to_the_numerical_solver():
+    robot = kinchain.load("ur5")
+    T = _targets(robot, 40, 35, True)
+    W = np.ones((40, 6))
+    W[::2, 3:] = 0.0  # position-only rows: the 6R closed form needs every axis
+    res = robot.ik(T, weights=W)
+    assert res.success.all()
+    assert (res.iterations[::2] > 0).all() and (res.iterations[1::2] == 0).all()
+    assert robot.ik(T[:, :3, 3]).iterations.min() > 0  # positions alone: numerical
+    for k in (0, 1):
+        one = robot.ik(T[k], weights=W[k])
+        np.testing.assert_array_equal(one.q, res.q[k])
+
+
+def test_a_target_no_branch_reaches_within_the_limits_falls_back_and_fails_honestly():
+    robot = kinchain.load("ur5")
+    q = np.array([0.3, -1.0, 1.2, -0.4, 0.8, 0.1])
+    T = robot.fk(q)
+    every = kinchain.ik.solve_all(robot, T)
+    assert every.count == 8
+    narrow = robot.with_limits(q - 1e-3, q + 1e-3)  # only the generating branch fits
+    res = narrow.ik(T)
+    assert res.success and res.iterations == 0
+    np.testing.assert_allclose(res.q, q, atol=1e-12)
+    elsewhere = robot.with_limits(q + 0.5, q + 0.6)  # no branch within these limits
+    res = elsewhere.ik(T, restarts=5)
+    assert not res.success and res.iterations > 0  # the kernel tried, and says why not
+    assert np.all((res.q >= elsewhere.lower) & (res.q <= elsewhere.upper))
+
+
+def test_an_unreachable_target_is_a_failure_not_an_answer():
+    robot = kinchain.load("ur5")
+    T = robot.fk(robot.home)
+    T[:3, 3] = [5.0, 0.0, 0.0]
+    res = robot.ik(T)
+    assert not res.success and "unreachable" in res.message
+    leg = kinchain.load("quadruped_leg")
+    res = leg.ik(np.array([[0.0, 0.0, -2.0], [0.05, 0.08, -0.3]]))
+    assert res.success.tolist() == [False, True]
+
+
+# ----------------------------------------------------------- the compiled branch check
+def _limits_case(rng, n, N, nb):
+    lower = rng.uniform(-4.0, 0.0, n)
+    upper = lower + rng.uniform(0.5, 8.0, n)
+    lower[0], upper[0] = -np.inf, np.inf  # unlimited
+    upper[1] = lower[1] + 3 * np.pi  # a window wider than a turn
+    q0 = rng.uniform(np.maximum(lower, -5), np.minimum(upper, 5), (N, n))
+    raw = rng.uniform(-np.pi, np.pi, (N, nb, n))
+    raw[0, 0, 2] = np.nextafter(lower[2] - 4 * np.spacing(max(abs(lower[2]), 1.0)), 0)
+    raw[0, 1, 2] = upper[2] + 20 * np.spacing(max(abs(upper[2]), 1.0))  # beyond the slack
+    raw[1, 2] = np.nan  # a branch that does not exist
+    return lower, upper, q0, raw
+
+
+def test_the_compiled_fit_into_the_limits_equals_the_numpy_reference():
+    rng = np.random.default_rng(36)
+    robot = kinchain.load("ur5")
+    n, N, nb = 6, 400, 8
+    lower, upper, q0, raw = _limits_case(rng, n, N, nb)
+    limited = robot.with_limits(lower, upper)
+    chain = limited.chain
+    box, _ = kernel_bounds(chain)
+    T = robot.fk(random_q(robot, N, seed=37))
+    W = np.ones((N, 6))
+    sols, hits, inside, *_ = B.check_branches(chain.params, box, raw, T, W, q0, 1e-6, 1e-6)
+    want, want_inside = ref.fit_limits(raw, q0, lower, upper, chain.revolute)
+    finite = np.isfinite(raw).all(axis=-1)
+    np.testing.assert_array_equal(sols[finite], want[finite])
+    np.testing.assert_array_equal(inside, want_inside & finite)
+    assert not hits[1, 2] and not inside[1, 2]
+
+
+def test_the_compiled_check_flags_exactly_the_branches_whose_fk_reaches():
+    robot = kinchain.load("ur5")
+    Q = random_q(robot, 200, seed=38)
+    T = robot.fk(Q)
+    raw = np.stack([Q, Q + 1e-3, Q + 2 * np.pi], axis=1)  # exact, off, exact a turn away
+    box, _ = kernel_bounds(robot.chain)
+    W = np.ones((200, 6))
+    sols, hits, inside, q, status, pe, re = B.check_branches(
+        robot.chain.params, box, raw, T, W, Q + 0.01, 1e-9, 1e-9
+    )
+    assert hits[:, 0].all() and not hits[:, 1].any() and hits[:, 2].all()
+    np.testing.assert_allclose(sols[:, 2], Q, atol=1e-12)  # moved back by a turn
+    assert (status == B.IK_CONVERGED).all() and pe.max() < 1e-12 and re.max() < 1e-12
+    np.testing.assert_allclose(q, Q, atol=1e-12)
