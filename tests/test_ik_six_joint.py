@@ -4,6 +4,8 @@ numerical solve, singular targets give no garbage, batches equal single targets.
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -303,12 +305,11 @@ def test_six_joint_analytic_needs_full_poses():
         solve_all(ARMS["ur5"], [0.3, 0.2, 0.1])
 
 
-def test_six_joint_arm_without_a_closed_form_says_why():
+def test_six_joint_arm_without_a_closed_form_says_why_and_is_searched():
     rows = [(0.1, 0.4, 0.2, 0), (0.3, -0.7, 0.1, 0), (0.2, 1.1, 0.05, 0)] * 2
-    with pytest.raises(kinchain.InputError, match="its axes 2-4 are not parallel, and .* miss a "
-                       "common point") as exc:  # fmt: skip
-        solve_all(_dh("skew", rows), np.eye(4))
-    assert "6R with three parallel axes" in str(exc.value)
+    every = solve_all(_dh("skew", rows), np.eye(4))
+    assert every.geometry.startswith("general 6R: every branch found by a 96-start search")
+    assert re.search("its axes 2-4 are not parallel, and .* miss a common point", every.geometry)
     with pytest.raises(kinchain.InputError, match="closed forms are for 2, 3 or 6 revolute"):
         solve_all(kinchain.load("panda"), np.eye(4))
 

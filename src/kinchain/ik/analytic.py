@@ -111,7 +111,8 @@ register(
     Solver(
         "analytic",
         "the closed form of the chain's geometry (planar 2R, 3-joint leg, spherical wrist, "
-        "6R with a spherical wrist or three parallel axes), every branch",
+        "6R with a spherical wrist or three parallel axes), every branch; any other 6R arm "
+        "by a many-start search",
         AnalyticOptions,
         solve,
     )

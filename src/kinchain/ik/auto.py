@@ -41,9 +41,10 @@ class AutoOptions(numeric.NumericOptions):
 @functools.lru_cache(maxsize=256)  # chains are immutable and hash by identity
 def _form(chain: Chain) -> ClosedForm | None:
     try:
-        return closed_form(chain)
+        form = closed_form(chain)
     except InputError:  # no closed form: the numerical solver alone
         return None
+    return None if form.search else form  # a search costs ~100 solves: one is enough
 
 
 @functools.lru_cache(maxsize=64)

@@ -13,7 +13,8 @@ base, tool or lengths (axes compared at q = 0 with the tolerance ``GEOMETRY_TOL`
   subproblems 2 and 1 on the target rotation): 2 branches;
 - **6R arms** (:mod:`.six_joint`): a spherical wrist after axes 1, 2 meeting or axes 2, 3
   parallel (Pieper: the Puma), or axes 2-4 parallel with axes 5, 6 meeting (the UR family):
-  8 branches.
+  8 branches; any other 6R arm: up to 16 branches by the many-start search of
+  :mod:`.search` (not a closed form; ``ClosedForm.search``).
 
 Branches are joint values ``q`` (offsets removed), NaN where the target is out of reach.
 """
@@ -30,7 +31,7 @@ from .. import _backend as B
 from .. import transforms as tf
 from ..chain import Chain
 from ..errors import InputError, NoSphericalWristError
-from . import six_joint
+from . import search, six_joint
 from .decoupled import Wrist, find_wrist, wrist_angles  # the decoupled IK's wrist geometry
 
 GEOMETRY_TOL = 1e-9  # |n_a x n_b| of parallel axes; offsets relative to 1 m + the chain's span
@@ -40,6 +41,7 @@ GEOMETRIES = (
     "spherical wrist (3 revolute joints whose axes meet in one point)",
     six_joint.SPHERICAL,
     six_joint.THREE_PARALLEL,
+    "any other 6R arm: every branch by a many-start search (kinchain.ik.search)",
 )
 
 
@@ -91,12 +93,14 @@ def _planar(M: np.ndarray, e: np.ndarray, offsets: tuple[float, float], scale: f
 class ClosedForm:
     """A chain's closed form: its geometry's name and ``branches(poses (N, 4, 4)) -> (N, B,
     dof)``; ``positions`` says whether it solves positions (else rotations), ``poses``
-    whether it needs full poses (positions and rotations, a 6R arm)."""
+    whether it needs full poses (positions and rotations, a 6R arm), ``search`` whether the
+    branches come from the numerical search of a general 6R (:mod:`.search`) instead."""
 
     geometry: str
     branches: Callable[[np.ndarray], np.ndarray]
     positions: bool = True
     poses: bool = False
+    search: bool = False
 
 
 def _axes(chain: Chain) -> tuple[np.ndarray, np.ndarray]:
@@ -134,6 +138,11 @@ def closed_form(chain: Chain) -> ClosedForm:
     scale = 1.0 + chain.link_length()
     if n == 6:
         found = six_joint.find(chain, dirs, points, scale, GEOMETRY_TOL)
+        if isinstance(found, str) and kinds == "RRRRRR":
+            return ClosedForm(
+                f"{search.GEOMETRY} ({found})", functools.partial(search.branches, chain),
+                poses=True, search=True,
+            )  # fmt: skip
         if isinstance(found, str):
             raise _none(chain, found)
         return ClosedForm(*found, poses=True)

@@ -1,0 +1,94 @@
+"""General 6R arms: every branch found by a many-start search, refined and clustered.
+
+A 6R arm that has none of the closed-form geometries of :mod:`.six_joint` still has finitely
+many answers for a pose, up to 16 (Raghavan & Roth), but no subproblem decomposition gives
+them in closed form. IK-Geo searches two joint angles on a grid for the zeros of an
+alignment error; its answers need polishing, and a grid misses roots that come in close
+pairs. Here the damped least-squares kernel (``ik.c``) starts from ``STARTS`` fixed joint
+vectors spread over [-pi, pi]^6 (one seeded uniform sample, the same for every call, so a
+batch gives the results of single calls), without joint limits, and iterates each to
+``ROOT_TOL`` (m and rad): a Newton-type iteration converges quadratically to the root whose
+basin holds its start. The converged ends are wrapped into (-pi, pi] and clustered (two
+within ``CLUSTER_TOL`` rad on every joint are one branch); each cluster's first member is
+the branch. The count is how many were found: a root whose basin holds none of the starts
+is missed (measured: none missed on 20 poses of a random general arm against 8,192 starts;
+tests/test_ik_search.py), so the search is complete in practice, not by proof.
+
+Branches are ``(N, MAX_BRANCHES, 6)``, NaN-padded, in the order they were found.
+"""
+
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+
+from .. import _backend as B
+from ..chain import Chain
+from . import numeric
+
+STARTS = 96  # starts per pose
+MAX_BRANCHES = 16  # a general 6R has at most 16 answers of a pose
+ROOT_TOL = 1e-12  # m and rad: where an iteration counts as converged
+CLUSTER_TOL = 1e-7  # rad: two converged ends this close on every joint are one branch
+MAX_ITER = 40
+SEED = 20240611
+CHUNK = 64  # poses clustered at once: (CHUNK, STARTS, STARTS) distances
+GEOMETRY = f"general 6R: every branch found by a {STARTS}-start search (not a closed form)"
+
+
+@functools.lru_cache(maxsize=8)
+def _starts(n: int) -> np.ndarray:
+    return np.random.default_rng(SEED).uniform(-np.pi, np.pi, (STARTS, n))
+
+
+@functools.lru_cache(maxsize=64)
+def _kernel_inputs(chain: Chain) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(box without limits (4, n), reach (5,), options (IK_N_OPTS,), posture (n,))."""
+    n = chain.dof
+    box = np.ascontiguousarray([[-np.inf] * n, [np.inf] * n, [-np.pi] * n, [np.pi] * n])
+    opts = np.array([B.IK_DLS, 1.0, ROOT_TOL, ROOT_TOL, MAX_ITER, 0.5, 0.0, 0.0])
+    return box, numeric.kernel_bounds(chain)[1], opts, np.zeros(n)
+
+
+def branches(chain: Chain, poses: np.ndarray) -> np.ndarray:
+    """Every branch found for ``poses`` ``(N, 4, 4)``: ``(N, MAX_BRANCHES, 6)``, NaN-padded."""
+    N, n = len(poses), chain.dof
+    starts = _starts(n)
+    box, reach, opts, posture = _kernel_inputs(chain)
+    targets = np.ascontiguousarray(np.repeat(poses, STARTS, axis=0))
+    weights = np.ones((N * STARTS, 6))
+    q0 = np.ascontiguousarray(np.tile(starts, (N, 1)))
+    cancel = np.zeros(1, dtype=np.int64)
+    job = functools.partial(
+        B.ik_solve, chain.params, box, reach, targets, weights, q0, opts, posture, 0, 0, 0,
+        0.0, cancel,
+    )  # fmt: skip
+    worst = N * STARTS * MAX_ITER * numeric.ITERATION_S * n
+    q, status, *_ = (
+        job() if worst <= numeric.INTERRUPTIBLE_S else numeric._interruptible(job, cancel)
+    )
+    q = np.pi - np.mod(np.pi - q, 2 * np.pi)  # into (-pi, pi]
+    ok = (status == B.IK_CONVERGED).reshape(N, STARTS)
+    q = q.reshape(N, STARTS, n)
+    out = np.full((N, MAX_BRANCHES, n), np.nan)
+    for lo in range(0, N, CHUNK):
+        out[lo : lo + CHUNK] = _clustered(q[lo : lo + CHUNK], ok[lo : lo + CHUNK])
+    return out
+
+
+def _clustered(q: np.ndarray, ok: np.ndarray) -> np.ndarray:
+    """One member of each cluster of the converged ends ``q`` ``(M, S, n)`` (``ok`` ``(M,
+    S)``), first found first: ``(M, MAX_BRANCHES, n)``."""
+    M, S, n = q.shape
+    diff = q[:, :, None, :] - q[:, None, :, :]
+    gap = np.abs(np.pi - np.mod(np.pi - diff, 2 * np.pi)).max(axis=-1)  # (M, S, S)
+    earlier = np.tri(S, S, -1, dtype=bool).T  # [i, j]: i < j
+    close = (gap <= CLUSTER_TOL) & earlier & ok[:, :, None]
+    first = ok & ~close.any(axis=1)  # converged, and no converged earlier end is this one
+    rank = np.cumsum(first, axis=1) - 1
+    keep = first & (rank < MAX_BRANCHES)
+    out = np.full((M, MAX_BRANCHES, n), np.nan)
+    m, s = np.nonzero(keep)
+    out[m, rank[m, s]] = q[m, s]
+    return out
