@@ -52,13 +52,14 @@ def _tolerances(tol_position: float, tol_rotation: float) -> analytic.AnalyticOp
     return analytic.AnalyticOptions(tol_position=tol_position, tol_rotation=tol_rotation)
 
 
-def _closed(form: ClosedForm, req: IKRequest) -> np.ndarray | None:
-    """Which targets ``(N,)`` the closed form takes, or None for none."""
-    if form.poses:  # a 6R arm: a full pose with every axis weighted
-        if req.position_only:
-            return None
-        return np.all(req.weights > 0, axis=1)
-    return np.ones(len(req.poses), dtype=bool)
+def _closed(form: ClosedForm, req: IKRequest) -> np.ndarray | bool:
+    """Which targets ``(N,)`` the closed form takes (True: all, False: none)."""
+    if not form.poses:  # a planar 2R, a leg, a wrist: every target, judged by its FK
+        return True
+    if req.position_only:  # a 6R arm needs a full pose with every axis weighted
+        return False
+    every = req.weights > 0
+    return True if every.all() else every.all(axis=1)
 
 
 def solve(chain: Chain, req: IKRequest) -> IKResult:
@@ -66,11 +67,11 @@ def solve(chain: Chain, req: IKRequest) -> IKResult:
     o = req.options
     assert isinstance(o, AutoOptions)
     form = _form(chain) if o.closed_form else None
-    take = None if form is None else _closed(form, req)
-    if take is None or not take.any():
+    take = False if form is None else _closed(form, req)
+    every = take is True
+    if not every and not np.any(take):
         return numeric.solve(chain, req)
-    every = bool(take.all())
-    sub = req if every else _subset(req, take)
+    sub = req if every else _subset(req, np.asarray(take))
     with np.errstate(invalid="ignore"):  # NaN marks the branches out of reach
         _, (_, _, _, *exact) = analytic.checked(
             chain, sub._replace(options=_tolerances(o.tol_position, o.tol_rotation))
@@ -81,7 +82,7 @@ def solve(chain: Chain, req: IKRequest) -> IKResult:
         return make_result(q, status, np.zeros(len(q), dtype=np.int64), pe, re, req.batch)
     n = len(req.poses)
     out = [np.empty((n,) + a.shape[1:], a.dtype) for a in (q, status, status, pe, re)]
-    rows = np.flatnonzero(take)
+    rows = np.arange(n) if every else np.flatnonzero(take)
     for a, r in zip(out, (q, status, np.zeros_like(status), pe, re)):
         a[rows] = r
     solved = np.zeros(n, dtype=bool)

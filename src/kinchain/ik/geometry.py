@@ -59,16 +59,25 @@ class Planar:
     h: float
     offsets: tuple[float, float]
 
+    @functools.cached_property
+    def _affine(self) -> tuple[np.ndarray, np.ndarray]:
+        """(scale, shift) with q = scale (alpha, beta) + shift (see :meth:`solve`)."""
+        shift = [
+            -self.phi_c - self.offsets[0],
+            self.s * (self.phi_c - self.phi_b) - self.offsets[1],
+        ]
+        return np.array([1.0, self.s]), np.array(shift)
+
     def solve(self, p: np.ndarray) -> np.ndarray:
         """Both branches ``(N, 2, 2)`` of ``q`` for points ``p`` ``(N, 3)`` in joint a's frame;
-        NaN out of reach. The plane is not checked here."""
+        NaN out of reach. The plane is not checked here. With (alpha, beta) the angles of
+        ``l1 u(alpha) + l2 u(alpha + beta)`` (:func:`kinchain._backend.planar_2r`):
+        ``q_a = alpha - phi_c - offset_a``, ``q_b = s (beta - phi_b + phi_c) - offset_b``."""
         x = np.ascontiguousarray(p[:, 0])
         y = np.ascontiguousarray(p[:, 1])
-        ab, _ = B.planar_2r(x, y, self.l1, self.l2)  # (alpha, beta) of l1 u(a) + l2 u(a + b)
-        q = np.empty_like(ab)
-        q[..., 0] = ab[..., 0] - self.phi_c - self.offsets[0]
-        q[..., 1] = self.s * (ab[..., 1] - self.phi_b + self.phi_c) - self.offsets[1]
-        return q
+        ab, _ = B.planar_2r(x, y, self.l1, self.l2)
+        scale, shift = self._affine
+        return ab * scale + shift
 
 
 def _planar(M: np.ndarray, e: np.ndarray, offsets: tuple[float, float], scale: float) -> Planar:
