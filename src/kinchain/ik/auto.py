@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+from typing import Any
 
 import numpy as np
 
@@ -52,14 +53,14 @@ def _tolerances(tol_position: float, tol_rotation: float) -> analytic.AnalyticOp
     return analytic.AnalyticOptions(tol_position=tol_position, tol_rotation=tol_rotation)
 
 
-def _closed(form: ClosedForm, req: IKRequest) -> np.ndarray | bool:
-    """Which targets ``(N,)`` the closed form takes (True: all, False: none)."""
+def _closed(form: ClosedForm, req: IKRequest) -> Any:
+    """Which targets the closed form takes: True (all), False (none) or a mask ``(N,)``."""
     if not form.poses:  # a planar 2R, a leg, a wrist: every target, judged by its FK
         return True
     if req.position_only:  # a 6R arm needs a full pose with every axis weighted
         return False
-    every = req.weights > 0
-    return True if every.all() else every.all(axis=1)
+    weighted = req.weights > 0
+    return True if weighted.all() else np.all(weighted, axis=1)
 
 
 def solve(chain: Chain, req: IKRequest) -> IKResult:
