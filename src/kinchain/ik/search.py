@@ -11,8 +11,9 @@ batch gives the results of single calls), without joint limits, and iterates eac
 basin holds its start. The converged ends are wrapped into (-pi, pi] and clustered (two
 within ``CLUSTER_TOL`` rad on every joint are one branch); each cluster's first member is
 the branch. The count is how many were found: a root whose basin holds none of the starts
-is missed (measured: none missed on 20 poses of a random general arm against 8,192 starts;
-tests/test_ik_search.py), so the search is complete in practice, not by proof.
+is missed. Measured on 100 poses of 4 random general arms against a 2,048-start search:
+96 starts found 336 of its 336 branches, 64 found 335, 32 found 327 (tests/test_ik_search.py
+checks it on 12 poses): complete in practice, not by proof.
 
 Branches are ``(N, MAX_BRANCHES, 6)``, NaN-padded, in the order they were found.
 """
@@ -33,7 +34,7 @@ ROOT_TOL = 1e-12  # m and rad: where an iteration counts as converged
 CLUSTER_TOL = 1e-7  # rad: two converged ends this close on every joint are one branch
 MAX_ITER = 40
 SEED = 20240611
-CHUNK = 64  # poses clustered at once: (CHUNK, STARTS, STARTS) distances
+CLUSTER_BYTES = 1 << 25  # memory of the pairwise differences of the poses clustered at once
 GEOMETRY = f"general 6R: every branch found by a {STARTS}-start search (not a closed form)"
 
 
@@ -72,8 +73,9 @@ def branches(chain: Chain, poses: np.ndarray) -> np.ndarray:
     ok = (status == B.IK_CONVERGED).reshape(N, STARTS)
     q = q.reshape(N, STARTS, n)
     out = np.full((N, MAX_BRANCHES, n), np.nan)
-    for lo in range(0, N, CHUNK):
-        out[lo : lo + CHUNK] = _clustered(q[lo : lo + CHUNK], ok[lo : lo + CHUNK])
+    step = max(1, CLUSTER_BYTES // (8 * n * STARTS * STARTS))
+    for lo in range(0, N, step):
+        out[lo : lo + step] = _clustered(q[lo : lo + step], ok[lo : lo + step])
     return out
 
 
