@@ -18,8 +18,9 @@ from ..chain import Chain
 from ..errors import InputError
 from ..rotations import rotvec_from_matrix
 from . import options as O
+from . import redundancy as R
 from . import request
-from .geometry import ClosedForm, closed_form
+from .geometry import ClosedForm
 from .registry import Solver, get, register
 from .request import IKRequest
 from .result import AT_LIMIT, CONVERGED, UNREACHABLE, IKResult, make_result
@@ -30,6 +31,9 @@ LIMIT_ULPS = 8  # a branch this many ulp beyond a limit is taken onto it
 @dataclasses.dataclass(frozen=True)
 class AnalyticOptions(O.Tolerances):
     method = "analytic"
+    redundancy: R.Redundancy | None = O.option(
+        None, R.check, "a 7R arm's arm angle or locked joint (kinchain.ik.Redundancy)"
+    )
 
 
 def fit_limits(
@@ -60,7 +64,7 @@ def fit_limits(
 def solve(chain: Chain, req: IKRequest) -> IKResult:
     """Every branch of the chain's closed form; the in-limit one nearest q0 that reaches."""
     with np.errstate(invalid="ignore"):  # NaN marks the branches out of reach
-        return _solve(chain, req)
+        return _solve(chain, R.expand(req))
 
 
 def _branches(
@@ -70,7 +74,7 @@ def _branches(
     within the tolerances (N, B), within the limits (N, B))."""
     o = req.options
     assert isinstance(o, AnalyticOptions)
-    form = closed_form(chain)
+    form = R.form(chain, o.redundancy, req)
     if form.poses and req.position_only:
         raise InputError(
             f"method 'analytic' on robot {chain.name!r} ({form.geometry}) needs full poses "
@@ -143,6 +147,7 @@ class IKBranches:
     count: np.ndarray
     within_limits: np.ndarray
     geometry: str
+    singular: np.ndarray | None = None
 
 
 class _HasChain(Protocol):  # a kinchain.Robot (the ik package never imports robot.py)
@@ -160,7 +165,7 @@ def solve_all(
     ``robot.ik(target, method="analytic")``. A chain without a closed form raises
     InputError naming the geometries that have one."""
     solver = get("analytic")
-    req = request.make(robot.chain, solver, target, q0, dict(options))
+    req = R.expand(request.make(robot.chain, solver, target, q0, dict(options)))
     with np.errstate(invalid="ignore"):
         form, sols, _, hits, inside = _branches(robot.chain, req)
     q = np.where(hits[..., None], sols, np.nan)
@@ -168,7 +173,7 @@ def solve_all(
     q.setflags(write=False)
     count = hits.sum(axis=-1).reshape(req.batch)
     within = (inside & hits).reshape(shape[:-1])
-    return IKBranches(q.reshape(shape), count, within, form.geometry)
+    return IKBranches(q.reshape(shape), count, within, form.geometry, R.singular(form, req.batch))
 
 
 register(

@@ -1,0 +1,173 @@
+"""The redundancy parameter of a 7R arm's closed form: an arm angle or a locked joint.
+
+A 7R arm reaching a pose moves through a one-parameter family of configurations (its
+self-motion). Fixing the parameter leaves finitely many branches, in closed form:
+
+- ``Redundancy.arm_angle(psi)``: S-R-S arms (minibot-7R, the iiwa): the elbow's angle about
+  the shoulder-wrist line (:mod:`.srs`, which states the convention): 8 branches;
+- ``Redundancy.joint(k, value)``: joint ``k`` (0-based, as in ``q[..., k]``, or its name)
+  held at ``value``: the closed form of the 6R arm left (:mod:`.locked_joint`): 8 branches
+  where it has one (any 7R whose locked 6R has one, panda with joint 7 locked included).
+
+Values broadcast against the targets' batch shape: one pose and ``psi`` of shape ``(S,)``
+is a sweep of the self-motion in one call, with results of batch shape ``(S,)``.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .. import _validate as V
+from ..chain import Chain
+from ..errors import InputError
+from . import srs
+from .geometry import ClosedForm, closed_form
+from .locked_joint import locked
+from .request import IKRequest
+
+USAGE = (
+    "redundancy=kinchain.ik.Redundancy.arm_angle(psi) (S-R-S arms) or "
+    "kinchain.ik.Redundancy.joint(k, value) (joint k, 0-based, held at value)"
+)
+
+
+@dataclass(frozen=True, eq=False)
+class Redundancy:
+    """A 7R arm's redundancy parameter: ``kind`` "arm_angle" or "joint", ``value`` (rad,
+    read-only, any shape broadcasting against the targets' batch) and, for a joint, its
+    ``index`` (0-based) or name. Build it with :meth:`arm_angle` or :meth:`joint`."""
+
+    kind: str
+    value: np.ndarray
+    index: int | str | None = None
+    __hash__: ClassVar[None] = None  # type: ignore[assignment]  # holds an array
+
+    @classmethod
+    def arm_angle(cls, psi: ArrayLike) -> Redundancy:
+        """The arm angle ``psi`` (rad) of an S-R-S arm; see :mod:`kinchain.ik.srs`."""
+        return cls("arm_angle", _values(psi, "the arm angle psi"))
+
+    @classmethod
+    def joint(cls, joint: int | str, value: ArrayLike) -> Redundancy:
+        """Joint ``joint`` (0-based index, or the joint's name) held at ``value`` (rad)."""
+        if not isinstance(joint, str):
+            joint = V.integer(joint, "the locked joint's index", 0, 6)
+        return cls("joint", _values(value, f"the value of locked joint {joint!r}"), joint)
+
+    def __repr__(self) -> str:
+        v = self.value.item() if self.value.ndim == 0 else f"<array {self.value.shape}>"
+        if self.kind == "joint":
+            return f"Redundancy.joint({self.index!r}, {v})"
+        return f"Redundancy.arm_angle({v})"
+
+
+def _values(v: ArrayLike, what: str) -> np.ndarray:
+    arr = np.array(V.as_float_array(v, what), dtype=np.float64)
+    arr.setflags(write=False)
+    return arr
+
+
+def check(v: Any, dof: int) -> Redundancy | None:
+    """The ``redundancy`` option: None, or a :class:`Redundancy` on a 7-joint chain."""
+    if v is None:
+        return None
+    if not isinstance(v, Redundancy):
+        raise InputError(f"redundancy must be None or {USAGE[11:]}, got {V._describe(v)}")
+    if dof != 7:
+        raise InputError(f"a redundancy parameter is for 7-joint arms; this robot has {dof}")
+    return v
+
+
+def expand(req: IKRequest) -> IKRequest:
+    """The request broadcast to the batch shape of its targets and its redundancy values."""
+    red = getattr(req.options, "redundancy", None)
+    if red is None or red.value.shape == () or red.value.shape == req.batch:
+        return req
+    try:
+        batch = np.broadcast_shapes(req.batch, red.value.shape)
+    except ValueError:
+        raise InputError(
+            f"the redundancy values of shape {red.value.shape} do not broadcast with the "
+            f"targets' batch shape {req.batch}"
+        ) from None
+    if batch == req.batch:
+        return req
+
+    def grow(a: np.ndarray, tail: tuple[int, ...]) -> np.ndarray:
+        full = np.broadcast_to(a.reshape(req.batch + tail), batch + tail)
+        return np.ascontiguousarray(full).reshape((-1,) + tail)
+
+    return req._replace(
+        poses=grow(req.poses, (4, 4)),
+        weights=grow(req.weights, (6,)),
+        q0=grow(req.q0, (req.q0.shape[-1],)),
+        batch=batch,
+    )
+
+
+@dataclass(frozen=True)
+class RedundantForm(ClosedForm):
+    """A 7R closed form at given redundancy values; ``singular`` (N,): where the parameter
+    does not fix the branches (see :func:`form`)."""
+
+    singular: np.ndarray | None = None
+
+
+def form(chain: Chain, red: Redundancy | None, req: IKRequest) -> ClosedForm:
+    """The closed form of ``chain`` (with ``red`` on a 7R) for the request's targets."""
+    if red is None:
+        if chain.dof == 7:
+            why = srs.find(chain)
+            hint = "" if isinstance(why, str) else " (it is an S-R-S arm: an arm angle fits)"
+            raise InputError(
+                f"robot {chain.name!r} has 7 joints: it moves with its target fixed, so its "
+                f"closed form takes a redundancy parameter{hint}: pass {USAGE}. Without one, "
+                "closed forms are for 2, 3 or 6 revolute joints"
+            )
+        return closed_form(chain)
+    N = req.poses.shape[0]
+    values = np.ascontiguousarray(np.broadcast_to(red.value, req.batch).reshape(N))
+    if red.kind == "arm_angle":
+        arm = srs.find(chain)
+        if isinstance(arm, str):
+            raise InputError(
+                f"robot {chain.name!r} has no arm angle: it is not an S-R-S arm ({srs.STRUCTURE}): "
+                f"{arm}. Lock a joint instead: kinchain.ik.Redundancy.joint(k, value)"
+            )
+        return RedundantForm(
+            f"{srs.GEOMETRY}, at an arm angle", functools.partial(_at, arm.branches, values),
+            poses=True, singular=arm.singular(req.poses),
+        )  # fmt: skip
+    lock = locked(chain, _index(chain, red.index))
+    return RedundantForm(lock.geometry, functools.partial(_at, lock.branches, values),
+                         poses=True, singular=lock.singular(values))  # fmt: skip
+
+
+def _at(
+    branches: Callable[[np.ndarray, np.ndarray], np.ndarray], values: np.ndarray,
+    poses: np.ndarray,
+) -> np.ndarray:  # fmt: skip
+    return branches(poses, values)
+
+
+def _index(chain: Chain, joint: int | str | None) -> int:
+    names = [j.name for j in chain.joints]
+    if isinstance(joint, str):
+        if joint not in names:
+            raise InputError(f"robot {chain.name!r} has no joint {joint!r}; its joints: {names}")
+        return names.index(joint)
+    assert isinstance(joint, int), "Redundancy.joint checked it"
+    return joint
+
+
+def singular(form: ClosedForm, batch: tuple[int, ...]) -> np.ndarray | None:
+    """``(...)`` bool of a redundant form (see :class:`RedundantForm`), else None."""
+    if isinstance(form, RedundantForm) and form.singular is not None:
+        return form.singular.reshape(batch)
+    return None

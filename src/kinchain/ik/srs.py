@@ -1,0 +1,220 @@
+"""S-R-S 7R arms (minibot-7R, the KUKA iiwa): every branch for a given arm angle.
+
+An S-R-S arm (:func:`find`) has revolute joints whose axes 1, 2, 3 meet in the shoulder
+``S``, axes 3 and 4 in the elbow ``E`` (so axis 3 is the line S-E), and axes 5, 6, 7 in the
+wrist centre ``W`` (checked at q = 0 within ``GEOMETRY_TOL``, whatever the base, tool or DH
+convention). In product-of-exponentials form at q = 0 (axes ``h_i``, base frame; ``E_0``,
+``W_0`` the points at q = 0), ``E = S + R_1 R_2 (E_0 - S)`` and ``W - E = R_1 R_2 R_3 R_4
+(W_0 - E_0)``: the target fixes ``W = p_t + R_t c_ee``, and with ``a = |E_0 - S|``, ``b =
+|W_0 - E_0|``, ``r = |W - S|``, ``u = (W - S) / r`` the elbow lies on the circle
+
+    E = S + x u + rho (cos psi v + sin psi (u x v)),
+    x = (a^2 - b^2 + r^2) / (2 r),  rho = sqrt(a^2 - x^2),
+
+**Convention.** ``psi`` is the arm angle: the right-handed rotation of the elbow about the
+S->W line, from the reference plane that holds the S->W line and the direction ``h_1`` of
+axis 1, with ``v = (h_1 - (h_1.u) u) / |h_1 - (h_1.u) u|`` (psi = 0: the elbow on the side
+of the line that axis 1 points to; "elbow up" for an arm standing on its base). On
+minibot-7R and the iiwa this is the plane of the elbow with joint 3 at zero (Shimizu et al.,
+IEEE T-RO 24(5), 2008); it does not depend on the branch.
+
+Then ``R_1 R_2 (E_0 - S) = E - S`` (subproblem 2) gives q1, q2 (2 ways), ``R_3 R_4 (W_0 -
+E_0) = (R_1 R_2)^T (W - E)`` (subproblem 2) q3, q4 (2 ways), and the spherical wrist its 2
+(:func:`kinchain.ik.decoupled.wrist_angles`): 8 branches per arm angle.
+
+Singular targets (``singular``): ``rho = 0`` (S, E, W in line: the arm stretched or folded,
+the arm angle moves nothing; the elbow's branches coincide and joints 3 and 5 turn about one
+line, one split is returned) and ``u`` along ``h_1`` (the wrist centre on axis 1: the
+reference plane is undefined; the branches are NaN, lock a joint instead).
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .. import _validate as V
+from ..chain import Chain
+from ..errors import InputError, NoSphericalWristError
+from ..rotations import rotvec_from_matrix
+from . import subproblems as sp
+from .decoupled import Wrist, find_wrist, wrist_angles
+from .geometry import GEOMETRY_TOL, _axes
+
+STRUCTURE = "axes 1-3 meet in the shoulder, 3 and 4 in the elbow, 5-7 in the wrist"
+GEOMETRY = f"7R S-R-S ({STRUCTURE})"
+EXACT_TOL = 1e-9  # a branch's FK within this x (1 m + span) and rad of the target, or NaN
+SINGULAR_TOL = 1e-9  # rho / (1 m + span), or |h_1 x u|, below this: singular for the arm angle
+
+
+def _meet(
+    pa: np.ndarray, ha: np.ndarray, pb: np.ndarray, hb: np.ndarray
+) -> tuple[np.ndarray, float]:
+    """The midpoint of the closest points of two non-parallel lines, and their distance."""
+    n = np.cross(ha, hb)
+    r = pb - pa
+    s = np.cross(r, hb) @ n / (n @ n)
+    t = np.cross(r, ha) @ n / (n @ n)
+    a, b = pa + s * ha, pb + t * hb
+    return (a + b) / 2, float(np.linalg.norm(a - b))
+
+
+def _off_line(x: np.ndarray, p: np.ndarray, h: np.ndarray) -> float:
+    d = x - p
+    return float(np.linalg.norm(d - (d @ h) * h))
+
+
+@dataclass(frozen=True)
+class SRS:
+    """The geometry of an S-R-S arm read at q = 0 (base frame): axes ``h`` (7, 3), shoulder
+    ``S``, elbow ``E0``, wrist centre ``W0``, the wrist, ``F4`` the rotation of DH frame 4 at
+    q = 0, ``E_link`` the elbow in frame 3; ``scale`` = 1 m + the chain's span."""
+
+    chain: Chain
+    h: np.ndarray
+    S: np.ndarray
+    E0: np.ndarray
+    W0: np.ndarray
+    wrist: Wrist
+    F4: np.ndarray
+    E_link: np.ndarray
+    scale: float
+
+    def circle(self, poses: np.ndarray) -> tuple[np.ndarray, ...]:
+        """(W, u, x, rho, v, on_axis) of targets (N, 4, 4): the elbow circle's frame; ``rho``
+        NaN out of reach, ``v`` the reference direction (NaN where ``u`` is along h_1)."""
+        W = poses[:, :3, 3] + poses[:, :3, :3] @ self.wrist.center_ee
+        d = W - self.S
+        r = np.linalg.norm(d, axis=-1)
+        u = d / np.where(r > 0, r, 1.0)[:, None]
+        a2 = float(np.sum((self.E0 - self.S) ** 2))
+        b2 = float(np.sum((self.W0 - self.E0) ** 2))
+        x = (a2 - b2 + r * r) / (2 * np.where(r > 0, r, 1.0))
+        rho2 = a2 - x * x
+        tiny = (SINGULAR_TOL * self.scale) ** 2
+        rho = np.where(rho2 >= -tiny, np.sqrt(np.maximum(rho2, 0.0)), np.nan)
+        h1 = self.h[0]
+        vv = h1 - (u @ h1)[:, None] * u
+        n = np.linalg.norm(vv, axis=-1)
+        on_axis = n <= SINGULAR_TOL
+        v = vv / np.where(on_axis, np.nan, n)[:, None]
+        return W, u, x, rho, v, on_axis
+
+    def singular(self, poses: np.ndarray) -> np.ndarray:
+        """(N,) True where the arm angle is singular at the target (see the module)."""
+        _, _, _, rho, _, on_axis = self.circle(poses)
+        return on_axis | (rho <= SINGULAR_TOL * self.scale)
+
+    def branches(self, poses: np.ndarray, psi: np.ndarray) -> np.ndarray:
+        """Every branch (N, 8, 7) of targets (N, 4, 4) at arm angles psi (N,); NaN where a
+        branch misses its target (out of reach, or the reference plane undefined)."""
+        h, S = self.h, self.S
+        W, u, x, rho, v, _ = self.circle(poses)
+        w = sp.cross(u, v)
+        c, s = np.cos(psi)[:, None], np.sin(psi)[:, None]
+        E = S + x[:, None] * u + rho[:, None] * (c * v + s * w)  # (N, 3)
+        q1, q2, _ = sp.sp2(-h[0], h[1], E - S, self.E0 - S)  # (N, 2)
+        R12 = sp.rotation(h[0], q1) @ sp.rotation(h[1], q2)  # (N, 2, 3, 3)
+        g = (np.swapaxes(R12, -1, -2) @ (W - E)[:, None, :, None])[..., 0]  # (N, 2, 3)
+        q3, q4, _ = sp.sp2(-h[2], h[3], g, self.W0 - self.E0)  # (N, 2, 2)
+        R4 = (R12[:, :, None] @ sp.rotation(h[2], q3) @ sp.rotation(h[3], q4)) @ self.F4
+        R_rel = np.swapaxes(R4, -1, -2) @ poses[:, None, None, :3, :3]
+        t = wrist_angles(self.wrist, R_rel) - self.wrist.offsets  # (N, 2, 2, 2, 3)
+        N = poses.shape[0]
+        shape = (N, 2, 2, 2)
+        arm = np.stack(
+            [
+                np.broadcast_to(q1[:, :, None, None], shape),
+                np.broadcast_to(q2[:, :, None, None], shape),
+                np.broadcast_to(q3[..., None], shape),
+                np.broadcast_to(q4[..., None], shape),
+            ],
+            axis=-1,
+        )
+        q = np.concatenate([arm, _wrap(t)], axis=-1).reshape(N, 8, 7)
+        return self.exact(poses, q)
+
+    def exact(self, poses: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """``q`` (N, B, 7) with NaN where a branch's FK misses its pose by more than
+        ``EXACT_TOL`` (x scale in m; rad)."""
+        N, nb, n = q.shape
+        finite = np.isfinite(q).reshape(-1, n).all(axis=-1)
+        flat = np.ascontiguousarray(np.where(finite[:, None], q.reshape(-1, n), 0.0))
+        T = self.chain.fk(flat).reshape(N, nb, 4, 4)
+        pe = np.linalg.norm(T[..., :3, 3] - poses[:, None, :3, 3], axis=-1) / self.scale
+        R_err = np.swapaxes(T[..., :3, :3], -1, -2) @ poses[:, None, :3, :3]
+        re = np.linalg.norm(rotvec_from_matrix(R_err), axis=-1)
+        ok = finite.reshape(N, nb) & (np.maximum(pe, re) <= EXACT_TOL)
+        return np.where(ok[..., None], q, np.nan)
+
+    def angle(self, q: np.ndarray) -> np.ndarray:
+        """The arm angle (N,) of configurations q (N, 7); NaN where it is undefined (the
+        wrist centre on axis 1, or S, E, W in line)."""
+        F = self.chain.frames(q)  # (N, 8, 4, 4)
+        E = F[:, 3, :3, :3] @ self.E_link + F[:, 3, :3, 3]
+        W = F[:, 7, :3, :3] @ self.wrist.center_ee + F[:, 7, :3, 3]
+        _, u, _, rho, v, _ = self.circle(F[:, 7])
+        e = E - self.S
+        e = e - np.sum(e * u, axis=-1)[:, None] * u
+        psi = np.arctan2(np.sum(sp.cross(v, e) * u, axis=-1), np.sum(v * e, axis=-1))
+        del W
+        return np.where(rho > SINGULAR_TOL * self.scale, psi, np.nan)
+
+
+def arm_angle(robot: Any, q: ArrayLike) -> np.ndarray:
+    """The arm angle ``psi`` (rad, in (-pi, pi]) of configurations ``q`` ``(..., 7) -> (...)``
+    of an S-R-S arm (``robot``: a :class:`kinchain.Robot`), in this module's convention:
+    ``solve_all(robot, robot.fk(q), redundancy=Redundancy.arm_angle(psi))`` has ``q``
+    among its branches. NaN where it is undefined (the wrist centre on axis 1, or the
+    shoulder, elbow and wrist centre in line); InputError on a chain that is not S-R-S."""
+    chain = robot.chain
+    arm = find(chain)
+    if isinstance(arm, str):
+        raise InputError(f"robot {chain.name!r} has no arm angle: it is not an S-R-S arm "
+                         f"({STRUCTURE}): {arm}")  # fmt: skip
+    Q = V.joints(q, chain.dof)
+    flat = np.ascontiguousarray(Q.reshape(-1, chain.dof))
+    with np.errstate(invalid="ignore"):
+        return arm.angle(flat).reshape(Q.shape[:-1])
+
+
+def _wrap(t: np.ndarray) -> np.ndarray:
+    return np.pi - np.mod(np.pi - t, 2 * np.pi)
+
+
+@functools.lru_cache(maxsize=64)
+def find(chain: Chain) -> SRS | str:
+    """The chain's S-R-S geometry, or why it has none (a sentence)."""
+    if chain.dof != 7 or not chain.revolute.all():
+        return f"it has {chain.dof} joints, not 7 revolute"
+    h, p = _axes(chain)
+    tol, scale = GEOMETRY_TOL, 1.0 + chain.link_length()
+    for i, j in ((0, 1), (1, 2), (2, 3)):
+        if np.linalg.norm(np.cross(h[i], h[j])) <= tol:
+            return f"its axes {i + 1} and {j + 1} are parallel"
+    S, gap = _meet(p[0], h[0], p[1], h[1])
+    if gap > tol * scale:
+        return f"its axes 1 and 2 miss each other by {gap:.3g} m (no shoulder)"
+    miss = _off_line(S, p[2], h[2])
+    if miss > tol * scale:
+        return f"its axis 3 misses the shoulder (where axes 1 and 2 meet) by {miss:.3g} m"
+    E0, gap = _meet(p[2], h[2], p[3], h[3])
+    if gap > tol * scale:
+        return f"its axes 3 and 4 miss each other by {gap:.3g} m (an elbow offset)"
+    try:
+        wrist = find_wrist(chain, tol)
+    except NoSphericalWristError as exc:
+        return str(exc).split(": ", 1)[1]
+    T0 = chain.fk(np.zeros(7))
+    W0 = T0[:3, :3] @ wrist.center_ee + T0[:3, 3]
+    if min(np.linalg.norm(E0 - S), np.linalg.norm(W0 - E0)) <= tol * scale:
+        return "its elbow (where axes 3 and 4 meet) is on the shoulder or the wrist centre"
+    if _off_line(W0, p[3], h[3]) <= tol * scale:
+        return "its wrist centre is on axis 4: the elbow does not change |W - S|"
+    F = chain.frames(np.zeros(7))
+    E_link = F[3, :3, :3].T @ (E0 - F[3, :3, 3])
+    return SRS(chain, h, S, E0, W0, wrist, F[4, :3, :3], E_link, scale)
