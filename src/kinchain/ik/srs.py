@@ -48,7 +48,9 @@ from .geometry import GEOMETRY_TOL, _axes
 STRUCTURE = "axes 1-3 meet in the shoulder, 3 and 4 in the elbow, 5-7 in the wrist"
 GEOMETRY = f"7R S-R-S ({STRUCTURE})"
 EXACT_TOL = 1e-9  # a branch's FK within this x (1 m + span) and rad of the target, or NaN
-SINGULAR_TOL = 1e-9  # rho / (1 m + span), or |h_1 x u|, below this: singular for the arm angle
+AXIS_TOL = 1e-9  # |h_1 x u| below this: the wrist centre on axis 1, no reference plane
+LINE_TOL = 1e-7  # rho / (1 m + span) below this: S, E, W in line (rho rounds to ~1e-8 there)
+REACH_TOL = 1e-9  # relative: |W - S| this far out of the elbow's range is on its rim
 
 
 def _meet(
@@ -94,20 +96,21 @@ class SRS:
         a2 = float(np.sum((self.E0 - self.S) ** 2))
         b2 = float(np.sum((self.W0 - self.E0) ** 2))
         x = (a2 - b2 + r * r) / (2 * np.where(r > 0, r, 1.0))
-        rho2 = a2 - x * x
-        tiny = (SINGULAR_TOL * self.scale) ** 2
-        rho = np.where(rho2 >= -tiny, np.sqrt(np.maximum(rho2, 0.0)), np.nan)
+        rho2 = a2 - x * x  # rounds to about eps a^2 at the arm stretched or folded
+        reach = 2 * np.sqrt(a2) * REACH_TOL * self.scale  # |W - S| that far beyond: on the rim
+        rho = np.where(rho2 >= -reach, np.sqrt(np.maximum(rho2, 0.0)), np.nan)
+        rho = np.where(rho <= LINE_TOL * self.scale, 0.0, rho)  # in line: one elbow
         h1 = self.h[0]
         vv = h1 - (u @ h1)[:, None] * u
         n = np.linalg.norm(vv, axis=-1)
-        on_axis = n <= SINGULAR_TOL
+        on_axis = n <= AXIS_TOL
         v = vv / np.where(on_axis, np.nan, n)[:, None]
         return W, u, x, rho, v, on_axis
 
     def singular(self, poses: np.ndarray) -> np.ndarray:
         """(N,) True where the arm angle is singular at the target (see the module)."""
         _, _, _, rho, _, on_axis = self.circle(poses)
-        return on_axis | (rho <= SINGULAR_TOL * self.scale)
+        return on_axis | (rho == 0.0)
 
     def branches(self, poses: np.ndarray, psi: np.ndarray) -> np.ndarray:
         """Every branch (N, 8, 7) of targets (N, 4, 4) at arm angles psi (N,); NaN where a
@@ -120,7 +123,12 @@ class SRS:
         q1, q2, _ = sp.sp2(-h[0], h[1], E - S, self.E0 - S)  # (N, 2)
         R12 = sp.rotation(h[0], q1) @ sp.rotation(h[1], q2)  # (N, 2, 3, 3)
         g = (np.swapaxes(R12, -1, -2) @ (W - E)[:, None, :, None])[..., 0]  # (N, 2, 3)
-        q3, q4, _ = sp.sp2(-h[2], h[3], g, self.W0 - self.E0)  # (N, 2, 2)
+        f = self.W0 - self.E0
+        q3, q4, _ = sp.sp2(-h[2], h[3], g, f)  # (N, 2, 2)
+        # in line, g is along h_3: joint 3 turns with joint 5 about one line; take q3 = 0
+        line = (rho == 0.0)[:, None, None]
+        q3 = np.where(line, np.array([0.0, np.nan]), q3)
+        q4 = np.where(line, sp.sp1(h[3], f, g[..., None, :])[0], q4)
         R4 = (R12[:, :, None] @ sp.rotation(h[2], q3) @ sp.rotation(h[3], q4)) @ self.F4
         R_rel = np.swapaxes(R4, -1, -2) @ poses[:, None, None, :3, :3]
         t = wrist_angles(self.wrist, R_rel) - self.wrist.offsets  # (N, 2, 2, 2, 3)
@@ -162,7 +170,7 @@ class SRS:
         e = e - np.sum(e * u, axis=-1)[:, None] * u
         psi = np.arctan2(np.sum(sp.cross(v, e) * u, axis=-1), np.sum(v * e, axis=-1))
         del W
-        return np.where(rho > SINGULAR_TOL * self.scale, psi, np.nan)
+        return np.where(rho > 0.0, psi, np.nan)
 
 
 def arm_angle(robot: Any, q: ArrayLike) -> np.ndarray:
