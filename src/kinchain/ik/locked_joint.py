@@ -47,26 +47,34 @@ def _why(exc: InputError) -> str:
     return text.split("closed-form IK: ", 1)[-1].split(". Closed forms exist for", 1)[0]
 
 
-@functools.lru_cache(maxsize=256)
-def solver6(chain: Chain) -> tuple[str, Solve6] | str:
-    """(geometry, branches(poses) -> (N, B, 6)) of a 6R chain, direct or reversed; else why
-    neither has a closed form."""
-    try:
-        form = closed_form(chain)
-        return form.geometry, form.branches
-    except InputError as exc:
-        direct = _why(exc)
-    rev = reverse(chain)
-    try:
-        form = closed_form(rev)
-    except InputError as exc:
-        return f"{direct}; and reversed (tool to base), {_why(exc)}"
-    branches = form.branches
+def solver6(chain: Chain, flip: bool | None = None) -> tuple[str, Solve6, bool] | str:
+    """(geometry, branches(poses) -> (N, B, 6), reversed) of a 6R chain's closed form, the
+    chain direct or reversed (``flip``: only that way; None: direct, else reversed); else
+    why it has none. Not cached (a chain per locked value would crowd closed_form's cache):
+    :func:`_fixed_solver6` is."""
+    why = []
+    detect = closed_form.__wrapped__
+    for rev in (False, True) if flip is None else (flip,):
+        try:
+            form = detect(reverse(chain) if rev else chain)
+        except InputError as exc:
+            why.append(("reversed (tool to base), " if rev else "") + _why(exc))
+            continue
+        if not rev:
+            return form.geometry, form.branches, False
+        solve = functools.partial(_from_tool, form.branches)
+        return f"{form.geometry}, solved from the tool (the chain reversed)", solve, True
+    return "; and ".join(why)
 
-    def solve(poses: np.ndarray) -> np.ndarray:
-        return -branches(np.ascontiguousarray(tf.inverse(poses)))[..., ::-1]
 
-    return f"{form.geometry}, solved from the tool (the chain reversed)", solve
+def _from_tool(branches: Solve6, poses: np.ndarray) -> np.ndarray:
+    """The branches of the chain from those of its reverse at the inverse targets."""
+    return -branches(np.ascontiguousarray(tf.inverse(poses)))[..., ::-1]
+
+
+@functools.lru_cache(maxsize=64)
+def _fixed_solver6(chain: Chain, flip: bool) -> tuple[str, Solve6, bool] | str:
+    return solver6(chain, flip)
 
 
 def _lz(j: Joint, v: np.ndarray) -> np.ndarray:
@@ -80,7 +88,6 @@ def _lz(j: Joint, v: np.ndarray) -> np.ndarray:
     return j.pre @ R @ j.post
 
 
-@functools.lru_cache(maxsize=512)
 def _middle_chain(chain: Chain, k: int, value: float) -> Chain:
     J = chain.joints
     prev = J[k - 1]
@@ -99,38 +106,35 @@ class Locked:
     k: int
     geometry: str
     fixed: Chain | None  # the first or last joint: the 6R chain, the same for every value
+    flip: bool  # the 6R is solved reversed (from its tool)
 
-    def singular(self, values: np.ndarray) -> np.ndarray:
-        """(N,) True where the 6R of the value has no closed form (its branches are NaN:
-        for a middle joint, a value that makes two axes coincide, say)."""
-        if self.fixed is not None:
-            return np.zeros(values.shape, bool)
-        uniq, inv = np.unique(values, return_inverse=True)
-        bad = [isinstance(solver6(_middle_chain(self.chain, self.k, float(u))), str) for u in uniq]
-        return np.array(bad, bool)[inv]
-
-    def branches(self, poses: np.ndarray, values: np.ndarray) -> np.ndarray:
-        """Every branch (N, 8, 7) of targets (N, 4, 4) with joint k at values (N,); NaN
-        where it misses its target or the value's 6R has no closed form."""
+    def branches(self, poses: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(branches (N, 8, 7), singular (N,)) of targets (N, 4, 4) with joint k at values
+        (N,); NaN where a branch misses its target; singular where the value's 6R has no
+        closed form (a middle joint at a value that makes two axes coincide, say: NaN)."""
         N, k, J = poses.shape[0], self.k, self.chain.joints
         if self.fixed is not None:
-            found = solver6(self.fixed)
+            found = _fixed_solver6(self.fixed, self.flip)
             assert not isinstance(found, str), "checked by locked()"
             L = _lz(J[k], values)
             if k == 0:
                 targets = tf.inverse(self.chain.base @ L) @ poses
             else:
                 targets = poses @ tf.inverse(L @ self.chain.tool)
-            return _insert(found[1](np.ascontiguousarray(targets)), k, values)
+            q6 = found[1](np.ascontiguousarray(targets))
+            return _insert(q6, k, values), np.zeros(N, bool)
         uniq, inv = np.unique(values, return_inverse=True)
         out = np.full((N, 8, 7), np.nan)
+        singular = np.zeros(N, bool)
         for i, u in enumerate(uniq):  # one 6R chain per distinct value
-            got = solver6(_middle_chain(self.chain, k, float(u)))
-            if not isinstance(got, str):
-                rows = np.flatnonzero(inv == i)
-                q6 = got[1](np.ascontiguousarray(poses[rows]))
-                out[rows, : q6.shape[1]] = _insert(q6, k, values[rows])
-        return out
+            rows = np.flatnonzero(inv == i)
+            got = solver6(_middle_chain(self.chain, k, float(u)), self.flip)
+            if isinstance(got, str):
+                singular[rows] = True
+                continue
+            q6 = got[1](np.ascontiguousarray(poses[rows]))
+            out[rows, : q6.shape[1]] = _insert(q6, k, values[rows])
+        return out, singular
 
 
 def _insert(q6: np.ndarray, k: int, values: np.ndarray) -> np.ndarray:
@@ -168,7 +172,7 @@ def locked(chain: Chain, k: int) -> Locked:
             "the joint between them alone fixes their distance (an S-R-S arm's elbow). Lock "
             "another joint, or give the arm angle"
         )
-    return Locked(chain, k, f"7R with {name} locked: {found[0]}", fixed)
+    return Locked(chain, k, f"7R with {name} locked: {found[0]}", fixed, found[2])
 
 
 def _meets(chain: Chain) -> bool:

@@ -15,7 +15,6 @@ is a sweep of the self-motion in one call, with results of batch shape ``(S,)``.
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, ClassVar
@@ -140,20 +139,21 @@ def form(chain: Chain, red: Redundancy | None, req: IKRequest) -> ClosedForm:
                 f"robot {chain.name!r} has no arm angle: it is not an S-R-S arm ({srs.STRUCTURE}): "
                 f"{arm}. Lock a joint instead: kinchain.ik.Redundancy.joint(k, value)"
             )
-        return RedundantForm(
-            f"{srs.GEOMETRY}, at an arm angle", functools.partial(_at, arm.branches, values),
-            poses=True, singular=arm.singular(req.poses),
-        )  # fmt: skip
+        q, bad = arm.branches(req.poses, values), arm.singular(req.poses)
+        return RedundantForm(f"{srs.GEOMETRY}, at an arm angle", _given(q), True, True, bad)
     lock = locked(chain, _index(chain, red.index))
-    return RedundantForm(lock.geometry, functools.partial(_at, lock.branches, values),
-                         poses=True, singular=lock.singular(values))  # fmt: skip
+    q, bad = lock.branches(req.poses, values)
+    return RedundantForm(lock.geometry, _given(q), True, True, bad)
 
 
-def _at(
-    branches: Callable[[np.ndarray, np.ndarray], np.ndarray], values: np.ndarray,
-    poses: np.ndarray,
-) -> np.ndarray:  # fmt: skip
-    return branches(poses, values)
+def _given(q: np.ndarray) -> Callable[[np.ndarray], np.ndarray]:
+    """The branches of the request's targets, computed once by :func:`form`."""
+
+    def branches(poses: np.ndarray) -> np.ndarray:
+        assert poses.shape[0] == q.shape[0], "the request's own targets"
+        return q
+
+    return branches
 
 
 def _index(chain: Chain, joint: int | str | None) -> int:

@@ -105,6 +105,8 @@ class SRS:
         n = np.linalg.norm(vv, axis=-1)
         on_axis = n <= AXIS_TOL
         v = vv / np.where(on_axis, np.nan, n)[:, None]
+        v = v - (np.sum(v * u, axis=-1))[:, None] * u  # near axis 1, vv's rounding is not
+        v = v / np.linalg.norm(v, axis=-1)[:, None]  # normal to u: once more, to eps
         return W, u, x, rho, v, on_axis
 
     def singular(self, poses: np.ndarray) -> np.ndarray:
