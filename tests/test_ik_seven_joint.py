@@ -315,10 +315,14 @@ def test_panda_has_no_arm_angle_but_a_closed_form_with_joint_7_locked():
 
 def test_a_7r_arm_without_a_redundancy_says_what_to_pass():
     for name, hint in (("iiwa14", "an arm angle fits"), ("panda", "")):
-        with pytest.raises(kinchain.InputError, match="takes a redundancy parameter") as exc:
+        with pytest.raises(
+            kinchain.InputError, match="its closed form takes a redundancy parameter"
+        ) as exc:
             solve_all(kinchain.load(name), np.eye(4))
         assert hint in str(exc.value) and "Redundancy.joint(k, value)" in str(exc.value)
-        with pytest.raises(kinchain.InputError, match="takes a redundancy parameter"):
+        with pytest.raises(
+            kinchain.InputError, match="its closed form takes a redundancy parameter"
+        ):
             kinchain.load(name).ik(np.eye(4), method="analytic")
 
 

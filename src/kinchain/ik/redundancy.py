@@ -31,7 +31,7 @@ from .locked_joint import locked
 from .request import IKRequest
 
 USAGE = (
-    "redundancy=kinchain.ik.Redundancy.arm_angle(psi) (S-R-S arms) or "
+    "kinchain.ik.Redundancy.arm_angle(psi) (S-R-S arms) or "
     "kinchain.ik.Redundancy.joint(k, value) (joint k, 0-based, held at value)"
 )
 
@@ -77,7 +77,7 @@ def check(v: Any, dof: int) -> Redundancy | None:
     if v is None:
         return None
     if not isinstance(v, Redundancy):
-        raise InputError(f"redundancy must be None or {USAGE[11:]}, got {V._describe(v)}")
+        raise InputError(f"redundancy must be None or {USAGE}, got {V._describe(v)}")
     if dof != 7:
         raise InputError(f"a redundancy parameter is for 7-joint arms; this robot has {dof}")
     return v
@@ -121,15 +121,18 @@ class RedundantForm(ClosedForm):
 def form(chain: Chain, red: Redundancy | None, req: IKRequest) -> ClosedForm:
     """The closed form of ``chain`` (with ``red`` on a 7R) for the request's targets."""
     if red is None:
-        if chain.dof == 7:
-            why = srs.find(chain)
-            hint = "" if isinstance(why, str) else " (it is an S-R-S arm: an arm angle fits)"
-            raise InputError(
-                f"robot {chain.name!r} has 7 joints: it moves with its target fixed, so its "
-                f"closed form takes a redundancy parameter{hint}: pass {USAGE}. Without one, "
-                "closed forms are for 2, 3 or 6 revolute joints"
+        try:
+            return closed_form(chain)
+        except InputError as exc:
+            if chain.dof != 7:
+                raise
+            fits = (
+                " (an S-R-S arm: an arm angle fits)" if isinstance(srs.find(chain), srs.SRS) else ""
             )
-        return closed_form(chain)
+            raise InputError(
+                f"{exc}. A 7R arm moves with its target fixed: its closed form takes a "
+                f"redundancy parameter{fits}: pass redundancy={USAGE}"
+            ) from None
     N = req.poses.shape[0]
     values = np.ascontiguousarray(np.broadcast_to(red.value, req.batch).reshape(N))
     if red.kind == "arm_angle":
