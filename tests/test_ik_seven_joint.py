@@ -352,3 +352,48 @@ def test_bad_redundancy_input_is_refused():
         )
     with pytest.raises(kinchain.InputError, match="for 7-joint arms; this robot has 6"):
         solve_all(kinchain.load("ur5"), T, redundancy=Redundancy.arm_angle(0.0))
+
+
+def test_wrist_and_shoulder_singular_targets_keep_every_branch_exact():
+    for name in ("minibot7r", "iiwa14"):
+        robot = ARMS[name].with_limits(*UNLIMITED)
+        Q = np.random.default_rng(11).uniform(-PI, PI, (200, 7))
+        for joint in (5, 1):  # axes 5 and 7 in line; axes 1 and 3 in line
+            for eps in (0.0, 1e-12, 1e-9, 1e-6):
+                S = Q.copy()
+                S[:, joint] = eps
+                b = _check(robot, robot.fk(S), Redundancy.arm_angle(arm_angle(robot, S)))
+                assert (b.count >= 4).all() and not b.singular.any()
+
+
+def _rtb_iiwa_urdf():
+    rtbdata = pytest.importorskip("rtbdata")
+    from pathlib import Path
+
+    path = Path(rtbdata.__file__).parent / "xacro/kuka_description/kuka_lbr_iiwa/urdf"
+    return path / "lbr_iiwa_14_r820.urdf"
+
+
+def test_srs_is_found_in_a_urdf_and_its_arm_angle_is_the_dh_models(tmp_path):
+    # ROS-Industrial's iiwa 14 URDF with its two 0.44 mm offsets set to 0 is the DH table
+    text = _rtb_iiwa_urdf().read_text()
+    path = tmp_path / "iiwa.urdf"
+    path.write_text(text.replace("-0.00043624", "0").replace("0.00043624", "0"))
+    urdf, dh = kinchain.load(path, tip_link="tool0"), ARMS["iiwa14"]
+    Q = np.random.default_rng(12).uniform(dh.lower, dh.upper, (200, 7))
+    np.testing.assert_allclose(arm_angle(urdf, Q), arm_angle(dh, Q), atol=1e-12)
+    b = _check(urdf, urdf.fk(Q), Redundancy.arm_angle(arm_angle(urdf, Q)))
+    assert (b.count == 8).all() and _among(b, Q).all()
+
+
+def test_the_urdf_with_its_offsets_is_not_srs_but_a_locked_joint_solves_it():
+    robot = kinchain.load(_rtb_iiwa_urdf(), tip_link="tool0")
+    with pytest.raises(kinchain.InputError, match=r"axes 1 and 2 miss each other by 0\.000436 m"):
+        solve_all(robot, np.eye(4), redundancy=Redundancy.arm_angle(0.0))
+    Q = np.random.default_rng(13).uniform(robot.lower, robot.upper, (200, 7))
+    b = _check(robot, robot.fk(Q), Redundancy.joint(0, Q[:, 0]))  # axes 2, 3 meet: Pieper
+    assert _among(b, Q).all()
+    # joint 7 locked leaves a shoulder whose axes miss by the offset: no closed form
+    with pytest.raises(kinchain.InputError, match=r"reversed \(tool to base\), .* miss a common "
+                       r"point by 0\.000291 m"):  # fmt: skip
+        solve_all(robot, np.eye(4), redundancy=Redundancy.joint(6, 0.0))

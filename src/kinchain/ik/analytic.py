@@ -140,7 +140,9 @@ class IKBranches:
     target; ``count`` ``(...)``, how many reach; ``within_limits`` ``(..., B)``, which of
     them lie within the joint limits; ``geometry``, the closed form's name. At a singular
     target two branches may coincide (the elbow straight), or one stand for a family (the
-    wrist aligned: one of its angles is chosen).
+    wrist aligned: one of its angles is chosen). ``singular`` ``(...)`` bool, for a 7R arm
+    given a redundancy parameter: where the parameter does not fix the branches (see
+    :mod:`kinchain.ik.redundancy`); None otherwise.
     """
 
     q: np.ndarray
@@ -162,8 +164,10 @@ def solve_all(
     or a position ``(..., 3)`` for the chains that solve positions), as an
     :class:`IKBranches`. ``q0`` (default home) picks the turn of each revolute angle;
     ``options``: ``tol_position`` (m) and ``tol_rotation`` (rad), as for
-    ``robot.ik(target, method="analytic")``. A chain without a closed form raises
-    InputError naming the geometries that have one."""
+    ``robot.ik(target, method="analytic")``, and for a 7R arm ``redundancy``, a
+    :class:`kinchain.ik.Redundancy` (an arm angle or a locked joint, whose values broadcast
+    against the targets' batch shape). A chain without a closed form raises InputError
+    naming the geometries that have one."""
     solver = get("analytic")
     req = R.expand(request.make(robot.chain, solver, target, q0, dict(options)))
     with np.errstate(invalid="ignore"):
@@ -180,7 +184,7 @@ register(
     Solver(
         "analytic",
         "the closed form of the chain's geometry (planar 2R, 3-joint leg, spherical wrist, "
-        "6R with a spherical wrist or three parallel axes), every branch",
+        "6R with a spherical wrist or three parallel axes; 7R given a redundancy=), every branch",
         AnalyticOptions,
         solve,
     )
