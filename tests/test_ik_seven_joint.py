@@ -33,6 +33,13 @@ SRS_MDH = Robot.from_dh(
     "modified", name="srs-mdh", base=_pose([0.3, -0.2, 0.5], [0.1, 0.2, 0.3]),
     tool=_pose([0.1, 0.4, -0.2], [0.02, -0.01, 0.15]),
 )  # fmt: skip
+# the same with a 5 cm elbow offset (axes 3 and 4 miss): no arm angle, lockable joints
+ELBOW_OFFSET = Robot.from_dh(
+    [DHRow(f"j{i + 1}", "revolute", a, al, d, th, -PI, PI) for i, (a, al, d, th) in enumerate(
+        [(0, 0, 0.3, 0), (0, -D90, 0, 0.2), (0, D90, 0.45, 0), (0.05, -D90, 0, 0),
+         (0, D90, 0.35, 0), (0, -D90, 0, 0), (0, D90, 0, 0)])],
+    "modified", name="elbow-offset", tool=_pose([0.1, 0.4, -0.2], [0.02, -0.01, 0.15]),
+)  # fmt: skip
 UNLIMITED = (np.full(7, -2 * PI), np.full(7, 2 * PI))
 ARMS = {
     "minibot7r": kinchain.load("minibot7r"),
@@ -116,6 +123,36 @@ def test_locked_joint_branches_round_trip_and_hold_the_generating_configuration(
     assert np.mean(_among(b, Q)) > 0.99  # some Q are close to a singular lock
 
 
+@pytest.mark.parametrize("k", [0, 1, 2, 4, 5, 6])
+def test_locked_joints_of_an_arm_without_an_arm_angle_use_the_6r_closed_forms(k):
+    robot = ELBOW_OFFSET
+    with pytest.raises(kinchain.InputError, match="axes 3 and 4 miss each other by 0.05 m"):
+        arm_angle(robot, robot.home)
+    Q = np.random.default_rng(20 + k).uniform(robot.lower, robot.upper, (200, 7))
+    b = _check(robot, robot.fk(Q), Redundancy.joint(k, Q[:, k]))  # 1-2: one 6R per value
+    assert "6R with a spherical wrist" in b.geometry and ("from the tool" in b.geometry) == (k > 3)
+    assert (b.count >= 2).all() and np.mean(_among(b, Q)) > 0.99  # counts: the Newton test
+
+
+@pytest.mark.parametrize("k", [0, 1, 2, 4, 5, 6])
+def test_srs_locked_joints_equal_the_6r_closed_form_of_the_locked_chain(k):
+    # two implementations: the S-R-S subproblems, and the 6R left (direct or reversed)
+    from kinchain.ik.locked_joint import locked
+
+    robot = ARMS["iiwa14"]
+    Q = np.random.default_rng(30 + k).uniform(robot.lower, robot.upper, (100, 7))
+    T = robot.fk(Q)
+    b = solve_all(robot, T, redundancy=Redundancy.joint(k, Q[:, k]))
+    assert "S-R-S" in b.geometry
+    six = locked(robot.chain, k).branches(T, Q[:, k])[0]
+    assert np.array_equal(np.isfinite(six).all(-1).sum(-1), b.count)
+    d = _wrapped(b.q[:, :, None] - six[:, None]).max(axis=-1)  # (N, 8, 8)
+    best = np.min(np.where(np.isnan(d), np.inf, d), axis=-1)
+    # the same branches (1e-5 rad: near a straight elbow joints 3 and 5 are ill-conditioned)
+    assert (best[np.isfinite(b.q).all(-1)] < 1e-5).all()
+    assert np.mean(best[np.isfinite(b.q).all(-1)] < 1e-9) > 0.95
+
+
 def test_locked_joint_by_name_equals_by_index():
     robot = ARMS["iiwa14"]
     Q = np.random.default_rng(2).uniform(robot.lower, robot.upper, (20, 7))
@@ -179,10 +216,12 @@ def _clusters(q, tol=1e-5):
 @pytest.mark.parametrize(
     "name, red",
     [("iiwa14", "arm"), ("minibot7r", "arm"), ("iiwa14", 0), ("iiwa14", 2), ("iiwa14", 5),
-     ("panda", 6)],
+     ("panda", 6), ("elbow-offset", 2)],
 )  # fmt: skip
 def test_branch_counts_agree_with_a_many_start_constrained_newton_solve(name, red):
-    robot = kinchain.load(name).with_limits(*UNLIMITED)
+    robot = (ELBOW_OFFSET if name == "elbow-offset" else kinchain.load(name)).with_limits(
+        *UNLIMITED
+    )
     rng = np.random.default_rng(4)
     for _ in range(2):
         q = rng.uniform(-1.5, 1.5, 7)

@@ -144,7 +144,13 @@ def form(chain: Chain, red: Redundancy | None, req: IKRequest) -> ClosedForm:
             )
         q, bad = arm.branches(req.poses, values), arm.singular(req.poses)
         return RedundantForm(f"{srs.GEOMETRY}, at an arm angle", _given(q), True, True, bad)
-    lock = locked(chain, _index(chain, red.index))
+    k = _index(chain, red.index)
+    arm = srs.find(chain)
+    if isinstance(arm, srs.SRS) and k != 3:  # the elbow: locked() says why not
+        q, bad = srs.locked(arm, req.poses, k, values)
+        geometry = f"{srs.GEOMETRY}, joint {k + 1} ({chain.joints[k].name!r}) locked"
+        return RedundantForm(geometry, _given(q), True, True, bad)
+    lock = locked(chain, k)
     q, bad = lock.branches(req.poses, values)
     return RedundantForm(lock.geometry, _given(q), True, True, bad)
 

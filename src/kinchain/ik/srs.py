@@ -37,17 +37,22 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .. import _backend as B
 from .. import _validate as V
+from .. import transforms as tf
 from ..chain import Chain
 from ..errors import InputError, NoSphericalWristError
 from ..rotations import rotvec_from_matrix
 from . import subproblems as sp
 from .decoupled import Wrist, find_wrist, wrist_angles
 from .geometry import GEOMETRY_TOL, _axes
+from .locked_joint import reverse
 
 STRUCTURE = "axes 1-3 meet in the shoulder, 3 and 4 in the elbow, 5-7 in the wrist"
 GEOMETRY = f"7R S-R-S ({STRUCTURE})"
 EXACT_TOL = 1e-9  # a branch's FK within this x (1 m + span) and rad of the target, or NaN
+POLISH_TOL = 1e-6  # a locked-joint branch this close (same units) is polished by Newton steps
+POLISH_STEPS = 3
 AXIS_TOL = 1e-9  # |h_1 x u| below this: the wrist centre on axis 1, no reference plane
 LINE_TOL = 1e-7  # rho / (1 m + span) below this: S, E, W in line (rho rounds to ~1e-8 there)
 REACH_TOL = 1e-9  # relative: |W - S| this far out of the elbow's range is on its rim
@@ -131,35 +136,82 @@ class SRS:
         line = (rho == 0.0)[:, None, None]
         q3 = np.where(line, np.array([0.0, np.nan]), q3)
         q4 = np.where(line, sp.sp1(h[3], f, g[..., None, :])[0], q4)
-        R4 = (R12[:, :, None] @ sp.rotation(h[2], q3) @ sp.rotation(h[3], q4)) @ self.F4
+        return self._finish(poses, None, q1[:, :, None], q2[:, :, None], q3, q4)
+
+    def locked(self, poses: np.ndarray, k: int, value: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(branches (N, 8, 7), singular (N,)) of targets (N, 4, 4) with shoulder joint ``k``
+        (0, 1 or 2) held at ``value`` (N,): ``|W - S| = |(E_0 - S) + R_4 (W_0 - E_0)|``
+        (subproblem 3) gives q4 (2 ways), then ``R_1 R_2 R_3 f = W - S``, ``f = (E_0 - S) +
+        R_4 (W_0 - E_0)``, with one of R_1, R_2, R_3 known, subproblem 2 the other two (2
+        ways). Singular: joint 2 at a value that puts axes 1 and 3 in line (NaN)."""
+        h, S, N = self.h, self.S, poses.shape[0]
+        d = poses[:, :3, 3] + poses[:, :3, :3] @ self.wrist.center_ee - S
+        q4, _ = sp.sp3(h[3], self.W0 - self.E0, S - self.E0, np.linalg.norm(d, axis=-1))
+        f = (self.E0 - S) + sp.rotate(h[3], q4, self.W0 - self.E0)  # (N, 2, 3)
+        v = value[:, None]
+        lock = np.broadcast_to(v[..., None], (N, 2, 2))
+        bad = np.zeros(N, bool)
+        if k == 0:  # R_2 R_3 f = R_1^T (W - S)
+            dd = sp.rotate(h[0], -value, d)[:, None]
+            a, b, _ = sp.sp2(-h[1], h[2], np.broadcast_to(dd, f.shape), f)
+            q = (lock, a, b)
+        elif k == 1:  # R_1^T (W - S) = R(R_2 h_3, q3) R_2 f
+            k2 = sp.rotate(h[1], value, h[2])  # along h_1: joints 1 and 3 turn as one
+            bad = np.linalg.norm(sp.cross(h[0], k2), axis=-1) <= AXIS_TOL
+            k2 = np.broadcast_to(np.where(bad[:, None], h[1], k2)[:, None], f.shape)
+            a, b, _ = sp.sp2(-h[0], k2, np.broadcast_to(d[:, None], f.shape), sp.rotate(h[1], v, f))
+            q = (a, lock, b)
+        else:  # R_1 R_2 (R_3 f) = W - S
+            a, b, _ = sp.sp2(
+                -h[0], h[1], np.broadcast_to(d[:, None], f.shape), sp.rotate(h[2], v, f)
+            )
+            q = (a, b, lock)
+        q4 = np.where(bad[:, None], np.nan, q4)
+        q4 = np.broadcast_to(q4[..., None], (N, 2, 2))
+        return self._finish(poses, k, *q, q4), bad
+
+    def _finish(self, poses: np.ndarray, lock: int | None, *arm: np.ndarray) -> np.ndarray:
+        """The branches (N, 8, 7) of arm joints q1..q4 (each broadcasting to (N, 2, 2)) with
+        both wrist solutions of each, checked by :meth:`exact` (joint ``lock`` held)."""
+        h, N = self.h, poses.shape[0]
+        R = sp.rotation(h[0], arm[0]) @ sp.rotation(h[1], arm[1])
+        R4 = R @ sp.rotation(h[2], arm[2]) @ sp.rotation(h[3], arm[3]) @ self.F4
         R_rel = np.swapaxes(R4, -1, -2) @ poses[:, None, None, :3, :3]
         t = wrist_angles(self.wrist, R_rel) - self.wrist.offsets  # (N, 2, 2, 2, 3)
-        N = poses.shape[0]
         shape = (N, 2, 2, 2)
-        arm = np.stack(
-            [
-                np.broadcast_to(q1[:, :, None, None], shape),
-                np.broadcast_to(q2[:, :, None, None], shape),
-                np.broadcast_to(q3[..., None], shape),
-                np.broadcast_to(q4[..., None], shape),
-            ],
-            axis=-1,
-        )
-        q = np.concatenate([arm, _wrap(t)], axis=-1).reshape(N, 8, 7)
-        return self.exact(poses, q)
+        q = np.stack([np.broadcast_to(a[..., None], shape) for a in arm], axis=-1)
+        q = np.concatenate([q, _wrap(t)], axis=-1).reshape(N, 8, 7)
+        return self.exact(poses, q, lock)
 
-    def exact(self, poses: np.ndarray, q: np.ndarray) -> np.ndarray:
+    def exact(self, poses: np.ndarray, q: np.ndarray, lock: int | None = None) -> np.ndarray:
         """``q`` (N, B, 7) with NaN where a branch's FK misses its pose by more than
-        ``EXACT_TOL`` (x scale in m; rad)."""
+        ``EXACT_TOL`` (x scale in m; rad). With joint ``lock`` held, a branch within
+        ``POLISH_TOL`` first gets up to ``POLISH_STEPS`` damped Newton steps on the other
+        six joints, ``dq = J^T (J J^T + 1e-12 I)^-1 e`` (a root of subproblem 3 near its
+        tangency loses half its digits: the elbow near straight)."""
         N, nb, n = q.shape
         finite = np.isfinite(q).reshape(-1, n).all(axis=-1)
         flat = np.ascontiguousarray(np.where(finite[:, None], q.reshape(-1, n), 0.0))
-        T = self.chain.fk(flat).reshape(N, nb, 4, 4)
-        pe = np.linalg.norm(T[..., :3, 3] - poses[:, None, :3, 3], axis=-1) / self.scale
-        R_err = np.swapaxes(T[..., :3, :3], -1, -2) @ poses[:, None, :3, :3]
-        re = np.linalg.norm(rotvec_from_matrix(R_err), axis=-1)
-        ok = finite.reshape(N, nb) & (np.maximum(pe, re) <= EXACT_TOL)
-        return np.where(ok[..., None], q, np.nan)
+        targets = np.repeat(poses, nb, axis=0)
+        for step in range(POLISH_STEPS + 1):
+            T = self.chain.fk(flat)
+            e = np.empty((N * nb, 6))
+            e[:, :3] = targets[:, :3, 3] - T[:, :3, 3]
+            e[:, 3:] = rotvec_from_matrix(targets[:, :3, :3] @ np.swapaxes(T[:, :3, :3], -1, -2))
+            err = np.maximum(
+                np.linalg.norm(e[:, :3], axis=-1) / self.scale, np.linalg.norm(e[:, 3:], axis=-1)
+            )
+            rough = finite & (err > EXACT_TOL / 1000) & (err <= POLISH_TOL)
+            if lock is None or step == POLISH_STEPS or not rough.any():
+                break
+            J = B.jacobian(self.chain.params, np.ascontiguousarray(flat[rough]))
+            assert J is not None, "finite C-contiguous float64 joints"
+            J = np.delete(J, lock, axis=-1)  # (k, 6, 6)
+            JJ = J @ np.swapaxes(J, -1, -2) + 1e-12 * np.eye(6)
+            dq = (np.swapaxes(J, -1, -2) @ np.linalg.solve(JJ, e[rough][..., None]))[..., 0]
+            flat[rough] += np.insert(dq, lock, 0.0, axis=-1)
+        ok = finite & (err <= EXACT_TOL)
+        return np.where(ok[:, None], flat, np.nan).reshape(N, nb, n)
 
     def angle(self, q: np.ndarray) -> np.ndarray:
         """The arm angle (N,) of configurations q (N, 7); NaN where it is undefined (the
@@ -190,6 +242,26 @@ def arm_angle(robot: Any, q: ArrayLike) -> np.ndarray:
     flat = np.ascontiguousarray(Q.reshape(-1, chain.dof))
     with np.errstate(invalid="ignore"):
         return arm.angle(flat).reshape(Q.shape[:-1])
+
+
+def locked(arm: SRS, poses: np.ndarray, k: int, value: np.ndarray) -> tuple[np.ndarray, ...]:
+    """(branches (N, 8, 7), singular (N,)) of targets (N, 4, 4) with joint ``k`` (not the
+    elbow, 3) held at ``value`` (N,): :meth:`SRS.locked` for the shoulder joints, and for the
+    wrist joints the same on the arm reversed (tool to base: an S-R-S arm too), at the
+    inverse targets. Singular: joint 2 (or 6) at a value that puts axes 1 and 3 (5 and 7)
+    in line: those branches are NaN."""
+    if k > 3:
+        rev = _reversed(arm.chain)
+        q, bad = locked(rev, np.ascontiguousarray(tf.inverse(poses)), 6 - k, -value)
+        return -q[..., ::-1], bad
+    return arm.locked(poses, k, value)
+
+
+@functools.lru_cache(maxsize=64)
+def _reversed(chain: Chain) -> SRS:
+    rev = find(reverse(chain))
+    assert isinstance(rev, SRS), "an S-R-S arm reversed is one"
+    return rev
 
 
 def _wrap(t: np.ndarray) -> np.ndarray:
