@@ -288,8 +288,12 @@ def test_a_locked_value_that_makes_two_axes_coincide_is_singular():
     Q = np.random.default_rng(7).uniform(robot.lower, robot.upper, (10, 7))
     b = solve_all(robot, robot.fk(Q), redundancy=Redundancy.joint(1, 0.0))  # axes 1, 3 in line
     assert b.singular.all() and (b.count == 0).all()
+    Q[1::2, 1] = 0.4
     b = solve_all(robot, robot.fk(Q), redundancy=Redundancy.joint(1, [0.0, 0.4] * 5))
     assert np.array_equal(b.singular, [True, False] * 5)
+    assert np.isnan(b.q[::2]).all() and _among(b, Q)[1::2].all()
+    b = solve_all(robot, robot.fk(Q), redundancy=Redundancy.joint(5, 0.0))  # axes 5, 7 in line
+    assert b.singular.all() and (b.count == 0).all()
 
 
 def test_unreachable_target_has_no_branch():

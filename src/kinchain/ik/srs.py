@@ -1,4 +1,5 @@
-"""S-R-S 7R arms (minibot-7R, the KUKA iiwa): every branch for a given arm angle.
+"""S-R-S 7R arms (minibot-7R, the KUKA iiwa): every branch for a given arm angle, or with
+one joint (not the elbow) locked.
 
 An S-R-S arm (:func:`find`) has revolute joints whose axes 1, 2, 3 meet in the shoulder
 ``S``, axes 3 and 4 in the elbow ``E`` (so axis 3 is the line S-E), and axes 5, 6, 7 in the
@@ -9,23 +10,29 @@ convention). In product-of-exponentials form at q = 0 (axes ``h_i``, base frame;
 |W_0 - E_0|``, ``r = |W - S|``, ``u = (W - S) / r`` the elbow lies on the circle
 
     E = S + x u + rho (cos psi v + sin psi (u x v)),
-    x = (a^2 - b^2 + r^2) / (2 r),  rho = sqrt(a^2 - x^2),
+    x = (a^2 - b^2 + r^2) / (2 r),  rho = sqrt(a^2 - x^2).
 
 **Convention.** ``psi`` is the arm angle: the right-handed rotation of the elbow about the
 S->W line, from the reference plane that holds the S->W line and the direction ``h_1`` of
 axis 1, with ``v = (h_1 - (h_1.u) u) / |h_1 - (h_1.u) u|`` (psi = 0: the elbow on the side
 of the line that axis 1 points to; "elbow up" for an arm standing on its base). On
 minibot-7R and the iiwa this is the plane of the elbow with joint 3 at zero (Shimizu et al.,
-IEEE T-RO 24(5), 2008); it does not depend on the branch.
+IEEE T-RO 24(5), 2008; their psi is ours or ours + pi). It says where the elbow is, whatever
+the branch.
 
 Then ``R_1 R_2 (E_0 - S) = E - S`` (subproblem 2) gives q1, q2 (2 ways), ``R_3 R_4 (W_0 -
 E_0) = (R_1 R_2)^T (W - E)`` (subproblem 2) q3, q4 (2 ways), and the spherical wrist its 2
 (:func:`kinchain.ik.decoupled.wrist_angles`): 8 branches per arm angle.
 
-Singular targets (``singular``): ``rho = 0`` (S, E, W in line: the arm stretched or folded,
-the arm angle moves nothing; the elbow's branches coincide and joints 3 and 5 turn about one
-line, one split is returned) and ``u`` along ``h_1`` (the wrist centre on axis 1: the
-reference plane is undefined; the branches are NaN, lock a joint instead).
+A locked joint (:func:`locked`): a shoulder joint held, ``|W - S|`` gives q4 (subproblem 3),
+then subproblem 2 the two other shoulder joints; a wrist joint held is the same on the arm
+reversed (tool to base), an S-R-S arm too. 8 branches.
+
+Singular targets of the arm angle (``singular``): ``rho <= LINE_TOL`` x scale (S, E, W in
+line, the arm stretched or folded: the arm angle moves nothing, the elbow's two branches are
+one, and joints 3 and 5 turn about one line: q3 = 0 is returned) and ``|h_1 x u| <=
+AXIS_TOL`` (the wrist centre on axis 1: no reference plane; the branches are NaN, lock a
+joint instead).
 """
 
 from __future__ import annotations
