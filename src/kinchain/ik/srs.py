@@ -223,14 +223,11 @@ class SRS:
     def angle(self, q: np.ndarray) -> np.ndarray:
         """The arm angle (N,) of configurations q (N, 7); NaN where it is undefined (the
         wrist centre on axis 1, or S, E, W in line)."""
-        F = self.chain.frames(q)  # (N, 8, 4, 4)
-        E = F[:, 3, :3, :3] @ self.E_link + F[:, 3, :3, 3]
-        W = F[:, 7, :3, :3] @ self.wrist.center_ee + F[:, 7, :3, 3]
+        F = self.chain.frames(q)  # (N, 8, 4, 4): frame 3 carries the elbow, 7 the tool
+        e = F[:, 3, :3, :3] @ self.E_link + F[:, 3, :3, 3] - self.S
         _, u, _, rho, v, _ = self.circle(F[:, 7])
-        e = E - self.S
-        e = e - np.sum(e * u, axis=-1)[:, None] * u
+        e = e - np.sum(e * u, axis=-1)[:, None] * u  # psi = atan2(u . (v x e), v . e)
         psi = np.arctan2(np.sum(sp.cross(v, e) * u, axis=-1), np.sum(v * e, axis=-1))
-        del W
         return np.where(rho > 0.0, psi, np.nan)
 
 
