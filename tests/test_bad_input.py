@@ -427,7 +427,7 @@ def test_bad_decoupled_ik_options(label, kw, match):
 
 ANALYTIC_BAD = BAD_OPTIONS[:10] + [
     ("seed", {"seed": 1}, r"unknown IK option\(s\) \['seed'\] for method 'analytic'; its options"
-     r" are \['tol_position', 'tol_rotation', 'weights'\]"),
+     r" are \['redundancy', 'tol_position', 'tol_rotation', 'weights'\]"),
     ("restarts", {"restarts": 3}, r"unknown IK option\(s\) \['restarts'\]"),
     ("weights zero", {"weights": [0] * 6}, r"got all 0"),
 ]  # fmt: skip

@@ -339,6 +339,9 @@ def test_robot_ik_takes_the_redundancy_and_picks_the_branch_nearest_q0():
     res = robot.ik(T, Q, method="analytic", redundancy=Redundancy.arm_angle(arm_angle(robot, Q)))
     assert res.success.all() and res.solutions.shape == (100, 8, 7)
     np.testing.assert_allclose(res.q, Q, atol=1e-8)  # the generating branch is nearest q0 = Q
+    sweep = robot.ik(T[0], method="analytic", redundancy=Redundancy.arm_angle([-1.0, 0.0, 1.0]))
+    assert sweep.q.shape == (3, 7) and sweep.solutions.shape == (3, 8, 7)
+    assert np.allclose(robot.fk(sweep.q[sweep.success]), T[0], atol=1e-10)
 
 
 def test_panda_has_no_arm_angle_but_a_closed_form_with_joint_7_locked():
