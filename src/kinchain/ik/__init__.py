@@ -2,9 +2,9 @@
 
 Closed forms of the lecture and the report: :func:`planar_2r`, :func:`quadruped_leg`,
 :func:`spherical_wrist_zyz`; every branch of a chain's closed form found by geometry:
-:func:`solve_all` (a 7R arm's given a :class:`Redundancy`: an arm angle
-(:func:`arm_angle`) or a locked joint). :meth:`kinchain.Robot.ik` reaches every registered method by
-name (:func:`methods` lists them); it returns an :class:`IKResult`.
+:func:`solve_all` (a 7R arm's, given a :class:`Redundancy`: its arm angle, see
+:func:`arm_angle`, or a locked joint). :meth:`kinchain.Robot.ik` reaches every registered
+method by name (:func:`methods` lists them); it returns an :class:`IKResult`.
 """
 
 from __future__ import annotations

@@ -184,7 +184,7 @@ register(
     Solver(
         "analytic",
         "the closed form of the chain's geometry (planar 2R, 3-joint leg, spherical wrist, "
-        "6R with a spherical wrist or three parallel axes; 7R given a redundancy=), every branch",
+        "6R with a spherical wrist or three parallel axes, 7R given redundancy=), every branch",
         AnalyticOptions,
         solve,
     )

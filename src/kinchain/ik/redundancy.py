@@ -6,8 +6,9 @@ self-motion). Fixing the parameter leaves finitely many branches, in closed form
 - ``Redundancy.arm_angle(psi)``: S-R-S arms (minibot-7R, the iiwa): the elbow's angle about
   the shoulder-wrist line (:mod:`.srs`, which states the convention): 8 branches;
 - ``Redundancy.joint(k, value)``: joint ``k`` (0-based, as in ``q[..., k]``, or its name)
-  held at ``value``: the closed form of the 6R arm left (:mod:`.locked_joint`): 8 branches
-  where it has one (any 7R whose locked 6R has one, panda with joint 7 locked included).
+  held at ``value``: 8 branches; on an S-R-S arm by its own subproblems (:func:`.srs.locked`,
+  any joint but the elbow), on any other 7R by the closed form of the 6R arm left
+  (:mod:`.locked_joint`; the Panda's joints 6 and 7, say).
 
 Values broadcast against the targets' batch shape: one pose and ``psi`` of shape ``(S,)``
 is a sweep of the self-motion in one call, with results of batch shape ``(S,)``.
