@@ -44,8 +44,8 @@ def main() -> None:
     print(f"  q's arm angle {float(arm_angle(iiwa, q)):.3f} rad, branch {b}")
     margin = np.min(np.minimum(loop - iiwa.lower, iiwa.upper - loop), axis=-1)
     best = int(np.argmax(np.where(inside, margin, -np.inf)))
-    print(f"  within the limits for {inside.mean():.0%} of the arm angles; farthest from them "
-          f"at psi = {psi[best]:.3f} rad ({np.rad2deg(margin[best]):.1f} deg to the nearest)")  # fmt: skip
+    print(f"  within the limits for {inside.mean():.0%} of the arm angles;")
+    print(f"  farthest from them at psi = {psi[best]:.3f} rad ({np.rad2deg(margin[best]):.1f} deg)")
 
     # ---- picture: the arm at four arm angles, the elbow's circle, the joints along the loop
     fig = Figure(figsize=(15, 6.5), layout="constrained")
