@@ -443,3 +443,33 @@ def test_the_urdf_with_its_offsets_is_not_srs_but_a_locked_joint_solves_it():
     with pytest.raises(kinchain.InputError, match=r"reversed \(tool to base\), .* miss a common "
                        r"point by 0\.000291 m"):  # fmt: skip
         solve_all(robot, np.eye(4), redundancy=Redundancy.joint(6, 0.0))
+
+
+def test_locked_joint_branches_equal_ik_geos_on_the_6r_left():
+    """IK-Geo's Rust solver (ik-geo), on the iiwa's 6R arm left with joint 1 locked, finds the
+    same branches as kinchain's S-R-S subproblems."""
+    pytest.importorskip("ik_geo")
+    import importlib.util
+    import sys
+    from pathlib import Path
+
+    bench = Path(__file__).parents[1] / "benchmarks"
+    sys.path.insert(0, str(bench))
+    try:
+        spec = importlib.util.spec_from_file_location("seven_joint_ik", bench / "seven_joint_ik.py")
+        mod = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(mod)
+    finally:
+        sys.path.remove(str(bench))
+    robot = ARMS["iiwa14"]
+    six, target = mod.locked_6r(robot)
+    geo, R0 = mod.ik_geo_robot(six)
+    Q = np.random.default_rng(14).uniform(robot.lower, robot.upper, (50, 7))
+    T = robot.fk(Q)
+    b = solve_all(robot, T, redundancy=Redundancy.joint(0, Q[:, 0]))
+    for k in range(50):
+        theirs = mod.ik_geo_all(geo, R0, target(T[k], Q[k, 0]))
+        ours = b.q[k][np.isfinite(b.q[k]).all(axis=-1)]
+        assert len(theirs) == b.count[k]
+        for q in theirs:
+            assert _wrapped(ours - np.r_[Q[k, 0], q]).max(axis=-1).min() < 1e-8
