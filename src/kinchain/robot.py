@@ -277,8 +277,9 @@ class Robot:
           ``restarts`` is given;
         - ``"decoupled"``: report IV-A (wrist center, then the spherical wrist in closed form);
         - ``"analytic"``: the closed form of the chain's geometry (a planar 2R arm, a 3-joint
-          leg, a spherical wrist, a 6R arm with a spherical wrist or three parallel axes),
-          every branch in ``.solutions`` (all of them: ``kinchain.ik.solve_all``).
+          leg, a spherical wrist, a 6R arm with a spherical wrist or three parallel axes; a
+          7R arm given ``redundancy=kinchain.ik.Redundancy.arm_angle(psi)`` or ``.joint(k,
+          value)``), every branch in ``.solutions`` (all of them: ``kinchain.ik.solve_all``).
 
         Options (each method takes its own; an unknown one is an error naming those it
         takes): ``tol_position`` (1e-6 m), ``tol_rotation`` (1e-6 rad, full angle),
