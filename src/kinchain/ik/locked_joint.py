@@ -10,7 +10,9 @@ wrist joint, is a Pieper arm seen from its tool), and ``v`` is put back in place
 For the first and the last joint the 6R chain does not depend on ``v``: ``L(v)`` moves to
 the target (``A^-1`` of the base side, or ``B^-1`` of the tool side), so the whole batch is
 one call of one closed form. For a middle joint the constants of the 6R depend on ``v``;
-its targets are solved in groups of equal ``v``, one 6R chain (cached) per distinct value.
+its targets are solved in groups of equal ``v``: one 6R chain, built and detected, per
+distinct value (an S-R-S arm does not come here: :func:`kinchain.ik.srs.locked` solves its
+locked joints vectorized).
 """
 
 from __future__ import annotations
