@@ -40,6 +40,13 @@ ELBOW_OFFSET = Robot.from_dh(
          (0, D90, 0.35, 0), (0, -D90, 0, 0), (0, D90, 0, 0)])],
     "modified", name="elbow-offset", tool=_pose([0.1, 0.4, -0.2], [0.02, -0.01, 0.15]),
 )  # fmt: skip
+# S-R-S with a 4 cm forearm offset (axis 5 misses the elbow): reversed, it is not S-R-S
+FOREARM_OFFSET = Robot.from_dh(
+    [DHRow(f"j{i + 1}", "revolute", a, al, d, th, -PI, PI) for i, (a, al, d, th) in enumerate(
+        [(0, 0, 0.3, 0), (0, -D90, 0, 0.2), (0, D90, 0.45, 0), (0, -D90, 0, 0),
+         (0.04, D90, 0.35, 0), (0, -D90, 0, 0), (0, D90, 0, 0)])],
+    "modified", name="forearm-offset", tool=_pose([0.1, 0.4, -0.2], [0.02, -0.01, 0.15]),
+)  # fmt: skip
 UNLIMITED = (np.full(7, -2 * PI), np.full(7, 2 * PI))
 ARMS = {
     "minibot7r": kinchain.load("minibot7r"),
@@ -151,6 +158,17 @@ def test_srs_locked_joints_equal_the_6r_closed_form_of_the_locked_chain(k):
     # the same branches (1e-5 rad: near a straight elbow joints 3 and 5 are ill-conditioned)
     assert (best[np.isfinite(b.q).all(-1)] < 1e-5).all()
     assert np.mean(best[np.isfinite(b.q).all(-1)] < 1e-9) > 0.95
+
+
+def test_an_srs_arm_with_a_forearm_offset_has_an_arm_angle_and_locks_its_wrist_as_a_6r():
+    robot = FOREARM_OFFSET
+    Q = np.random.default_rng(40).uniform(robot.lower, robot.upper, (200, 7))
+    T = robot.fk(Q)
+    b = _check(robot, T, Redundancy.arm_angle(arm_angle(robot, Q)))
+    assert "S-R-S" in b.geometry and (b.count == 8).all() and _among(b, Q).all()
+    for k in (1, 6):  # a shoulder joint: the S-R-S subproblems; a wrist joint: the 6R left
+        b = _check(robot, T, Redundancy.joint(k, Q[:, k]))
+        assert ("S-R-S" in b.geometry) == (k < 3) and np.mean(_among(b, Q)) > 0.99
 
 
 def test_locked_joint_by_name_equals_by_index():

@@ -147,7 +147,9 @@ def form(chain: Chain, red: Redundancy | None, req: IKRequest) -> ClosedForm:
         return RedundantForm(f"{srs.GEOMETRY}, at an arm angle", _given(q), True, True, bad)
     k = _index(chain, red.index)
     arm = srs.find(chain)
-    if isinstance(arm, srs.SRS) and k != 3:  # the elbow: locked() says why not
+    # S-R-S subproblems: a shoulder joint, or a wrist joint if the arm reversed is S-R-S too
+    # (the elbow: locked() says why not)
+    if isinstance(arm, srs.SRS) and (k < 3 or (k > 3 and srs.reversed_arm(chain) is not None)):
         q, bad = srs.locked(arm, req.poses, k, values)
         geometry = f"{srs.GEOMETRY}, joint {k + 1} ({chain.joints[k].name!r}) locked"
         return RedundantForm(geometry, _given(q), True, True, bad)

@@ -255,17 +255,19 @@ def locked(arm: SRS, poses: np.ndarray, k: int, value: np.ndarray) -> tuple[np.n
     inverse targets. Singular: joint 2 (or 6) at a value that puts axes 1 and 3 (5 and 7)
     in line: those branches are NaN."""
     if k > 3:
-        rev = _reversed(arm.chain)
+        rev = reversed_arm(arm.chain)
+        assert rev is not None, "the caller checks that the arm reversed is S-R-S"
         q, bad = locked(rev, np.ascontiguousarray(tf.inverse(poses)), 6 - k, -value)
         return -q[..., ::-1], bad
     return arm.locked(poses, k, value)
 
 
 @functools.lru_cache(maxsize=64)
-def _reversed(chain: Chain) -> SRS:
+def reversed_arm(chain: Chain) -> SRS | None:
+    """The S-R-S geometry of the chain reversed (tool to base), if it has one: when axis 5
+    also passes through the elbow (minibot-7R, the iiwa); None otherwise."""
     rev = find(reverse(chain))
-    assert isinstance(rev, SRS), "an S-R-S arm reversed is one"
-    return rev
+    return rev if isinstance(rev, SRS) else None
 
 
 def _wrap(t: np.ndarray) -> np.ndarray:
