@@ -144,7 +144,9 @@ def form(chain: Chain, red: Redundancy | None, req: IKRequest) -> ClosedForm:
                 f"{arm}. Lock a joint instead: kinchain.ik.Redundancy.joint(k, value)"
             )
         q, bad = arm.branches(req.poses, values), arm.singular(req.poses)
-        return RedundantForm(f"{srs.GEOMETRY}, at an arm angle", _given(q), True, True, bad)
+        return RedundantForm(
+            f"{srs.GEOMETRY}, at an arm angle", _given(q), poses=True, singular=bad
+        )
     k = _index(chain, red.index)
     arm = srs.find(chain)
     # S-R-S subproblems: a shoulder joint, or a wrist joint if the arm reversed is S-R-S too
@@ -152,10 +154,10 @@ def form(chain: Chain, red: Redundancy | None, req: IKRequest) -> ClosedForm:
     if isinstance(arm, srs.SRS) and (k < 3 or (k > 3 and srs.reversed_arm(chain) is not None)):
         q, bad = srs.locked(arm, req.poses, k, values)
         geometry = f"{srs.GEOMETRY}, joint {k + 1} ({chain.joints[k].name!r}) locked"
-        return RedundantForm(geometry, _given(q), True, True, bad)
+        return RedundantForm(geometry, _given(q), poses=True, singular=bad)
     lock = locked(chain, k)
     q, bad = lock.branches(req.poses, values)
-    return RedundantForm(lock.geometry, _given(q), True, True, bad)
+    return RedundantForm(lock.geometry, _given(q), poses=True, singular=bad)
 
 
 def _given(q: np.ndarray) -> Callable[[np.ndarray], np.ndarray]:
