@@ -18,8 +18,9 @@ from .. import _backend as B
 from ..chain import Chain
 from ..errors import InputError
 from . import options as O
+from . import redundancy as R
 from . import request
-from .geometry import ClosedForm, closed_form
+from .geometry import ClosedForm
 from .numeric import kernel_bounds
 from .registry import Solver, get, register
 from .request import IKRequest
@@ -29,12 +30,15 @@ from .result import IKResult, make_result
 @dataclasses.dataclass(frozen=True)
 class AnalyticOptions(O.Tolerances):
     method = "analytic"
+    redundancy: R.Redundancy | None = O.option(
+        None, R.check, "a 7R arm's arm angle or locked joint (kinchain.ik.Redundancy)"
+    )
 
 
 def solve(chain: Chain, req: IKRequest) -> IKResult:
     """Every branch of the chain's closed form; the in-limit one nearest q0 that reaches."""
     with np.errstate(invalid="ignore"):  # NaN marks the branches out of reach
-        return _solve(chain, req)
+        return _solve(chain, R.expand(req))
 
 
 def checked(chain: Chain, req: IKRequest) -> tuple[ClosedForm, tuple[np.ndarray, ...]]:
@@ -44,7 +48,7 @@ def checked(chain: Chain, req: IKRequest) -> tuple[ClosedForm, tuple[np.ndarray,
     position and rotation errors of q (N,))); see ``src/kinchain/_c/branches.c``."""
     o = req.options
     assert isinstance(o, AnalyticOptions)
-    form = closed_form(chain)
+    form = R.form(chain, o.redundancy, req)
     if form.poses and req.position_only:
         raise InputError(
             f"method 'analytic' on robot {chain.name!r} ({form.geometry}) needs full poses "
@@ -72,13 +76,16 @@ class IKBranches:
     target; ``count`` ``(...)``, how many reach; ``within_limits`` ``(..., B)``, which of
     them lie within the joint limits; ``geometry``, the closed form's name. At a singular
     target two branches may coincide (the elbow straight), or one stand for a family (the
-    wrist aligned: one of its angles is chosen).
+    wrist aligned: one of its angles is chosen). ``singular`` ``(...)`` bool, for a 7R arm
+    given a redundancy parameter: where the parameter does not fix the branches (see
+    :mod:`kinchain.ik.redundancy`); None otherwise.
     """
 
     q: np.ndarray
     count: np.ndarray
     within_limits: np.ndarray
     geometry: str
+    singular: np.ndarray | None = None
 
 
 class _HasChain(Protocol):  # a kinchain.Robot (the ik package never imports robot.py)
@@ -93,10 +100,12 @@ def solve_all(
     or a position ``(..., 3)`` for the chains that solve positions), as an
     :class:`IKBranches`. ``q0`` (default home) picks the turn of each revolute angle;
     ``options``: ``tol_position`` (m) and ``tol_rotation`` (rad), as for
-    ``robot.ik(target, method="analytic")``. A chain without a closed form raises
-    InputError naming the geometries that have one."""
+    ``robot.ik(target, method="analytic")``, and for a 7R arm ``redundancy``, a
+    :class:`kinchain.ik.Redundancy` (an arm angle or a locked joint, whose values broadcast
+    against the targets' batch shape). A chain without a closed form raises InputError
+    naming the geometries that have one."""
     solver = get("analytic")
-    req = request.make(robot.chain, solver, target, q0, dict(options))
+    req = R.expand(request.make(robot.chain, solver, target, q0, dict(options)))
     with np.errstate(invalid="ignore"):
         form, (sols, hits, inside, *_) = checked(robot.chain, req)
     q = np.where(hits[..., None], sols, np.nan)
@@ -104,15 +113,15 @@ def solve_all(
     q.setflags(write=False)
     count = hits.sum(axis=-1).reshape(req.batch)
     within = (inside & hits).reshape(shape[:-1])
-    return IKBranches(q.reshape(shape), count, within, form.geometry)
+    return IKBranches(q.reshape(shape), count, within, form.geometry, R.singular(form, req.batch))
 
 
 register(
     Solver(
         "analytic",
         "the closed form of the chain's geometry (planar 2R, 3-joint leg, spherical wrist, "
-        "6R with a spherical wrist or three parallel axes), every branch; any other 6R arm "
-        "by a many-start search",
+        "6R with a spherical wrist or three parallel axes, 7R given redundancy=), every branch; "
+        "any other 6R arm by a many-start search",
         AnalyticOptions,
         solve,
     )

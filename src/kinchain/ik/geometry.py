@@ -102,14 +102,15 @@ def _planar(M: np.ndarray, e: np.ndarray, offsets: tuple[float, float], scale: f
 class ClosedForm:
     """A chain's closed form: its geometry's name and ``branches(poses (N, 4, 4)) -> (N, B,
     dof)``; ``positions`` says whether it solves positions (else rotations), ``poses``
-    whether it needs full poses (positions and rotations, a 6R arm), ``search`` whether the
-    branches come from the numerical search of a general 6R (:mod:`.search`) instead."""
+    whether it needs full poses (positions and rotations, a 6R arm); ``search``, where the
+    branches come from the numerical search of a general 6R (:mod:`.search`) instead, why
+    the arm has no closed form ("" for a closed form)."""
 
     geometry: str
     branches: Callable[[np.ndarray], np.ndarray]
     positions: bool = True
     poses: bool = False
-    search: bool = False
+    search: str = ""
 
 
 def _axes(chain: Chain) -> tuple[np.ndarray, np.ndarray]:
@@ -150,7 +151,7 @@ def closed_form(chain: Chain) -> ClosedForm:
         if isinstance(found, str) and kinds == "RRRRRR":
             return ClosedForm(
                 f"{search.GEOMETRY} ({found})", functools.partial(search.branches, chain),
-                poses=True, search=True,
+                poses=True, search=found,
             )  # fmt: skip
         if isinstance(found, str):
             raise _none(chain, found)
