@@ -22,6 +22,20 @@ Contract (sources in ``src/kinchain/_c``, arguments positional):
 - ``planar_2r(x (N,), y (N,), l1, l2)``, ``quadruped_leg(p (N, 3), l1, l2, l3, hip)`` ->
   (branches ``(N, 2, dof)``, reachable ``(N,)`` bool), NaN where out of reach;
   ``euler_zyz(R (N, 3, 3))`` -> ``(N, 2, 3)``.
+- ``leg_branches(leg (LEG_NC,), p (N, 3))`` -> ``(N, 4, 3)``: the 4 branches of a 3-joint
+  leg (``leg``: :func:`kinchain.ik.geometry.pack_leg`) for foot targets ``p`` in the base
+  frame, NaN out of reach; ``CLOSED_FORM_SLACK``: the relative slack on the boundaries.
+- ``tparams``: a tree packed by :func:`kinchain.tree.pack`, ``[K, dof, then per tip: n,
+  its n columns of q, its chain's params]`` (at most ``TREE_MAX_TIPS`` tips).
+  ``tree_fk(tparams, q[, out])`` -> ``(..., K, 4, 4)``, as ``fk`` (``None`` for joint values
+  it does not take, at most ``MAX_JOINT_DIMS - 1`` dimensions).
+- ``tree_legs(tparams, legs (K, LEG_NC), targets (N, K, 3), q0 (N or 1, dof), lower (dof,),
+  upper (dof,), tol, ulps)`` -> ``(q (N, dof), branches (N, K, 4, 3), status (N, K) int64,
+  position error (N, K))``: every tip a 3-joint leg, finite targets in the base frame and
+  finite starts; per leg the solve of ``method="analytic"`` (branches fitted into the limits
+  nearest q0, ``ulps`` the limit slack, reaching within ``tol`` m by the chain's FK, the
+  in-limit one nearest q0 chosen, else the start clamped; status ``IK_CONVERGED``,
+  ``IK_AT_LIMIT`` or ``IK_UNREACHABLE``).
 - ``ik_solve(params, box (4, n), reach (5,), targets (N, 4, 4), weights (N, 6), q0s (N, n),
   opts (IK_N_OPTS,), posture (n,), seed, first, last, deadline, cancel (1,) int64)`` ->
   ``(q (N, n), status (N,) int64, iterations (N,) int64, position error (N,), rotation error
@@ -53,6 +67,12 @@ rotation_defects = _C.rotation_defects
 planar_2r = _C.planar_2r
 quadruped_leg = _C.quadruped_leg
 euler_zyz = _C.euler_zyz
+leg_branches = _C.leg_branches
+LEG_NC: int = _C.LEG_NC
+CLOSED_FORM_SLACK: float = _C.CLOSED_FORM_SLACK
+tree_fk = _C.tree_fk
+tree_legs = _C.tree_legs
+TREE_MAX_TIPS: int = _C.TREE_MAX_TIPS
 ik_solve = _C.ik_solve
 ik_targets = _C.ik_targets
 threads = _C.threads

@@ -28,6 +28,23 @@ def quadruped_leg(
     p: np.ndarray, l1: float, l2: float, l3: float, hip: float, /
 ) -> tuple[np.ndarray, np.ndarray]: ...
 def euler_zyz(R: np.ndarray, /) -> np.ndarray: ...
+def leg_branches(leg: np.ndarray, p: np.ndarray, /) -> np.ndarray: ...
+def tree_fk(tparams: np.ndarray, q: object, out: np.ndarray = ..., /) -> np.ndarray | None: ...
+def tree_legs(
+    tparams: np.ndarray,
+    legs: np.ndarray,
+    targets: np.ndarray,
+    q0: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    tol: float,
+    ulps: float,
+    /,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]: ...
+
+LEG_NC: int
+CLOSED_FORM_SLACK: float
+TREE_MAX_TIPS: int
 def ik_solve(
     params: np.ndarray,
     box: np.ndarray,

@@ -214,8 +214,10 @@ typedef struct {
     double point[3];
 } JacOptions;
 
-/* End-effector pose: the fast section, one product per joint. */
-INLINE int fk_lanes(const Chain *ch, const double *q, double *out, int W)
+/* End-effector pose: the fast section, one product per joint; lane b's 4x4 at out + b *
+ * stride. */
+INLINE int fk_lanes_strided(const Chain *ch, const double *q, double *out, ptrdiff_t stride,
+                            int W)
 {
     double T[12][LANES];
     const double *M = FAST(ch);
@@ -224,8 +226,13 @@ INLINE int fk_lanes(const Chain *ch, const double *q, double *out, int W)
         if (lanes_joint(T, ch, i, q, ch->n, W)) return -1;
         lanes_mul(T, M + 12 * (i + 1), W);
     }
-    lanes_store(out, 16, T, W);
+    lanes_store(out, stride, T, W);
     return 0;
+}
+
+INLINE int fk_lanes(const Chain *ch, const double *q, double *out, int W)
+{
+    return fk_lanes_strided(ch, q, out, 16, W);
 }
 
 /* Frames 0..n: base, then pre_i @ J_i @ post_i per joint. */

@@ -7,11 +7,9 @@
  * its cosine, clamped to [-1, 1] within the slack. */
 #include "kinchain.h"
 
-#define SLACK 1e-12      /* relative slack on the workspace boundary (rounding of the inputs) */
-#define SINGULAR 1e-13   /* |sin theta| below which ZYZ Euler angles are singular */
+#include "closed_form.h"
 
-/* numpy's maximum(x, 0): NaN stays NaN */
-static inline double nonnegative(double x) { return x < 0.0 ? 0.0 : x; }
+#define SINGULAR 1e-13   /* |sin theta| below which ZYZ Euler angles are singular */
 
 /* The numbers args[0..n-1] into out; 0, or -1 with the error of the first that is none. */
 static int doubles(PyObject *const *args, int n, double *out)
@@ -34,51 +32,6 @@ static int new_branches(npy_intp N, int dof, PyObject **sols, PyObject **ok)
     Py_XDECREF(*ok);
     return -1;
 }
-
-/* W targets of planar_2r into out (W, 2, 2) and reach (W,).
- *
- * With r = |(x, y)|, A = (l1 + l2)^2 - r^2 = (l1 + l2 - r)(l1 + l2 + r) and
- * B = r^2 - (l1 - l2)^2 = (r - |l1 - l2|)(r + |l1 - l2|), both factored so that neither
- * cancels, and A + B = 4 l1 l2: cos theta2 = (B - A) / (4 l1 l2), sin theta2 = sqrt(AB) /
- * (2 l1 l2), so theta2 = 2 atan2(sqrt A, sqrt B) and, scaling both arguments by 4 l1 l2,
- * theta1 = atan2(y, x) - atan2(+-2 l2 sqrt(AB), (l1 + l2) B + (l1 - l2) A). The law of
- * cosines' acos loses half the digits where it is flat, near the folded (B = 0) and
- * stretched (A = 0) arm; these do not. */
-INLINE void planar_lanes(const double *restrict x, const double *restrict y, double l1,
-                         double l2, int W, double *restrict out, npy_bool *restrict reach)
-{
-    double t2[LANES], t1[2][LANES], ok[LANES];
-    const double sum = l1 + l2, gap = fabs(l1 - l2), slack = SLACK * 2 * l1 * l2;
-    for (int b = 0; b < W; b++) {
-        const double r = sqrt(x[b] * x[b] + y[b] * y[b]);
-        const double A0 = (sum - r) * (sum + r), B0 = (r - gap) * (r + gap);
-        ok[b] = A0 >= -slack && B0 >= -slack ? 1.0 : 0.0; /* |cos theta2| <= 1 + SLACK */
-        const double A = ok[b] != 0.0 ? nonnegative(A0) : NAN, B = nonnegative(B0);
-        const double sA = sqrt(A), sB = sqrt(B);
-        t2[b] = 2.0 * poly_atan2(sA, sB);
-        const double base = poly_atan2(y[b], x[b]), across = sum * B + (l1 - l2) * A;
-        t1[0][b] = wrap_angle(base - poly_atan2(2.0 * l2 * (sA * sB), across));
-        t1[1][b] = wrap_angle(base - poly_atan2(-(2.0 * l2 * (sA * sB)), across));
-    }
-    for (int b = 0; b < W; b++) {
-        reach[b] = ok[b] != 0.0;
-        out[4 * b] = t1[0][b];
-        out[4 * b + 1] = t2[b];
-        out[4 * b + 2] = t1[1][b];
-        out[4 * b + 3] = -t2[b];
-    }
-}
-
-/* Full groups of LANES with a literal width (so that they vectorise), then the rest. */
-#define BY_LANES(N, CALL)                                                                    \
-    for (npy_intp k = 0; k < (N); k += LANES) {                                              \
-        const int W = (N) - k >= LANES ? LANES : (int)((N) - k);                             \
-        if (W == LANES) {                                                                    \
-            CALL(LANES);                                                                     \
-        } else {                                                                             \
-            CALL(W);                                                                         \
-        }                                                                                    \
-    }
 
 CLONES static void planar_all(const double *x, const double *y, double l1, double l2,
                               npy_intp N, double *out, npy_bool *reach)

@@ -36,10 +36,9 @@
 
 #include "parallel.h"
 
-/* Exported to Python as module constants (ik_constants below): never mirrored by hand. */
+/* Exported to Python as module constants (ik_constants below), with the Status codes of
+ * kinchain.h: never mirrored by hand. */
 enum Method { DLS, PINV, TRANSPOSE, N_METHODS };
-enum Status { CONVERGED, BUDGET, STALLED, AT_LIMIT, UNREACHABLE, TIMEOUT, NOT_ATTEMPTED,
-              NO_PROGRESS, N_STATUS };
 #define N_OPTS 8
 #define MAX_BUDGET 1e9 /* iterations per attempt and attempts per target */
 

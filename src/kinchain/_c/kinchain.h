@@ -13,6 +13,10 @@
 
 #include "chain.h"
 
+/* Why an IK solve stopped (ik.c, leg.c); exported to Python by ik.c's ik_constants. */
+enum Status { CONVERGED, BUDGET, STALLED, AT_LIMIT, UNREACHABLE, TIMEOUT, NOT_ATTEMPTED,
+              NO_PROGRESS, N_STATUS };
+
 /* Joint values q (..., n) have at most this many dimensions: the outputs add up to two,
  * frames (..., n + 1, 4, 4), and numpy arrays have at most NPY_MAXDIMS. */
 #define MAX_JOINT_DIMS (NPY_MAXDIMS - 2)
@@ -40,6 +44,17 @@ const double *f64_array(PyObject *obj, const char *what, int ndim, const npy_int
 /* params: C-contiguous float64 (24 + 38 n,). Sets ch; 0, or -1 with a Python error. */
 int parse_params(PyObject *obj, Chain *ch);
 
+/* A tree's chains, from its packed vector `tparams` (kinchain.tree.pack):
+ *   [K, dof, then per tip k: n_k, its n_k columns of q, its chain's params (24 + 38 n_k)]
+ * Tip k's joint i is q[cols[k][i]]. parse_tree sets t: 0, or -1 with a Python error. */
+#define TREE_MAX_TIPS 256
+typedef struct {
+    int tips, dof, widest; /* widest: the largest n_k */
+    Chain chain[TREE_MAX_TIPS];
+    const double *cols[TREE_MAX_TIPS];
+} TreeModel;
+int parse_tree(PyObject *obj, TreeModel *t);
+
 /* kinematics.c */
 PyObject *py_fk(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
 PyObject *py_frames(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
@@ -53,6 +68,14 @@ PyObject *py_set_threads(PyObject *self, PyObject *arg);
 PyObject *py_planar_2r(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
 PyObject *py_quadruped_leg(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
 PyObject *py_euler_zyz(PyObject *self, PyObject *arg);
+
+/* tree.c */
+PyObject *py_tree_fk(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
+
+/* leg.c */
+PyObject *py_leg_branches(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
+PyObject *py_tree_legs(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
+int leg_constants(PyObject *m);
 
 /* ik.c */
 PyObject *py_ik_solve(PyObject *self, PyObject *const *args, Py_ssize_t nargs);

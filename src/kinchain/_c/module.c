@@ -54,6 +54,14 @@ static PyMethodDef methods[] = {
      "planar_2r(x (N,), y (N,), l1, l2) -> (both branches (N, 2, 2), reachable (N,))"},
     {"quadruped_leg", (PyCFunction)(void (*)(void))py_quadruped_leg, METH_FASTCALL,
      "quadruped_leg(p (N, 3), l1, l2, l3, hip) -> (both branches (N, 2, 3), reachable (N,))"},
+    {"leg_branches", (PyCFunction)(void (*)(void))py_leg_branches, METH_FASTCALL,
+     "leg_branches(leg (LEG_NC,), p (N, 3)) -> the 4 branches (N, 4, 3) of a 3-joint leg"},
+    {"tree_fk", (PyCFunction)(void (*)(void))py_tree_fk, METH_FASTCALL,
+     "tree_fk(tparams, q (..., dof)[, out]) -> (..., K, 4, 4) (into out if given), or None "
+     "unless q is finite C-contiguous float64"},
+    {"tree_legs", (PyCFunction)(void (*)(void))py_tree_legs, METH_FASTCALL,
+     "tree_legs(tparams, legs, targets, q0, lower, upper, tol, ulps) -> (q, branches, status, "
+     "position_error); see leg.c"},
     {"euler_zyz", py_euler_zyz, METH_O, "euler_zyz(R (N, 3, 3)) -> both solutions (N, 2, 3)"},
     {"ik_solve", (PyCFunction)(void (*)(void))py_ik_solve, METH_FASTCALL,
      "ik_solve(params, box, reach, targets, weights, q0s, opts, posture, seed, first, last, "
@@ -78,7 +86,8 @@ PyMODINIT_FUNC PyInit__ckernels(void)
     PyObject *m = PyModule_Create(&module);
     if (!m) return NULL;
     if (PyModule_AddIntConstant(m, "LANES", LANES) || PyModule_AddIntConstant(m, "NJ", NJ) ||
-        PyModule_AddIntConstant(m, "MAX_JOINT_DIMS", MAX_JOINT_DIMS) || ik_constants(m)) {
+        PyModule_AddIntConstant(m, "MAX_JOINT_DIMS", MAX_JOINT_DIMS) || ik_constants(m) ||
+        leg_constants(m)) {
         Py_DECREF(m);
         return NULL;
     }

@@ -91,12 +91,14 @@ def _planar(M: np.ndarray, e: np.ndarray, offsets: tuple[float, float], scale: f
 class ClosedForm:
     """A chain's closed form: its geometry's name and ``branches(poses (N, 4, 4)) -> (N, B,
     dof)``; ``positions`` says whether it solves positions (else rotations), ``poses``
-    whether it needs full poses (positions and rotations, a 6R arm)."""
+    whether it needs full poses (positions and rotations, a 6R arm); ``leg``, for a 3-joint
+    leg, its constants as :func:`pack_leg` packs them."""
 
     geometry: str
     branches: Callable[[np.ndarray], np.ndarray]
     positions: bool = True
     poses: bool = False
+    leg: np.ndarray | None = None  # a 3-joint leg's constants, packed for the C kernels
 
 
 def _axes(chain: Chain) -> tuple[np.ndarray, np.ndarray]:
@@ -146,10 +148,8 @@ def closed_form(chain: Chain) -> ClosedForm:
         pair = _planar(J[0].post @ J[1].pre, ee, (J[0].offset, J[1].offset), scale)
         return ClosedForm(GEOMETRIES[0], functools.partial(_planar_branches, F1inv, pair))
     if _parallel(dirs[1], dirs[2]) and not _parallel(dirs[0], dirs[1]):
-        M1 = J[0].post @ J[1].pre
-        pair = _planar(J[1].post @ J[2].pre, ee, (J[1].offset, J[2].offset), scale)
-        leg = functools.partial(_leg_branches, F1inv, M1, J[0].offset, pair)
-        return ClosedForm(GEOMETRIES[1], leg)
+        packed = pack_leg(*leg_parts(chain))
+        return ClosedForm(GEOMETRIES[1], functools.partial(_leg_kernel, packed), leg=packed)
     try:
         wrist = find_wrist(chain, GEOMETRY_TOL)
     except NoSphericalWristError as exc:
@@ -174,10 +174,54 @@ def _planar_branches(F1inv: np.ndarray, pair: Planar, poses: np.ndarray) -> np.n
     return pair.solve(_in_frame(F1inv, poses[:, :3, 3]))
 
 
-def _leg_branches(
+def leg_parts(chain: Chain) -> tuple[np.ndarray, np.ndarray, float, Planar]:
+    """The constants of a 3-joint leg (a chain :func:`closed_form` found to be one): ``F1^-1``
+    (base -> joint 1 before its rotation), ``M1`` (joint 1 after its rotation -> joint 2
+    before its rotation), joint 1's offset and the planar pair of joints 2, 3."""
+    J = chain.joints
+    ee = (J[-1].post @ chain.tool)[:3, 3]
+    scale = 1.0 + chain.link_length()
+    pair = _planar(J[1].post @ J[2].pre, ee, (J[1].offset, J[2].offset), scale)
+    F1inv = np.linalg.inv(chain.base @ J[0].pre)
+    return F1inv, J[0].post @ J[1].pre, J[0].offset, pair
+
+
+def pack_leg(F1inv: np.ndarray, M1: np.ndarray, offset1: float, pair: Planar) -> np.ndarray:
+    """A 3-joint leg's constants (``LEG_NC``, read-only), in the layout of ``_c/leg.c``:
+    ``F1^-1`` (3x4, row-major; base -> joint 1 before its rotation), joint 2's axis ``n``
+    and origin ``m`` in joint 1's rotated frame, ``M1``'s rotation (3x3, row-major), ``d =
+    h + n . m``, joint 1's offset, then the planar pair l1, l2, phi_c, phi_b, s and its two
+    offsets."""
+    nrm, m = M1[:3, 2], M1[:3, 3]
+    packed = np.concatenate(
+        [
+            F1inv[:3].ravel(), nrm, m, M1[:3, :3].ravel(),
+            [pair.h + nrm @ m, offset1, pair.l1, pair.l2, pair.phi_c, pair.phi_b, pair.s],
+            pair.offsets,
+        ]
+    )  # fmt: skip
+    assert packed.size == B.LEG_NC
+    packed.setflags(write=False)
+    return packed
+
+
+def _leg_kernel(packed: np.ndarray, poses: np.ndarray) -> np.ndarray:
+    """(N, 4, 3): the C kernel of :func:`leg_branches` (``_c/leg.c``)."""
+    return B.leg_branches(packed, np.ascontiguousarray(poses[:, :3, 3]))
+
+
+def leg_branches(
     F1inv: np.ndarray, M1: np.ndarray, offset1: float, pair: Planar, poses: np.ndarray
 ) -> np.ndarray:
-    """(N, 4, 3): hip solutions of subproblem 4 x the knee branches of the planar pair."""
+    """(N, 4, 3): hip solutions of subproblem 4 x the knee branches of the planar pair, for
+    the foot targets ``poses[:, :3, 3]``: the numpy reference of the C kernel (tested equal).
+
+    With ``P = F1^-1 p`` and ``n``, ``m`` joint 2's axis and origin in joint 1's rotated
+    frame, the foot lies in the pitch plane when ``(Rz(t1) n) . P = d``: ``A cos t1 + B sin
+    t1 = C`` (``A = n_x P_x + n_y P_y``, ``B = n_x P_y - n_y P_x``, ``C = d - n_z P_z``), so
+    ``t1 = atan2(B, A) +- acos(C / |(A, B)|)``; then the planar pair solves the foot in
+    joint 2's frame, ``M1^T (Rz(-t1) P - m)``. Branches [hip +, knee +], [hip +, knee -],
+    [hip -, knee +], [hip -, knee -]; NaN out of reach."""
     p = _in_frame(F1inv, poses[:, :3, 3])
     nrm, m = M1[:3, 2], M1[:3, 3]  # joint 2's axis and origin in joint 1's rotated frame
     d = pair.h + nrm @ m  # (Rz(t1) nrm) . p = d puts the foot in the pitch plane
@@ -186,7 +230,7 @@ def _leg_branches(
     C = d - nrm[2] * p[:, 2]
     R = np.hypot(A, Bs)
     ratio = np.where(R > 0, C / np.where(R > 0, R, 1.0), np.nan)
-    ratio = np.where(np.abs(ratio) <= 1.0 + 1e-12, np.clip(ratio, -1.0, 1.0), np.nan)
+    ratio = np.where(np.abs(ratio) <= 1.0 + B.CLOSED_FORM_SLACK, np.clip(ratio, -1, 1), np.nan)
     base = np.arctan2(Bs, A)
     out = np.empty((p.shape[0], 4, 3))
     for k, sign in enumerate((1.0, -1.0)):

@@ -1,0 +1,356 @@
+/* Closed-form IK of the 3-joint leg (kinchain.ik.geometry, "3-joint leg"), every branch,
+ * and the whole solve of a tree's legs: branches, limits, check and choice in one call.
+ *
+ * A leg is a revolute hip joint, then two revolute joints with parallel axes not parallel to
+ * the first, any offsets. Its constants are packed once at detection (geometry.Leg.packed,
+ * LEG_NC numbers, layout below); for a foot target p in the base frame, with P = F1^-1 p in
+ * joint 1's frame (before its rotation), n and m joint 2's axis and origin in joint 1's
+ * rotated frame:
+ *
+ *   hip (Paden-Kahan subproblem 4): (Rz(t1) n) . P = d, i.e. A cos t1 + B sin t1 = C with
+ *     A = n_x P_x + n_y P_y, B = n_x P_y - n_y P_x, C = d - n_z P_z, R = |(A, B)|:
+ *     t1 = atan2(B, A) +- acos(C / R), with cos t1 and sin t1 from those of the two angles
+ *     (no trigonometric call); |C / R| <= 1 + SLACK, clamped, else no hip angle;
+ *   knee: the foot in joint 2's frame, M1^T (Rz(-t1) P - m), solved by the planar 2R pair
+ *     (planar_lanes, closed_form.h): q2 = alpha - phi_c - o2, q3 = s (beta - phi_b + phi_c)
+ *     - o3;
+ *
+ * branches [hip +, knee +], [hip +, knee -], [hip -, knee +], [hip -, knee -] of (t1 - o1,
+ * q2, q3), NaN where the target is out of reach (kinchain.ik.geometry._leg_branches is the
+ * numpy reference of the same formulas).
+ */
+#include "kinchain.h"
+
+#include <stdlib.h>
+
+#include "closed_form.h"
+#include "parallel.h"
+
+/* The packed leg: F1^-1 (3x4, row-major), n, m, M1's rotation (3x3, row-major), d, o1, then
+ * the planar pair l1, l2, phi_c, phi_b, s, o2, o3. */
+enum { L_F = 0, L_N = 12, L_M = 15, L_R = 18, L_D = 27, L_O1 = 28, L_L1 = 29, L_L2 = 30,
+       L_PHIC = 31, L_PHIB = 32, L_S = 33, L_O2 = 34, L_O3 = 35, LEG_NC = 36 };
+
+#define BRANCHES 4
+#define PARALLEL_MIN 2048 /* leg solves: ~0.3 ms on one core; waking the helpers: 20-100 us */
+#define TASK 256          /* stances per work item */
+
+/* The four branches raw[branch][joint][lane] of W targets p[axis][lane] (base frame). */
+INLINE void leg_lanes(const double *restrict L, const double p[3][LANES], int W,
+                      double raw[BRANCHES][3][LANES])
+{
+    double x2[2][LANES], y2[2][LANES], t1[2][LANES], ab[2][4 * LANES];
+    npy_bool reach[2][LANES];
+    const double *F = L + L_F, *n = L + L_N, *m = L + L_M, *R = L + L_R;
+    for (int b = 0; b < W; b++) {
+        const double X = p[0][b], Y = p[1][b], Z = p[2][b];
+        const double px = F[0] * X + F[1] * Y + F[2] * Z + F[3];
+        const double py = F[4] * X + F[5] * Y + F[6] * Z + F[7];
+        const double pz = F[8] * X + F[9] * Y + F[10] * Z + F[11];
+        const double A = n[0] * px + n[1] * py, B = n[0] * py - n[1] * px;
+        const double C = L[L_D] - n[2] * pz, r = sqrt(A * A + B * B);
+        const double ratio0 = C / (r > 0.0 ? r : 1.0);
+        const double ratio = r > 0.0 && fabs(ratio0) <= 1.0 + SLACK
+                                 ? (ratio0 < -1.0 ? -1.0 : ratio0 > 1.0 ? 1.0 : ratio0)
+                                 : NAN;
+        const double sa = sqrt((1.0 - ratio) * (1.0 + ratio)); /* acos(ratio) = atan2(sa, ratio) */
+        const double base = poly_atan2(B, A), half = poly_atan2(sa, ratio);
+        const double cb = A / (r > 0.0 ? r : 1.0), sb = B / (r > 0.0 ? r : 1.0);
+        for (int k = 0; k < 2; k++) {
+            const double sign = k == 0 ? 1.0 : -1.0;
+            t1[k][b] = base + sign * half;
+            const double c = cb * ratio - sign * (sb * sa), s = sb * ratio + sign * (cb * sa);
+            const double u0 = (c * px + s * py) - m[0], u1 = (c * py - s * px) - m[1];
+            const double u2 = pz - m[2];
+            x2[k][b] = u0 * R[0] + u1 * R[3] + u2 * R[6];
+            y2[k][b] = u0 * R[1] + u1 * R[4] + u2 * R[7];
+        }
+    }
+    for (int k = 0; k < 2; k++) planar_lanes(x2[k], y2[k], L[L_L1], L[L_L2], W, ab[k], reach[k]);
+    const double phic = L[L_PHIC], phib = L[L_PHIB], s = L[L_S];
+    for (int k = 0; k < 2; k++)
+        for (int j = 0; j < 2; j++)
+            for (int b = 0; b < W; b++) {
+                raw[2 * k + j][0][b] = t1[k][b] - L[L_O1];
+                raw[2 * k + j][1][b] = ab[k][4 * b + 2 * j] - phic - L[L_O2];
+                raw[2 * k + j][2][b] = s * (ab[k][4 * b + 2 * j + 1] - phib + phic) - L[L_O3];
+            }
+}
+
+/* ------------------------------------------------------------------ one leg's branches */
+CLONES static void branches_all(const double *L, const double *p, npy_intp N, double *out)
+{
+    double P[3][LANES], raw[BRANCHES][3][LANES];
+    for (npy_intp s = 0; s < N; s += LANES) {
+        const int W = N - s >= LANES ? LANES : (int)(N - s);
+        for (int b = 0; b < W; b++)
+            for (int j = 0; j < 3; j++) P[j][b] = p[3 * (s + b) + j];
+        if (W == LANES)
+            leg_lanes(L, P, LANES, raw);
+        else
+            leg_lanes(L, P, W, raw);
+        for (int b = 0; b < W; b++)
+            for (int r = 0; r < BRANCHES; r++)
+                for (int j = 0; j < 3; j++) out[12 * (s + b) + 3 * r + j] = raw[r][j][b];
+    }
+}
+
+/* leg_branches(leg (LEG_NC,), p (N, 3)) -> (N, 4, 3) */
+PyObject *py_leg_branches(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    (void)self;
+    if (nargs != 2) return PyErr_Format(PyExc_TypeError, "leg_branches takes 2 arguments");
+    const npy_intp nc[1] = {LEG_NC}, shape[2] = {-1, 3};
+    const double *L = f64_array(args[0], "leg_branches: leg", 1, nc);
+    const double *p = L ? f64_array(args[1], "leg_branches: p", 2, shape) : NULL;
+    if (!p) return NULL;
+    const npy_intp N = PyArray_DIM((PyArrayObject *)args[1], 0);
+    npy_intp dims[3] = {N, BRANCHES, 3};
+    PyObject *sols = PyArray_SimpleNew(3, dims, NPY_DOUBLE);
+    if (!sols) return NULL;
+    PyThreadState *gil = gil_release(N);
+    branches_all(L, p, N, PyArray_DATA((PyArrayObject *)sols));
+    gil_restore(gil);
+    return sols;
+}
+
+/* ------------------------------------------------------------------ a tree's legs, solved
+ * Per leg and target, as kinchain.ik.analytic does for one chain: each branch's revolute
+ * angles move by the multiple of 2 pi nearest q0 that lies within the limits (a value
+ * within `ulps` ulp of a limit onto it); a branch reaches when it is finite and the FK of
+ * its chain puts the foot within tol of the target; the answer is the reaching in-limit
+ * branch nearest q0 (rank 0, then reaching but outside the limits, 1, then the rest, 2, each
+ * plus |q - q0| / (1 + |q - q0|) / 2), else the start clamped into the limits; status
+ * CONVERGED, AT_LIMIT (a branch reaches, none within the limits) or UNREACHABLE. */
+typedef struct {
+    const TreeModel *tree;
+    const double *legs;    /* (K, LEG_NC) */
+    const double *targets; /* (N, K, 3), base frame */
+    const double *q0;      /* (N, dof), or one row for all (q0_stride 0) */
+    ptrdiff_t q0_stride;
+    const double *lower, *upper; /* (dof,) */
+    double tol, ulps;
+    double *q;         /* (N, dof) */
+    double *sols;      /* (N, K, 4, 3) */
+    npy_int64 *status; /* (N, K) */
+    double *pe;        /* (N, K) */
+    npy_intp N;
+} LegsJob;
+
+static const double TWO_PI = 2.0 * PI_HI;
+
+/* ulps ulp of max(|x|, 1) (numpy's ulps * spacing) */
+static double limit_slack(double x, double ulps)
+{
+    const double a = fabs(x) > 1.0 ? fabs(x) : 1.0;
+    return ulps * (nextafter(a, INFINITY) - a);
+}
+
+/* The distance of each lane's FK position to P, for joints q (W, 3); -1 if q is not finite. */
+INLINE int reach_error(const Chain *ch, const double *q, const double P[3][LANES], int W,
+                       double *err)
+{
+    double T[16 * LANES];
+    if (fk_lanes(ch, q, T, W)) return -1;
+    for (int b = 0; b < W; b++) {
+        const double dx = T[16 * b + 3] - P[0][b], dy = T[16 * b + 7] - P[1][b];
+        const double dz = T[16 * b + 11] - P[2][b];
+        err[b] = sqrt(dx * dx + dy * dy + dz * dz);
+    }
+    return 0;
+}
+
+/* Leg k of stances [s, s + W); 0, or -1 on a non-finite start. */
+INLINE int legs_lanes(const LegsJob *job, int k, npy_intp s, int W)
+{
+    const TreeModel *t = job->tree;
+    const int K = t->tips, dof = t->dof;
+    const double *L = job->legs + LEG_NC * k, *cols = t->cols[k];
+    double P[3][LANES], q0[3][LANES], raw[BRANCHES][3][LANES], sol[BRANCHES][3][LANES];
+    double qb[3 * LANES], pe[BRANCHES][LANES], fin[BRANCHES][LANES], ins[BRANCHES][LANES];
+    double lo[3], hi[3], slo[3], shi[3];
+    for (int j = 0; j < 3; j++) {
+        const int c = (int)cols[j];
+        lo[j] = job->lower[c];
+        hi[j] = job->upper[c];
+        slo[j] = limit_slack(lo[j], job->ulps);
+        shi[j] = limit_slack(hi[j], job->ulps);
+        for (int b = 0; b < W; b++) {
+            P[j][b] = job->targets[3 * (K * (s + b) + k) + j];
+            q0[j][b] = job->q0[job->q0_stride * (s + b) + c];
+        }
+    }
+    leg_lanes(L, P, W, raw);
+    for (int r = 0; r < BRANCHES; r++) {
+        for (int b = 0; b < W; b++) fin[r][b] = ins[r][b] = 1.0;
+        for (int j = 0; j < 3; j++) {
+            for (int b = 0; b < W; b++) { /* analytic.fit_limits */
+                const double q = raw[r][j][b], ref = q0[j][b];
+                const double k0 = nearbyint((ref - q) / TWO_PI);
+                double best = NAN, gap = INFINITY;
+                for (int dk = 0; dk < 3; dk++) {
+                    double c = q + TWO_PI * (k0 + (dk == 0 ? 0.0 : dk == 1 ? -1.0 : 1.0));
+                    c = c < lo[j] && c >= lo[j] - slo[j] ? lo[j] : c;
+                    c = c > hi[j] && c <= hi[j] + shi[j] ? hi[j] : c;
+                    const double d = c >= lo[j] && c <= hi[j] ? fabs(c - ref) : INFINITY;
+                    best = d < gap ? c : best;
+                    gap = d < gap ? d : gap;
+                }
+                const double v = best != best ? q : best;
+                sol[r][j][b] = v;
+                fin[r][b] = fabs(v) <= DBL_MAX ? fin[r][b] : 0.0;
+                ins[r][b] = gap < INFINITY ? ins[r][b] : 0.0;
+            }
+        }
+        for (int b = 0; b < W; b++)
+            for (int j = 0; j < 3; j++) qb[3 * b + j] = fin[r][b] != 0.0 ? sol[r][j][b] : 0.0;
+        reach_error(&t->chain[k], qb, P, W, pe[r]); /* finite joints: never fails */
+    }
+    double pick[3][LANES], best[LANES], err[LANES], good[LANES], any[LANES];
+    for (int b = 0; b < W; b++) {
+        best[b] = INFINITY;
+        good[b] = any[b] = 0.0;
+        err[b] = pe[0][b];
+        for (int j = 0; j < 3; j++) pick[j][b] = sol[0][j][b];
+    }
+    for (int r = 0; r < BRANCHES; r++) {
+        for (int b = 0; b < W; b++) {
+            const int hits = fin[r][b] != 0.0 && pe[r][b] <= job->tol;
+            const int both = hits && ins[r][b] != 0.0;
+            double dist = 0.0;
+            for (int j = 0; j < 3; j++) {
+                const double e = sol[r][j][b] - q0[j][b];
+                dist += e * e;
+            }
+            dist = sqrt(dist);
+            const double rank = fin[r][b] != 0.0
+                                    ? (both ? 0.0 : hits ? 1.0 : 2.0) + 0.5 * (dist / (1.0 + dist))
+                                    : INFINITY;
+            const int take = rank < best[b];
+            best[b] = take ? rank : best[b];
+            good[b] = take ? (both ? 1.0 : 0.0) : good[b];
+            err[b] = take ? pe[r][b] : err[b];
+            any[b] = hits ? 1.0 : any[b];
+            for (int j = 0; j < 3; j++) pick[j][b] = take ? sol[r][j][b] : pick[j][b];
+        }
+    }
+    int missed = 0;
+    for (int b = 0; b < W; b++) missed |= good[b] == 0.0;
+    if (missed) { /* the starts clamped into the limits, and their errors */
+        double clamped[LANES];
+        for (int b = 0; b < W; b++)
+            for (int j = 0; j < 3; j++) {
+                const double v = q0[j][b] < lo[j] ? lo[j] : q0[j][b];
+                qb[3 * b + j] = v > hi[j] ? hi[j] : v;
+            }
+        if (reach_error(&t->chain[k], qb, P, W, clamped)) return -1;
+        for (int b = 0; b < W; b++) {
+            for (int j = 0; j < 3; j++) pick[j][b] = good[b] != 0.0 ? pick[j][b] : qb[3 * b + j];
+            err[b] = good[b] != 0.0 ? err[b] : clamped[b];
+        }
+    }
+    for (int b = 0; b < W; b++) {
+        const npy_intp at = K * (s + b) + k;
+        for (int j = 0; j < 3; j++) job->q[dof * (s + b) + (int)cols[j]] = pick[j][b];
+        for (int r = 0; r < BRANCHES; r++)
+            for (int j = 0; j < 3; j++) job->sols[12 * at + 3 * r + j] = sol[r][j][b];
+        job->status[at] = good[b] != 0.0 ? CONVERGED : any[b] != 0.0 ? AT_LIMIT : UNREACHABLE;
+        job->pe[at] = err[b];
+    }
+    return 0;
+}
+
+CLONES static int legs_range(const LegsJob *job, npy_intp s0, npy_intp s1)
+{
+    for (npy_intp s = s0; s < s1; s += LANES) {
+        const int W = s1 - s >= LANES ? LANES : (int)(s1 - s);
+        for (int k = 0; k < job->tree->tips; k++) {
+            const int bad = W == LANES ? legs_lanes(job, k, s, LANES) : legs_lanes(job, k, s, W);
+            if (bad) return -1;
+        }
+    }
+    return 0;
+}
+
+static int legs_task(const void *arg, ptrdiff_t task, void *unused)
+{
+    (void)unused;
+    const LegsJob *job = arg;
+    const npy_intp s1 = (task + 1) * TASK < job->N ? (task + 1) * TASK : job->N;
+    return legs_range(job, task * TASK, s1);
+}
+
+/* tree_legs(tparams, legs (K, LEG_NC), targets (N, K, 3), q0 (N or 1, dof), lower (dof,),
+ * upper (dof,), tol, ulps) -> (q (N, dof), branches (N, K, 4, 3), status (N, K) int64,
+ * position error (N, K)) */
+PyObject *py_tree_legs(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    (void)self;
+    if (nargs != 8) return PyErr_Format(PyExc_TypeError, "tree_legs takes 8 arguments");
+    TreeModel tree;
+    if (parse_tree(args[0], &tree)) return NULL;
+    for (int k = 0; k < tree.tips; k++)
+        if (tree.chain[k].n != 3)
+            return PyErr_Format(PyExc_ValueError, "tree_legs: tip %d has %d joints, not 3", k,
+                                tree.chain[k].n);
+    const npy_intp K = tree.tips, dof = tree.dof;
+    const npy_intp lshape[2] = {K, LEG_NC}, tshape[3] = {-1, K, 3}, lim[1] = {dof};
+    LegsJob job = {.tree = &tree};
+    job.legs = f64_array(args[1], "tree_legs: legs", 2, lshape);
+    job.targets = job.legs ? f64_array(args[2], "tree_legs: targets", 3, tshape) : NULL;
+    if (!job.targets) return NULL;
+    job.N = PyArray_DIM((PyArrayObject *)args[2], 0);
+    const npy_intp q0shape[2] = {-1, dof};
+    job.q0 = f64_array(args[3], "tree_legs: q0", 2, q0shape);
+    if (!job.q0) return NULL;
+    const npy_intp rows = PyArray_DIM((PyArrayObject *)args[3], 0);
+    if (rows != job.N && rows != 1)
+        return PyErr_Format(PyExc_TypeError, "tree_legs: q0 must have 1 or N rows");
+    job.q0_stride = rows == 1 ? 0 : dof;
+    job.lower = f64_array(args[4], "tree_legs: lower", 1, lim);
+    job.upper = job.lower ? f64_array(args[5], "tree_legs: upper", 1, lim) : NULL;
+    if (!job.upper) return NULL;
+    job.tol = PyFloat_AsDouble(args[6]);
+    if (job.tol == -1.0 && PyErr_Occurred()) return NULL;
+    job.ulps = PyFloat_AsDouble(args[7]);
+    if (job.ulps == -1.0 && PyErr_Occurred()) return NULL;
+    npy_intp qd[2] = {job.N, dof}, sd[4] = {job.N, K, BRANCHES, 3};
+    PyObject *q = PyArray_SimpleNew(2, qd, NPY_DOUBLE);
+    PyObject *sols = PyArray_SimpleNew(4, sd, NPY_DOUBLE);
+    PyObject *status = PyArray_SimpleNew(2, sd, NPY_INT64);
+    PyObject *pe = PyArray_SimpleNew(2, sd, NPY_DOUBLE);
+    if (!q || !sols || !status || !pe) {
+        Py_XDECREF(q);
+        Py_XDECREF(sols);
+        Py_XDECREF(status);
+        Py_XDECREF(pe);
+        return NULL;
+    }
+    job.q = PyArray_DATA((PyArrayObject *)q);
+    job.sols = PyArray_DATA((PyArrayObject *)sols);
+    job.status = PyArray_DATA((PyArrayObject *)status);
+    job.pe = PyArray_DATA((PyArrayObject *)pe);
+    const int threads = job.N * K >= PARALLEL_MIN ? kinchain_threads() : 1;
+    PyThreadState *gil = gil_release(job.N * K);
+    const int bad = threads == 1 ? legs_range(&job, 0, job.N)
+                                 : parallel_run(&job, (job.N + TASK - 1) / TASK, legs_task, 0,
+                                                NULL, threads);
+    gil_restore(gil);
+    if (bad) {
+        Py_DECREF(q);
+        Py_DECREF(sols);
+        Py_DECREF(status);
+        Py_DECREF(pe);
+        return bad == -2 ? PyErr_NoMemory()
+                         : PyErr_Format(PyExc_ValueError, "tree_legs: q0 must be finite");
+    }
+    return Py_BuildValue("(NNNN)", q, sols, status, pe);
+}
+
+/* The module's leg and tree constants, exported: never mirrored by hand. */
+int leg_constants(PyObject *m)
+{
+    return PyModule_AddIntConstant(m, "LEG_NC", LEG_NC) ||
+           PyModule_AddIntConstant(m, "TREE_MAX_TIPS", TREE_MAX_TIPS) ||
+           PyModule_AddObject(m, "CLOSED_FORM_SLACK", PyFloat_FromDouble(SLACK));
+}
