@@ -21,6 +21,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from . import _validate as V
+from . import _backend as B
 from ._backend import MAX_JOINT_DIMS
 from .errors import InputError
 from .robot import Robot
@@ -59,6 +60,7 @@ class Tree:
     upper: np.ndarray = field(init=False, repr=False)
     home: np.ndarray = field(init=False, repr=False)
     _frame_picks: tuple[tuple[np.ndarray, np.ndarray], ...] = field(init=False, repr=False)
+    _params: np.ndarray = field(init=False, repr=False)
     _gathers: tuple[slice | np.ndarray, ...] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -73,6 +75,11 @@ class Tree:
             )
         if len(set(tips)) != len(tips):
             raise InputError(f"tree {self.name!r}: duplicate tips in {list(tips)}")
+        if len(tips) > B.TREE_MAX_TIPS:
+            raise InputError(
+                f"tree {self.name!r} has {len(tips)} tips; a tree has at most "
+                f"{B.TREE_MAX_TIPS}"
+            )
         joints: dict[str, Any] = {}  # name -> Joint, in order of first appearance
         for tip, robot, frames in zip(tips, robots, names):
             if not isinstance(robot, Robot):
@@ -107,6 +114,7 @@ class Tree:
         init(self, "links", tuple(links))
         init(self, "_frame_picks", tuple(picks))
         init(self, "_gathers", tuple(_as_slice(c) for c in columns))
+        init(self, "_params", pack(len(joints), columns, robots))
         for key in ("lower", "upper", "home"):
             init(self, key, _readonly([getattr(j, key) for j in joints.values()]))
 
@@ -167,16 +175,15 @@ class Tree:
         """Poses of every tip ``(..., n_tips, 4, 4)`` at joint values ``q`` ``(..., dof)``,
         in the order of :attr:`tips`: ``T_base_tip``, or ``T_world_tip = base @ T_base_tip``
         when ``base`` gives the pose of the base in the world, ``(4, 4)`` or ``(..., 4, 4)``
-        (broadcast against the batch of ``q``). Without ``base`` the array is laid out tip
-        by tip in memory (each tip's kernel writes its own block; ``np.ascontiguousarray``
-        reorders it)."""
-        Q = self._q(q, 3)
-        tip_major = np.empty((len(self.tips),) + Q.shape[:-1] + (4, 4))  # each kernel writes
-        for k, robot in enumerate(self.robots):  # its own block: no copy
-            robot.chain.fk(self._gather(Q, k), tip_major[k])
-        nb = Q.ndim - 1  # batch axes: move the tip axis behind them (a view)
-        out = tip_major.transpose(*range(1, nb + 1), 0, nb + 1, nb + 2) if nb else tip_major
-        return out if base is None else _in_world(base, out, Q.shape[:-1])
+        (broadcast against the batch of ``q``). Every tip's chain runs in one compiled call
+        (``tree_fk``), as :meth:`Robot.fk` runs one chain."""
+        # lean path: the kernel takes a C-contiguous float64 array of finite values and
+        # returns None for anything else, which is then checked (and explained)
+        out = B.tree_fk(self._params, q)
+        if out is None:
+            out = B.tree_fk(self._params, np.require(self._q(q, 3), requirements=("C", "A")))
+            assert out is not None, "tree_fk refused checked joint values"
+        return out if base is None else _in_world(base, out, out.shape[:-3])
 
     def frames(self, q: ArrayLike, base: ArrayLike | None = None) -> np.ndarray:
         """Frames ``Ts_base_link`` ``(..., len(links), 4, 4)`` in the order of :attr:`links`:
@@ -228,7 +235,9 @@ class Tree:
         ``base`` gives the pose of the base in the world (``(4, 4)`` or ``(..., 4, 4)``).
         ``q0`` ``(dof,)`` or ``(..., dof)``: the start (default: home). ``method`` and
         ``options`` are those of :meth:`Robot.ik` and apply to every tip (a ``timeout``
-        bounds each tip's call); each tip is solved in one batched call. Chains that share
+        bounds the whole call); each tip is solved in one batched call, and when every tip
+        is a 3-joint leg, ``method="analytic"`` on positions solves all legs in one
+        compiled call (:mod:`kinchain.tree_legs`). Chains that share
         joints are solved together by a stacked damped least squares
         (:mod:`kinchain.tree_stacked`; ``method`` "auto" or "dls", options
         ``tol_position``, ``tol_rotation``, ``max_iter``, ``restarts``, ``seed``).
@@ -236,6 +245,34 @@ class Tree:
         from .tree_ik import solve
 
         return solve(self, targets, q0, method, base, options)
+
+
+def pack(dof: int, columns: Sequence[np.ndarray], robots: Sequence[Robot]) -> np.ndarray:
+    """The tree packed for the compiled kernels (read-only float64): ``[K, dof``, then per
+    tip ``n, its n columns of q, its chain's params]`` (:func:`kinchain.chain.pack`)."""
+    parts: list[Any] = [[len(robots), dof]]
+    for cols, robot in zip(columns, robots):
+        parts += [[robot.dof], cols, robot.chain.params]
+    return _readonly(np.concatenate(parts + [_tip_lanes(columns, robots)]))
+
+
+def _tip_lanes(columns: Sequence[np.ndarray], robots: Sequence[Robot]) -> np.ndarray:
+    """The packed tree's last section: ``[0]``, or ``[1, kinds (n), columns (n, LANES),
+    offsets (n, LANES), fast section (n + 1, 12, LANES)]`` with lane b = tip b (tip 0 on
+    the lanes past the last tip) when at most LANES tips have chains of the same n joints of
+    the same kinds: a single stance then computes every tip at once."""
+    n = robots[0].dof
+    kinds = [tuple(j.kind for j in r.joints) for r in robots]
+    if len(robots) > B.LANES or any(k != kinds[0] for k in kinds):
+        return np.zeros(1)
+    lane = [min(b, len(robots) - 1) if b < len(robots) else 0 for b in range(B.LANES)]
+    fast = 12 + B.NJ * n
+    P = np.array([robots[k].chain.params for k in lane])  # (LANES, 24 + 38 n)
+    offsets = P[:, 12 + B.NJ * np.arange(n) + 25].T
+    kind = P[0, 12 + B.NJ * np.arange(n) + 24]
+    M = P[:, fast:].reshape(B.LANES, n + 1, 12).transpose(1, 2, 0)
+    cols = np.array([columns[k] for k in lane], dtype=np.float64).T
+    return np.concatenate([[1.0], kind, cols.ravel(), offsets.ravel(), M.ravel()])
 
 
 def _as_slice(cols: np.ndarray) -> slice | np.ndarray:

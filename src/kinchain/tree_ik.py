@@ -9,14 +9,18 @@ solved together, by the stacked damped least squares of :mod:`kinchain.tree_stac
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from . import _validate as V
+from . import tree_legs
 from . import tree_stacked as stacked
 from .errors import InputError
+from .ik import registry, request
+from .ik.analytic import AnalyticOptions
 from .ik.result import IKResult, make_result
 from .tree_stacked import STACKED_METHODS, StackedOptions
 
@@ -68,6 +72,7 @@ class TreeIKResult:
         return f"TreeIKResult(batch {np.shape(self.success)}, success rate {self.success_rate:.4f})"
 
 
+@functools.lru_cache(maxsize=64)
 def shared_joints(tree: Tree) -> tuple[str, str, list[str]] | None:
     """The first two tips whose chains share joints, and those joints; None if none do."""
     for a in range(len(tree.tips)):
@@ -114,14 +119,10 @@ def solve(
     if shared is not None:
         q, results = _stacked(tree, arr, poses, batch, Q0, method, options)
     else:
-        results = []
-        for k, (robot, cols) in enumerate(zip(tree.robots, tree.columns)):
-            t = np.ascontiguousarray(arr[..., k, :, :] if poses else arr[..., k, :])
-            start = None if Q0 is None else np.take(Q0, cols, axis=-1)
-            results.append(robot.ik(t, start, method=method, **options))
-        q = np.empty(np.shape(results[0].q)[:-1] + (tree.dof,))
-        for r, cols in zip(results, tree.columns):
-            q[..., cols] = r.q
+        fast = _legs_at_once(tree, arr, poses, batch, Q0, method, options)
+        if fast is not None:
+            return fast
+        q, results = _per_tip(tree, arr, poses, Q0, method, options)
     tip_success = np.stack([np.asarray(r.success) for r in results], axis=-1)
     success = np.all(tip_success, axis=-1)
     return TreeIKResult(
@@ -134,6 +135,63 @@ def solve(
         tree.tips,
         tuple(results),
     )
+
+
+def _legs_at_once(
+    tree: Tree,
+    arr: np.ndarray,
+    poses: bool,
+    batch: tuple[int, ...],
+    Q0: np.ndarray | None,
+    method: str,
+    options: dict[str, Any],
+) -> TreeIKResult | None:
+    """The solve of :mod:`kinchain.tree_legs` (every tip a 3-joint leg, position targets,
+    ``method="analytic"``), or None where it does not apply: then each tip's own solve
+    runs, and explains bad input."""
+    if method != "analytic" or poses or "weights" in options or not arr.size:
+        return None
+    legs = tree_legs.packed_legs(tree)
+    if legs is None or not np.abs(arr).max() <= request.MAX_MAGNITUDE:  # NaN: False
+        return None
+    if Q0 is None:
+        start = tree.home.reshape(1, tree.dof)
+    elif Q0.shape == (tree.dof,):
+        start = np.ascontiguousarray(Q0, dtype=np.float64).reshape(1, tree.dof)
+    else:
+        try:
+            start = np.broadcast_to(Q0, batch + (tree.dof,)).reshape(-1, tree.dof)
+        except ValueError:
+            return None
+        start = np.ascontiguousarray(start, dtype=np.float64)
+    o = AnalyticOptions.parse(dict(options), 3)
+    return tree_legs.solve(tree, legs, arr, batch, start, o)
+
+
+def _per_tip(
+    tree: Tree,
+    arr: np.ndarray,
+    poses: bool,
+    Q0: np.ndarray | None,
+    method: str,
+    options: dict[str, Any],
+) -> tuple[np.ndarray, list[IKResult]]:
+    """Each tip by its chain's solver, one batched call each: (q batch + (dof,), per tip).
+    A ``timeout`` is one deadline for the whole call, set before the first tip."""
+    solver = registry.get(method)
+    results: list[IKResult] = []
+    deadline = None
+    for k, (robot, cols) in enumerate(zip(tree.robots, tree.columns)):
+        t = np.ascontiguousarray(arr[..., k, :, :] if poses else arr[..., k, :])
+        start = None if Q0 is None else np.take(Q0, cols, axis=-1)
+        req = request.make(robot.chain, solver, t, start, dict(options))
+        if deadline is None:
+            deadline = req.deadline
+        results.append(solver.solve(robot.chain, req._replace(deadline=deadline)))
+    q = np.empty(np.shape(results[0].q)[:-1] + (tree.dof,))
+    for r, cols in zip(results, tree.columns):
+        q[..., cols] = r.q
+    return q, results
 
 
 def _stacked(

@@ -45,13 +45,18 @@ const double *f64_array(PyObject *obj, const char *what, int ndim, const npy_int
 int parse_params(PyObject *obj, Chain *ch);
 
 /* A tree's chains, from its packed vector `tparams` (kinchain.tree.pack):
- *   [K, dof, then per tip k: n_k, its n_k columns of q, its chain's params (24 + 38 n_k)]
+ *   [K, dof, then per tip k: n_k, its n_k columns of q, its chain's params (24 + 38 n_k),
+ *    then 0, or 1 and the tips as lanes: when K <= LANES and every chain has the same n
+ *    joints of the same kinds, kinds (n), then lane-major tables with lane b = tip b (tip 0
+ *    repeated on the lanes >= K): columns (n, LANES), offsets (n, LANES), fast section
+ *    (n + 1, 12, LANES)]
  * Tip k's joint i is q[cols[k][i]]. parse_tree sets t: 0, or -1 with a Python error. */
 #define TREE_MAX_TIPS 256
 typedef struct {
     int tips, dof, widest; /* widest: the largest n_k */
     Chain chain[TREE_MAX_TIPS];
     const double *cols[TREE_MAX_TIPS];
+    const double *lanes; /* the tips as lanes, or NULL */
 } TreeModel;
 int parse_tree(PyObject *obj, TreeModel *t);
 

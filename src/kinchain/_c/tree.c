@@ -42,9 +42,83 @@ int parse_tree(PyObject *obj, TreeModel *t)
         t->widest = n > t->widest ? n : t->widest;
         at += 1 + n + 24 + 38 * (npy_intp)n;
     }
+    t->lanes = NULL;
+    if (ok && at < len && p[at] == 1.0) { /* the tips as lanes */
+        const int n = t->chain[0].n;
+        ok = t->tips <= LANES && t->widest == n &&
+             len - at - 1 == n + LANES * (2 * (npy_intp)n + 12 * (n + 1));
+        for (int k = 1; ok && k < t->tips; k++) ok = t->chain[k].n == n;
+        t->lanes = ok ? p + at + 1 : NULL;
+        at = ok ? len : at;
+    } else if (ok && at < len && p[at] == 0.0) {
+        at++;
+    }
     if (ok && at == len) return 0;
     PyErr_Format(PyExc_ValueError, "tparams of length %zd is not a packed tree", (Py_ssize_t)len);
     return -1;
+}
+
+/* One stance, its tips as lanes (t->lanes): every tip's pose into out (K, 4, 4); 0, or -1
+ * on a non-finite joint value. The serial FK of chain.h with a transform per lane. */
+INLINE int stance_lanes(const TreeModel *t, const double *q, double *out, const int W)
+{
+    const int n = t->chain[0].n;
+    const double *kinds = t->lanes, *cols = kinds + n, *off = cols + n * LANES;
+    const double *M = off + n * LANES;
+    double T[12][LANES], v[LANES], s[LANES], c[LANES];
+    for (int r = 0; r < 12; r++)
+        for (int b = 0; b < W; b++) T[r][b] = M[r * LANES + b];
+    for (int i = 0; i < n; i++) {
+        int odd = 0;
+        for (int b = 0; b < W; b++) v[b] = q[(int)cols[i * LANES + b]] + off[i * LANES + b];
+        if (kinds[i] == 0.0) {
+            for (int b = 0; b < W; b++) {
+                poly_sincos(v[b], &s[b], &c[b]);
+                odd |= !(fabs(v[b]) <= TRIG_BIG);
+            }
+            for (int b = 0; odd && b < W; b++) {
+                if (fabs(v[b]) <= TRIG_BIG) continue;
+                if (!isfinite(v[b])) return -1;
+                s[b] = sin(v[b]);
+                c[b] = cos(v[b]);
+            }
+            for (int b = 0; b < W; b++)
+                for (int row = 0; row < 3; row++) {
+                    const double t0 = T[4 * row][b], t1 = T[4 * row + 1][b];
+                    T[4 * row][b] = c[b] * t0 + s[b] * t1;
+                    T[4 * row + 1][b] = c[b] * t1 - s[b] * t0;
+                }
+        } else {
+            for (int b = 0; b < W; b++) odd |= !(fabs(v[b]) <= DBL_MAX);
+            if (odd) return -1;
+            for (int b = 0; b < W; b++)
+                for (int row = 0; row < 3; row++) T[4 * row + 3][b] += v[b] * T[4 * row + 2][b];
+        }
+        const double *A = M + 12 * LANES * (i + 1); /* T = T @ A, A per lane */
+        for (int b = 0; b < W; b++)
+            for (int row = 0; row < 3; row++) {
+                const double a0 = T[4 * row][b], a1 = T[4 * row + 1][b];
+                const double a2 = T[4 * row + 2][b], a3 = T[4 * row + 3][b];
+                T[4 * row][b] = a0 * A[b] + a1 * A[4 * LANES + b] + a2 * A[8 * LANES + b];
+                T[4 * row + 1][b] =
+                    a0 * A[LANES + b] + a1 * A[5 * LANES + b] + a2 * A[9 * LANES + b];
+                T[4 * row + 2][b] =
+                    a0 * A[2 * LANES + b] + a1 * A[6 * LANES + b] + a2 * A[10 * LANES + b];
+                T[4 * row + 3][b] =
+                    a0 * A[3 * LANES + b] + a1 * A[7 * LANES + b] + a2 * A[11 * LANES + b] + a3;
+            }
+    }
+    lanes_store(out, 16, T, t->tips);
+    return 0;
+}
+
+/* stance_lanes on the fewest lanes that hold the tips: 4, 8 or LANES (literal widths, so
+ * that the loops vectorise) */
+CLONES static int stance_fk(const TreeModel *t, const double *q, double *out)
+{
+    if (t->tips <= 4) return stance_lanes(t, q, out, 4);
+    if (t->tips <= 8) return stance_lanes(t, q, out, 8);
+    return stance_lanes(t, q, out, LANES);
 }
 
 typedef struct {
@@ -121,7 +195,9 @@ PyObject *py_tree_fk(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
     const int threads = job.N * tree.tips >= PARALLEL_MIN ? kinchain_threads() : 1;
     int status;
     PyThreadState *gil = gil_release(job.N);
-    if (threads == 1) {
+    if (tree.lanes && job.N == 1) {
+        status = stance_fk(&tree, job.q, job.out);
+    } else if (threads == 1) {
         double small[LANES * 16];
         double *qk = scratch <= sizeof small ? small : malloc(scratch);
         status = qk ? fk_range(&job, 0, job.N, qk) : -2;
