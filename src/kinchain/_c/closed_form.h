@@ -10,7 +10,8 @@
 /* numpy's maximum(x, 0): NaN stays NaN */
 static inline double nonnegative(double x) { return x < 0.0 ? 0.0 : x; }
 
-/* W targets of planar_2r into out (W, 2, 2) and reach (W,).
+/* W targets of planar_2r: both shoulder angles t1 (2, W), the elbow t2 (W,) (negated in the
+ * second branch) and ok (W,), 1.0 where reached.
  *
  * With r = |(x, y)|, A = (l1 + l2)^2 - r^2 = (l1 + l2 - r)(l1 + l2 + r) and
  * B = r^2 - (l1 - l2)^2 = (r - |l1 - l2|)(r + |l1 - l2|), both factored so that neither
@@ -19,22 +20,35 @@ static inline double nonnegative(double x) { return x < 0.0 ? 0.0 : x; }
  * theta1 = atan2(y, x) - atan2(+-2 l2 sqrt(AB), (l1 + l2) B + (l1 - l2) A). The law of
  * cosines' acos loses half the digits where it is flat, near the folded (B = 0) and
  * stretched (A = 0) arm; these do not. */
-INLINE void planar_lanes(const double *restrict x, const double *restrict y, double l1,
-                         double l2, int W, double *restrict out, npy_bool *restrict reach)
+INLINE void planar_angles(const double *restrict x, const double *restrict y, double l1,
+                          double l2, int W, double *restrict t1a, double *restrict t1b,
+                          double *restrict t2, double *restrict ok)
 {
-    double t2[LANES], t1[2][LANES], ok[LANES];
     const double sum = l1 + l2, gap = fabs(l1 - l2), slack = SLACK * 2 * l1 * l2;
+    double sA[LANES], sB[LANES], across[LANES]; /* three loops: as one, gcc does not vectorise */
     for (int b = 0; b < W; b++) {
         const double r = sqrt(x[b] * x[b] + y[b] * y[b]);
         const double A0 = (sum - r) * (sum + r), B0 = (r - gap) * (r + gap);
         ok[b] = A0 >= -slack && B0 >= -slack ? 1.0 : 0.0; /* |cos theta2| <= 1 + SLACK */
         const double A = ok[b] != 0.0 ? nonnegative(A0) : NAN, B = nonnegative(B0);
-        const double sA = sqrt(A), sB = sqrt(B);
-        t2[b] = 2.0 * poly_atan2(sA, sB);
-        const double base = poly_atan2(y[b], x[b]), across = sum * B + (l1 - l2) * A;
-        t1[0][b] = wrap_angle(base - poly_atan2(2.0 * l2 * (sA * sB), across));
-        t1[1][b] = wrap_angle(base - poly_atan2(-(2.0 * l2 * (sA * sB)), across));
+        sA[b] = sqrt(A);
+        sB[b] = sqrt(B);
+        across[b] = sum * B + (l1 - l2) * A;
     }
+    for (int b = 0; b < W; b++) t2[b] = 2.0 * poly_atan2(sA[b], sB[b]);
+    for (int b = 0; b < W; b++) {
+        const double base = poly_atan2(y[b], x[b]), h = 2.0 * l2 * (sA[b] * sB[b]);
+        t1a[b] = wrap_angle(base - poly_atan2(h, across[b]));
+        t1b[b] = wrap_angle(base - poly_atan2(-h, across[b]));
+    }
+}
+
+/* planar_angles as the branches (theta1, theta2), (theta1', -theta2) per lane: out (W, 2, 2) */
+INLINE void planar_lanes(const double *restrict x, const double *restrict y, double l1,
+                         double l2, int W, double *restrict out, npy_bool *restrict reach)
+{
+    double t2[LANES], t1[2][LANES], ok[LANES];
+    planar_angles(x, y, l1, l2, W, t1[0], t1[1], t2, ok);
     for (int b = 0; b < W; b++) {
         reach[b] = ok[b] != 0.0;
         out[4 * b] = t1[0][b];

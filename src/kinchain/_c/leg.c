@@ -39,42 +39,53 @@ enum { L_F = 0, L_N = 12, L_M = 15, L_R = 18, L_D = 27, L_O1 = 28, L_L1 = 29, L_
 INLINE void leg_lanes(const double *restrict L, const double p[3][LANES], int W,
                       double raw[BRANCHES][3][LANES])
 {
-    double x2[2][LANES], y2[2][LANES], t1[2][LANES], ab[2][4 * LANES];
-    npy_bool reach[2][LANES];
+    double x2[2][LANES], y2[2][LANES], t1[2][LANES], knee[2][2][LANES], t3[2][LANES];
+    double P1[3][LANES], Ab[2][LANES], ratio[LANES], sa[LANES], ok[LANES];
     const double *F = L + L_F, *n = L + L_N, *m = L + L_M, *R = L + L_R;
+    for (int i = 0; i < 3; i++) /* P = F1^-1 p */
+        for (int b = 0; b < W; b++)
+            P1[i][b] = F[4 * i] * p[0][b] + F[4 * i + 1] * p[1][b] + F[4 * i + 2] * p[2][b] +
+                       F[4 * i + 3];
     for (int b = 0; b < W; b++) {
-        const double X = p[0][b], Y = p[1][b], Z = p[2][b];
-        const double px = F[0] * X + F[1] * Y + F[2] * Z + F[3];
-        const double py = F[4] * X + F[5] * Y + F[6] * Z + F[7];
-        const double pz = F[8] * X + F[9] * Y + F[10] * Z + F[11];
-        const double A = n[0] * px + n[1] * py, B = n[0] * py - n[1] * px;
-        const double C = L[L_D] - n[2] * pz, r = sqrt(A * A + B * B);
-        const double ratio0 = C / (r > 0.0 ? r : 1.0);
-        const double ratio = r > 0.0 && fabs(ratio0) <= 1.0 + SLACK
-                                 ? (ratio0 < -1.0 ? -1.0 : ratio0 > 1.0 ? 1.0 : ratio0)
-                                 : NAN;
-        const double sa = sqrt((1.0 - ratio) * (1.0 + ratio)); /* acos(ratio) = atan2(sa, ratio) */
-        const double base = poly_atan2(B, A), half = poly_atan2(sa, ratio);
-        const double cb = A / (r > 0.0 ? r : 1.0), sb = B / (r > 0.0 ? r : 1.0);
-        for (int k = 0; k < 2; k++) {
-            const double sign = k == 0 ? 1.0 : -1.0;
-            t1[k][b] = base + sign * half;
-            const double c = cb * ratio - sign * (sb * sa), s = sb * ratio + sign * (cb * sa);
+        const double A = n[0] * P1[0][b] + n[1] * P1[1][b];
+        const double B = n[0] * P1[1][b] - n[1] * P1[0][b];
+        const double r = sqrt(A * A + B * B), safe = r > 0.0 ? r : 1.0;
+        const double ratio0 = (L[L_D] - n[2] * P1[2][b]) / safe;
+        const double clamped = ratio0 < -1.0 ? -1.0 : ratio0 > 1.0 ? 1.0 : ratio0;
+        ratio[b] = r > 0.0 && fabs(ratio0) <= 1.0 + SLACK ? clamped : NAN;
+        sa[b] = sqrt((1.0 - ratio[b]) * (1.0 + ratio[b])); /* acos(ratio) = atan2(sa, ratio) */
+        Ab[0][b] = A / safe; /* cos and sin of atan2(B, A) */
+        Ab[1][b] = B / safe;
+    }
+    for (int b = 0; b < W; b++) { /* (a loop of its own: one with six outputs does not vectorise) */
+        const double base = poly_atan2(Ab[1][b], Ab[0][b]), half = poly_atan2(sa[b], ratio[b]);
+        t1[0][b] = base + half;
+        t1[1][b] = base - half;
+    }
+    for (int k = 0; k < 2; k++) {
+        const double sign = k == 0 ? 1.0 : -1.0;
+        for (int b = 0; b < W; b++) {
+            const double cb = Ab[0][b], sb = Ab[1][b], px = P1[0][b], py = P1[1][b];
+            const double c = cb * ratio[b] - sign * (sb * sa[b]);
+            const double s = sb * ratio[b] + sign * (cb * sa[b]);
             const double u0 = (c * px + s * py) - m[0], u1 = (c * py - s * px) - m[1];
-            const double u2 = pz - m[2];
+            const double u2 = P1[2][b] - m[2];
             x2[k][b] = u0 * R[0] + u1 * R[3] + u2 * R[6];
             y2[k][b] = u0 * R[1] + u1 * R[4] + u2 * R[7];
         }
     }
-    for (int k = 0; k < 2; k++) planar_lanes(x2[k], y2[k], L[L_L1], L[L_L2], W, ab[k], reach[k]);
     const double phic = L[L_PHIC], phib = L[L_PHIB], s = L[L_S];
-    for (int k = 0; k < 2; k++)
-        for (int j = 0; j < 2; j++)
-            for (int b = 0; b < W; b++) {
-                raw[2 * k + j][0][b] = t1[k][b] - L[L_O1];
-                raw[2 * k + j][1][b] = ab[k][4 * b + 2 * j] - phic - L[L_O2];
-                raw[2 * k + j][2][b] = s * (ab[k][4 * b + 2 * j + 1] - phib + phic) - L[L_O3];
-            }
+    for (int k = 0; k < 2; k++) {
+        planar_angles(x2[k], y2[k], L[L_L1], L[L_L2], W, knee[k][0], knee[k][1], t3[k], ok);
+        for (int b = 0; b < W; b++) {
+            const double hip = t1[k][b] - L[L_O1], beta = t3[k][b];
+            raw[2 * k][0][b] = raw[2 * k + 1][0][b] = hip;
+            raw[2 * k][1][b] = knee[k][0][b] - phic - L[L_O2];
+            raw[2 * k + 1][1][b] = knee[k][1][b] - phic - L[L_O2];
+            raw[2 * k][2][b] = s * (beta - phib + phic) - L[L_O3];
+            raw[2 * k + 1][2][b] = s * (-beta - phib + phic) - L[L_O3];
+        }
+    }
 }
 
 /* ------------------------------------------------------------------ one leg's branches */
@@ -160,6 +171,18 @@ INLINE int reach_error(const Chain *ch, const double *q, const double P[3][LANES
     return 0;
 }
 
+/* One candidate c of analytic.fit_limits: moved onto a limit within its slack; its distance
+ * to ref if within the limits, else infinity, kept in (best, gap) when nearer. */
+INLINE void fit_candidate(double c, double ref, double lo, double hi, double slo, double shi,
+                          double *best, double *gap)
+{
+    c = c < lo && c >= lo - slo ? lo : c;
+    c = c > hi && c <= hi + shi ? hi : c;
+    const double d = c >= lo && c <= hi ? fabs(c - ref) : INFINITY;
+    *best = d < *gap ? c : *best;
+    *gap = d < *gap ? d : *gap;
+}
+
 /* Leg k of stances [s, s + W); 0, or -1 on a non-finite start. */
 INLINE int legs_lanes(const LegsJob *job, int k, npy_intp s, int W)
 {
@@ -184,26 +207,22 @@ INLINE int legs_lanes(const LegsJob *job, int k, npy_intp s, int W)
     for (int r = 0; r < BRANCHES; r++) {
         for (int b = 0; b < W; b++) fin[r][b] = ins[r][b] = 1.0;
         for (int j = 0; j < 3; j++) {
-            for (int b = 0; b < W; b++) { /* analytic.fit_limits */
+            const double l = lo[j], h = hi[j], sl = slo[j], sh = shi[j];
+            for (int b = 0; b < W; b++) { /* analytic.fit_limits: k0 + 0, -1, +1 turns */
                 const double q = raw[r][j][b], ref = q0[j][b];
                 const double k0 = nearbyint((ref - q) / TWO_PI);
                 double best = NAN, gap = INFINITY;
-                for (int dk = 0; dk < 3; dk++) {
-                    double c = q + TWO_PI * (k0 + (dk == 0 ? 0.0 : dk == 1 ? -1.0 : 1.0));
-                    c = c < lo[j] && c >= lo[j] - slo[j] ? lo[j] : c;
-                    c = c > hi[j] && c <= hi[j] + shi[j] ? hi[j] : c;
-                    const double d = c >= lo[j] && c <= hi[j] ? fabs(c - ref) : INFINITY;
-                    best = d < gap ? c : best;
-                    gap = d < gap ? d : gap;
-                }
+                fit_candidate(q + TWO_PI * k0, ref, l, h, sl, sh, &best, &gap);
+                fit_candidate(q + TWO_PI * (k0 - 1.0), ref, l, h, sl, sh, &best, &gap);
+                fit_candidate(q + TWO_PI * (k0 + 1.0), ref, l, h, sl, sh, &best, &gap);
                 const double v = best != best ? q : best;
                 sol[r][j][b] = v;
                 fin[r][b] = fabs(v) <= DBL_MAX ? fin[r][b] : 0.0;
                 ins[r][b] = gap < INFINITY ? ins[r][b] : 0.0;
             }
         }
-        for (int b = 0; b < W; b++)
-            for (int j = 0; j < 3; j++) qb[3 * b + j] = fin[r][b] != 0.0 ? sol[r][j][b] : 0.0;
+        for (int j = 0; j < 3; j++)
+            for (int b = 0; b < W; b++) qb[3 * b + j] = fin[r][b] != 0.0 ? sol[r][j][b] : 0.0;
         reach_error(&t->chain[k], qb, P, W, pe[r]); /* finite joints: never fails */
     }
     double pick[3][LANES], best[LANES], err[LANES], good[LANES], any[LANES];
@@ -211,43 +230,46 @@ INLINE int legs_lanes(const LegsJob *job, int k, npy_intp s, int W)
         best[b] = INFINITY;
         good[b] = any[b] = 0.0;
         err[b] = pe[0][b];
-        for (int j = 0; j < 3; j++) pick[j][b] = sol[0][j][b];
     }
-    for (int r = 0; r < BRANCHES; r++) {
+    for (int j = 0; j < 3; j++)
+        for (int b = 0; b < W; b++) pick[j][b] = sol[0][j][b];
+    for (int r = 0; r < BRANCHES; r++) { /* short loops: gcc vectorises them, not one long */
+        double take[LANES], rank[LANES], hits[LANES], both[LANES];
         for (int b = 0; b < W; b++) {
-            const int hits = fin[r][b] != 0.0 && pe[r][b] <= job->tol;
-            const int both = hits && ins[r][b] != 0.0;
-            double dist = 0.0;
-            for (int j = 0; j < 3; j++) {
-                const double e = sol[r][j][b] - q0[j][b];
-                dist += e * e;
-            }
-            dist = sqrt(dist);
-            const double rank = fin[r][b] != 0.0
-                                    ? (both ? 0.0 : hits ? 1.0 : 2.0) + 0.5 * (dist / (1.0 + dist))
-                                    : INFINITY;
-            const int take = rank < best[b];
-            best[b] = take ? rank : best[b];
-            good[b] = take ? (both ? 1.0 : 0.0) : good[b];
-            err[b] = take ? pe[r][b] : err[b];
-            any[b] = hits ? 1.0 : any[b];
-            for (int j = 0; j < 3; j++) pick[j][b] = take ? sol[r][j][b] : pick[j][b];
+            const double e0 = sol[r][0][b] - q0[0][b], e1 = sol[r][1][b] - q0[1][b];
+            const double e2 = sol[r][2][b] - q0[2][b];
+            const double dist = sqrt(e0 * e0 + e1 * e1 + e2 * e2);
+            const double h = pe[r][b] <= job->tol ? fin[r][b] : 0.0; /* fin: 0 or 1 */
+            const double bo = h * ins[r][b];
+            hits[b] = h;
+            both[b] = bo;
+            rank[b] = fin[r][b] != 0.0 ? (2.0 - h - bo) + 0.5 * (dist / (1.0 + dist)) : INFINITY;
         }
+        for (int b = 0; b < W; b++) {
+            take[b] = rank[b] < best[b] ? 1.0 : 0.0;
+            best[b] = rank[b] < best[b] ? rank[b] : best[b];
+        }
+        for (int b = 0; b < W; b++) {
+            good[b] = take[b] != 0.0 ? both[b] : good[b];
+            err[b] = take[b] != 0.0 ? pe[r][b] : err[b];
+            any[b] = hits[b] != 0.0 ? 1.0 : any[b];
+        }
+        for (int j = 0; j < 3; j++)
+            for (int b = 0; b < W; b++) pick[j][b] = take[b] != 0.0 ? sol[r][j][b] : pick[j][b];
     }
     int missed = 0;
     for (int b = 0; b < W; b++) missed |= good[b] == 0.0;
     if (missed) { /* the starts clamped into the limits, and their errors */
         double clamped[LANES];
-        for (int b = 0; b < W; b++)
-            for (int j = 0; j < 3; j++) {
+        for (int j = 0; j < 3; j++)
+            for (int b = 0; b < W; b++) {
                 const double v = q0[j][b] < lo[j] ? lo[j] : q0[j][b];
                 qb[3 * b + j] = v > hi[j] ? hi[j] : v;
             }
         if (reach_error(&t->chain[k], qb, P, W, clamped)) return -1;
-        for (int b = 0; b < W; b++) {
-            for (int j = 0; j < 3; j++) pick[j][b] = good[b] != 0.0 ? pick[j][b] : qb[3 * b + j];
-            err[b] = good[b] != 0.0 ? err[b] : clamped[b];
-        }
+        for (int j = 0; j < 3; j++)
+            for (int b = 0; b < W; b++) pick[j][b] = good[b] != 0.0 ? pick[j][b] : qb[3 * b + j];
+        for (int b = 0; b < W; b++) err[b] = good[b] != 0.0 ? err[b] : clamped[b];
     }
     for (int b = 0; b < W; b++) {
         const npy_intp at = K * (s + b) + k;
