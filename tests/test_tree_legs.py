@@ -136,7 +136,7 @@ def test_knee_at_its_limit_is_reached_and_beyond_it_is_at_limit():
     q[knee[:2]] = quad.lower[knee[:2]] - 0.3
     feet = quad.fk(q)[:, :3, 3]
     res = quad.ik(feet, method="analytic")
-    for k, (robot, cols) in enumerate(zip(quad.robots, quad.columns)):
+    for k, robot in enumerate(quad.robots):
         assert res.status[k] == robot.ik(feet[k], method="analytic").status
     assert AT_LIMIT in res.status.tolist()
 

@@ -45,6 +45,7 @@ def tree_legs(
 LEG_NC: int
 CLOSED_FORM_SLACK: float
 TREE_MAX_TIPS: int
+
 def ik_solve(
     params: np.ndarray,
     box: np.ndarray,

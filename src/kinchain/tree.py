@@ -20,8 +20,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from . import _validate as V
 from . import _backend as B
+from . import _validate as V
 from ._backend import MAX_JOINT_DIMS
 from .errors import InputError
 from .robot import Robot
@@ -77,8 +77,7 @@ class Tree:
             raise InputError(f"tree {self.name!r}: duplicate tips in {list(tips)}")
         if len(tips) > B.TREE_MAX_TIPS:
             raise InputError(
-                f"tree {self.name!r} has {len(tips)} tips; a tree has at most "
-                f"{B.TREE_MAX_TIPS}"
+                f"tree {self.name!r} has {len(tips)} tips; a tree has at most {B.TREE_MAX_TIPS}"
             )
         joints: dict[str, Any] = {}  # name -> Joint, in order of first appearance
         for tip, robot, frames in zip(tips, robots, names):
