@@ -180,59 +180,6 @@ def bench_analytic(cfg: dict, table: Table, checks: list[str]) -> None:
         )
 
 
-# ----------------------------------------------------------------------------- rows 8, 9
-def bench_tree(cfg: dict, present: dict, table: Table, notes: list[str], checks: list[str]) -> None:
-    folder = trees.erd_robots()
-    if folder is None:
-        notes.append("note: example-robot-data is not installed; the tree rows are skipped")
-        return
-    solo = kinchain.load_tree(folder / trees.SOLO12)
-    quad = kinchain.load_tree("quadruped")
-    N = cfg["batch"]
-    one, many = (
-        trees.pinocchio_feet(folder / trees.SOLO12, solo) if "pin" in present else (None, None)
-    )
-    log("trees: verifying solo12 against Pinocchio and the quadruped's closed form")
-    checks.extend(trees.verify(solo, one, quad, N))
-    rng = np.random.default_rng(BATCH_SEED)
-    q = np.ascontiguousarray(rng.uniform(solo.lower, solo.upper, solo.dof))
-    Q = rng.uniform(solo.lower, solo.upper, (N, solo.dof))
-    single = {"kinchain": (solo.fk, q)}
-    batch = {"kinchain": (solo.fk, Q)}
-    if "pin" in present:
-        single["pin"] = (one, q)
-        batch["pin"] = (many, Q[: cfg["cap_pin"]])
-    log("trees: solo12 FK of the 4 feet")
-    st = tm.time_group(
-        single, cfg["single_repeats"], cfg["single_target_s"], cfg["single_max_calls"]
-    )
-    table.add(
-        "solo12 tree: FK of 4 feet (4, 4, 4), 1 config, time/call",
-        {k: tm.fmt_time_stat(s) for k, s in st.items()},
-        versus_time(st),
-    )
-    st = tm.time_batch(batch, cfg["batch_repeats"])
-    cells, rates = throughput_cells(st, {k: len(a) for k, (_, a) in batch.items()}, N)
-    table.add(f"solo12 tree: FK of 4 feet, {N:,} configs, throughput", cells, versus_rate(rates))
-    leg, cols = solo.chain(solo.tips[0])
-    legs = np.ascontiguousarray(np.concatenate([Q[:, c] for c in solo.columns]))  # (4N, 3)
-    st = tm.time_batch({"tree": (solo.fk, Q), "leg": (leg.fk, legs)}, cfg["batch_repeats"])
-    notes.append(
-        f"solo12 tree FK of {N:,} configs takes {st['tree'].median / st['leg'].median:.2f}x "
-        f"one leg's kernel on the {4 * N:,} leg configurations (the same arithmetic)"
-    )
-    log("trees: quadruped closed-form IK of the 4 feet")
-    feet = quad.fk(rng.uniform(quad.lower, quad.upper, (N, quad.dof)))[..., :3, 3]
-    st = tm.time_batch(
-        {"kinchain": (lambda P: quad.ik(P, method="analytic"), feet)}, cfg["batch_repeats"]
-    )
-    table.add(
-        f"quadruped tree: closed-form IK of 4 feet, {N:,} stances, throughput",
-        {k: tm.fmt_rate_stat(s, N) for k, s in st.items()},
-        "no peer has one",
-    )
-
-
 def bench_startup(cfg: dict, table: Table, notes: list[str]) -> None:
     log("import + first FK in fresh processes")
     snip, floor, bare, parts = startup.measure(cfg["startup_runs"])
@@ -319,7 +266,7 @@ def main(argv: list[str] | None = None) -> int:
     for name in [r.strip() for r in args.robots.split(",") if r.strip()]:
         bench_robot(name, cfg, present, table, notes, checks)
     bench_analytic(cfg, table, checks)
-    bench_tree(cfg, present, table, notes, checks)
+    trees.bench(cfg, present, table, notes, checks)
     bench_startup(cfg, table, notes)
 
     needs = {"pin": "pin", "rtb": "rtb", "rtb_ets": "rtb", "ikpy": "ikpy"}

@@ -1,6 +1,8 @@
 """Rows 8-9: trees. FK of the four feet of solo12 (example-robot-data's URDF, loaded with
 ``kinchain.load_tree``) against Pinocchio on the same URDF, one configuration and a batch;
-and the closed-form IK of the built-in quadruped's four feet, a batch (no peer has one).
+``tree.fk`` of one stance against one leg's ``Robot.fk`` of one configuration (the control
+loop's call); and the closed-form IK of the four feet of the built-in quadruped and of
+solo12, batches on all threads and on one (no peer has one).
 
 Checked first: every foot's FK agrees with Pinocchio to 1e-12, and the closed-form IK of the
 quadruped reaches every sampled stance (FK of the answers within 1e-12 m of the targets).
@@ -14,7 +16,11 @@ from pathlib import Path
 
 import numpy as np
 
+import timing as tm
+from report import Table, log, throughput_cells, versus_rate, versus_time
+
 import kinchain
+from kinchain import _backend
 
 SOLO12 = "solo_description/robots/solo12.urdf"
 
@@ -75,8 +81,93 @@ def verify(tree: kinchain.Tree, one: Callable | None, quad: kinchain.Tree, N: in
     gap = float(np.abs(quad.fk(res.q)[..., :3, 3] - feet).max())
     if res.success_rate != 1.0 or gap > 1e-12:
         raise SystemExit(f"quadruped closed form: success {res.success_rate}, FK gap {gap:.3g}")
-    return [
-        f"solo12 tree: FK of the 4 feet agrees with Pinocchio on 200 configurations "
-        f"(max |diff| {err:.2g})",
-        f"quadruped tree: closed-form IK reaches all {N:,} sampled stances (FK within {gap:.2g} m)",
+    return out + [
+        f"quadruped tree: closed-form IK reaches all {N:,} sampled stances (FK within {gap:.2g} m)"
     ]
+
+
+def bench(cfg: dict, present: dict, table: Table, notes: list[str], checks: list[str]) -> None:
+    """The tree rows of benchmarks/run.py."""
+    folder = erd_robots()
+    if folder is None:
+        notes.append("note: example-robot-data is not installed; the tree rows are skipped")
+        return
+    solo = kinchain.load_tree(folder / SOLO12)
+    quad = kinchain.load_tree("quadruped")
+    N = cfg["batch"]
+    one, many = pinocchio_feet(folder / SOLO12, solo) if "pin" in present else (None, None)
+    log("trees: verifying solo12 against Pinocchio and the quadruped's closed form")
+    checks.extend(verify(solo, one, quad, N))
+    rng = np.random.default_rng(7)
+    q = np.ascontiguousarray(rng.uniform(solo.lower, solo.upper, solo.dof))
+    Q = rng.uniform(solo.lower, solo.upper, (N, solo.dof))
+    single = {"kinchain": (solo.fk, q)}
+    batch = {"kinchain": (solo.fk, Q)}
+    if "pin" in present:
+        single["pin"] = (one, q)
+        batch["pin"] = (many, Q[: cfg["cap_pin"]])
+    log("trees: solo12 FK of the 4 feet")
+    st = tm.time_group(
+        single, cfg["single_repeats"], cfg["single_target_s"], cfg["single_max_calls"]
+    )
+    table.add(
+        "solo12 tree: FK of 4 feet (4, 4, 4), 1 config, time/call",
+        {k: tm.fmt_time_stat(s) for k, s in st.items()},
+        versus_time(st),
+    )
+    st = tm.time_batch(batch, cfg["batch_repeats"])
+    cells, rates = throughput_cells(st, {k: len(a) for k, (_, a) in batch.items()}, N)
+    table.add(f"solo12 tree: FK of 4 feet, {N:,} configs, throughput", cells, versus_rate(rates))
+    for tree in (solo, quad):
+        leg_versus_tree(tree, rng, cfg, table, notes)
+    log("trees: closed-form IK of the 4 feet")
+    for tree in (quad, solo):
+        feet = tree.fk(rng.uniform(tree.lower, tree.upper, (N, tree.dof)))[..., :3, 3]
+        threads = _backend.threads()
+        for n in sorted({threads, 1}, reverse=True):
+            _backend.set_threads(n)
+            try:
+                st = tm.time_batch(
+                    {"kinchain": (lambda P, t=tree: t.ik(P, method="analytic"), feet)},
+                    cfg["batch_repeats"],
+                )
+            finally:
+                _backend.set_threads(threads)
+            table.add(
+                f"{tree.name} tree: closed-form IK of 4 feet, {N:,} stances, {n} thread"
+                f"{'s' if n > 1 else ''}, throughput",
+                {k: tm.fmt_rate_stat(s, N) for k, s in st.items()},
+                "no peer has one",
+            )
+
+
+def leg_versus_tree(
+    tree: kinchain.Tree, rng: np.random.Generator, cfg: dict, table: Table, notes: list[str]
+) -> None:
+    """``tree.fk`` of one stance against one leg's ``Robot.fk`` of one configuration (the
+    row), and per stance in a batch against the leg's kernel on the 4N leg configurations."""
+    leg, cols = tree.chain(tree.tips[0])
+    q = np.ascontiguousarray(rng.uniform(tree.lower, tree.upper, tree.dof))
+    q_leg = np.ascontiguousarray(q[cols])
+    st = tm.time_group(
+        {"tree": (tree.fk, q), "leg": (leg.fk, q_leg)},
+        cfg["single_repeats"],
+        cfg["single_target_s"],
+        cfg["single_max_calls"],
+    )
+    ratio = st["tree"].median / st["leg"].median
+    table.add(
+        f"{tree.name} tree: fk of 4 feet, 1 stance, time/call (one leg's fk: "
+        f"{tm.fmt_time_stat(st['leg'])})",
+        {"kinchain": tm.fmt_time_stat(st["tree"])},
+        f"{ratio:.2f}x one leg's single call",
+    )
+    N = cfg["batch"]
+    Q = rng.uniform(tree.lower, tree.upper, (N, tree.dof))
+    legs = np.ascontiguousarray(np.concatenate([Q[:, c] for c in tree.columns]))  # (4N, 3)
+    st = tm.time_batch({"tree": (tree.fk, Q), "leg": (leg.fk, legs)}, cfg["batch_repeats"])
+    notes.append(
+        f"{tree.name} tree fk: one stance takes {ratio:.2f}x one leg's Robot.fk call; a batch "
+        f"of {N:,} stances {st['tree'].median / st['leg'].median:.2f}x one leg's kernel on the "
+        f"{4 * N:,} leg configurations (the same arithmetic)"
+    )

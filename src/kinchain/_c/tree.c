@@ -72,10 +72,8 @@ INLINE int stance_lanes(const TreeModel *t, const double *q, double *out, const 
         int odd = 0;
         for (int b = 0; b < W; b++) v[b] = q[(int)cols[i * LANES + b]] + off[i * LANES + b];
         if (kinds[i] == 0.0) {
-            for (int b = 0; b < W; b++) {
-                poly_sincos(v[b], &s[b], &c[b]);
-                odd |= !(fabs(v[b]) <= TRIG_BIG);
-            }
+            for (int b = 0; b < W; b++) poly_sincos(v[b], &s[b], &c[b]);
+            for (int b = 0; b < W; b++) odd |= !(fabs(v[b]) <= TRIG_BIG);
             for (int b = 0; odd && b < W; b++) {
                 if (fabs(v[b]) <= TRIG_BIG) continue;
                 if (!isfinite(v[b])) return -1;
@@ -116,7 +114,6 @@ INLINE int stance_lanes(const TreeModel *t, const double *q, double *out, const 
  * that the loops vectorise) */
 CLONES static int stance_fk(const TreeModel *t, const double *q, double *out)
 {
-    if (t->tips <= 4) return stance_lanes(t, q, out, 4);
     if (t->tips <= 8) return stance_lanes(t, q, out, 8);
     return stance_lanes(t, q, out, LANES);
 }
