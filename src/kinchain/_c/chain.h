@@ -235,6 +235,54 @@ INLINE int fk_lanes(const Chain *ch, const double *q, double *out, int W)
     return fk_lanes_strided(ch, q, out, 16, W);
 }
 
+/* End-effector position (x[b], y[b], z[b]) alone, from the tool end: v = M_n e4, then per
+ * joint i = n-1..0, v = M_i J_i(q_i + offset_i) v (the fast section as in fk_lanes, a
+ * matrix-vector product per joint instead of a matrix product). Returns 0, or -1 on a
+ * non-finite joint value. */
+INLINE int fk_position_lanes(const Chain *ch, const double *q, int W, double *restrict x,
+                             double *restrict y, double *restrict z)
+{
+    const double *M = FAST(ch);
+    const int n = ch->n;
+    for (int b = 0; b < W; b++) {
+        x[b] = M[12 * n + 3];
+        y[b] = M[12 * n + 7];
+        z[b] = M[12 * n + 11];
+    }
+    for (int i = n - 1; i >= 0; i--) {
+        const double *J = ch->p + 12 + NJ * i, *A = M + 12 * i;
+        double v[LANES], s[LANES], c[LANES];
+        int odd = 0;
+        for (int b = 0; b < W; b++) v[b] = q[b * n + i] + J[25];
+        if (J[24] == 0.0) {
+            for (int b = 0; b < W; b++) poly_sincos(v[b], &s[b], &c[b]);
+            for (int b = 0; b < W; b++) odd |= !(fabs(v[b]) <= TRIG_BIG);
+            for (int b = 0; odd && b < W; b++) {
+                if (fabs(v[b]) <= TRIG_BIG) continue;
+                if (!isfinite(v[b])) return -1;
+                s[b] = sin(v[b]);
+                c[b] = cos(v[b]);
+            }
+            for (int b = 0; b < W; b++) { /* Rz v */
+                const double vx = x[b];
+                x[b] = c[b] * vx - s[b] * y[b];
+                y[b] = s[b] * vx + c[b] * y[b];
+            }
+        } else {
+            for (int b = 0; b < W; b++) odd |= !(fabs(v[b]) <= DBL_MAX);
+            if (odd) return -1;
+            for (int b = 0; b < W; b++) z[b] += v[b];
+        }
+        for (int b = 0; b < W; b++) { /* A v, A a 3x4 transform */
+            const double vx = x[b], vy = y[b], vz = z[b];
+            x[b] = A[0] * vx + A[1] * vy + A[2] * vz + A[3];
+            y[b] = A[4] * vx + A[5] * vy + A[6] * vz + A[7];
+            z[b] = A[8] * vx + A[9] * vy + A[10] * vz + A[11];
+        }
+    }
+    return 0;
+}
+
 /* Frames 0..n: base, then pre_i @ J_i @ post_i per joint. */
 INLINE int frames_lanes(const Chain *ch, const double *q, double *out, int W)
 {

@@ -157,15 +157,15 @@ static double limit_slack(double x, double ulps)
     return ulps * (nextafter(a, INFINITY) - a);
 }
 
-/* The distance of each lane's FK position to P, for joints q (W, 3); -1 if q is not finite. */
+/* The distance of each lane's FK position (the chain's kernel, fk_position_lanes) to P, for
+ * joints q (W, 3); -1 if q is not finite. */
 INLINE int reach_error(const Chain *ch, const double *q, const double P[3][LANES], int W,
                        double *err)
 {
-    double T[16 * LANES];
-    if (fk_lanes(ch, q, T, W)) return -1;
+    double x[LANES], y[LANES], z[LANES];
+    if (fk_position_lanes(ch, q, W, x, y, z)) return -1;
     for (int b = 0; b < W; b++) {
-        const double dx = T[16 * b + 3] - P[0][b], dy = T[16 * b + 7] - P[1][b];
-        const double dz = T[16 * b + 11] - P[2][b];
+        const double dx = x[b] - P[0][b], dy = y[b] - P[1][b], dz = z[b] - P[2][b];
         err[b] = sqrt(dx * dx + dy * dy + dz * dz);
     }
     return 0;
