@@ -2,7 +2,7 @@
  * and the whole solve of a tree's legs: branches, limits, check and choice in one call.
  *
  * A leg is a revolute hip joint, then two revolute joints with parallel axes not parallel to
- * the first, any offsets. Its constants are packed once at detection (geometry.Leg.packed,
+ * the first, any offsets. Its constants are packed once at detection (geometry.pack_leg,
  * LEG_NC numbers, layout below); for a foot target p in the base frame, with P = F1^-1 p in
  * joint 1's frame (before its rotation), n and m joint 2's axis and origin in joint 1's
  * rotated frame:
@@ -12,11 +12,11 @@
  *     t1 = atan2(B, A) +- acos(C / R), with cos t1 and sin t1 from those of the two angles
  *     (no trigonometric call); |C / R| <= 1 + SLACK, clamped, else no hip angle;
  *   knee: the foot in joint 2's frame, M1^T (Rz(-t1) P - m), solved by the planar 2R pair
- *     (planar_lanes, closed_form.h): q2 = alpha - phi_c - o2, q3 = s (beta - phi_b + phi_c)
+ *     (planar_angles, closed_form.h): q2 = alpha - phi_c - o2, q3 = s (beta - phi_b + phi_c)
  *     - o3;
  *
  * branches [hip +, knee +], [hip +, knee -], [hip -, knee +], [hip -, knee -] of (t1 - o1,
- * q2, q3), NaN where the target is out of reach (kinchain.ik.geometry._leg_branches is the
+ * q2, q3), NaN where the target is out of reach (kinchain.ik.geometry.leg_branches is the
  * numpy reference of the same formulas).
  */
 #include "kinchain.h"

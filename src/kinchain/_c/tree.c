@@ -110,8 +110,8 @@ INLINE int stance_lanes(const TreeModel *t, const double *q, double *out, const 
     return 0;
 }
 
-/* stance_lanes on the fewest lanes that hold the tips: 4, 8 or LANES (literal widths, so
- * that the loops vectorise) */
+/* stance_lanes on 8 lanes (fewer tips too: gcc leaves 4 lanes' sines and cosines scalar
+ * under AVX-512), or LANES: literal widths, so that the loops vectorise */
 CLONES static int stance_fk(const TreeModel *t, const double *q, double *out)
 {
     if (t->tips <= 8) return stance_lanes(t, q, out, 8);
