@@ -15,7 +15,6 @@ from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
-
 import timing as tm
 from report import Table, log, throughput_cells, versus_rate, versus_time
 
