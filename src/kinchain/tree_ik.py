@@ -152,7 +152,8 @@ def _legs_at_once(
     if method != "analytic" or poses or "weights" in options or not arr.size:
         return None
     legs = tree_legs.packed_legs(tree)
-    if legs is None or not np.abs(arr).max() <= request.MAX_MAGNITUDE:  # NaN: False
+    big = request.MAX_MAGNITUDE
+    if legs is None or not (arr.max() <= big and arr.min() >= -big):  # NaN: False
         return None
     if Q0 is None:
         start = tree.home.reshape(1, tree.dof)
