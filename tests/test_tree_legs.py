@@ -156,6 +156,23 @@ def test_batched_equals_single(tree):
     assert np.array_equal(shared.q, tree.ik(feet, np.tile(q0[0], (12, 1)), method="analytic").q)
 
 
+def test_large_batches_on_all_threads_equal_one_thread():
+    quad = kinchain.load_tree("quadruped")
+    feet = feet_targets(quad, 3000, 10)  # 12,000 leg solves: shared among the threads
+    q0 = sample(quad, 3000, 11)
+    threads = B.threads()
+    try:
+        B.set_threads(1)
+        one = quad.ik(feet, q0, method="analytic")
+        B.set_threads(max(threads, 2))
+        many = quad.ik(feet, q0, method="analytic")
+    finally:
+        B.set_threads(threads)
+    assert np.array_equal(one.q, many.q) and np.array_equal(one.status, many.status)
+    assert np.array_equal(one.position_error, many.position_error)
+    assert np.array_equal(one.per_tip[2].solutions, many.per_tip[2].solutions, equal_nan=True)
+
+
 def test_tree_fk_single_stance_equals_the_batch_bit_for_bit(tree):
     Q = sample(tree, 40, 7)
     F = tree.fk(Q)
