@@ -124,7 +124,7 @@ def test_the_compiled_fit_into_the_limits_equals_the_numpy_reference():
     sols, hits, inside, *_ = B.check_branches(chain.params, box, raw, T, W, q0, 1e-6, 1e-6)
     want, want_inside = ref.fit_limits(raw, q0, lower, upper, chain.revolute)
     finite = np.isfinite(raw).all(axis=-1)
-    np.testing.assert_array_equal(sols[finite], want[finite])
+    np.testing.assert_array_equal(sols, want)  # NaN where raw is NaN, as numpy
     np.testing.assert_array_equal(inside, want_inside & finite)
     assert not hits[1, 2] and not inside[1, 2]
 

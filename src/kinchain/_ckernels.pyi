@@ -39,6 +39,24 @@ def check_branches(
     tol_r: float,
     /,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]: ...
+def leg_branches(leg: np.ndarray, p: np.ndarray, /) -> np.ndarray: ...
+def tree_fk(tparams: np.ndarray, q: object, out: np.ndarray = ..., /) -> np.ndarray | None: ...
+def tree_legs(
+    tparams: np.ndarray,
+    legs: np.ndarray,
+    targets: np.ndarray,
+    q0: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    tol: float,
+    ulps: float,
+    /,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]: ...
+
+LEG_NC: int
+CLOSED_FORM_SLACK: float
+TREE_MAX_TIPS: int
+
 def ik_solve(
     params: np.ndarray,
     box: np.ndarray,
@@ -58,6 +76,7 @@ def ik_solve(
 def ik_targets(T: np.ndarray, tol: float, max_abs: float, /) -> np.ndarray | None: ...
 
 NJ: int
+LIMIT_ULPS: int
 IK_DLS: int
 IK_PINV: int
 IK_TRANSPOSE: int

@@ -6,7 +6,7 @@
  *   - fit: each revolute angle moves by the multiple of 2 pi that puts it within its limits
  *     nearest q0 (of k0 = round((q0 - q) / 2 pi) and k0 -+ 1); a value within LIMIT_ULPS
  *     ulp beyond a limit is taken onto it; a branch some of whose values fit nowhere keeps
- *     them and is not `inside`;
+ *     them and is not `inside` (each finite value is fitted, in a branch with NaN too);
  *   - hit: the FK of the fitted branch is within tol_p (m) and tol_r (rad) of Tt on the
  *     axes whose weight is not 0 (the errors of pose_error.h, unweighted);
  *   - choice: the nearest to q0 (Euclidean) of the hits within the limits; else of the
@@ -21,7 +21,6 @@
 #include "parallel.h"
 #include "pose_error.h"
 
-#define LIMIT_ULPS 8
 #define BRANCHES_PARALLEL_MIN 512 /* targets: ~0.3 ms of work for 8 branches of 6 joints */
 #define MAX_BRANCHES 64
 
@@ -91,7 +90,8 @@ static int target_task(const void *arg, ptrdiff_t k, void *unused)
         for (int i = 0; i < n; i++) {
             int ok = 0;
             const int revolute = J->chain.p[12 + NJ * i + 24] == 0.0;
-            s[i] = finite ? fit(raw[i], q0[i], J->lower[i], J->upper[i], revolute, &ok) : raw[i];
+            s[i] = isfinite(raw[i]) ? fit(raw[i], q0[i], J->lower[i], J->upper[i], revolute, &ok)
+                                    : raw[i];
             in &= ok;
             d2 += (s[i] - q0[i]) * (s[i] - q0[i]);
         }

@@ -37,7 +37,8 @@
 #include "parallel.h"
 #include "pose_error.h"
 
-/* Exported to Python as module constants (ik_constants below): never mirrored by hand. */
+/* Exported to Python as module constants (ik_constants below), with the Status codes of
+ * kinchain.h: never mirrored by hand. */
 enum Method { DLS, PINV, TRANSPOSE, N_METHODS };
 #define N_OPTS 8
 #define MAX_BUDGET 1e9 /* iterations per attempt and attempts per target */

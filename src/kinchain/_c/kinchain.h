@@ -13,6 +13,14 @@
 
 #include "chain.h"
 
+/* Why an IK solve stopped (ik.c, leg.c, branches.c); exported to Python by ik.c's ik_constants. */
+enum Status { CONVERGED, BUDGET, STALLED, AT_LIMIT, UNREACHABLE, TIMEOUT, NOT_ATTEMPTED,
+              NO_PROGRESS, N_STATUS };
+
+/* A closed-form branch this many ulp beyond a joint limit is taken onto it (branches.c,
+ * leg.c through its caller); exported to Python as LIMIT_ULPS. */
+#define LIMIT_ULPS 8
+
 /* Joint values q (..., n) have at most this many dimensions: the outputs add up to two,
  * frames (..., n + 1, 4, 4), and numpy arrays have at most NPY_MAXDIMS. */
 #define MAX_JOINT_DIMS (NPY_MAXDIMS - 2)
@@ -40,6 +48,22 @@ const double *f64_array(PyObject *obj, const char *what, int ndim, const npy_int
 /* params: C-contiguous float64 (24 + 38 n,). Sets ch; 0, or -1 with a Python error. */
 int parse_params(PyObject *obj, Chain *ch);
 
+/* A tree's chains, from its packed vector `tparams` (kinchain.tree.pack):
+ *   [K, dof, then per tip k: n_k, its n_k columns of q, its chain's params (24 + 38 n_k),
+ *    then 0, or 1 and the tips as lanes: when K <= LANES and every chain has the same n
+ *    joints of the same kinds, kinds (n), then lane-major tables with lane b = tip b (tip 0
+ *    repeated on the lanes >= K): columns (n, LANES), offsets (n, LANES), fast section
+ *    (n + 1, 12, LANES)]
+ * Tip k's joint i is q[cols[k][i]]. parse_tree sets t: 0, or -1 with a Python error. */
+#define TREE_MAX_TIPS 256
+typedef struct {
+    int tips, dof, widest; /* widest: the largest n_k */
+    Chain chain[TREE_MAX_TIPS];
+    const double *cols[TREE_MAX_TIPS];
+    const double *lanes; /* the tips as lanes, or NULL */
+} TreeModel;
+int parse_tree(PyObject *obj, TreeModel *t);
+
 /* kinematics.c */
 PyObject *py_fk(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
 PyObject *py_frames(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
@@ -56,6 +80,13 @@ PyObject *py_euler_zyz(PyObject *self, PyObject *arg);
 
 /* branches.c */
 PyObject *py_check_branches(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
+/* tree.c */
+PyObject *py_tree_fk(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
+
+/* leg.c */
+PyObject *py_leg_branches(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
+PyObject *py_tree_legs(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
+int leg_constants(PyObject *m);
 
 /* ik.c */
 PyObject *py_ik_solve(PyObject *self, PyObject *const *args, Py_ssize_t nargs);

@@ -1,5 +1,4 @@
-/* The error of a pose against its target, shared by the IK kernels (ik.c, branches.c), and
- * the stop reasons of an IK solve (exported to Python by ik_constants: never mirrored).
+/* The error of a pose against its target, shared by the IK kernels (ik.c, branches.c).
  *
  *   e = [p_t - p ;  R 2 log(q_e^* o q_t)]   position error (m) and rotation error (rad, full
  *                                            angle, base frame; report IV-B)
@@ -8,9 +7,6 @@
 #define KINCHAIN_POSE_ERROR_H
 
 #include <math.h>
-
-enum Status { CONVERGED, BUDGET, STALLED, AT_LIMIT, UNREACHABLE, TIMEOUT, NOT_ATTEMPTED,
-              NO_PROGRESS, N_STATUS };
 
 static inline double at_least_zero(double x) { return 0.0 > x ? 0.0 : x; } /* NaN stays NaN */
 
