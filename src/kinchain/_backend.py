@@ -34,6 +34,24 @@ Contract (sources in ``src/kinchain/_c``, arguments positional):
 - ``ik_targets(T (..., 4, 4), tol, max_abs)`` -> ``(N, 4, 4)`` copy with the last row
   exactly [0, 0, 0, 1], or ``None`` unless T is C-contiguous float64, finite, rigid within
   ``tol`` and its translations within ``+-max_abs`` (the caller then explains).
+- ``six_r_branches(geometry (SIX_R_SIZE,), params, poses (N, 4, 4))`` -> ``(N, 8, 6)``:
+  every branch of a 6R closed form (:mod:`kinchain.ik.six_joint`, whose numpy classes are
+  the reference), polished by up to ``SIX_R_POLISH_STEPS`` damped Newton steps where within
+  ``SIX_R_POLISH_TOL`` of its pose, NaN where none or where its FK misses the pose by more
+  than ``SIX_R_EXACT_TOL`` (x the geometry's scale in m, and rad). ``geometry``: the vector
+  of :func:`kinchain.ik.six_joint.find`, its fields at ``SIX_R_LAYOUT[name] = (offset,
+  size)``, ``code`` one of ``SIX_R_MEETING``, ``SIX_R_SLIDE``, ``SIX_R_PARALLEL``,
+  ``SIX_R_THREE``; ``params`` a 6-joint chain. ``six_r_solve(geometry, params, poses, q0s
+  (N | 1, 6), box (3, 6), weights (N | 1, 6), tols (2,), only_hits)`` -> ``(q (N, 8, 6),
+  hits (N, 8) bool, inside (N, 8) bool, count (N,) int64)``: the same branches with each
+  revolute angle moved by the multiple of 2 pi nearest q0 that lies within the limits (and
+  ``LIMIT_ULPS`` ulp beyond a limit onto it; :func:`kinchain.ik.analytic.fit_limits`),
+  ``box`` = [lower, upper, revolute (1/0)]; ``hits``: the FK of the fitted branch within
+  ``tols`` = [tol_position (m), tol_rotation (rad)] on the axes whose weight is > 0;
+  ``inside``: finite and within the limits; ``count``: hits per target; ``only_hits``: q NaN
+  and inside False where not a hit. A row of one (q0s, weights) is shared by all targets;
+  arrays as for ``ik_solve``, else a TypeError. Batches of >= 128 targets use every thread.
+  ``SP_TANGENT_TOL``, ``SP_LS_TOL``: the subproblems' tolerances (:mod:`.ik.subproblems`).
 - ``threads()``, ``set_threads(n)``: threads used by large batches.
 """
 
@@ -55,6 +73,8 @@ quadruped_leg = _C.quadruped_leg
 euler_zyz = _C.euler_zyz
 ik_solve = _C.ik_solve
 ik_targets = _C.ik_targets
+six_r_branches = _C.six_r_branches
+six_r_solve = _C.six_r_solve
 threads = _C.threads
 set_threads = _C.set_threads
 
@@ -73,3 +93,20 @@ IK_UNREACHABLE: int = _C.IK_UNREACHABLE
 IK_TIMEOUT: int = _C.IK_TIMEOUT
 IK_NOT_ATTEMPTED: int = _C.IK_NOT_ATTEMPTED
 IK_NO_PROGRESS: int = _C.IK_NO_PROGRESS
+
+# 6R closed forms (six_r.c)
+SIX_R_MEETING: int = _C.SIX_R_MEETING
+SIX_R_SLIDE: int = _C.SIX_R_SLIDE
+SIX_R_PARALLEL: int = _C.SIX_R_PARALLEL
+SIX_R_THREE: int = _C.SIX_R_THREE
+SIX_R_SIZE: int = _C.SIX_R_SIZE
+SIX_R_LAYOUT: dict[str, tuple[int, int]] = _C.SIX_R_LAYOUT
+SIX_R_BRANCHES: int = _C.SIX_R_BRANCHES
+SIX_R_EXACT_TOL: float = _C.SIX_R_EXACT_TOL
+SIX_R_POLISH_TOL: float = _C.SIX_R_POLISH_TOL
+SIX_R_POLISH_STEPS: int = _C.SIX_R_POLISH_STEPS
+SIX_R_POLISH_DAMPING: float = _C.SIX_R_POLISH_DAMPING
+SIX_R_FREE_TOL: float = _C.SIX_R_FREE_TOL
+SP_TANGENT_TOL: float = _C.SP_TANGENT_TOL
+SP_LS_TOL: float = _C.SP_LS_TOL
+LIMIT_ULPS: int = _C.LIMIT_ULPS  # of analytic.fit_limits

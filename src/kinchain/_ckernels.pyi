@@ -45,6 +45,18 @@ def ik_solve(
     /,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]: ...
 def ik_targets(T: np.ndarray, tol: float, max_abs: float, /) -> np.ndarray | None: ...
+def six_r_branches(geometry: np.ndarray, params: np.ndarray, poses: np.ndarray, /) -> np.ndarray: ...
+def six_r_solve(
+    geometry: np.ndarray,
+    params: np.ndarray,
+    poses: np.ndarray,
+    q0s: np.ndarray,
+    box: np.ndarray,
+    weights: np.ndarray,
+    tols: np.ndarray,
+    only_hits: bool,
+    /,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]: ...
 
 NJ: int
 IK_DLS: int
@@ -61,3 +73,18 @@ IK_UNREACHABLE: int
 IK_TIMEOUT: int
 IK_NOT_ATTEMPTED: int
 IK_NO_PROGRESS: int
+SIX_R_MEETING: int
+SIX_R_SLIDE: int
+SIX_R_PARALLEL: int
+SIX_R_THREE: int
+SIX_R_SIZE: int
+SIX_R_LAYOUT: dict[str, tuple[int, int]]
+SIX_R_BRANCHES: int
+SIX_R_EXACT_TOL: float
+SIX_R_POLISH_TOL: float
+SIX_R_POLISH_STEPS: int
+SIX_R_POLISH_DAMPING: float
+SIX_R_FREE_TOL: float
+SP_TANGENT_TOL: float
+SP_LS_TOL: float
+LIMIT_ULPS: int

@@ -137,53 +137,13 @@ static int past(const Problem *P)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec >= deadline;
 }
 
-static inline double at_least_zero(double x) { return 0.0 > x ? 0.0 : x; } /* NaN stays NaN */
-
-/* e[3:6] = R (2 phi u), phi u = log(q_e^* o q_t) of R_err = R^T R_t (Shepperd); T, Tt 4x4. */
+/* e[3:6] = R (2 phi u), phi u = log(q_e^* o q_t) of R_err = R^T R_t; T, Tt 4x4. */
 static void rot_error(const double *T, const double *Tt, double *e)
 {
-    double m[3][3];
+    double b[3]; /* body-frame rotation vector */
+    body_rotvec(T, Tt, b);
     for (int i = 0; i < 3; i++)
-        for (int j = 0; j < 3; j++)
-            m[i][j] = T[i] * Tt[j] + T[4 + i] * Tt[4 + j] + T[8 + i] * Tt[8 + j];
-    const double tr = m[0][0] + m[1][1] + m[2][2];
-    double w, x, y, z, f;
-    if (tr >= m[0][0] && tr >= m[1][1] && tr >= m[2][2]) {
-        w = 0.5 * sqrt(at_least_zero(1.0 + tr));
-        f = 0.25 / w;
-        x = (m[2][1] - m[1][2]) * f;
-        y = (m[0][2] - m[2][0]) * f;
-        z = (m[1][0] - m[0][1]) * f;
-    } else if (m[0][0] >= m[1][1] && m[0][0] >= m[2][2]) {
-        x = 0.5 * sqrt(at_least_zero(1.0 + 2 * m[0][0] - tr));
-        f = 0.25 / x;
-        w = (m[2][1] - m[1][2]) * f;
-        y = (m[0][1] + m[1][0]) * f;
-        z = (m[0][2] + m[2][0]) * f;
-    } else if (m[1][1] >= m[2][2]) {
-        y = 0.5 * sqrt(at_least_zero(1.0 + 2 * m[1][1] - tr));
-        f = 0.25 / y;
-        w = (m[0][2] - m[2][0]) * f;
-        x = (m[0][1] + m[1][0]) * f;
-        z = (m[1][2] + m[2][1]) * f;
-    } else {
-        z = 0.5 * sqrt(at_least_zero(1.0 + 2 * m[2][2] - tr));
-        f = 0.25 / z;
-        w = (m[1][0] - m[0][1]) * f;
-        x = (m[0][2] + m[2][0]) * f;
-        y = (m[1][2] + m[2][1]) * f;
-    }
-    if (w < 0.0) {
-        w = -w;
-        x = -x;
-        y = -y;
-        z = -z;
-    }
-    const double s = sqrt(x * x + y * y + z * z);
-    const double phi = atan2(s, w); /* half angle */
-    const double k = s > 1e-300 ? 2.0 * phi / s : 2.0;
-    const double bx = k * x, by = k * y, bz = k * z; /* body-frame rotation vector */
-    for (int i = 0; i < 3; i++) e[3 + i] = T[4 * i] * bx + T[4 * i + 1] * by + T[4 * i + 2] * bz;
+        e[3 + i] = T[4 * i] * b[0] + T[4 * i + 1] * b[1] + T[4 * i + 2] * b[2];
 }
 
 /* From the pose T: e (unweighted error), r = w * e; returns E = r.r / 2. */
@@ -221,35 +181,6 @@ static void errors(const double *e, const double *wt, double *pe, double *re)
     }
     *pe = sqrt(p);
     *re = sqrt(a);
-}
-
-/* Solve A x = b in place (b <- x) for the leading k x k SPD block of A (leading dimension
- * ld), by the root-free Cholesky factorisation A = L D L^T (no square roots on the critical
- * path); the diagonal keeps 1 / D (a non-positive pivot counts as 1e-300). */
-INLINE void solve_spd(double *restrict A, int ld, double *restrict b, int k)
-{
-    for (int j = 0; j < k; j++) {
-        double d = A[j * ld + j];
-        for (int p = 0; p < j; p++) d -= A[j * ld + p] * A[p * ld + j]; /* L_jp (L_jp D_p) */
-        const double inv = d > 0.0 ? 1.0 / d : 1e300;
-        A[j * ld + j] = inv;
-        for (int i = j + 1; i < k; i++) {
-            double t = A[i * ld + j];
-            for (int p = 0; p < j; p++) t -= A[i * ld + p] * A[p * ld + j];
-            A[j * ld + i] = t;       /* upper triangle: L_ij D_j */
-            A[i * ld + j] = t * inv; /* lower triangle: L_ij */
-        }
-    }
-    for (int i = 0; i < k; i++) { /* L y = b */
-        double t = b[i];
-        for (int p = 0; p < i; p++) t -= A[i * ld + p] * b[p];
-        b[i] = t;
-    }
-    for (int i = k - 1; i >= 0; i--) { /* L^T x = D^-1 y */
-        double t = b[i] * A[i * ld + i];
-        for (int p = i + 1; p < k; p++) t -= A[p * ld + i] * b[p];
-        b[i] = t;
-    }
 }
 
 /* dq = J^T (J J^T + lam I)^-1 r or, equal, (J^T J + lam I)^-1 J^T r, Jw (6, n).

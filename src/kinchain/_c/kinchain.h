@@ -59,4 +59,9 @@ PyObject *py_ik_solve(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
 PyObject *py_ik_targets(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
 int ik_constants(PyObject *m);
 
+/* six_r.c */
+PyObject *py_six_r_branches(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
+PyObject *py_six_r_solve(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
+int six_r_constants(PyObject *m);
+
 #endif

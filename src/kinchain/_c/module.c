@@ -61,6 +61,12 @@ static PyMethodDef methods[] = {
     {"ik_targets", (PyCFunction)(void (*)(void))py_ik_targets, METH_FASTCALL,
      "ik_targets(T (..., 4, 4), tol, max_abs) -> (N, 4, 4) copy with an exact last row, or "
      "None unless every pose is finite, rigid within tol and within +-max_abs; see ik.c"},
+    {"six_r_branches", (PyCFunction)(void (*)(void))py_six_r_branches, METH_FASTCALL,
+     "six_r_branches(geometry, params, poses (N, 4, 4)) -> every exact branch (N, 8, 6), NaN "
+     "where none; see six_r.c"},
+    {"six_r_solve", (PyCFunction)(void (*)(void))py_six_r_solve, METH_FASTCALL,
+     "six_r_solve(geometry, params, poses, q0s, box, weights, tols, only_hits) -> (q (N, 8, 6), "
+     "hits (N, 8), inside (N, 8), count (N,)); see six_r.c"},
     {NULL, NULL, 0, NULL},
 };
 
@@ -78,7 +84,8 @@ PyMODINIT_FUNC PyInit__ckernels(void)
     PyObject *m = PyModule_Create(&module);
     if (!m) return NULL;
     if (PyModule_AddIntConstant(m, "LANES", LANES) || PyModule_AddIntConstant(m, "NJ", NJ) ||
-        PyModule_AddIntConstant(m, "MAX_JOINT_DIMS", MAX_JOINT_DIMS) || ik_constants(m)) {
+        PyModule_AddIntConstant(m, "MAX_JOINT_DIMS", MAX_JOINT_DIMS) || ik_constants(m) ||
+        six_r_constants(m)) {
         Py_DECREF(m);
         return NULL;
     }

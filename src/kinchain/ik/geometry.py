@@ -91,12 +91,14 @@ def _planar(M: np.ndarray, e: np.ndarray, offsets: tuple[float, float], scale: f
 class ClosedForm:
     """A chain's closed form: its geometry's name and ``branches(poses (N, 4, 4)) -> (N, B,
     dof)``; ``positions`` says whether it solves positions (else rotations), ``poses``
-    whether it needs full poses (positions and rotations, a 6R arm)."""
+    whether it needs full poses (positions and rotations, a 6R arm); ``six_r``, a 6R arm's
+    form for the compiled kernel (``branches`` is its ``branches``)."""
 
     geometry: str
     branches: Callable[[np.ndarray], np.ndarray]
     positions: bool = True
     poses: bool = False
+    six_r: six_joint.SixR | None = None
 
 
 def _axes(chain: Chain) -> tuple[np.ndarray, np.ndarray]:
@@ -136,7 +138,8 @@ def closed_form(chain: Chain) -> ClosedForm:
         found = six_joint.find(chain, dirs, points, scale, GEOMETRY_TOL)
         if isinstance(found, str):
             raise _none(chain, found)
-        return ClosedForm(*found, poses=True)
+        name, form = found
+        return ClosedForm(name, form.branches, poses=True, six_r=form)
     J = chain.joints
     ee = (J[-1].post @ chain.tool)[:3, 3]
     F1inv = np.linalg.inv(chain.base @ J[0].pre)

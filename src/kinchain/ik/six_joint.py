@@ -25,12 +25,16 @@ for any points ``p_i`` on the axes (Elias & Wen's form). Two geometries (:func:`
 Near a singularity the subproblems' roots lose half their digits; such branches are polished
 by a few Newton steps. Branches whose FK then misses the target by more than ``EXACT_TOL``
 (least-squares answers of a subproblem: the target is out of reach) are NaN.
+
+At run time the compiled kernel (``six_r.c``, :func:`kinchain._backend.six_r_solve`) computes
+the branches from the geometry vector :meth:`SixR.packed` holds; the numpy classes here are
+its reference (:meth:`SixR.reference`), the formulas' one written form, and the tests hold
+the kernel to them.
 """
 
 from __future__ import annotations
 
-import functools
-from collections.abc import Callable
+import dataclasses
 
 import numpy as np
 
@@ -41,17 +45,63 @@ from ..rotations import rotvec_from_matrix
 from . import subproblems as sp
 from .decoupled import Wrist, find_wrist, wrist_angles
 
-EXACT_TOL = 1e-9  # a branch's FK within this x (1 m + span) and rad of the target, or NaN
-POLISH_TOL = 1e-6  # a branch this close (same units) is polished by Newton steps
-POLISH_STEPS = 3
-FREE_TOL = 1e-10  # |h_2 x R_1^T R h_6| below this: the UR wrist singular (a family of answers)
+EXACT_TOL = B.SIX_R_EXACT_TOL  # a branch's FK within this x (1 m + span) and rad, or NaN
+POLISH_TOL = B.SIX_R_POLISH_TOL  # a branch this close (same units) gets Newton steps
+POLISH_STEPS = B.SIX_R_POLISH_STEPS
+POLISH_DAMPING = B.SIX_R_POLISH_DAMPING
+FREE_TOL = B.SIX_R_FREE_TOL  # |h_2 x R_1^T R h_6| below this: the UR wrist singular
 SPHERICAL = (
     "6R with a spherical wrist (axes 4-6 meet; axes 1, 2 meet or axes 2, 3 parallel; "
     "joint 3 may be prismatic when axes 1, 2 meet)"
 )
 THREE_PARALLEL = "6R with three parallel axes (axes 2-4 parallel, axes 5 and 6 meet)"
 
-Branches = Callable[[np.ndarray], np.ndarray]
+@dataclasses.dataclass(frozen=True)
+class SixR:
+    """A 6R closed form as detected: ``packed``, the geometry vector of the compiled kernel
+    (layout ``B.SIX_R_LAYOUT``, read-only), and ``form``, the numpy reference of the same
+    algebra (``form.branches(poses)``: raw branches, before the polish)."""
+
+    chain: Chain
+    scale: float
+    form: _SphericalMeeting | _SphericalParallel | _ThreeParallel
+    packed: np.ndarray
+
+    def branches(self, poses: np.ndarray) -> np.ndarray:
+        """Every exact branch ``(N, 8, 6)`` of poses ``(N, 4, 4)``, NaN where none (C)."""
+        return B.six_r_branches(
+            self.packed, self.chain.params, np.ascontiguousarray(poses, dtype=np.float64)
+        )
+
+    def reference(self, poses: np.ndarray) -> np.ndarray:
+        """The same branches by the numpy reference (the kernel's oracle)."""
+        return _exact(self.chain, self.scale, poses, self.form.branches(poses))
+
+
+def _pack(code: int, scale: float, **fields: np.ndarray | float) -> np.ndarray:
+    """The kernel's geometry vector: each field at its offset of ``B.SIX_R_LAYOUT``, the
+    fields a geometry does not use 0."""
+    g = np.zeros(B.SIX_R_SIZE)
+    for name, value in dict(fields, code=code, scale=scale).items():
+        start, size = B.SIX_R_LAYOUT[name]
+        g[start : start + size] = np.ravel(value)
+    g.setflags(write=False)
+    return g
+
+
+def _normal(v: np.ndarray) -> np.ndarray:
+    """A unit vector normal to the unit ``v`` (``v x e_x``, else ``v x e_y``)."""
+    n = np.cross(v, [1.0, 0.0, 0.0])
+    if np.linalg.norm(n) < 0.5:
+        n = np.cross(v, [0.0, 1.0, 0.0])
+    return n / np.linalg.norm(n)
+
+
+def _wrist_fields(wrist: Wrist, F3: np.ndarray, c: np.ndarray) -> dict[str, np.ndarray]:
+    return {
+        "c": c, "center_ee": wrist.center_ee, "wrist_axes": wrist.axes, "wrist_R0": wrist.R0,
+        "wrist_offsets": wrist.offsets, "F3": F3, "wrist_normal": _normal(wrist.axes[2]),
+    }  # fmt: skip
 
 
 def _parallel(a: np.ndarray, b: np.ndarray, tol: float) -> bool:
@@ -71,14 +121,14 @@ def _meet(
 
 def find(
     chain: Chain, dirs: np.ndarray, points: np.ndarray, scale: float, tol: float
-) -> tuple[str, Branches] | str:
-    """(geometry, branches) of a 6R chain with one of this module's geometries, else why not.
+) -> tuple[str, SixR] | str:
+    """(geometry, closed form) of a 6R chain with one of this module's geometries, else why
+    not.
 
     ``dirs``, ``points``: the joint axes at q = 0 in the base frame ``(6, 3)``; axes are
     parallel when ``|h_a x h_b| <= tol``, lines meet within ``tol * scale``."""
     h, p = dirs, points
     T0 = chain.fk(np.zeros(6))
-    exact = functools.partial(_exact, chain, scale)
     slide = not chain.revolute[2]  # RRPRRR: the Stanford arm
     three = not slide and _parallel(h[1], h[2], tol) and _parallel(h[2], h[3], tol)
     if three:
@@ -90,7 +140,11 @@ def find(
         if gap > tol * scale:
             return f"axes 2-4 are parallel, but axes 5 and 6 miss each other by {gap:.3g} m"
         form = _ThreeParallel(h, p, o56, T0)
-        return THREE_PARALLEL, lambda poses: exact(poses, form.branches(poses))
+        g = _pack(
+            B.SIX_R_THREE, scale, h=h, p=p, o=o56, R0=form.R0, p6T=form.p6T, s3=form.s3,
+            s4=form.s4, v=form.v,
+        )  # fmt: skip
+        return THREE_PARALLEL, SixR(chain, scale, form, g)
     try:
         wrist = find_wrist(chain, tol)
     except NoSphericalWristError as exc:
@@ -102,10 +156,13 @@ def find(
         o12, gap = _meet(p[0], h[0], p[1], h[1])
         if gap <= tol * scale:
             meet = _SphericalMeeting(h, p, o12, c, wrist, F3, slide)
-            return SPHERICAL, lambda poses: exact(poses, meet.branches(poses))
+            code = B.SIX_R_SLIDE if slide else B.SIX_R_MEETING
+            g = _pack(code, scale, h=h, p=p, o=o12, **_wrist_fields(wrist, F3, c))
+            return SPHERICAL, SixR(chain, scale, meet, g)
         if _parallel(h[1], h[2], tol) and not slide:
             par = _SphericalParallel(h, p, c, wrist, F3)
-            return SPHERICAL, lambda poses: exact(poses, par.branches(poses))
+            g = _pack(B.SIX_R_PARALLEL, scale, h=h, p=p, **_wrist_fields(wrist, F3, c))
+            return SPHERICAL, SixR(chain, scale, par, g)
     if slide:
         return "it has a spherical wrist after a prismatic joint 3, but axes 1 and 2 do not meet"
     return (
@@ -119,7 +176,7 @@ def _exact(chain: Chain, scale: float, poses: np.ndarray, q: np.ndarray) -> np.n
 
     Near a singularity a subproblem's root loses half its digits (an acos or a square root
     near 0: 1e-8 of 1e-16); a branch within ``POLISH_TOL`` of its pose gets up to
-    ``POLISH_STEPS`` damped Newton steps ``dq = J^T (J J^T + 1e-12 I)^-1 e`` (e: position and
+    ``POLISH_STEPS`` damped Newton steps ``dq = J^T (J J^T + POLISH_DAMPING I)^-1 e`` (e: position and
     rotation-vector errors in the base frame); it is kept if it then lies within
     ``EXACT_TOL``."""
     N, nb, n = q.shape
@@ -139,7 +196,7 @@ def _exact(chain: Chain, scale: float, poses: np.ndarray, q: np.ndarray) -> np.n
             break
         J = B.jacobian(chain.params, np.ascontiguousarray(flat[rough]))  # (k, 6, 6)
         assert J is not None, "finite C-contiguous float64 joints"
-        JJ = J @ np.swapaxes(J, -1, -2) + 1e-12 * np.eye(6)
+        JJ = J @ np.swapaxes(J, -1, -2) + POLISH_DAMPING * np.eye(6)
         flat[rough] += (np.swapaxes(J, -1, -2) @ np.linalg.solve(JJ, e[rough][..., None]))[..., 0]
     ok = finite & (err <= EXACT_TOL)
     return np.where(ok[:, None], flat, np.nan).reshape(N, nb, n)
@@ -224,10 +281,7 @@ class _ThreeParallel:
         self.h, self.p, self.o56 = h, p, o56
         self.R0, self.p6T = T0[:3, :3], T0[:3, 3] - o56
         self.s3, self.s4 = float(np.sign(h[2] @ h[1])), float(np.sign(h[3] @ h[1]))
-        v = np.cross(h[5], [1.0, 0.0, 0.0])
-        if np.linalg.norm(v) < 0.5:
-            v = np.cross(h[5], [0.0, 1.0, 0.0])
-        self.v = v / np.linalg.norm(v)  # a unit vector normal to axis 6
+        self.v = _normal(h[5])  # a unit vector normal to axis 6
 
     def branches(self, poses: np.ndarray) -> np.ndarray:
         h, p, o56 = self.h, self.p, self.o56

@@ -16,9 +16,11 @@ from __future__ import annotations
 
 import numpy as np
 
-TANGENT_TOL = 1e-14  # |cos| within 1 +- this of 1: the two roots are one (a tangency)
+from .. import _backend as B
+
+TANGENT_TOL = B.SP_TANGENT_TOL  # |cos| within 1 +- this of 1: the two roots are one
 EPS = float(np.finfo(np.float64).eps)
-LS_TOL = 1e-12  # relative: an equation off by more than this x its size has no exact root
+LS_TOL = B.SP_LS_TOL  # relative: an equation off by more than this x its size has no root
 
 
 def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
