@@ -18,7 +18,7 @@ from setuptools import Extension, setup
 from setuptools.command.build_ext import build_ext
 
 SOURCES = ("module", "parallel", "kinematics", "closed_form", "ik", "six_r")
-HEADERS = ("chain", "kinchain", "parallel")  # in the sdist through MANIFEST.in
+HEADERS = ("chain", "kinchain", "parallel", "six_r_algebra")  # in the sdist through MANIFEST.in
 FLAGS = ["-O3", "-ffp-contract=off", "-fno-math-errno", "-std=c11", "-Wall", "-Wextra"]
 MSVC_FLAGS = ["/O2", "/fp:precise", "/std:c11", "/experimental:c11atomics"]
 CLONES_PROBE = (

@@ -18,352 +18,86 @@
 #include "kinchain.h"
 
 #include "parallel.h"
+#include "six_r_algebra.h"
 
-/* Exported to Python (six_r_constants): never mirrored by hand. */
-enum Geometry { MEETING, SLIDE, PARALLEL, THREE, N_GEOMETRIES };
-enum Layout {
-    G_CODE = 0, G_SCALE = 1, G_H = 2, G_P = 20, G_O = 38, G_C = 41, G_CEE = 44, G_WAXES = 47,
-    G_WR0 = 56, G_WOFF = 65, G_F3 = 68, G_WP = 77, G_R0 = 80, G_P6T = 89, G_S3 = 92, G_S4 = 93,
-    G_V = 94, SIX_R_SIZE = 97
-};
-#define BRANCHES 8
+/* The constants here and in six_r_algebra.h are exported to Python (six_r_constants). */
 #define EXACT 1e-9       /* a branch's FK within this x scale (m) and rad, else NaN */
 #define POLISH 1e-6      /* a branch this close gets Newton steps */
 #define POLISH_STEPS 3
 #define POLISH_DAMPING 1e-12
-#define FREE 1e-10       /* |h_2 x R_1^T R h_6| below this: the UR wrist singular */
-#define TANGENT 1e-14    /* subproblems 3, 4: |cos| within 1 +- this of 1 is one root */
-#define LS 1e-12         /* subproblems: relative size of an equation's error */
 #define LIMIT_ULPS 8
 #define SIX_R_PARALLEL_MIN 128 /* targets: ~200 us of work; waking the helpers costs 20-100 us */
 #define SIX_R_CHUNK 32
 
-/* ------------------------------------------------------------------ vectors */
-INLINE double dot(const double *a, const double *b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-INLINE double norm(const double *a) { return sqrt(dot(a, a)); }
-INLINE void cross(const double *a, const double *b, double *o)
-{
-    const double x = a[1] * b[2] - a[2] * b[1], y = a[2] * b[0] - a[0] * b[2];
-    o[2] = a[0] * b[1] - a[1] * b[0];
-    o[0] = x;
-    o[1] = y;
-}
-INLINE void sincos_of(double t, double *s, double *c)
-{
-    if (fabs(t) <= TRIG_BIG) {
-        poly_sincos(t, s, c);
-    } else {
-        *s = sin(t);
-        *c = cos(t);
-    }
-}
-/* o = R(k, t) v = v cos t + (k x v) sin t + k (k.v)(1 - cos t) (Rodrigues) */
-INLINE void rotate(const double *k, double t, const double *v, double *o)
-{
-    double s, c, kv[3];
-    sincos_of(t, &s, &c);
-    cross(k, v, kv);
-    const double f = dot(k, v) * (1.0 - c);
-    for (int i = 0; i < 3; i++) o[i] = v[i] * c + kv[i] * s + k[i] * f;
-}
-/* R = R(k, t) = I + sin t K + (1 - cos t) K^2, row-major 3x3 */
-INLINE void rotation(const double *k, double t, double *R)
-{
-    double s, c;
-    sincos_of(t, &s, &c);
-    const double x = k[0], y = k[1], z = k[2], v = 1.0 - c;
-    R[0] = 1.0 + v * (-y * y - z * z), R[1] = -s * z + v * x * y, R[2] = s * y + v * x * z;
-    R[3] = s * z + v * x * y, R[4] = 1.0 + v * (-x * x - z * z), R[5] = -s * x + v * y * z;
-    R[6] = -s * y + v * x * z, R[7] = s * x + v * y * z, R[8] = 1.0 + v * (-x * x - y * y);
-}
-/* C = A B (3x3); A^T B when ta */
-INLINE void matmul(const double *A, const double *B, double *C, int ta)
-{
-    double o[9];
-    for (int i = 0; i < 3; i++)
-        for (int j = 0; j < 3; j++) {
-            double s = 0.0;
-            for (int k = 0; k < 3; k++) s += (ta ? A[3 * k + i] : A[3 * i + k]) * B[3 * k + j];
-            o[3 * i + j] = s;
-        }
-    memcpy(C, o, sizeof o);
-}
-INLINE void matvec(const double *A, const double *v, double *o)
-{
-    const double x = dot(A, v), y = dot(A + 3, v), z = dot(A + 6, v);
-    o[0] = x, o[1] = y, o[2] = z;
-}
 /* the rotation block of a 4x4 pose, row-major 3x3 */
 INLINE void block(const double *T, double *R)
 {
     for (int i = 0; i < 3; i++)
         for (int j = 0; j < 3; j++) R[3 * i + j] = T[4 * i + j];
 }
-INLINE double wrap_pi(double t) { return t > PI_HI ? t - 2 * PI_HI : t < -PI_HI ? t + 2 * PI_HI : t; }
-/* numpy's pi - mod(pi - t, 2 pi): into (-pi, pi] */
-INLINE double wrap_mod(double t)
-{
-    double m = fmod(PI_HI - t, 2 * PI_HI);
-    if (m != 0.0 && m < 0.0) m += 2 * PI_HI;
-    if (m == 0.0) m = 0.0;
-    return PI_HI - m;
-}
-
-/* ------------------------------------------------------------------ subproblems */
-/* 1: t with R(k, t) p1 = p2, t = atan2(k . (a x b), a . b), a = k x p1, b = k x p2 */
-INLINE double sp1(const double *k, const double *p1, const double *p2)
-{
-    double a[3], b[3], ab[3];
-    cross(k, p1, a);
-    cross(k, p2, b);
-    cross(a, b, ab);
-    return poly_atan2(dot(k, ab), dot(a, b));
-}
-
-/* 4: t with h . R(k, t) p = d, two roots (slot 1 NaN where one, free or least squares) */
-INLINE void sp4(const double *h, const double *k, const double *p, double d, double *t)
-{
-    double kp_[3];
-    const double kp = dot(k, p), kh = dot(k, h);
-    const double A = dot(h, p) - kp * kh;
-    cross(k, p, kp_);
-    const double B = dot(h, kp_), C = d - kp * kh;
-    const double r = hypot(A, B), size = LS * (norm(h) * norm(p) + fabs(d));
-    const int free = r <= size;
-    const double ratio = C / (free ? 1.0 : r);
-    const double phi = poly_atan2(B, A);
-    const int one = !free && fabs(fabs(ratio) - 1.0) <= TANGENT;
-    const int ls = (free ? fabs(C) > size : fabs(ratio) > 1.0) && !one;
-    const double ac = acos(ratio < -1.0 ? -1.0 : ratio > 1.0 ? 1.0 : ratio);
-    t[0] = wrap_pi(free ? 0.0 : phi + ac);
-    t[1] = free || one || ls ? NAN : wrap_pi(phi - ac);
-}
-
-/* 3: t with |R(k, t) p1 - p2| = d: 4 on p2 . R(k, t) p1 = (|p1|^2 + |p2|^2 - d^2) / 2 */
-INLINE void sp3(const double *k, const double *p1, const double *p2, double d, double *t)
-{
-    sp4(p2, k, p1, 0.5 * (dot(p1, p1) + dot(p2, p2) - d * d), t);
-}
-
-/* 2: (t1, t2) with R(k1, t1) p1 = R(k2, t2) p2, two roots (slot 1 NaN where one) */
-INLINE void sp2(const double *k1, const double *k2, const double *p1, const double *p2,
-                double *t1, double *t2)
-{
-    const double n1 = norm(p1), n2 = norm(p2);
-    double u1[3], u2[3], cr[3], k1u1[3];
-    for (int i = 0; i < 3; i++) {
-        u1[i] = p1[i] / (n1 > 0.0 ? n1 : 1.0);
-        u2[i] = p2[i] / (n2 > 0.0 ? n2 : 1.0);
-    }
-    const double c = dot(k1, k2), a1 = dot(k1, u1), a2 = dot(k2, u2);
-    cross(k1, k2, cr);
-    const double s2 = dot(cr, cr);
-    const double a = (a1 - c * a2) / s2, b = (a2 - c * a1) / s2;
-    cross(k1, u1, k1u1);
-    const double r = norm(k1u1) * sqrt(s2), d = a2 - c * a1;
-    const double g2 = (r - d) * (r + d) / (s2 * s2);
-    const double q = (r + fabs(d)) / s2;
-    const int one = fabs(g2) <= 8 * DBL_EPSILON * (q * q);
-    const double g = sqrt(g2 < 0.0 ? 0.0 : g2);
-    for (int slot = 0; slot < 2; slot++) {
-        const double sg = slot ? -g : g;
-        double x[3];
-        for (int i = 0; i < 3; i++) x[i] = (a * k1[i] + b * k2[i]) + sg * cr[i];
-        t1[slot] = sp1(k1, u1, x);
-        t2[slot] = sp1(k2, u2, x);
-    }
-    if (one || g2 < 0.0) t1[1] = t2[1] = NAN;
-}
-
-/* ------------------------------------------------------------------ the geometries */
-/* Both wrist solutions of an arm branch (q1, q2, q3) into q[0..1][3..5]; q[0..1][0..2] = arm. */
-static void with_wrist(const double *g, const double *arm, const double *Rt, double q[2][6])
-{
-    const double *h = g + G_H, *w1 = g + G_WAXES, *w2 = w1 + 3, *w3 = w1 + 6;
-    double R3[9], M[9], G[9];
-    rotation(h, arm[0], R3);
-    rotation(h + 3, arm[1], M);
-    matmul(R3, M, R3, 0);
-    if (g[G_CODE] != SLIDE) {
-        rotation(h + 6, arm[2], M);
-        matmul(R3, M, R3, 0);
-    }
-    matmul(R3, g + G_F3, R3, 0);
-    matmul(R3, Rt, M, 1);  /* R_rel = R3^T R_t */
-    for (int i = 0; i < 3; i++) /* G = R_rel R0^T */
-        for (int j = 0; j < 3; j++) G[3 * i + j] = dot(M + 3 * i, g + G_WR0 + 3 * j);
-    double Gw3[3], t1[2], t2[2], mw1[3] = {-w1[0], -w1[1], -w1[2]};
-    matvec(G, w3, Gw3);
-    sp2(mw1, w2, Gw3, w3, t1, t2);
-    /* branch 0: sp2's slot 1 (the intermediate axis on the w1 x w2 side); one root: both */
-    double a1[2] = {t1[1], t1[0]}, a2[2] = {t2[1], t2[0]};
-    if (a1[0] != a1[0]) a1[0] = a1[1], a2[0] = a2[1];
-    if (a1[1] != a1[1]) a1[1] = a1[0], a2[1] = a2[0];
-    double Gp[3];
-    matvec(G, g + G_WP, Gp);
-    for (int k = 0; k < 2; k++) {
-        double v[3], u[3];
-        rotate(w1, -a1[k], Gp, u);
-        rotate(w2, -a2[k], u, v);
-        const double t3 = sp1(w3, g + G_WP, v);
-        const double t[3] = {a1[k], a2[k], t3};
-        for (int j = 0; j < 3; j++) {
-            q[k][j] = arm[j];
-            q[k][3 + j] = wrap_mod(t[j] - g[G_WOFF + j]);
-        }
-    }
-}
-
-/* Spherical wrist, axes 1 and 2 meeting in o (a prismatic joint 3 when SLIDE). */
-static void meeting(const double *g, const double *T, const double *Rt, double q[8][6])
-{
-    const double *h = g + G_H, *o = g + G_O, *c = g + G_C, *p3 = g + G_P + 6;
-    double w[3], q3[2], v[2][3];
-    matvec(Rt, g + G_CEE, w);
-    for (int i = 0; i < 3; i++) w[i] += T[4 * i + 3] - o[i];
-    const double r = norm(w);
-    if (g[G_CODE] == SLIDE) {
-        double u[3];
-        for (int i = 0; i < 3; i++) u[i] = c[i] - o[i];
-        const double b = dot(h + 6, u), disc = b * b - dot(u, u) + r * r;
-        const double root = sqrt(disc < 0.0 ? 0.0 : disc);
-        q3[0] = -b + root;
-        q3[1] = disc > 0.0 ? -b - root : NAN;
-        for (int k = 0; k < 2; k++)
-            for (int i = 0; i < 3; i++) v[k][i] = u[i] + q3[k] * h[6 + i];
-    } else {
-        double cp[3], op[3];
-        for (int i = 0; i < 3; i++) cp[i] = c[i] - p3[i], op[i] = o[i] - p3[i];
-        sp3(h + 6, cp, op, r, q3);
-        for (int k = 0; k < 2; k++) {
-            rotate(h + 6, q3[k], cp, v[k]);
-            for (int i = 0; i < 3; i++) v[k][i] += p3[i] - o[i];
-        }
-    }
-    const double mh1[3] = {-h[0], -h[1], -h[2]};
-    for (int k = 0; k < 2; k++) {
-        double q1[2], q2[2];
-        sp2(mh1, h + 3, w, v[k], q1, q2); /* R_1^T w = R_2 v */
-        for (int s = 0; s < 2; s++) {
-            const double arm[3] = {q1[s], q2[s], q3[k]};
-            with_wrist(g, arm, Rt, q + 2 * (2 * k + s));
-        }
-    }
-}
-
-/* Spherical wrist, axes 2 and 3 parallel. */
-static void parallel(const double *g, const double *T, const double *Rt, double q[8][6])
-{
-    const double *h = g + G_H, *p = g + G_P, *c = g + G_C;
-    double w[3], q1[2], hc[3], cp3[3], p23[3], p32[3];
-    matvec(Rt, g + G_CEE, w);
-    for (int i = 0; i < 3; i++) {
-        w[i] += T[4 * i + 3] - p[i];
-        hc[i] = c[i] - p[i];
-        cp3[i] = c[i] - p[6 + i];
-        p23[i] = p[3 + i] - p[6 + i];
-        p32[i] = p[6 + i] - p[3 + i];
-    }
-    const double mh1[3] = {-h[0], -h[1], -h[2]};
-    sp4(h + 3, mh1, w, dot(h + 3, hc), q1);
-    for (int a = 0; a < 2; a++) {
-        double delta[3], q3[2];
-        rotate(h, -q1[a], w, delta);
-        for (int i = 0; i < 3; i++) delta[i] -= p[3 + i] - p[i];
-        sp3(h + 6, cp3, p23, norm(delta), q3);
-        for (int b = 0; b < 2; b++) {
-            double u[3];
-            rotate(h + 6, q3[b], cp3, u);
-            for (int i = 0; i < 3; i++) u[i] = p32[i] + u[i];
-            const double arm[3] = {q1[a], sp1(h + 3, u, delta), q3[b]};
-            with_wrist(g, arm, Rt, q + 2 * (2 * a + b));
-        }
-    }
-}
-
-/* Axes 2-4 parallel, axes 5 and 6 meeting in o56: q1 x q5 x q3. */
-static void three(const double *g, const double *T, const double *Rt, double q[8][6])
-{
-    const double *h = g + G_H, *p = g + G_P, *o56 = g + G_O, *v = g + G_V;
-    const double s3 = g[G_S3], s4 = g[G_S4];
-    double R[9], x[3], q1[2], d1[3], p21[3], p23[3], p34[3], m23[3], p45[3];
-    for (int i = 0; i < 3; i++) /* R = R_t R0^T */
-        for (int j = 0; j < 3; j++) R[3 * i + j] = dot(Rt + 3 * i, g + G_R0 + 3 * j);
-    matvec(R, g + G_P6T, x);
-    for (int i = 0; i < 3; i++) {
-        x[i] = T[4 * i + 3] - p[i] - x[i];
-        d1[i] = o56[i] - p[i];
-        p21[i] = p[3 + i] - p[i];
-        p23[i] = p[6 + i] - p[3 + i];
-        p34[i] = p[9 + i] - p[6 + i];
-        m23[i] = -p23[i];
-        p45[i] = o56[i] - p[9 + i];
-    }
-    const double mh1[3] = {-h[0], -h[1], -h[2]};
-    const double fixed = 0.5 * (dot(p45, p45) - dot(p23, p23) - dot(p34, p34));
-    sp4(h + 3, mh1, x, dot(h + 3, d1), q1);
-    for (int a = 0; a < 2; a++) {
-        double M[9], y[3], hy[3], minus[2], q5[2], total[2], xr[3], Mv[3];
-        rotation(h, -q1[a], M);
-        matmul(M, R, M, 0); /* M = R_1^T R */
-        matvec(M, h + 15, y);
-        sp2(h + 3, h + 12, y, h + 15, minus, q5);
-        total[0] = -minus[0], total[1] = -minus[1];
-        rotate(h, -q1[a], x, xr);
-        cross(h + 3, y, hy);
-        if (norm(hy) <= FREE) { /* the wrist singular: the planar arm mid-reach */
-            double A[3], pick[2];
-            for (int i = 0; i < 3; i++) A[i] = xr[i] - p21[i];
-            sp4(A, h + 3, p45, 0.5 * dot(A, A) + fixed, pick);
-            total[0] = total[1] = pick[0];
-        }
-        matvec(M, v, Mv);
-        for (int b = 0; b < 2; b++) {
-            double u[3], w6[3], delta[3], q3[2];
-            rotate(h + 3, -total[b], Mv, u);
-            rotate(h + 12, -q5[b], u, w6);
-            const double q6 = sp1(h + 15, v, w6);
-            rotate(h + 3, total[b], p45, u);
-            for (int i = 0; i < 3; i++) delta[i] = xr[i] - p21[i] - u[i];
-            sp3(h + 6, p34, m23, norm(delta), q3);
-            for (int k = 0; k < 2; k++) {
-                double e[3];
-                rotate(h + 6, q3[k], p34, e);
-                for (int i = 0; i < 3; i++) e[i] = p23[i] + e[i];
-                const double q2 = sp1(h + 3, e, delta);
-                double *o = q[4 * a + 2 * b + k];
-                o[0] = q1[a], o[1] = q2, o[2] = q3[k];
-                o[3] = wrap_mod(s4 * (total[b] - q2 - s3 * q3[k]));
-                o[4] = q5[b], o[5] = q6;
-            }
-        }
-    }
-}
 
 /* ------------------------------------------------------------------ the checks */
-/* error of pose T (4x4) against the target P: e = [p_P - p_T; R_T v_body]; returns
- * max(|e_p| / scale, |v|) */
-INLINE double pose_error(const double *T, const double *P, double scale, double *e)
+/* error of pose T (4x4) against the target P: e = [p_P - p_T; R_T v], v the rotation vector
+ * of R_T^T R_P (body_rotvec): position, and base-frame rotation vector of R_P R_T^T */
+INLINE void pose_error(const double *T, const double *P, double scale, double *e)
 {
     double v[3];
+    (void)scale;
     body_rotvec(T, P, v);
     for (int i = 0; i < 3; i++) {
         e[i] = P[4 * i + 3] - T[4 * i + 3];
         e[3 + i] = T[4 * i] * v[0] + T[4 * i + 1] * v[1] + T[4 * i + 2] * v[2];
     }
-    const double pe = sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]) / scale, re = norm(v);
-    return pe > re ? pe : re;
 }
 
-/* Up to POLISH_STEPS steps dq = J^T (J J^T + POLISH_DAMPING I)^-1 e on branch q (err its
- * error, T its pose); returns the final error, T its pose. */
-static double polish(const Chain *ch, double scale, const double *P, double *q, double err,
-                     double *T, double *axes)
+/* |R^T R_t - I|_F = 2 sqrt(2) sin(theta / 2), theta the angle of R^T R_t (T, P 4x4): the
+ * rotation error without a logarithm; a monotonic function of theta on [0, pi]. */
+INLINE double rot_gap(const double *T, const double *P)
+{
+    double f = 0.0;
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) {
+            const double m = T[i] * P[j] + T[4 + i] * P[4 + j] + T[8 + i] * P[8 + j];
+            const double d = i == j ? m - 1.0 : m;
+            f += d * d;
+        }
+    return sqrt(f);
+}
+
+/* rot_gap of an angle theta (rad); every rotation is within theta >= pi */
+static double gap_of(double theta) { return theta >= PI_HI ? INFINITY : 2 * M_SQRT2 * sin(0.5 * theta); }
+
+typedef struct { /* a branch's error: position / scale, and rot_gap */
+    double p, r;
+} Err;
+
+INLINE Err error_of(const double *T, const double *P, double scale)
+{
+    double d = 0.0;
+    for (int i = 0; i < 3; i++) d += (P[4 * i + 3] - T[4 * i + 3]) * (P[4 * i + 3] - T[4 * i + 3]);
+    return (Err){sqrt(d) / scale, rot_gap(T, P)};
+}
+
+/* error within tol (scaled m, rad), its rot_gap gap */
+INLINE int within(Err e, double tol, double gap) { return e.p <= tol && e.r <= gap; }
+
+typedef struct { /* the thresholds of exact_branches, as rot_gap */
+    double rough, polish, exact;
+} Gaps;
+
+/* rough: not exact to 1/1000 of EXACT, but within POLISH */
+INLINE int rough(Err e, const Gaps *G) { return !within(e, EXACT / 1000, G->rough) && within(e, POLISH, G->polish); }
+
+/* Up to POLISH_STEPS steps dq = J^T (J J^T + POLISH_DAMPING I)^-1 e on the rough branch q
+ * (e: the position and base-frame rotation-vector errors), while rough; T its pose. Returns
+ * the final error, T its pose. */
+static Err polish(const Chain *ch, double scale, const double *P, double *q, Err err,
+                  double *T, double *axes, const Gaps *G)
 {
     const JacOptions opt = {.link = 6, .local = 0, .point = {0.0, 0.0, 0.0}};
-    for (int step = 0; step < POLISH_STEPS && err > EXACT / 1000 && err <= POLISH; step++) {
+    for (int step = 0; step < POLISH_STEPS && rough(err, G); step++) {
         double J[36], A[36], e[6], dq[6];
-        if (jacobian_lanes(ch, q, J, 1, &opt, axes, T)) return NAN;
+        if (jacobian_lanes(ch, q, J, 1, &opt, axes, T)) return (Err){NAN, NAN};
         pose_error(T, P, scale, e);
         for (int i = 0; i < 6; i++)
             for (int j = 0; j < 6; j++) {
@@ -378,8 +112,8 @@ static double polish(const Chain *ch, double scale, const double *P, double *q, 
             dq[c] = s;
         }
         for (int c = 0; c < 6; c++) q[c] += dq[c];
-        if (fk_lanes(ch, q, T, 1)) return NAN;
-        err = pose_error(T, P, scale, e);
+        if (fk_lanes(ch, q, T, 1)) return (Err){NAN, NAN};
+        err = error_of(T, P, scale);
     }
     return err;
 }
@@ -389,6 +123,8 @@ typedef struct { /* one call, shared by all targets */
     const double *g, *poses, *q0s, *lower, *upper, *revolute, *weights;
     npy_intp N, q0_step, w_step; /* rows of q0s and weights: 6 per target, or 0 (shared) */
     double tol_p, tol_r, slack_lo[6], slack_hi[6];
+    Gaps gaps;
+    double gap_r; /* rot_gap of tol_r */
     int fit, only_hits;
     double *q;
     npy_bool *hits, *inside;
@@ -396,7 +132,7 @@ typedef struct { /* one call, shared by all targets */
 } Job;
 
 /* raw, polished, exact branches of target P into q (NaN where none); their poses into T */
-static void exact_branches(const Job *J, const double *P, double q[8][6], double T[8][16],
+INLINE void exact_branches(const Job *J, const double *P, double q[8][6], double T[8][16],
                            double *axes)
 {
     const double *g = J->g;
@@ -414,22 +150,23 @@ static void exact_branches(const Job *J, const double *P, double q[8][6], double
     }
     fk_lanes(&J->chain, &q[0][0], &T[0][0], BRANCHES);
     for (int b = 0; b < BRANCHES; b++) {
-        double e[6];
-        double err = pose_error(T[b], P, g[G_SCALE], e);
-        if (finite[b] && err > EXACT / 1000 && err <= POLISH)
-            err = polish(&J->chain, g[G_SCALE], P, q[b], err, T[b], axes);
-        if (!(finite[b] && err <= EXACT))
+        Err err = error_of(T[b], P, g[G_SCALE]);
+        if (finite[b] && rough(err, &J->gaps))
+            err = polish(&J->chain, g[G_SCALE], P, q[b], err, T[b], axes, &J->gaps);
+        if (!(finite[b] && within(err, EXACT, J->gaps.exact)))
             for (int j = 0; j < 6; j++) q[b][j] = NAN;
     }
 }
 
 /* branches q (8, 6) fitted into the limits nearest q0 (fit_limits); inside (8,) */
-static void fit(const Job *J, const double *q0, double q[8][6], int *inside)
+INLINE void fit(const Job *J, const double *q0, double q[8][6], int *inside)
 {
     for (int b = 0; b < BRANCHES; b++) {
         inside[b] = 1;
         for (int j = 0; j < 6; j++) {
             const double v = q[b][j], r = q0[j], lo = J->lower[j], hi = J->upper[j];
+            /* within the limits and nearer than pi to q0: no other turn is nearer (k0 = 0) */
+            if (v >= lo && v <= hi && (J->revolute[j] == 0.0 || fabs(r - v) <= 3.0)) continue;
             const double k0 = nearbyint((r - v) / (2 * PI_HI));
             double best = NAN, gap = INFINITY;
             for (int t = 0; t < 3; t++) {
@@ -447,7 +184,7 @@ static void fit(const Job *J, const double *q0, double q[8][6], int *inside)
 }
 
 /* target k: its branches (fitted, flagged when J->fit) into the outputs */
-static void solve_target(const Job *J, npy_intp k, double *axes)
+CLONES static void solve_target(const Job *J, npy_intp k, double *axes)
 {
     const double *P = J->poses + 16 * k;
     double q[8][6], T[8][16], raw[8][6];
@@ -472,14 +209,21 @@ static void solve_target(const Job *J, npy_intp k, double *axes)
         const double *Tb = moved[b] ? TQ[i++] : T[b];
         int finite = 1;
         for (int j = 0; j < 6; j++) finite &= isfinite(q[b][j]) != 0;
-        double v[3], pe = 0.0, re = 0.0;
-        body_rotvec(Tb, P, v);
+        double pe = 0.0, re = 0.0;
         for (int a = 0; a < 3; a++) {
             const double d = Tb[4 * a + 3] - P[4 * a + 3];
             pe += w[a] > 0.0 ? d * d : 0.0;
-            re += w[3 + a] > 0.0 ? v[a] * v[a] : 0.0;
         }
-        const int hit = finite && sqrt(pe) <= J->tol_p && sqrt(re) <= J->tol_r;
+        int turn;
+        if (w[3] > 0.0 && w[4] > 0.0 && w[5] > 0.0) {
+            turn = rot_gap(Tb, P) <= J->gap_r;
+        } else { /* some rotation axes free: the norm of the constrained components */
+            double v[3];
+            body_rotvec(Tb, P, v);
+            for (int a = 0; a < 3; a++) re += w[3 + a] > 0.0 ? v[a] * v[a] : 0.0;
+            turn = sqrt(re) <= J->tol_r;
+        }
+        const int hit = finite && sqrt(pe) <= J->tol_p && turn;
         const int in = inside[b] && finite && (hit || !J->only_hits);
         count += hit;
         J->hits[8 * k + b] = (npy_bool)hit;
@@ -533,6 +277,7 @@ static int parse_common(PyObject *const *args, Job *J)
     J->poses = f64_array(args[2], "six_r: poses", 3, d_T);
     if (!J->poses) return -1;
     J->N = PyArray_DIM((PyArrayObject *)args[2], 0);
+    J->gaps = (Gaps){gap_of(EXACT / 1000), gap_of(POLISH), gap_of(EXACT)};
     return 0;
 }
 
@@ -594,6 +339,7 @@ PyObject *py_six_r_solve(PyObject *self, PyObject *const *args, Py_ssize_t nargs
     if (only_hits < 0) return NULL;
     J.lower = box, J.upper = box + 6, J.revolute = box + 12;
     J.tol_p = tols[0], J.tol_r = tols[1];
+    J.gap_r = gap_of(J.tol_r);
     J.fit = 1, J.only_hits = only_hits;
     for (int j = 0; j < 6; j++) { /* numpy's LIMIT_ULPS * spacing(max(|limit|, 1)) */
         const double lo = fabs(J.lower[j]) > 1.0 ? fabs(J.lower[j]) : 1.0;

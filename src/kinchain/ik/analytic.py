@@ -9,22 +9,24 @@ branches that reach, with a count and a within-limits flag each.
 from __future__ import annotations
 
 import dataclasses
+import functools
 from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .. import _backend as B
 from ..chain import Chain
 from ..errors import InputError
 from ..rotations import rotvec_from_matrix
 from . import options as O
 from . import request
 from .geometry import ClosedForm, closed_form
-from .registry import Solver, get, register
+from .registry import Solver, register
 from .request import IKRequest
 from .result import AT_LIMIT, CONVERGED, UNREACHABLE, IKResult, make_result
 
-LIMIT_ULPS = 8  # a branch this many ulp beyond a limit is taken onto it
+LIMIT_ULPS = B.LIMIT_ULPS  # a branch this many ulp beyond a limit is taken onto it
 
 
 @dataclasses.dataclass(frozen=True)
@@ -70,12 +72,10 @@ def _branches(
     within the tolerances (N, B), within the limits (N, B))."""
     o = req.options
     assert isinstance(o, AnalyticOptions)
-    form = closed_form(chain)
-    if form.poses and req.position_only:
-        raise InputError(
-            f"method 'analytic' on robot {chain.name!r} ({form.geometry}) needs full poses "
-            f"(..., 4, 4) as targets, got positions of shape {req.batch + (3,)}"
-        )
+    form = _form(chain, req)
+    if form.six_r is not None:  # the compiled kernel: branches, fit and checks in one call
+        sols, hits, inside, _ = _six_r(chain, form, req, False)
+        return form, sols, np.isfinite(sols).all(axis=-1), hits, inside
     poses, W = req.poses, req.weights
     N, n = poses.shape[0], chain.dof
     raw = form.branches(poses)  # (N, B, n)
@@ -94,6 +94,44 @@ def _branches(
     )
     hits = finite & (pe <= o.tol_position) & (re <= o.tol_rotation)
     return form, sols, finite, hits, inside & finite
+
+
+def _form(chain: Chain, req: IKRequest) -> ClosedForm:
+    """The chain's closed form, if it solves the request's kind of target."""
+    form = closed_form(chain)
+    if form.poses and req.position_only:
+        raise InputError(
+            f"method 'analytic' on robot {chain.name!r} ({form.geometry}) needs full poses "
+            f"(..., 4, 4) as targets, got positions of shape {req.batch + (3,)}"
+        )
+    return form
+
+
+@functools.lru_cache(maxsize=256)
+def _box(chain: Chain) -> np.ndarray:
+    """[lower, upper, revolute (1/0)] (3, n) of the kernel's fit."""
+    box = np.array([chain.lower, chain.upper, chain.revolute], dtype=np.float64)
+    box.setflags(write=False)
+    return box
+
+
+@functools.lru_cache(maxsize=64)
+def _tols(tol_position: float, tol_rotation: float) -> np.ndarray:
+    tols = np.array([tol_position, tol_rotation])
+    tols.setflags(write=False)
+    return tols
+
+
+def _six_r(
+    chain: Chain, form: ClosedForm, req: IKRequest, only_hits: bool
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The kernel's (q (N, 8, 6), hits (N, 8), inside (N, 8), count (N,)) of a 6R arm."""
+    o = req.options
+    assert isinstance(o, AnalyticOptions) and form.six_r is not None
+    return B.six_r_solve(
+        form.six_r.packed, chain.params, req.poses, req.q0, _box(chain), req.weights,
+        _tols(o.tol_position, o.tol_rotation), only_hits,
+    )  # fmt: skip
 
 
 def _solve(chain: Chain, req: IKRequest) -> IKResult:
@@ -159,19 +197,25 @@ def solve_all(
     ``options``: ``tol_position`` (m) and ``tol_rotation`` (rad), as for
     ``robot.ik(target, method="analytic")``. A chain without a closed form raises
     InputError naming the geometries that have one."""
-    solver = get("analytic")
-    req = request.make(robot.chain, solver, target, q0, dict(options))
-    with np.errstate(invalid="ignore"):
-        form, sols, _, hits, inside = _branches(robot.chain, req)
-    q = np.where(hits[..., None], sols, np.nan)
-    shape = req.batch + sols.shape[1:]
+    chain = robot.chain
+    req = request.make(chain, _SOLVER, target, q0, options)
+    form = _form(chain, req)
+    if form.six_r is not None:  # one kernel call does it all
+        q, _, within, count = _six_r(chain, form, req, True)
+    else:
+        with np.errstate(invalid="ignore"):
+            _, sols, _, hits, inside = _branches(chain, req)
+        q = np.where(hits[..., None], sols, np.nan)
+        count, within = hits.sum(axis=-1), inside & hits
     q.setflags(write=False)
-    count = hits.sum(axis=-1).reshape(req.batch)
-    within = (inside & hits).reshape(shape[:-1])
-    return IKBranches(q.reshape(shape), count, within, form.geometry)
+    batch = req.batch
+    return IKBranches(
+        q.reshape(batch + q.shape[1:]), count.reshape(batch), within.reshape(batch + q.shape[1:2]),
+        form.geometry,
+    )  # fmt: skip
 
 
-register(
+_SOLVER = register(
     Solver(
         "analytic",
         "the closed form of the chain's geometry (planar 2R, 3-joint leg, spherical wrist, "
