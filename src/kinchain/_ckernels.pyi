@@ -55,6 +55,7 @@ def six_r_solve(
     weights: np.ndarray,
     tols: np.ndarray,
     only_hits: bool,
+    batch: tuple[int, ...],
     /,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]: ...
 

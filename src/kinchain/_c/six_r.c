@@ -321,12 +321,41 @@ static const double *rows6(PyObject *obj, const char *what, npy_intp N, npy_intp
     return d;
 }
 
+/* The dimensions batch + tail of an output: nd, or -1 with an error unless batch is a tuple
+ * of sizes whose product is N. */
+static int out_dims(PyObject *batch, npy_intp N, const npy_intp *tail, int ntail, npy_intp *dims)
+{
+    if (!PyTuple_Check(batch) || PyTuple_GET_SIZE(batch) > NPY_MAXDIMS - 2) {
+        PyErr_SetString(PyExc_TypeError, "six_r_solve: batch must be a tuple of sizes");
+        return -1;
+    }
+    const int nb = (int)PyTuple_GET_SIZE(batch);
+    npy_intp total = 1;
+    for (int i = 0; i < nb; i++) {
+        dims[i] = PyLong_AsSsize_t(PyTuple_GET_ITEM(batch, i));
+        if (dims[i] < 0) {
+            if (!PyErr_Occurred()) PyErr_SetString(PyExc_ValueError, "six_r_solve: batch sizes >= 0");
+            return -1;
+        }
+        total *= dims[i];
+    }
+    if (total != N) {
+        PyErr_Format(PyExc_ValueError, "six_r_solve: batch holds %ld targets, poses %ld",
+                     (long)total, (long)N);
+        return -1;
+    }
+    for (int i = 0; i < ntail; i++) dims[nb + i] = tail[i];
+    return nb + ntail;
+}
+
 /* six_r_solve(geometry, params, poses (N, 4, 4), q0s (N | 1, 6), box (3, 6), weights
- * (N | 1, 6), tols (2,), only_hits) -> (q (N, 8, 6), hits (N, 8), inside (N, 8), count (N,)) */
+ * (N | 1, 6), tols (2,), only_hits, batch) -> (q (*batch, 8, 6), hits (*batch, 8), inside
+ * (*batch, 8), count (*batch)); batch: a tuple of sizes whose product is N. With only_hits,
+ * q is read-only, NaN where not a hit, and inside False there. */
 PyObject *py_six_r_solve(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
 {
     (void)self;
-    if (nargs != 8) return PyErr_Format(PyExc_TypeError, "six_r_solve takes 8 arguments");
+    if (nargs != 9) return PyErr_Format(PyExc_TypeError, "six_r_solve takes 9 arguments");
     Job J;
     if (parse_common(args, &J)) return NULL;
     const npy_intp d_box[2] = {3, 6}, d_tol[1] = {2};
@@ -337,6 +366,11 @@ PyObject *py_six_r_solve(PyObject *self, PyObject *const *args, Py_ssize_t nargs
     if (!tols) return NULL;
     const int only_hits = PyObject_IsTrue(args[7]);
     if (only_hits < 0) return NULL;
+    const npy_intp tail[2] = {BRANCHES, 6};
+    npy_intp dq[NPY_MAXDIMS], d8[NPY_MAXDIMS];
+    const int nq = out_dims(args[8], J.N, tail, 2, dq);
+    if (nq < 0) return NULL;
+    memcpy(d8, dq, sizeof(npy_intp) * (size_t)(nq - 1));
     J.lower = box, J.upper = box + 6, J.revolute = box + 12;
     J.tol_p = tols[0], J.tol_r = tols[1];
     J.gap_r = gap_of(J.tol_r);
@@ -347,16 +381,17 @@ PyObject *py_six_r_solve(PyObject *self, PyObject *const *args, Py_ssize_t nargs
         J.slack_lo[j] = LIMIT_ULPS * (nextafter(lo, INFINITY) - lo);
         J.slack_hi[j] = LIMIT_ULPS * (nextafter(hi, INFINITY) - hi);
     }
-    const npy_intp d8[2] = {J.N, BRANCHES};
-    PyObject *q = new_q(J.N, &J.q);
-    PyObject *hits = PyArray_SimpleNew(2, d8, NPY_BOOL);
-    PyObject *inside = PyArray_SimpleNew(2, d8, NPY_BOOL);
-    PyObject *count = PyArray_SimpleNew(1, d8, NPY_INT64);
+    PyObject *q = PyArray_SimpleNew(nq, dq, NPY_DOUBLE);
+    PyObject *hits = PyArray_SimpleNew(nq - 1, d8, NPY_BOOL);
+    PyObject *inside = PyArray_SimpleNew(nq - 1, d8, NPY_BOOL);
+    PyObject *count = PyArray_SimpleNew(nq - 2, d8, NPY_INT64);
     if (!q || !hits || !inside || !count) goto fail;
+    J.q = PyArray_DATA((PyArrayObject *)q);
     J.hits = PyArray_DATA((PyArrayObject *)hits);
     J.inside = PyArray_DATA((PyArrayObject *)inside);
     J.count = PyArray_DATA((PyArrayObject *)count);
     if (run(&J)) goto fail;
+    if (only_hits) PyArray_CLEARFLAGS((PyArrayObject *)q, NPY_ARRAY_WRITEABLE);
     return Py_BuildValue("(NNNN)", q, hits, inside, count);
 fail:
     Py_XDECREF(q);

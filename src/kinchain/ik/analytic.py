@@ -74,7 +74,7 @@ def _branches(
     assert isinstance(o, AnalyticOptions)
     form = _form(chain, req)
     if form.six_r is not None:  # the compiled kernel: branches, fit and checks in one call
-        sols, hits, inside, _ = _six_r(chain, form, req, False)
+        sols, hits, inside, _ = _six_r(chain, form, req, False, (req.poses.shape[0],))
         return form, sols, np.isfinite(sols).all(axis=-1), hits, inside
     poses, W = req.poses, req.weights
     N, n = poses.shape[0], chain.dof
@@ -123,14 +123,15 @@ def _tols(tol_position: float, tol_rotation: float) -> np.ndarray:
 
 
 def _six_r(
-    chain: Chain, form: ClosedForm, req: IKRequest, only_hits: bool
+    chain: Chain, form: ClosedForm, req: IKRequest, only_hits: bool, batch: tuple[int, ...]
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """The kernel's (q (N, 8, 6), hits (N, 8), inside (N, 8), count (N,)) of a 6R arm."""
+    """The kernel's (q (*batch, 8, 6), hits (*batch, 8), inside (*batch, 8), count (*batch))
+    of a 6R arm."""
     o = req.options
     assert isinstance(o, AnalyticOptions) and form.six_r is not None
     return B.six_r_solve(
         form.six_r.packed, chain.params, req.poses, req.q0, _box(chain), req.weights,
-        _tols(o.tol_position, o.tol_rotation), only_hits,
+        _tols(o.tol_position, o.tol_rotation), only_hits, batch,
     )  # fmt: skip
 
 
@@ -200,19 +201,16 @@ def solve_all(
     chain = robot.chain
     req = request.make(chain, _SOLVER, target, q0, options)
     form = _form(chain, req)
-    if form.six_r is not None:  # one kernel call does it all
-        q, _, within, count = _six_r(chain, form, req, True)
-    else:
-        with np.errstate(invalid="ignore"):
-            _, sols, _, hits, inside = _branches(chain, req)
-        q = np.where(hits[..., None], sols, np.nan)
-        count, within = hits.sum(axis=-1), inside & hits
+    if form.six_r is not None:  # one kernel call does it all, in the batch's shape
+        q, _, within, count = _six_r(chain, form, req, True, req.batch)
+        return IKBranches(q, count, within, form.geometry)
+    with np.errstate(invalid="ignore"):
+        _, sols, _, hits, inside = _branches(chain, req)
+    q = np.where(hits[..., None], sols, np.nan)
     q.setflags(write=False)
-    batch = req.batch
-    return IKBranches(
-        q.reshape(batch + q.shape[1:]), count.reshape(batch), within.reshape(batch + q.shape[1:2]),
-        form.geometry,
-    )  # fmt: skip
+    shape = req.batch + sols.shape[1:]
+    count, within = hits.sum(axis=-1).reshape(req.batch), (inside & hits).reshape(shape[:-1])
+    return IKBranches(q.reshape(shape), count, within, form.geometry)
 
 
 _SOLVER = register(
