@@ -4,9 +4,11 @@
 
 Arms: kinchain's ur5 (three parallel axes) and puma560 (spherical wrist, axes 1 and 2 meeting).
 Rows: one target per call (kinchain ``solve_all(robot, T)``, ``robot.ik(T, method="analytic")``
-and the bare closed form ``closed_form(chain).branches``, without request checks, limits or the
-FK check of each branch; ik-geo ``Robot.get_ik(R, t)``), then a batch (kinchain one call on N
-targets; ik-geo has no batch call: a Python loop of single calls). ik-geo's arm is built from
+and the bare closed form ``closed_form(chain).branches`` (the compiled six_r kernel's branches,
+polished and FK-checked, without request checks, limits fit or hit flags); ik-geo
+``Robot.get_ik(R, t)``, timed with and without the conversion of kinchain's pose into its
+convention), then a batch in poses per second (kinchain one call on N targets, on every thread
+of the kernel pool; ik-geo has no batch call: a Python loop of single calls). ik-geo's arm is built from
 kinchain's chain in IK-Geo's form (``h``: axes at q = 0, ``p``: offsets between points on them;
 ik-geo 1.0.3 hands rotations over transposed, so it gets ``R^T``).
 
@@ -113,7 +115,9 @@ def measure(name: str, n: int, repeats: int, quick: bool) -> tuple[list[str], st
         "branches": (form.branches, T),
     }
     if geo is not None:
+        R_geo, t_geo = (one[:3, :3] @ R0.T).T, one[:3, 3].copy()
         single["ik-geo"] = (lambda t: geo.get_ik((t[:3, :3] @ R0.T).T, t[:3, 3]), one)
+        single["ik-geo (pose given in its convention)"] = (lambda t: geo.get_ik(R_geo, t_geo), one)
         batch["ik-geo"] = (
             lambda Ts: [geo.get_ik((t[:3, :3] @ R0.T).T, t[:3, 3]) for t in Ts],
             T,
@@ -122,7 +126,8 @@ def measure(name: str, n: int, repeats: int, quick: bool) -> tuple[list[str], st
         st = tm.time_group(single, repeats, target_s=0.05 if quick else 0.15)
         bt = tm.time_batch(batch, repeats)
     rows = [
-        f"| {name} | {k} | {tm.fmt_time_stat(st[k])} | {tm.fmt_time(bt[k].median / n)} |"
+        f"| {name} | {k} | {tm.fmt_time_stat(st[k])} | "
+        + (f"{tm.fmt_rate_stat(bt[k], n)} |" if k in bt else "– |")
         for k in single
     ]
     return rows, note
@@ -131,7 +136,7 @@ def measure(name: str, n: int, repeats: int, quick: bool) -> tuple[list[str], st
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true")
-    ap.add_argument("--batch", type=int, default=10_000)
+    ap.add_argument("--batch", type=int, default=100_000)
     args = ap.parse_args()
     repeats = 3 if args.quick else 7
     rows, notes = [], []
@@ -139,7 +144,11 @@ def main() -> None:
         r, note = measure(name, args.batch, repeats, args.quick)
         rows += r
         notes.append(note)
-    print(f"| arm | implementation | one target per call | per target in a batch of {args.batch} |")
+    threads = kinchain._backend.threads()
+    print(
+        f"| arm | implementation | one target per call | poses/s in a batch of {args.batch} "
+        f"({threads} threads) |"
+    )
     print("|---|---|---|---|")
     print("\n".join(rows))
     print()

@@ -6,8 +6,8 @@
  * own root at every fork (lane b of the three-parallel arm takes root b >> 2 of q1, (b >> 1) & 1
  * of q5, b & 1 of q3; lane b of a spherical-wrist arm takes arm branch b >> 1 and wrist
  * solution b & 1), so that every loop below is a loop over 8 lanes of straight-line code that
- * the compiler turns into SIMD; the atan2, sin and cos of chain.h keep them branch-free (within
- * 2 ulp of the C library's). Each lane computes only the roots it takes (one atan2 per root of
+ * the compiler turns into SIMD; the sin and cos of chain.h and lane_atan2 keep them branch-free
+ * (within 2 ulp of the C library's). Each lane computes only the roots it takes (one atan2 per root of
  * subproblems 3 and 4 instead of the reference's atan2 and acos). Angles here stay within
  * +-4 pi (sums of subproblem roots), where chain.h's sin and cos hold.
  */
@@ -92,6 +92,34 @@ INLINE void wrap_mod(double *t)
     }
 }
 
+/* atan2(y, x) as chain.h's poly_atan2 (the same reduction, polynomial and signs), with one
+ * division instead of two: the reduced argument (a - c) / (1 + a c) of a = num / den is
+ * (num - c den) / (den + c num), and a's interval is read from num against den. */
+INLINE double lane_atan2(double y, double x)
+{
+    const double ax = fabs(x), ay = fabs(y);
+    const double num = ay > ax ? ax : ay, den = ay > ax ? ay : ax;
+    const double B2 = 0.6681786379192989, B1 = 0.198912367379658; /* tan(3pi/16), tan(pi/16) */
+    const int high = num > B2 * den, mid = num > B1 * den;
+    const double c = high ? 1.0 : mid ? ATAN_C1 : 0.0;
+    const double hi = high ? PIO4_HI : mid ? ATAN_C1_HI : 0.0;
+    const double lo = high ? PIO4_LO : mid ? ATAN_C1_LO : 0.0;
+    const double under = den + c * num;
+    const double t = (num - c * den) / (under > 0.0 ? under : 1.0); /* 0 / 0 -> 0 */
+    const double z = t * t, z2 = z * z, z4 = z2 * z2, z8 = z4 * z4;
+    const double p01 = -1.0 / 3 + z * (1.0 / 5), p23 = -1.0 / 7 + z * (1.0 / 9);
+    const double p45 = -1.0 / 11 + z * (1.0 / 13), p67 = -1.0 / 15 + z * (1.0 / 17);
+    const double p89 = -1.0 / 19 + z * (1.0 / 21), p10 = -1.0 / 23;
+    const double P = (p01 + z2 * p23) + z4 * (p45 + z2 * p67) + z8 * (p89 + z2 * p10);
+    const double at = hi + (lo + (t + t * z * P)); /* atan(num / den) in [0, pi/4] */
+    double r = ay > ax ? (PIO2_HI - at) + PIO2_LO : at;
+    const double reflected = (PI_HI - r) + PI_LO; /* x < 0, or x = -0 with y = 0 */
+    r = x < 0.0 ? reflected : r;
+    r = x == 0.0 && y == 0.0 && 1.0 / x < 0.0 ? reflected : r; /* 1 / -0 = -inf */
+    r = y < 0.0 || (y == 0.0 && 1.0 / y < 0.0) ? -r : r;
+    return (x != x || y != y) ? x + y : r;
+}
+
 /* ------------------------------------------------------------------ subproblems */
 /* 1: t with R(k, t) p1 = p2: t = atan2(k . (a x b), a . b), a = k x p1, b = k x p2 */
 INLINE void sp1(const double *k, const V3 *p1, const V3 *p2, double *t)
@@ -103,7 +131,7 @@ INLINE void sp1(const double *k, const V3 *p1, const V3 *p2, double *t)
         const double bz = k[0] * p2->y[b] - k[1] * p2->x[b];
         const double s = k[0] * (ay * bz - az * by) + k[1] * (az * bx - ax * bz) +
                          k[2] * (ax * by - ay * bx);
-        t[b] = poly_atan2(s, ax * bx + ay * by + az * bz);
+        t[b] = lane_atan2(s, ax * bx + ay * by + az * bz);
     }
 }
 
@@ -122,8 +150,8 @@ INLINE void sp4(const V3 *h, const double *k, const V3 *p, const double *d, int 
         const double B = hx * (k[1] * pz - k[2] * py) + hy * (k[2] * px - k[0] * pz) +
                          hz * (k[0] * py - k[1] * px);
         const double C = d[b] - kp * kh, r = sqrt(A * A + B * B);
-        const double size = LS * (sqrt(hx * hx + hy * hy + hz * hz) *
-                                  sqrt(px * px + py * py + pz * pz) + fabs(d[b]));
+        const double size =
+            LS * (sqrt((hx * hx + hy * hy + hz * hz) * (px * px + py * py + pz * pz)) + fabs(d[b]));
         /* the flags as doubles (0 or 1) and every choice a select: the loop vectorises */
         const double free = r <= size ? 1.0 : 0.0;
         const double ratio = C / (free != 0.0 ? 1.0 : r);
@@ -132,7 +160,7 @@ INLINE void sp4(const V3 *h, const double *k, const V3 *p, const double *d, int 
         const double drop = free != 0.0 || one != 0.0 || off > 0.0 ? 1.0 : 0.0;
         const double S2 = (r - C) * (r + C), S = one != 0.0 ? 0.0 : sqrt(S2 < 0.0 ? 0.0 : S2);
         const double sg = (b & bit) ? -1.0 : 1.0;
-        const double root = poly_atan2(B * C + sg * (A * S), A * C - sg * (B * S));
+        const double root = lane_atan2(B * C + sg * (A * S), A * C - sg * (B * S));
         t[b] = free != 0.0 ? ((b & bit) ? NAN : 0.0) : (b & bit) && drop != 0.0 ? NAN : root;
     }
 }
@@ -161,22 +189,22 @@ INLINE void sp2(const double *k1, const double *k2, const V3 *p1, const V3 *p2,
     double cr[3] = {k1[1] * k2[2] - k1[2] * k2[1], k1[2] * k2[0] - k1[0] * k2[2],
                     k1[0] * k2[1] - k1[1] * k2[0]};
     const double c = k1[0] * k2[0] + k1[1] * k2[1] + k1[2] * k2[2];
-    const double s2 = cr[0] * cr[0] + cr[1] * cr[1] + cr[2] * cr[2], rs2 = sqrt(s2);
+    const double s2 = cr[0] * cr[0] + cr[1] * cr[1] + cr[2] * cr[2], rs2 = sqrt(s2), is2 = 1 / s2;
     V3 u1, u2, x;
     for (int b = 0; b < BRANCHES; b++) {
         const double n1 = sqrt(p1->x[b] * p1->x[b] + p1->y[b] * p1->y[b] + p1->z[b] * p1->z[b]);
         const double n2 = sqrt(p2->x[b] * p2->x[b] + p2->y[b] * p2->y[b] + p2->z[b] * p2->z[b]);
-        const double m1 = n1 > 0.0 ? n1 : 1.0, m2 = n2 > 0.0 ? n2 : 1.0;
-        const double ux = p1->x[b] / m1, uy = p1->y[b] / m1, uz = p1->z[b] / m1;
-        const double vx = p2->x[b] / m2, vy = p2->y[b] / m2, vz = p2->z[b] / m2;
+        const double i1 = 1.0 / (n1 > 0.0 ? n1 : 1.0), i2 = 1.0 / (n2 > 0.0 ? n2 : 1.0);
+        const double ux = p1->x[b] * i1, uy = p1->y[b] * i1, uz = p1->z[b] * i1;
+        const double vx = p2->x[b] * i2, vy = p2->y[b] * i2, vz = p2->z[b] * i2;
         u1.x[b] = ux, u1.y[b] = uy, u1.z[b] = uz, u2.x[b] = vx, u2.y[b] = vy, u2.z[b] = vz;
         const double a1 = k1[0] * ux + k1[1] * uy + k1[2] * uz;
         const double a2 = k2[0] * vx + k2[1] * vy + k2[2] * vz;
-        const double a = (a1 - c * a2) / s2, bb = (a2 - c * a1) / s2;
+        const double a = (a1 - c * a2) * is2, bb = (a2 - c * a1) * is2;
         const double ex = k1[1] * uz - k1[2] * uy, ey = k1[2] * ux - k1[0] * uz;
         const double ez = k1[0] * uy - k1[1] * ux;
         const double r = sqrt(ex * ex + ey * ey + ez * ez) * rs2, d = a2 - c * a1;
-        const double g2 = (r - d) * (r + d) / (s2 * s2), q = (r + fabs(d)) / s2;
+        const double g2 = (r - d) * (r + d) * (is2 * is2), q = (r + fabs(d)) * is2;
         one[b] = fabs(g2) <= 8 * DBL_EPSILON * (q * q) || g2 < 0.0 ? 1.0 : 0.0;
         const double g = sqrt(g2 < 0.0 ? 0.0 : g2);
         const double sg = root1[b] == 1.0 || (root1[b] == 2.0 && one[b] == 0.0) ? -g : g;
