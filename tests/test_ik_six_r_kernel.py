@@ -176,7 +176,8 @@ def _numpy_flags(robot, raw, req, tol_p, tol_r):
     pe = np.linalg.norm((T[..., :3, 3] - req.poses[:, None, :3, 3]) * (W[:, None, :3] > 0), axis=-1)
     R = np.swapaxes(T[..., :3, :3], -1, -2) @ req.poses[:, None, :3, :3]
     re = np.linalg.norm(rotvec_from_matrix(R) * (W[:, None, 3:] > 0), axis=-1)
-    return sols, ok & (pe <= tol_p) & (re <= tol_r), inside & ok
+    errors = np.where(ok[..., None], np.stack([pe, re], axis=-1), np.nan)
+    return sols, ok & (pe <= tol_p) & (re <= tol_r), inside & ok, errors
 
 
 @pytest.mark.parametrize("name", ["puma560", "ur5", "stanford", "offset-shoulder"])
@@ -198,11 +199,12 @@ def test_kernel_fit_and_flags_equal_fit_limits(name):
         if W is not None:
             given["weights"] = W
         req = request.make(robot.chain, _SOLVER, T, q0, given)
-        q, hits, inside, count = _six_r(robot.chain, form, req, False, (400,))
-        sols, want_hits, want_inside = _numpy_flags(robot, raw, req, tol, tol)
+        q, hits, inside, count, errors = _six_r(robot.chain, form, req, False, (400,))
+        sols, want_hits, want_inside, want_errors = _numpy_flags(robot, raw, req, tol, tol)
         assert np.array_equal(q, sols, equal_nan=True)
         assert np.array_equal(hits, want_hits) and np.array_equal(inside, want_inside)
         assert np.array_equal(count, hits.sum(axis=-1))
+        np.testing.assert_allclose(errors, want_errors, rtol=0, atol=1e-15)
 
 
 def test_a_branch_a_few_ulp_beyond_a_limit_is_taken_onto_it():

@@ -57,7 +57,7 @@ def six_r_solve(
     only_hits: bool,
     batch: tuple[int, ...],
     /,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]: ...
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]: ...
 
 NJ: int
 IK_DLS: int

@@ -66,7 +66,7 @@ static PyMethodDef methods[] = {
      "where none; see six_r.c"},
     {"six_r_solve", (PyCFunction)(void (*)(void))py_six_r_solve, METH_FASTCALL,
      "six_r_solve(geometry, params, poses, q0s, box, weights, tols, only_hits, batch) -> (q "
-     "(*batch, 8, 6), hits (*batch, 8), inside (*batch, 8), count (*batch)); see six_r.c"},
+     "(*batch, 8, 6), hits (*batch, 8), inside (*batch, 8), count (*batch), errors); see six_r.c"},
     {NULL, NULL, 0, NULL},
 };
 

@@ -64,6 +64,13 @@ INLINE double rot_gap(const double *T, const double *P)
     return sqrt(f);
 }
 
+/* the angle theta of a rot_gap */
+INLINE double angle_of(double gap)
+{
+    const double s = gap / (2 * M_SQRT2);
+    return 2.0 * asin(s < 1.0 ? s : 1.0);
+}
+
 /* rot_gap of an angle theta (rad); every rotation is within theta >= pi */
 static double gap_of(double theta) { return theta >= PI_HI ? INFINITY : 2 * M_SQRT2 * sin(0.5 * theta); }
 
@@ -128,6 +135,7 @@ typedef struct { /* one call, shared by all targets */
     int fit, only_hits;
     double *q;
     npy_bool *hits, *inside;
+    double *errors; /* (N, 8, 2), or NULL */
     int64_t *count;
 } Job;
 
@@ -209,21 +217,29 @@ CLONES static void solve_target(const Job *J, npy_intp k, double *axes)
         const double *Tb = moved[b] ? TQ[i++] : T[b];
         int finite = 1;
         for (int j = 0; j < 6; j++) finite &= isfinite(q[b][j]) != 0;
-        double pe = 0.0, re = 0.0;
+        double pe = 0.0, re = 0.0, gap = 0.0;
         for (int a = 0; a < 3; a++) {
             const double d = Tb[4 * a + 3] - P[4 * a + 3];
             pe += w[a] > 0.0 ? d * d : 0.0;
         }
+        pe = sqrt(pe);
         int turn;
         if (w[3] > 0.0 && w[4] > 0.0 && w[5] > 0.0) {
-            turn = rot_gap(Tb, P) <= J->gap_r;
+            gap = rot_gap(Tb, P);
+            turn = gap <= J->gap_r;
+            if (J->errors) re = angle_of(gap);
         } else { /* some rotation axes free: the norm of the constrained components */
             double v[3];
             body_rotvec(Tb, P, v);
             for (int a = 0; a < 3; a++) re += w[3 + a] > 0.0 ? v[a] * v[a] : 0.0;
-            turn = sqrt(re) <= J->tol_r;
+            re = sqrt(re);
+            turn = re <= J->tol_r;
         }
-        const int hit = finite && sqrt(pe) <= J->tol_p && turn;
+        const int hit = finite && pe <= J->tol_p && turn;
+        if (J->errors) {
+            J->errors[16 * k + 2 * b] = finite ? pe : NAN;
+            J->errors[16 * k + 2 * b + 1] = finite ? re : NAN;
+        }
         const int in = inside[b] && finite && (hit || !J->only_hits);
         count += hit;
         J->hits[8 * k + b] = (npy_bool)hit;
@@ -350,8 +366,10 @@ static int out_dims(PyObject *batch, npy_intp N, const npy_intp *tail, int ntail
 
 /* six_r_solve(geometry, params, poses (N, 4, 4), q0s (N | 1, 6), box (3, 6), weights
  * (N | 1, 6), tols (2,), only_hits, batch) -> (q (*batch, 8, 6), hits (*batch, 8), inside
- * (*batch, 8), count (*batch)); batch: a tuple of sizes whose product is N. With only_hits,
- * q is read-only, NaN where not a hit, and inside False there. */
+ * (*batch, 8), count (*batch), errors (*batch, 8, 2) or None); batch: a tuple of sizes whose
+ * product is N. errors: [position (m), rotation (rad)] on the weighted axes of each fitted
+ * branch, NaN where none. With only_hits, q is read-only, NaN where not a hit, inside False
+ * there, and errors None. */
 PyObject *py_six_r_solve(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
 {
     (void)self;
@@ -385,19 +403,24 @@ PyObject *py_six_r_solve(PyObject *self, PyObject *const *args, Py_ssize_t nargs
     PyObject *hits = PyArray_SimpleNew(nq - 1, d8, NPY_BOOL);
     PyObject *inside = PyArray_SimpleNew(nq - 1, d8, NPY_BOOL);
     PyObject *count = PyArray_SimpleNew(nq - 2, d8, NPY_INT64);
-    if (!q || !hits || !inside || !count) goto fail;
+    d8[nq - 1] = 2;
+    if (only_hits) Py_INCREF(Py_None);
+    PyObject *errors = only_hits ? Py_None : PyArray_SimpleNew(nq, d8, NPY_DOUBLE);
+    if (!q || !hits || !inside || !count || !errors) goto fail;
+    J.errors = only_hits ? NULL : PyArray_DATA((PyArrayObject *)errors);
     J.q = PyArray_DATA((PyArrayObject *)q);
     J.hits = PyArray_DATA((PyArrayObject *)hits);
     J.inside = PyArray_DATA((PyArrayObject *)inside);
     J.count = PyArray_DATA((PyArrayObject *)count);
     if (run(&J)) goto fail;
     if (only_hits) PyArray_CLEARFLAGS((PyArrayObject *)q, NPY_ARRAY_WRITEABLE);
-    return Py_BuildValue("(NNNN)", q, hits, inside, count);
+    return Py_BuildValue("(NNNNN)", q, hits, inside, count, errors);
 fail:
     Py_XDECREF(q);
     Py_XDECREF(hits);
     Py_XDECREF(inside);
     Py_XDECREF(count);
+    Py_XDECREF(errors);
     return NULL;
 }
 

@@ -67,15 +67,16 @@ def solve(chain: Chain, req: IKRequest) -> IKResult:
 
 def _branches(
     chain: Chain, req: IKRequest
-) -> tuple[ClosedForm, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+) -> tuple[ClosedForm, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
     """(form, branches (N, B, n) fitted into the limits, finite (N, B), reaching the target
-    within the tolerances (N, B), within the limits (N, B))."""
+    within the tolerances (N, B), within the limits (N, B), and from the kernel of a 6R arm
+    the position and rotation errors (N, B, 2) of each, else None)."""
     o = req.options
     assert isinstance(o, AnalyticOptions)
     form = _form(chain, req)
     if form.six_r is not None:  # the compiled kernel: branches, fit and checks in one call
-        sols, hits, inside, _ = _six_r(chain, form, req, False, (req.poses.shape[0],))
-        return form, sols, np.isfinite(sols).all(axis=-1), hits, inside
+        sols, hits, inside, _, errors = _six_r(chain, form, req, False, (req.poses.shape[0],))
+        return form, sols, np.isfinite(sols).all(axis=-1), hits, inside, errors
     poses, W = req.poses, req.weights
     N, n = poses.shape[0], chain.dof
     raw = form.branches(poses)  # (N, B, n)
@@ -93,7 +94,7 @@ def _branches(
         else np.zeros(pe.shape)
     )
     hits = finite & (pe <= o.tol_position) & (re <= o.tol_rotation)
-    return form, sols, finite, hits, inside & finite
+    return form, sols, finite, hits, inside & finite, None
 
 
 def _form(chain: Chain, req: IKRequest) -> ClosedForm:
@@ -124,9 +125,9 @@ def _tols(tol_position: float, tol_rotation: float) -> np.ndarray:
 
 def _six_r(
     chain: Chain, form: ClosedForm, req: IKRequest, only_hits: bool, batch: tuple[int, ...]
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """The kernel's (q (*batch, 8, 6), hits (*batch, 8), inside (*batch, 8), count (*batch))
-    of a 6R arm."""
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
+    """The kernel's (q (*batch, 8, 6), hits (*batch, 8), inside (*batch, 8), count (*batch),
+    errors (*batch, 8, 2) unless only_hits) of a 6R arm."""
     o = req.options
     assert isinstance(o, AnalyticOptions) and form.six_r is not None
     return B.six_r_solve(
@@ -136,7 +137,7 @@ def _six_r(
 
 
 def _solve(chain: Chain, req: IKRequest) -> IKResult:
-    _, sols, finite, hits, inside = _branches(chain, req)
+    _, sols, finite, hits, inside, errors = _branches(chain, req)
     poses, W = req.poses, req.weights
     N = poses.shape[0]
     dist = np.linalg.norm(np.where(finite[..., None], sols, np.inf) - req.q0[:, None], axis=-1)
@@ -150,6 +151,10 @@ def _solve(chain: Chain, req: IKRequest) -> IKResult:
     status = np.where(good, CONVERGED, np.where(hits.any(axis=1), AT_LIMIT, UNREACHABLE)).astype(
         np.int64
     )
+    its = np.zeros(N, dtype=np.int64)
+    if errors is not None and good.all():  # the kernel measured the picked branches
+        pe_q, re_q = errors[rows, pick, 0], errors[rows, pick, 1]
+        return make_result(q, status, its, pe_q, re_q, req.batch, sols)
     q_T = chain.fk(np.ascontiguousarray(q))
     pe_q = np.linalg.norm((q_T[:, :3, 3] - poses[:, :3, 3]) * (W[:, :3] > 0), axis=-1)
     re_q = (
@@ -161,7 +166,6 @@ def _solve(chain: Chain, req: IKRequest) -> IKResult:
         if np.any(W[:, 3:] > 0)
         else np.zeros(N)
     )
-    its = np.zeros(N, dtype=np.int64)
     return make_result(q, status, its, pe_q, re_q, req.batch, sols)
 
 
@@ -202,10 +206,10 @@ def solve_all(
     req = request.make(chain, _SOLVER, target, q0, options)
     form = _form(chain, req)
     if form.six_r is not None:  # one kernel call does it all, in the batch's shape
-        q, _, within, count = _six_r(chain, form, req, True, req.batch)
+        q, _, within, count, _ = _six_r(chain, form, req, True, req.batch)
         return IKBranches(q, count, within, form.geometry)
     with np.errstate(invalid="ignore"):
-        _, sols, _, hits, inside = _branches(chain, req)
+        _, sols, _, hits, inside, _ = _branches(chain, req)
     q = np.where(hits[..., None], sols, np.nan)
     q.setflags(write=False)
     shape = req.batch + sols.shape[1:]
