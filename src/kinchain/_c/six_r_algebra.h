@@ -44,12 +44,18 @@ INLINE void v3_norm(const V3 *a, double *o)
     for (int b = 0; b < BRANCHES; b++)
         o[b] = sqrt(a->x[b] * a->x[b] + a->y[b] * a->y[b] + a->z[b] * a->z[b]);
 }
-/* o = R(k, t) v = v cos t + (k x v) sin t + k (k.v)(1 - cos t) (Rodrigues); k one axis */
-INLINE void v3_rotate(const double *k, const double *t, const V3 *v, V3 *o)
+/* s, c = sin t, cos t of every lane */
+INLINE void sincos_lanes(const double *t, double *s, double *c)
+{
+    for (int b = 0; b < BRANCHES; b++) poly_sincos(t[b], &s[b], &c[b]);
+}
+
+/* o = R(k, t) v = v cos t + (k x v) sin t + k (k.v)(1 - cos t) (Rodrigues); k one axis, the
+ * sines S and cosines C of the lanes' t */
+INLINE void v3_turn(const double *k, const double *S, const double *C, const V3 *v, V3 *o)
 {
     for (int b = 0; b < BRANCHES; b++) {
-        double s, c;
-        poly_sincos(t[b], &s, &c);
+        const double s = S[b], c = C[b];
         const double x = v->x[b], y = v->y[b], z = v->z[b];
         const double f = (k[0] * x + k[1] * y + k[2] * z) * (1.0 - c);
         const double cx = k[1] * z - k[2] * y, cy = k[2] * x - k[0] * z, cz = k[0] * y - k[1] * x;
@@ -58,6 +64,14 @@ INLINE void v3_rotate(const double *k, const double *t, const V3 *v, V3 *o)
         o->z[b] = z * c + cz * s + k[2] * f;
     }
 }
+/* o = R(k, t) v */
+INLINE void v3_rotate(const double *k, const double *t, const V3 *v, V3 *o)
+{
+    V S, C;
+    sincos_lanes(t, S, C);
+    v3_turn(k, S, C, v, o);
+}
+
 /* o = M^T a for one 3x3 M (row-major) */
 INLINE void v3_tmul(const double *M, const V3 *a, V3 *o)
 {
@@ -260,24 +274,21 @@ INLINE void with_wrist(const double *g, const double *Rt, const double *q1, cons
         Kn[i] = K[3 * i] * n[0] + K[3 * i + 1] * n[1] + K[3 * i + 2] * n[2];
     }
     V3 a, c, Gw, Gn, W3;
-    V m1, m2, m3;
+    V m1, m2, m3, S1, C1, S2, C2, S3, C3;
     for (int b = 0; b < BRANCHES; b++) m1[b] = -q1[b], m2[b] = -q2[b], m3[b] = -q3[b];
-    v3_set(&a, Kw);
-    v3_rotate(h, m1, &a, &c);
-    v3_rotate(h + 3, m2, &c, &a);
-    if (g[G_CODE] != SLIDE) {
-        v3_rotate(h + 6, m3, &a, &c);
-        a = c;
+    sincos_lanes(m1, S1, C1);
+    sincos_lanes(m2, S2, C2);
+    if (g[G_CODE] != SLIDE) sincos_lanes(m3, S3, C3);
+    for (int pass = 0; pass < 2; pass++) { /* G w3, then G n */
+        v3_set(&a, pass ? Kn : Kw);
+        v3_turn(h, S1, C1, &a, &c);
+        v3_turn(h + 3, S2, C2, &c, &a);
+        if (g[G_CODE] != SLIDE) {
+            v3_turn(h + 6, S3, C3, &a, &c);
+            a = c;
+        }
+        v3_tmul(g + G_F3, &a, pass ? &Gn : &Gw);
     }
-    v3_tmul(g + G_F3, &a, &Gw);
-    v3_set(&a, Kn);
-    v3_rotate(h, m1, &a, &c);
-    v3_rotate(h + 3, m2, &c, &a);
-    if (g[G_CODE] != SLIDE) {
-        v3_rotate(h + 6, m3, &a, &c);
-        a = c;
-    }
-    v3_tmul(g + G_F3, &a, &Gn);
     v3_set(&W3, w3);
     const double mw1[3] = {-w1[0], -w1[1], -w1[2]};
     /* solution 0: sp2's root 1 (the intermediate axis on the w1 x w2 side), solution 1: root
@@ -402,12 +413,14 @@ INLINE void three(const double *g, const double *T, const double *Rt, double q[8
     v3_set(&X, x);
     for (int b = 0; b < BRANCHES; b++) D[b] = d1;
     sp4(&H2, mh1, &X, D, 4, q1);
+    V S1, C1;
     for (int b = 0; b < BRANCHES; b++) m[b] = -q1[b];
-    v3_rotate(h, m, &X, &xr); /* R_1^T x */
+    sincos_lanes(m, S1, C1);
+    v3_turn(h, S1, C1, &X, &xr); /* R_1^T x */
     v3_set(&a, Rh6);
-    v3_rotate(h, m, &a, &y); /* M h_6, M = R_1^T R */
+    v3_turn(h, S1, C1, &a, &y); /* M h_6, M = R_1^T R */
     v3_set(&a, Rv);
-    v3_rotate(h, m, &a, &Mv);
+    v3_turn(h, S1, C1, &a, &Mv);
     v3_set(&a, h6);
     V root1, one;
     roots_of(2, root1);
@@ -429,14 +442,16 @@ INLINE void three(const double *g, const double *T, const double *Rt, double q[8
         sp4(&A, h + 3, &P45, mid, 0, t0);
         for (int b = 0; b < BRANCHES; b++) total[b] = m[b] != 0.0 ? t0[b] : total[b];
     }
-    for (int b = 0; b < BRANCHES; b++) m[b] = -total[b];
-    v3_rotate(h + 3, m, &Mv, &a);
+    V St, Ct, mSt;
+    sincos_lanes(total, St, Ct);
+    for (int b = 0; b < BRANCHES; b++) mSt[b] = -St[b];
+    v3_turn(h + 3, mSt, Ct, &Mv, &a); /* by -total */
     for (int b = 0; b < BRANCHES; b++) m[b] = -q5[b];
     v3_rotate(h + 12, m, &a, &c);
     v3_set(&a, v);
     sp1(h6, &a, &c, q6);
     v3_set(&P45, p45);
-    v3_rotate(h + 3, total, &P45, &a);
+    v3_turn(h + 3, St, Ct, &P45, &a);
     for (int b = 0; b < BRANCHES; b++) {
         delta.x[b] = (xr.x[b] - p21[0]) - a.x[b];
         delta.y[b] = (xr.y[b] - p21[1]) - a.y[b];
