@@ -240,8 +240,8 @@ def test_six_r_kernels_reject_bad_arguments():
         B.six_r_branches(g[:-1].copy(), params, T)
     with pytest.raises(ValueError, match="6-joint"):
         B.six_r_branches(g, kinchain.load("planar2r").chain.params, T)
-    box, tols = np.zeros((3, 6)), np.array([1e-6, 1e-6])
+    box = np.zeros((3, 6))
     with pytest.raises(TypeError, match="q0s"):
-        B.six_r_solve(g, params, T, np.zeros((3, 6)), box, np.ones((1, 6)), tols, True, (2,))
+        B.six_r_solve(g, params, T, np.zeros((3, 6)), box, np.ones((1, 6)), 1e-6, 1e-6, True, (2,))
     with pytest.raises(ValueError, match="batch"):
-        B.six_r_solve(g, params, T, np.zeros((1, 6)), box, np.ones((1, 6)), tols, True, (3,))
+        B.six_r_solve(g, params, T, np.zeros((1, 6)), box, np.ones((1, 6)), 1e-6, 1e-6, True, (3,))

@@ -41,20 +41,21 @@ Contract (sources in ``src/kinchain/_c``, arguments positional):
   than ``SIX_R_EXACT_TOL`` (x the geometry's scale in m, and rad). ``geometry``: the vector
   of :func:`kinchain.ik.six_joint.find`, its fields at ``SIX_R_LAYOUT[name] = (offset,
   size)``, ``code`` one of ``SIX_R_MEETING``, ``SIX_R_SLIDE``, ``SIX_R_PARALLEL``,
-  ``SIX_R_THREE``; ``params`` a 6-joint chain. ``six_r_solve(geometry, params, poses, q0s
-  (N | 1, 6), box (3, 6), weights (N | 1, 6), tols (2,), only_hits, batch)`` -> ``(q (*batch,
-  8, 6), hits (*batch, 8) bool, inside (*batch, 8) bool, count (*batch) int64, errors
-  (*batch, 8, 2))``, ``batch`` a
-  tuple of sizes whose product is N: the same branches with each
-  revolute angle moved by the multiple of 2 pi nearest q0 that lies within the limits (and
-  ``LIMIT_ULPS`` ulp beyond a limit onto it; :func:`kinchain.ik.analytic.fit_limits`),
-  ``box`` = [lower, upper, revolute (1/0)]; ``hits``: the FK of the fitted branch within
-  ``tols`` = [tol_position (m), tol_rotation (rad)] on the axes whose weight is > 0;
-  ``inside``: finite and within the limits; ``count``: hits per target; ``errors``: [position
-  (m), rotation (rad)] errors on those axes, NaN where no branch; ``only_hits``: q NaN and
-  inside False where not a hit, q read-only, errors None. A row of one (q0s, weights) is shared by all targets;
-  arrays as for ``ik_solve``, else a TypeError. Batches of >= 128 targets use every thread.
-  ``SP_TANGENT_TOL``, ``SP_LS_TOL``: the subproblems' tolerances (:mod:`.ik.subproblems`).
+  ``SIX_R_THREE``; ``params`` a 6-joint chain.
+- ``six_r_solve(geometry, params, poses, q0s (N | 1, 6), box (3, 6), weights (N | 1, 6),
+  tol_position, tol_rotation, only_hits, batch)`` -> ``(q (*batch, 8, 6), hits (*batch, 8)
+  bool, inside (*batch, 8) bool, count (*batch) int64, errors (*batch, 8, 2))``, ``batch`` a
+  tuple of sizes whose product is N, a row of one (q0s, weights) shared by all targets: the
+  same branches, each revolute angle moved by the multiple of 2 pi nearest q0 that lies
+  within the limits (``LIMIT_ULPS`` ulp beyond a limit onto it: the semantics of
+  :func:`kinchain.ik.analytic.fit_limits`), ``box`` = [lower, upper, revolute (1/0)];
+  ``hits``: the FK of the fitted branch within tol_position (m) and tol_rotation (rad) on
+  the axes whose weight is > 0; ``inside``: finite and within the limits; ``count``: hits per
+  target; ``errors``: [position (m), rotation (rad)] errors on those axes, NaN where no
+  branch. ``only_hits``: q read-only, NaN and inside False where not a hit, hits and errors
+  None. Arrays as for ``ik_solve``, else a TypeError; batches of >= 128 targets use every
+  thread. ``SP_TANGENT_TOL``, ``SP_LS_TOL``: the subproblems' tolerances
+  (:mod:`kinchain.ik.subproblems`).
 - ``threads()``, ``set_threads(n)``: threads used by large batches.
 """
 

@@ -53,11 +53,12 @@ def six_r_solve(
     q0s: np.ndarray,
     box: np.ndarray,
     weights: np.ndarray,
-    tols: np.ndarray,
+    tol_position: float,
+    tol_rotation: float,
     only_hits: bool,
     batch: tuple[int, ...],
     /,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]: ...
+) -> tuple[np.ndarray, np.ndarray | None, np.ndarray, np.ndarray, np.ndarray | None]: ...
 
 NJ: int
 IK_DLS: int

@@ -65,7 +65,8 @@ static PyMethodDef methods[] = {
      "six_r_branches(geometry, params, poses (N, 4, 4)) -> every exact branch (N, 8, 6), NaN "
      "where none; see six_r.c"},
     {"six_r_solve", (PyCFunction)(void (*)(void))py_six_r_solve, METH_FASTCALL,
-     "six_r_solve(geometry, params, poses, q0s, box, weights, tols, only_hits, batch) -> (q "
+     "six_r_solve(geometry, params, poses, q0s, box, weights, tol_position, tol_rotation, "
+     "only_hits, batch) -> (q "
      "(*batch, 8, 6), hits (*batch, 8), inside (*batch, 8), count (*batch), errors); see six_r.c"},
     {NULL, NULL, 0, NULL},
 };

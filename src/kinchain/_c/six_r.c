@@ -242,7 +242,7 @@ CLONES static void solve_target(const Job *J, npy_intp k, double *axes)
         }
         const int in = inside[b] && finite && (hit || !J->only_hits);
         count += hit;
-        J->hits[8 * k + b] = (npy_bool)hit;
+        if (J->hits) J->hits[8 * k + b] = (npy_bool)hit;
         J->inside[8 * k + b] = (npy_bool)in;
         for (int j = 0; j < 6; j++) out[6 * b + j] = hit || !J->only_hits ? q[b][j] : NAN;
     }
@@ -365,32 +365,34 @@ static int out_dims(PyObject *batch, npy_intp N, const npy_intp *tail, int ntail
 }
 
 /* six_r_solve(geometry, params, poses (N, 4, 4), q0s (N | 1, 6), box (3, 6), weights
- * (N | 1, 6), tols (2,), only_hits, batch) -> (q (*batch, 8, 6), hits (*batch, 8), inside
- * (*batch, 8), count (*batch), errors (*batch, 8, 2) or None); batch: a tuple of sizes whose
- * product is N. errors: [position (m), rotation (rad)] on the weighted axes of each fitted
- * branch, NaN where none. With only_hits, q is read-only, NaN where not a hit, inside False
- * there, and errors None. */
+ * (N | 1, 6), tol_position, tol_rotation, only_hits, batch) -> (q (*batch, 8, 6), hits
+ * (*batch, 8) or None, inside (*batch, 8), count (*batch), errors (*batch, 8, 2) or None);
+ * batch: a tuple of sizes whose product is N. errors: [position (m), rotation (rad)] on the
+ * weighted axes of each fitted branch, NaN where none. With only_hits, q is read-only, NaN
+ * where not a hit, inside False there, hits and errors None. */
 PyObject *py_six_r_solve(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
 {
     (void)self;
-    if (nargs != 9) return PyErr_Format(PyExc_TypeError, "six_r_solve takes 9 arguments");
+    if (nargs != 10) return PyErr_Format(PyExc_TypeError, "six_r_solve takes 10 arguments");
     Job J;
     if (parse_common(args, &J)) return NULL;
-    const npy_intp d_box[2] = {3, 6}, d_tol[1] = {2};
+    const npy_intp d_box[2] = {3, 6};
     J.q0s = rows6(args[3], "six_r_solve: q0s", J.N, &J.q0_step);
     const double *box = J.q0s ? f64_array(args[4], "six_r_solve: box", 2, d_box) : NULL;
     J.weights = box ? rows6(args[5], "six_r_solve: weights", J.N, &J.w_step) : NULL;
-    const double *tols = J.weights ? f64_array(args[6], "six_r_solve: tols", 1, d_tol) : NULL;
-    if (!tols) return NULL;
-    const int only_hits = PyObject_IsTrue(args[7]);
+    if (!J.weights) return NULL;
+    J.tol_p = PyFloat_AsDouble(args[6]);
+    if (J.tol_p == -1.0 && PyErr_Occurred()) return NULL;
+    J.tol_r = PyFloat_AsDouble(args[7]);
+    if (J.tol_r == -1.0 && PyErr_Occurred()) return NULL;
+    const int only_hits = PyObject_IsTrue(args[8]);
     if (only_hits < 0) return NULL;
     const npy_intp tail[2] = {BRANCHES, 6};
     npy_intp dq[NPY_MAXDIMS], d8[NPY_MAXDIMS];
-    const int nq = out_dims(args[8], J.N, tail, 2, dq);
+    const int nq = out_dims(args[9], J.N, tail, 2, dq);
     if (nq < 0) return NULL;
     memcpy(d8, dq, sizeof(npy_intp) * (size_t)(nq - 1));
     J.lower = box, J.upper = box + 6, J.revolute = box + 12;
-    J.tol_p = tols[0], J.tol_r = tols[1];
     J.gap_r = gap_of(J.tol_r);
     J.fit = 1, J.only_hits = only_hits;
     for (int j = 0; j < 6; j++) { /* numpy's LIMIT_ULPS * spacing(max(|limit|, 1)) */
@@ -400,7 +402,8 @@ PyObject *py_six_r_solve(PyObject *self, PyObject *const *args, Py_ssize_t nargs
         J.slack_hi[j] = LIMIT_ULPS * (nextafter(hi, INFINITY) - hi);
     }
     PyObject *q = PyArray_SimpleNew(nq, dq, NPY_DOUBLE);
-    PyObject *hits = PyArray_SimpleNew(nq - 1, d8, NPY_BOOL);
+    if (only_hits) Py_INCREF(Py_None);
+    PyObject *hits = only_hits ? Py_None : PyArray_SimpleNew(nq - 1, d8, NPY_BOOL);
     PyObject *inside = PyArray_SimpleNew(nq - 1, d8, NPY_BOOL);
     PyObject *count = PyArray_SimpleNew(nq - 2, d8, NPY_INT64);
     d8[nq - 1] = 2;
@@ -409,7 +412,7 @@ PyObject *py_six_r_solve(PyObject *self, PyObject *const *args, Py_ssize_t nargs
     if (!q || !hits || !inside || !count || !errors) goto fail;
     J.errors = only_hits ? NULL : PyArray_DATA((PyArrayObject *)errors);
     J.q = PyArray_DATA((PyArrayObject *)q);
-    J.hits = PyArray_DATA((PyArrayObject *)hits);
+    J.hits = only_hits ? NULL : PyArray_DATA((PyArrayObject *)hits);
     J.inside = PyArray_DATA((PyArrayObject *)inside);
     J.count = PyArray_DATA((PyArrayObject *)count);
     if (run(&J)) goto fail;

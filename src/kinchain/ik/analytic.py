@@ -9,7 +9,6 @@ branches that reach, with a count and a within-limits flag each.
 from __future__ import annotations
 
 import dataclasses
-import functools
 from typing import Any, Protocol
 
 import numpy as np
@@ -108,31 +107,16 @@ def _form(chain: Chain, req: IKRequest) -> ClosedForm:
     return form
 
 
-@functools.lru_cache(maxsize=256)
-def _box(chain: Chain) -> np.ndarray:
-    """[lower, upper, revolute (1/0)] (3, n) of the kernel's fit."""
-    box = np.array([chain.lower, chain.upper, chain.revolute], dtype=np.float64)
-    box.setflags(write=False)
-    return box
-
-
-@functools.lru_cache(maxsize=64)
-def _tols(tol_position: float, tol_rotation: float) -> np.ndarray:
-    tols = np.array([tol_position, tol_rotation])
-    tols.setflags(write=False)
-    return tols
-
-
 def _six_r(
     chain: Chain, form: ClosedForm, req: IKRequest, only_hits: bool, batch: tuple[int, ...]
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
     """The kernel's (q (*batch, 8, 6), hits (*batch, 8), inside (*batch, 8), count (*batch),
     errors (*batch, 8, 2) unless only_hits) of a 6R arm."""
-    o = req.options
-    assert isinstance(o, AnalyticOptions) and form.six_r is not None
+    o, six = req.options, form.six_r
+    assert isinstance(o, AnalyticOptions) and six is not None
     return B.six_r_solve(
-        form.six_r.packed, chain.params, req.poses, req.q0, _box(chain), req.weights,
-        _tols(o.tol_position, o.tol_rotation), only_hits, batch,
+        six.packed, chain.params, req.poses, req.q0, six.box, req.weights, o.tol_position,
+        o.tol_rotation, only_hits, batch,
     )  # fmt: skip
 
 

@@ -59,13 +59,20 @@ THREE_PARALLEL = "6R with three parallel axes (axes 2-4 parallel, axes 5 and 6 m
 @dataclasses.dataclass(frozen=True)
 class SixR:
     """A 6R closed form as detected: ``packed``, the geometry vector of the compiled kernel
-    (layout ``B.SIX_R_LAYOUT``, read-only), and ``form``, the numpy reference of the same
-    algebra (``form.branches(poses)``: raw branches, before the polish)."""
+    (layout ``B.SIX_R_LAYOUT``, read-only), ``box`` the chain's [lower, upper, revolute]
+    (3, 6) of the kernel's limits fit, and ``form``, the numpy reference of the same algebra
+    (``form.branches(poses)``: raw branches, before the polish)."""
 
     chain: Chain
     scale: float
     form: _SphericalMeeting | _SphericalParallel | _ThreeParallel
     packed: np.ndarray
+    box: np.ndarray = dataclasses.field(init=False)
+
+    def __post_init__(self) -> None:
+        box = np.array([self.chain.lower, self.chain.upper, self.chain.revolute], dtype=float)
+        box.setflags(write=False)
+        object.__setattr__(self, "box", box)
 
     def branches(self, poses: np.ndarray) -> np.ndarray:
         """Every exact branch ``(N, 8, 6)`` of poses ``(N, 4, 4)``, NaN where none (C)."""
