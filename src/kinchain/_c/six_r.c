@@ -125,6 +125,8 @@ static Err polish(const Chain *ch, double scale, const double *P, double *q, Err
     return err;
 }
 
+static Gaps GAPS; /* of EXACT / 1000, POLISH and EXACT: set once by six_r_constants */
+
 typedef struct { /* one call, shared by all targets */
     Chain chain;
     const double *g, *poses, *q0s, *lower, *upper, *revolute, *weights;
@@ -293,7 +295,7 @@ static int parse_common(PyObject *const *args, Job *J)
     J->poses = f64_array(args[2], "six_r: poses", 3, d_T);
     if (!J->poses) return -1;
     J->N = PyArray_DIM((PyArrayObject *)args[2], 0);
-    J->gaps = (Gaps){gap_of(EXACT / 1000), gap_of(POLISH), gap_of(EXACT)};
+    J->gaps = GAPS;
     return 0;
 }
 
@@ -432,6 +434,7 @@ fail:
  * error. */
 int six_r_constants(PyObject *m)
 {
+    GAPS = (Gaps){gap_of(EXACT / 1000), gap_of(POLISH), gap_of(EXACT)};
     static const struct {
         const char *name;
         int value;

@@ -171,6 +171,17 @@ class IKBranches:
     within_limits: np.ndarray
     geometry: str
 
+    @classmethod
+    def _of(
+        cls, q: np.ndarray, count: np.ndarray, within_limits: np.ndarray, geometry: str
+    ) -> IKBranches:
+        """The same as ``IKBranches(...)`` in half the time (a call of one target takes a few
+        microseconds): the fields go straight into the instance's dict, which the frozen
+        dataclass's ``__init__`` fills one ``object.__setattr__`` at a time."""
+        out = object.__new__(cls)
+        vars(out).update(q=q, count=count, within_limits=within_limits, geometry=geometry)
+        return out
+
 
 class _HasChain(Protocol):  # a kinchain.Robot (the ik package never imports robot.py)
     @property
@@ -191,7 +202,7 @@ def solve_all(
     form = _form(chain, req)
     if form.six_r is not None:  # one kernel call does it all, in the batch's shape
         q, _, within, count, _ = _six_r(chain, form, req, True, req.batch)
-        return IKBranches(q, count, within, form.geometry)
+        return IKBranches._of(q, count, within, form.geometry)
     with np.errstate(invalid="ignore"):
         _, sols, _, hits, inside, _ = _branches(chain, req)
     q = np.where(hits[..., None], sols, np.nan)
