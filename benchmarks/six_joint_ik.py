@@ -8,9 +8,10 @@ and the bare closed form ``closed_form(chain).branches`` (the compiled six_r ker
 polished and FK-checked, without request checks, limits fit or hit flags); ik-geo
 ``Robot.get_ik(R, t)``, timed with and without the conversion of kinchain's pose into its
 convention), then a batch in poses per second (kinchain one call on N targets, on every thread
-of the kernel pool; ik-geo has no batch call: a Python loop of single calls). ik-geo's arm is built from
-kinchain's chain in IK-Geo's form (``h``: axes at q = 0, ``p``: offsets between points on them;
-ik-geo 1.0.3 hands rotations over transposed, so it gets ``R^T``).
+of the kernel pool, and on one thread: a core's rate; ik-geo has no batch call: a Python loop
+of single calls). ik-geo's arm is built from kinchain's chain in IK-Geo's form (``h``: axes
+at q = 0, ``p``: offsets between points on them; ik-geo 1.0.3 hands rotations over
+transposed, so it gets ``R^T``).
 
 Every implementation is checked before timing: the FK of each returned branch reproduces the
 target (kinchain to 1e-10; ik-geo's exact, non-least-squares answers to 1e-8), and both return
@@ -95,6 +96,16 @@ def check(robot, geo, R0, T) -> str:
     return line + f"; ik-geo FK {worst:.1e}, same branch count on {same}/{len(T)}"
 
 
+def one_thread(f, *args):
+    """``f(*args)`` with the kernels on one thread (a core's throughput)."""
+    threads = kinchain._backend.threads()
+    kinchain._backend.set_threads(1)
+    try:
+        return f(*args)
+    finally:
+        kinchain._backend.set_threads(threads)
+
+
 def measure(name: str, n: int, repeats: int, quick: bool) -> tuple[list[str], str]:
     """The table rows of one arm and its check line."""
     robot = kinchain.load(name)
@@ -111,6 +122,7 @@ def measure(name: str, n: int, repeats: int, quick: bool) -> tuple[list[str], st
     }
     batch = {
         "solve_all": (lambda t: kinchain.ik.solve_all(robot, t), T),
+        "solve_all, 1 thread": (lambda t: one_thread(kinchain.ik.solve_all, robot, t), T),
         "ik analytic": (lambda t: robot.ik(t, method="analytic"), T),
         "branches": (form.branches, T),
     }
@@ -126,9 +138,10 @@ def measure(name: str, n: int, repeats: int, quick: bool) -> tuple[list[str], st
         st = tm.time_group(single, repeats, target_s=0.05 if quick else 0.15)
         bt = tm.time_batch(batch, repeats)
     rows = [
-        f"| {name} | {k} | {tm.fmt_time_stat(st[k])} | "
+        f"| {name} | {k} | "
+        + (f"{tm.fmt_time_stat(st[k])} | " if k in st else "– | ")
         + (f"{tm.fmt_rate_stat(bt[k], n)} |" if k in bt else "– |")
-        for k in single
+        for k in dict.fromkeys([*single, *batch])
     ]
     return rows, note
 

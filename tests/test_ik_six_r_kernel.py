@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from test_ik_six_joint import ARMS, SPHERICAL, _wrapped
 
 import kinchain
 from kinchain import _backend as B
@@ -15,6 +14,7 @@ from kinchain.ik import request, solve_all
 from kinchain.ik.analytic import _SOLVER, _six_r, fit_limits
 from kinchain.ik.geometry import closed_form
 from kinchain.rotations import rotvec_from_matrix
+from test_ik_six_joint import ARMS, SPHERICAL, _wrapped
 
 PI = np.pi
 

@@ -109,12 +109,12 @@ def _form(chain: Chain, req: IKRequest) -> ClosedForm:
 
 def _six_r(
     chain: Chain, form: ClosedForm, req: IKRequest, only_hits: bool, batch: tuple[int, ...]
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The kernel's (q (*batch, 8, 6), hits (*batch, 8), inside (*batch, 8), count (*batch),
-    errors (*batch, 8, 2) unless only_hits) of a 6R arm."""
+    errors (*batch, 8, 2); hits and errors None with only_hits) of a 6R arm."""
     o, six = req.options, form.six_r
     assert isinstance(o, AnalyticOptions) and six is not None
-    return B.six_r_solve(
+    return B.six_r_solve(  # type: ignore[return-value]  # hits is None only with only_hits
         six.packed, chain.params, req.poses, req.q0, six.box, req.weights, o.tol_position,
         o.tol_rotation, only_hits, batch,
     )  # fmt: skip

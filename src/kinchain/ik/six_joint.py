@@ -56,6 +56,7 @@ SPHERICAL = (
 )
 THREE_PARALLEL = "6R with three parallel axes (axes 2-4 parallel, axes 5 and 6 meet)"
 
+
 @dataclasses.dataclass(frozen=True)
 class SixR:
     """A 6R closed form as detected: ``packed``, the geometry vector of the compiled kernel
@@ -183,8 +184,8 @@ def _exact(chain: Chain, scale: float, poses: np.ndarray, q: np.ndarray) -> np.n
 
     Near a singularity a subproblem's root loses half its digits (an acos or a square root
     near 0: 1e-8 of 1e-16); a branch within ``POLISH_TOL`` of its pose gets up to
-    ``POLISH_STEPS`` damped Newton steps ``dq = J^T (J J^T + POLISH_DAMPING I)^-1 e`` (e: position and
-    rotation-vector errors in the base frame); it is kept if it then lies within
+    ``POLISH_STEPS`` damped Newton steps ``dq = J^T (J J^T + POLISH_DAMPING I)^-1 e`` (e:
+    position and rotation-vector errors in the base frame); it is kept if it then lies within
     ``EXACT_TOL``."""
     N, nb, n = q.shape
     finite = np.isfinite(q).reshape(-1, n).all(axis=-1)
