@@ -11,9 +11,10 @@
  * fit_limits: LIMIT_ULPS ulp beyond a limit are taken onto it), FKs the branches it moved, and
  * flags those within the tolerances (hits) and within the limits (inside).
  *
- * Geometry vector g (SIX_R_SIZE doubles, packed once at detection by six_joint.pack): the
- * layout of the G_* offsets below. Targets are independent: batches of at least
- * SIX_R_PARALLEL_MIN targets are shared among the cores (parallel.h) in chunks of SIX_R_CHUNK.
+ * Geometry vector g (SIX_R_SIZE doubles, packed once at detection by kinchain.ik.six_joint.find):
+ * the layout of the G_* offsets of six_r_algebra.h, exported as SIX_R_LAYOUT. Targets are
+ * independent: batches of at least SIX_R_PARALLEL_MIN targets are shared among the cores
+ * (parallel.h) in chunks of SIX_R_CHUNK.
  */
 #include "kinchain.h"
 
@@ -28,6 +29,7 @@
 #define LIMIT_ULPS 8
 #define SIX_R_PARALLEL_MIN 128 /* targets: ~200 us of work; waking the helpers costs 20-100 us */
 #define SIX_R_CHUNK 32
+#define SQRT8 2.8284271247461903 /* 2 sqrt(2) */
 
 /* the rotation block of a 4x4 pose, row-major 3x3 */
 INLINE void block(const double *T, double *R)
@@ -39,10 +41,9 @@ INLINE void block(const double *T, double *R)
 /* ------------------------------------------------------------------ the checks */
 /* error of pose T (4x4) against the target P: e = [p_P - p_T; R_T v], v the rotation vector
  * of R_T^T R_P (body_rotvec): position, and base-frame rotation vector of R_P R_T^T */
-INLINE void pose_error(const double *T, const double *P, double scale, double *e)
+INLINE void pose_error(const double *T, const double *P, double *e)
 {
     double v[3];
-    (void)scale;
     body_rotvec(T, P, v);
     for (int i = 0; i < 3; i++) {
         e[i] = P[4 * i + 3] - T[4 * i + 3];
@@ -67,12 +68,12 @@ INLINE double rot_gap(const double *T, const double *P)
 /* the angle theta of a rot_gap */
 INLINE double angle_of(double gap)
 {
-    const double s = gap / (2 * M_SQRT2);
+    const double s = gap / SQRT8;
     return 2.0 * asin(s < 1.0 ? s : 1.0);
 }
 
 /* rot_gap of an angle theta (rad); every rotation is within theta >= pi */
-static double gap_of(double theta) { return theta >= PI_HI ? INFINITY : 2 * M_SQRT2 * sin(0.5 * theta); }
+static double gap_of(double theta) { return theta >= PI_HI ? INFINITY : SQRT8 * sin(0.5 * theta); }
 
 typedef struct { /* a branch's error: position / scale, and rot_gap */
     double p, r;
@@ -93,7 +94,10 @@ typedef struct { /* the thresholds of exact_branches, as rot_gap */
 } Gaps;
 
 /* rough: not exact to 1/1000 of EXACT, but within POLISH */
-INLINE int rough(Err e, const Gaps *G) { return !within(e, EXACT / 1000, G->rough) && within(e, POLISH, G->polish); }
+INLINE int rough(Err e, const Gaps *G)
+{
+    return !within(e, EXACT / 1000, G->rough) && within(e, POLISH, G->polish);
+}
 
 /* Up to POLISH_STEPS steps dq = J^T (J J^T + POLISH_DAMPING I)^-1 e on the rough branch q
  * (e: the position and base-frame rotation-vector errors), while rough; T its pose. Returns
@@ -105,7 +109,7 @@ static Err polish(const Chain *ch, double scale, const double *P, double *q, Err
     for (int step = 0; step < POLISH_STEPS && rough(err, G); step++) {
         double J[36], A[36], e[6], dq[6];
         if (jacobian_lanes(ch, q, J, 1, &opt, axes, T)) return (Err){NAN, NAN};
-        pose_error(T, P, scale, e);
+        pose_error(T, P, e);
         for (int i = 0; i < 6; i++)
             for (int j = 0; j < 6; j++) {
                 double s = 0.0;
@@ -352,7 +356,8 @@ static int out_dims(PyObject *batch, npy_intp N, const npy_intp *tail, int ntail
     for (int i = 0; i < nb; i++) {
         dims[i] = PyLong_AsSsize_t(PyTuple_GET_ITEM(batch, i));
         if (dims[i] < 0) {
-            if (!PyErr_Occurred()) PyErr_SetString(PyExc_ValueError, "six_r_solve: batch sizes >= 0");
+            if (!PyErr_Occurred())
+                PyErr_SetString(PyExc_ValueError, "six_r_solve: batch sizes must be >= 0");
             return -1;
         }
         total *= dims[i];

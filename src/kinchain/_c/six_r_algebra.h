@@ -7,8 +7,8 @@
  * of q5, b & 1 of q3; lane b of a spherical-wrist arm takes arm branch b >> 1 and wrist
  * solution b & 1), so that every loop below is a loop over 8 lanes of straight-line code that
  * the compiler turns into SIMD; the sin and cos of chain.h and lane_atan2 keep them branch-free
- * (within 2 ulp of the C library's). Each lane computes only the roots it takes (one atan2 per root of
- * subproblems 3 and 4 instead of the reference's atan2 and acos). Angles here stay within
+ * (within 2 ulp of the C library's). Each lane computes only the roots it takes (one atan2 per
+ * root of subproblems 3 and 4 instead of the reference's atan2 and acos). Angles here stay within
  * +-4 pi (sums of subproblem roots), where chain.h's sin and cos hold.
  */
 #ifndef KINCHAIN_SIX_R_ALGEBRA_H
@@ -29,7 +29,6 @@ INLINE void v3_set(V3 *o, const double *a)
 {
     for (int b = 0; b < BRANCHES; b++) o->x[b] = a[0], o->y[b] = a[1], o->z[b] = a[2];
 }
-INLINE void v3_get(const V3 *a, int b, double *o) { o[0] = a->x[b], o[1] = a->y[b], o[2] = a->z[b]; }
 /* o = s a + t c (a, c: lane vectors) */
 INLINE void v3_comb(double s, const V3 *a, double t, const V3 *c, V3 *o)
 {
@@ -316,7 +315,8 @@ INLINE void meeting(const double *g, const double *T, const double *Rt, double q
     const double *h = g + G_H, *o = g + G_O, *c = g + G_C, *p3 = g + G_P + 6, *ce = g + G_CEE;
     double w[3], cp[3], op[3], u[3];
     for (int i = 0; i < 3; i++) {
-        w[i] = (T[4 * i + 3] + (Rt[3 * i] * ce[0] + Rt[3 * i + 1] * ce[1] + Rt[3 * i + 2] * ce[2])) - o[i];
+        const double rc = Rt[3 * i] * ce[0] + Rt[3 * i + 1] * ce[1] + Rt[3 * i + 2] * ce[2];
+        w[i] = (T[4 * i + 3] + rc) - o[i];
         cp[i] = c[i] - p3[i], op[i] = o[i] - p3[i], u[i] = c[i] - o[i];
     }
     const double r = sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
@@ -326,9 +326,11 @@ INLINE void meeting(const double *g, const double *T, const double *Rt, double q
         const double bb = h[6] * u[0] + h[7] * u[1] + h[8] * u[2];
         const double disc = bb * bb - (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]) + r * r;
         const double root = sqrt(disc < 0.0 ? 0.0 : disc);
-        for (int b = 0; b < BRANCHES; b++) q3[b] = (b & 4) ? (disc > 0.0 ? -bb - root : NAN) : -bb + root;
+        for (int b = 0; b < BRANCHES; b++)
+            q3[b] = (b & 4) ? (disc > 0.0 ? -bb - root : NAN) : -bb + root;
         for (int b = 0; b < BRANCHES; b++) {
-            v.x[b] = u[0] + q3[b] * h[6], v.y[b] = u[1] + q3[b] * h[7], v.z[b] = u[2] + q3[b] * h[8];
+            v.x[b] = u[0] + q3[b] * h[6], v.y[b] = u[1] + q3[b] * h[7];
+            v.z[b] = u[2] + q3[b] * h[8];
         }
     } else {
         for (int b = 0; b < BRANCHES; b++) R[b] = r;
@@ -355,7 +357,8 @@ INLINE void parallel(const double *g, const double *T, const double *Rt, double 
     const double *h = g + G_H, *p = g + G_P, *c = g + G_C, *ce = g + G_CEE;
     double w[3], cp3[3], p23[3], p32[3], p21[3], d;
     for (int i = 0; i < 3; i++) {
-        w[i] = (T[4 * i + 3] + (Rt[3 * i] * ce[0] + Rt[3 * i + 1] * ce[1] + Rt[3 * i + 2] * ce[2])) - p[i];
+        const double rc = Rt[3 * i] * ce[0] + Rt[3 * i + 1] * ce[1] + Rt[3 * i + 2] * ce[2];
+        w[i] = (T[4 * i + 3] + rc) - p[i];
         cp3[i] = c[i] - p[6 + i], p23[i] = p[3 + i] - p[6 + i], p32[i] = p[6 + i] - p[3 + i];
         p21[i] = p[3 + i] - p[i];
     }
@@ -396,7 +399,8 @@ INLINE void three(const double *g, const double *T, const double *Rt, double q[8
                            Rt[3 * i + 2] * R0[3 * j + 2];
     const double *P6 = g + G_P6T, *h6 = h + 15;
     for (int i = 0; i < 3; i++) {
-        x[i] = (T[4 * i + 3] - p[i]) - (R[3 * i] * P6[0] + R[3 * i + 1] * P6[1] + R[3 * i + 2] * P6[2]);
+        const double rp = R[3 * i] * P6[0] + R[3 * i + 1] * P6[1] + R[3 * i + 2] * P6[2];
+        x[i] = (T[4 * i + 3] - p[i]) - rp;
         Rh6[i] = R[3 * i] * h6[0] + R[3 * i + 1] * h6[1] + R[3 * i + 2] * h6[2];
         Rv[i] = R[3 * i] * v[0] + R[3 * i + 1] * v[1] + R[3 * i + 2] * v[2];
         p21[i] = p[3 + i] - p[i], p23[i] = p[6 + i] - p[3 + i], p34[i] = p[9 + i] - p[6 + i];
