@@ -145,6 +145,21 @@ typedef struct { /* one call, shared by all targets */
     int64_t *count;
 } Job;
 
+/* Of the 8 poses T against P: the position errors ep (m) and rot_gaps er. */
+INLINE void errors_lanes(double T[8][16], const double *P, double *ep, double *er)
+{
+    for (int b = 0; b < BRANCHES; b++) {
+        const double *t = T[b];
+        double d = 0.0;
+        for (int i = 0; i < 3; i++) {
+            const double e = P[4 * i + 3] - t[4 * i + 3];
+            d += e * e;
+        }
+        ep[b] = sqrt(d);
+        er[b] = rot_gap(t, P);
+    }
+}
+
 /* raw, polished, exact branches of target P into q (NaN where none); their poses into T */
 INLINE void exact_branches(const Job *J, const double *P, double q[8][6], double T[8][16],
                            double *axes)
@@ -163,8 +178,10 @@ INLINE void exact_branches(const Job *J, const double *P, double q[8][6], double
         for (int j = 0; j < 6; j++) q[b][j] = finite[b] ? q[b][j] : 0.0;
     }
     fk_lanes(&J->chain, &q[0][0], &T[0][0], BRANCHES);
+    double ep[BRANCHES], er[BRANCHES];
+    errors_lanes(T, P, ep, er);
     for (int b = 0; b < BRANCHES; b++) {
-        Err err = error_of(T[b], P, g[G_SCALE]);
+        Err err = {ep[b] / g[G_SCALE], er[b]};
         if (finite[b] && rough(err, &J->gaps))
             err = polish(&J->chain, g[G_SCALE], P, q[b], err, T[b], axes, &J->gaps);
         if (!(finite[b] && within(err, EXACT, J->gaps.exact)))
@@ -218,33 +235,35 @@ CLONES static void solve_target(const Job *J, npy_intp k, double *axes)
     }
     if (m) fk_lanes(&J->chain, &Q[0][0], &TQ[0][0], m);
     const double *w = J->weights + J->w_step * k;
+    double TH[8][16], pe[BRANCHES], re[BRANCHES];
+    for (int b = 0, i = 0; b < BRANCHES; b++)
+        memcpy(TH[b], moved[b] ? TQ[i++] : T[b], sizeof TH[b]);
+    const int every = w[0] > 0.0 && w[1] > 0.0 && w[2] > 0.0 && w[3] > 0.0 && w[4] > 0.0 &&
+                      w[5] > 0.0;
+    if (every) {
+        errors_lanes(TH, P, pe, re); /* re: rot_gap */
+    } else { /* some axes free: the norms of the constrained components */
+        for (int b = 0; b < BRANCHES; b++) {
+            double v[3], p = 0.0, a2 = 0.0;
+            body_rotvec(TH[b], P, v);
+            for (int a = 0; a < 3; a++) {
+                const double d = TH[b][4 * a + 3] - P[4 * a + 3];
+                p += w[a] > 0.0 ? d * d : 0.0;
+                a2 += w[3 + a] > 0.0 ? v[a] * v[a] : 0.0;
+            }
+            pe[b] = sqrt(p);
+            re[b] = sqrt(a2);
+        }
+    }
     int64_t count = 0;
-    for (int b = 0, i = 0; b < BRANCHES; b++) {
-        const double *Tb = moved[b] ? TQ[i++] : T[b];
+    for (int b = 0; b < BRANCHES; b++) {
         int finite = 1;
         for (int j = 0; j < 6; j++) finite &= isfinite(q[b][j]) != 0;
-        double pe = 0.0, re = 0.0, gap = 0.0;
-        for (int a = 0; a < 3; a++) {
-            const double d = Tb[4 * a + 3] - P[4 * a + 3];
-            pe += w[a] > 0.0 ? d * d : 0.0;
-        }
-        pe = sqrt(pe);
-        int turn;
-        if (w[3] > 0.0 && w[4] > 0.0 && w[5] > 0.0) {
-            gap = rot_gap(Tb, P);
-            turn = gap <= J->gap_r;
-            if (J->errors) re = angle_of(gap);
-        } else { /* some rotation axes free: the norm of the constrained components */
-            double v[3];
-            body_rotvec(Tb, P, v);
-            for (int a = 0; a < 3; a++) re += w[3 + a] > 0.0 ? v[a] * v[a] : 0.0;
-            re = sqrt(re);
-            turn = re <= J->tol_r;
-        }
-        const int hit = finite && pe <= J->tol_p && turn;
+        const int turn = every ? re[b] <= J->gap_r : re[b] <= J->tol_r;
+        const int hit = finite && pe[b] <= J->tol_p && turn;
         if (J->errors) {
-            J->errors[16 * k + 2 * b] = finite ? pe : NAN;
-            J->errors[16 * k + 2 * b + 1] = finite ? re : NAN;
+            J->errors[16 * k + 2 * b] = finite ? pe[b] : NAN;
+            J->errors[16 * k + 2 * b + 1] = finite ? (every ? angle_of(re[b]) : re[b]) : NAN;
         }
         const int in = inside[b] && finite && (hit || !J->only_hits);
         count += hit;
