@@ -17,8 +17,25 @@ import numpy
 from setuptools import Extension, setup
 from setuptools.command.build_ext import build_ext
 
-SOURCES = ("module", "parallel", "kinematics", "closed_form", "branches", "leg", "tree", "ik")
-HEADERS = ("chain", "closed_form", "kinchain", "parallel", "pose_error")  # sdist: MANIFEST.in
+SOURCES = (
+    "module",
+    "parallel",
+    "kinematics",
+    "closed_form",
+    "branches",
+    "leg",
+    "tree",
+    "ik",
+    "six_r",
+)
+HEADERS = (  # in the sdist through MANIFEST.in
+    "chain",
+    "closed_form",
+    "kinchain",
+    "parallel",
+    "pose_error",
+    "six_r_algebra",
+)
 FLAGS = ["-O3", "-ffp-contract=off", "-fno-math-errno", "-std=c11", "-Wall", "-Wextra"]
 MSVC_FLAGS = ["/O2", "/fp:precise", "/std:c11", "/experimental:c11atomics"]
 CLONES_PROBE = (

@@ -4,11 +4,14 @@
 
 Arms: kinchain's ur5 (three parallel axes) and puma560 (spherical wrist, axes 1 and 2 meeting).
 Rows: one target per call (kinchain ``solve_all(robot, T)``, ``robot.ik(T, method="analytic")``
-and the bare closed form ``closed_form(chain).branches``, without request checks, limits or the
-FK check of each branch; ik-geo ``Robot.get_ik(R, t)``), then a batch (kinchain one call on N
-targets; ik-geo has no batch call: a Python loop of single calls). ik-geo's arm is built from
-kinchain's chain in IK-Geo's form (``h``: axes at q = 0, ``p``: offsets between points on them;
-ik-geo 1.0.3 hands rotations over transposed, so it gets ``R^T``).
+and the bare closed form ``closed_form(chain).branches`` (the compiled six_r kernel's branches,
+polished and FK-checked, without request checks, limits fit or hit flags); ik-geo
+``Robot.get_ik(R, t)``, timed with and without the conversion of kinchain's pose into its
+convention), then a batch in poses per second (kinchain one call on N targets, on every thread
+of the kernel pool, and on one thread: a core's rate; ik-geo has no batch call: a Python loop
+of single calls). ik-geo's arm is built from kinchain's chain in IK-Geo's form (``h``: axes
+at q = 0, ``p``: offsets between points on them; ik-geo 1.0.3 hands rotations over
+transposed, so it gets ``R^T``).
 
 Every implementation is checked before timing: the FK of each returned branch reproduces the
 target (kinchain to 1e-10; ik-geo's exact, non-least-squares answers to 1e-8), and both return
@@ -93,6 +96,16 @@ def check(robot, geo, R0, T) -> str:
     return line + f"; ik-geo FK {worst:.1e}, same branch count on {same}/{len(T)}"
 
 
+def one_thread(f, *args):
+    """``f(*args)`` with the kernels on one thread (a core's throughput)."""
+    threads = kinchain._backend.threads()
+    kinchain._backend.set_threads(1)
+    try:
+        return f(*args)
+    finally:
+        kinchain._backend.set_threads(threads)
+
+
 def measure(name: str, n: int, repeats: int, quick: bool) -> tuple[list[str], str]:
     """The table rows of one arm and its check line."""
     robot = kinchain.load(name)
@@ -109,11 +122,14 @@ def measure(name: str, n: int, repeats: int, quick: bool) -> tuple[list[str], st
     }
     batch = {
         "solve_all": (lambda t: kinchain.ik.solve_all(robot, t), T),
+        "solve_all, 1 thread": (lambda t: one_thread(kinchain.ik.solve_all, robot, t), T),
         "ik analytic": (lambda t: robot.ik(t, method="analytic"), T),
         "branches": (form.branches, T),
     }
     if geo is not None:
+        R_geo, t_geo = (one[:3, :3] @ R0.T).T, one[:3, 3].copy()
         single["ik-geo"] = (lambda t: geo.get_ik((t[:3, :3] @ R0.T).T, t[:3, 3]), one)
+        single["ik-geo (pose given in its convention)"] = (lambda t: geo.get_ik(R_geo, t_geo), one)
         batch["ik-geo"] = (
             lambda Ts: [geo.get_ik((t[:3, :3] @ R0.T).T, t[:3, 3]) for t in Ts],
             T,
@@ -122,8 +138,10 @@ def measure(name: str, n: int, repeats: int, quick: bool) -> tuple[list[str], st
         st = tm.time_group(single, repeats, target_s=0.05 if quick else 0.15)
         bt = tm.time_batch(batch, repeats)
     rows = [
-        f"| {name} | {k} | {tm.fmt_time_stat(st[k])} | {tm.fmt_time(bt[k].median / n)} |"
-        for k in single
+        f"| {name} | {k} | "
+        + (f"{tm.fmt_time_stat(st[k])} | " if k in st else "– | ")
+        + (f"{tm.fmt_rate_stat(bt[k], n)} |" if k in bt else "– |")
+        for k in dict.fromkeys([*single, *batch])
     ]
     return rows, note
 
@@ -131,7 +149,7 @@ def measure(name: str, n: int, repeats: int, quick: bool) -> tuple[list[str], st
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true")
-    ap.add_argument("--batch", type=int, default=10_000)
+    ap.add_argument("--batch", type=int, default=100_000)
     args = ap.parse_args()
     repeats = 3 if args.quick else 7
     rows, notes = [], []
@@ -139,7 +157,11 @@ def main() -> None:
         r, note = measure(name, args.batch, repeats, args.quick)
         rows += r
         notes.append(note)
-    print(f"| arm | implementation | one target per call | per target in a batch of {args.batch} |")
+    threads = kinchain._backend.threads()
+    print(
+        f"| arm | implementation | one target per call | poses/s in a batch of {args.batch} "
+        f"({threads} threads) |"
+    )
     print("|---|---|---|---|")
     print("\n".join(rows))
     print()

@@ -149,35 +149,6 @@ static double evaluate(const Chain *ch, const double *q, const double *Tt, const
     return residual(Tt, wt, w->T, e, r);
 }
 
-/* Solve A x = b in place (b <- x) for the leading k x k SPD block of A (leading dimension
- * ld), by the root-free Cholesky factorisation A = L D L^T (no square roots on the critical
- * path); the diagonal keeps 1 / D (a non-positive pivot counts as 1e-300). */
-INLINE void solve_spd(double *restrict A, int ld, double *restrict b, int k)
-{
-    for (int j = 0; j < k; j++) {
-        double d = A[j * ld + j];
-        for (int p = 0; p < j; p++) d -= A[j * ld + p] * A[p * ld + j]; /* L_jp (L_jp D_p) */
-        const double inv = d > 0.0 ? 1.0 / d : 1e300;
-        A[j * ld + j] = inv;
-        for (int i = j + 1; i < k; i++) {
-            double t = A[i * ld + j];
-            for (int p = 0; p < j; p++) t -= A[i * ld + p] * A[p * ld + j];
-            A[j * ld + i] = t;       /* upper triangle: L_ij D_j */
-            A[i * ld + j] = t * inv; /* lower triangle: L_ij */
-        }
-    }
-    for (int i = 0; i < k; i++) { /* L y = b */
-        double t = b[i];
-        for (int p = 0; p < i; p++) t -= A[i * ld + p] * b[p];
-        b[i] = t;
-    }
-    for (int i = k - 1; i >= 0; i--) { /* L^T x = D^-1 y */
-        double t = b[i] * A[i * ld + i];
-        for (int p = i + 1; p < k; p++) t -= A[p * ld + i] * b[p];
-        b[i] = t;
-    }
-}
-
 /* dq = J^T (J J^T + lam I)^-1 r or, equal, (J^T J + lam I)^-1 J^T r, Jw (6, n).
  * The 6 x 6 form when the chain has at least as many joints as constrained rows (rows of
  * weight 0 are zero in J and r and drop out), the n x n form otherwise. The 6 x 6 system

@@ -73,6 +73,13 @@ static PyMethodDef methods[] = {
     {"ik_targets", (PyCFunction)(void (*)(void))py_ik_targets, METH_FASTCALL,
      "ik_targets(T (..., 4, 4), tol, max_abs) -> (N, 4, 4) copy with an exact last row, or "
      "None unless every pose is finite, rigid within tol and within +-max_abs; see ik.c"},
+    {"six_r_branches", (PyCFunction)(void (*)(void))py_six_r_branches, METH_FASTCALL,
+     "six_r_branches(geometry, params, poses (N, 4, 4)) -> every exact branch (N, 8, 6), NaN "
+     "where none; see six_r.c"},
+    {"six_r_solve", (PyCFunction)(void (*)(void))py_six_r_solve, METH_FASTCALL,
+     "six_r_solve(geometry, params, poses, q0s, box, weights, tol_position, tol_rotation, "
+     "only_hits, batch) -> (q "
+     "(*batch, 8, 6), hits (*batch, 8), inside (*batch, 8), count (*batch), errors); see six_r.c"},
     {NULL, NULL, 0, NULL},
 };
 
@@ -92,7 +99,7 @@ PyMODINIT_FUNC PyInit__ckernels(void)
     if (PyModule_AddIntConstant(m, "LANES", LANES) || PyModule_AddIntConstant(m, "NJ", NJ) ||
         PyModule_AddIntConstant(m, "MAX_JOINT_DIMS", MAX_JOINT_DIMS) ||
         PyModule_AddIntConstant(m, "LIMIT_ULPS", LIMIT_ULPS) || ik_constants(m) ||
-        leg_constants(m)) {
+        leg_constants(m) || six_r_constants(m)) {
         Py_DECREF(m);
         return NULL;
     }

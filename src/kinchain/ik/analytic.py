@@ -22,7 +22,7 @@ from . import redundancy as R
 from . import request
 from .geometry import ClosedForm
 from .numeric import kernel_bounds
-from .registry import Solver, get, register
+from .registry import Solver, register
 from .request import IKRequest
 from .result import IKResult, make_result
 
@@ -43,9 +43,9 @@ def solve(chain: Chain, req: IKRequest) -> IKResult:
 
 def checked(chain: Chain, req: IKRequest) -> tuple[ClosedForm, tuple[np.ndarray, ...]]:
     """The closed form's branches of every target of ``req`` (NaN warnings silenced by the
-    caller), checked: (form, the kernel's check of its branches: (branches (N, B, n) fitted into the
-    limits nearest q0, hits (N, B), within the limits (N, B), q (N, n), status (N,),
-    position and rotation errors of q (N,))); see ``src/kinchain/_c/branches.c``."""
+    caller), checked: (form, the kernel's check of its branches: (branches (N, B, n) fitted
+    into the limits nearest q0, hits (N, B), within the limits (N, B), q (N, n), status
+    (N,), position and rotation errors of q (N,))); see ``src/kinchain/_c/branches.c``."""
     o = req.options
     assert isinstance(o, AnalyticOptions)
     form = R.form(chain, o.redundancy, req)
@@ -64,6 +64,17 @@ def _solve(chain: Chain, req: IKRequest) -> IKResult:
     _, (sols, _, _, q, status, pe, re) = checked(chain, req)
     its = np.zeros(len(q), dtype=np.int64)
     return make_result(q, status, its, pe, re, req.batch, sols)
+
+
+def _six_r(chain: Chain, form: ClosedForm, req: IKRequest) -> tuple[np.ndarray, ...]:
+    """The 6R kernel's (q (*batch, 8, 6), hits, within limits (*batch, 8), count (*batch))
+    of a 6R arm's targets: every branch that reaches, in the batch's shape."""
+    o, six = req.options, form.six_r
+    assert isinstance(o, AnalyticOptions) and six is not None
+    return B.six_r_solve(  # type: ignore[return-value]  # hits: None with only_hits
+        six.packed, chain.params, req.poses, req.q0, six.box, req.weights, o.tol_position,
+        o.tol_rotation, True, req.batch,
+    )[:4]  # fmt: skip
 
 
 @dataclasses.dataclass(frozen=True)
@@ -87,6 +98,19 @@ class IKBranches:
     geometry: str
     singular: np.ndarray | None = None
 
+    @classmethod
+    def _of(
+        cls, q: np.ndarray, count: np.ndarray, within_limits: np.ndarray, geometry: str
+    ) -> IKBranches:
+        """The same as ``IKBranches(...)`` in half the time (a call of one target takes a few
+        microseconds): the fields go straight into the instance's dict, which the frozen
+        dataclass's ``__init__`` fills one ``object.__setattr__`` at a time."""
+        out = object.__new__(cls)
+        vars(out).update(
+            q=q, count=count, within_limits=within_limits, geometry=geometry, singular=None
+        )
+        return out
+
 
 class _HasChain(Protocol):  # a kinchain.Robot (the ik package never imports robot.py)
     @property
@@ -104,19 +128,24 @@ def solve_all(
     :class:`kinchain.ik.Redundancy` (an arm angle or a locked joint, whose values broadcast
     against the targets' batch shape). A chain without a closed form raises InputError
     naming the geometries that have one."""
-    solver = get("analytic")
-    req = R.expand(request.make(robot.chain, solver, target, q0, dict(options)))
+    chain = robot.chain
+    req = R.expand(request.make(chain, _SOLVER, target, q0, options))
+    o = req.options
+    assert isinstance(o, AnalyticOptions)
+    form = R.form(chain, o.redundancy, req)
+    if form.six_r is not None and not req.position_only:  # one kernel call does it all
+        q, _, within, count = _six_r(chain, form, req)
+        return IKBranches._of(q, count, within, form.geometry)
     with np.errstate(invalid="ignore"):
-        form, (sols, hits, inside, *_) = checked(robot.chain, req)
+        form, (sols, hits, inside, *_) = checked(chain, req)
     q = np.where(hits[..., None], sols, np.nan)
-    shape = req.batch + sols.shape[1:]
     q.setflags(write=False)
-    count = hits.sum(axis=-1).reshape(req.batch)
-    within = (inside & hits).reshape(shape[:-1])
+    shape = req.batch + sols.shape[1:]
+    count, within = hits.sum(axis=-1).reshape(req.batch), (inside & hits).reshape(shape[:-1])
     return IKBranches(q.reshape(shape), count, within, form.geometry, R.singular(form, req.batch))
 
 
-register(
+_SOLVER = register(
     Solver(
         "analytic",
         "the closed form of the chain's geometry (planar 2R, 3-joint leg, spherical wrist, "

@@ -103,7 +103,8 @@ class ClosedForm:
     """A chain's closed form: its geometry's name and ``branches(poses (N, 4, 4)) -> (N, B,
     dof)``; ``positions`` says whether it solves positions (else rotations), ``poses``
     whether it needs full poses (positions and rotations, a 6R arm); ``leg``, for a 3-joint
-    leg, its constants as :func:`pack_leg` packs them; ``search``, where the branches come
+    leg, its constants as :func:`pack_leg` packs them; ``six_r``, a 6R arm's form for the
+    compiled kernel (``branches`` is its ``branches``); ``search``, where the branches come
     from the numerical search of a general 6R (:mod:`.search`) instead, why the arm has no
     closed form ("" for a closed form)."""
 
@@ -112,6 +113,7 @@ class ClosedForm:
     positions: bool = True
     poses: bool = False
     leg: np.ndarray | None = None  # a 3-joint leg's constants, packed for the C kernels
+    six_r: six_joint.SixR | None = None
     search: str = ""
 
 
@@ -157,7 +159,8 @@ def closed_form(chain: Chain) -> ClosedForm:
             )  # fmt: skip
         if isinstance(found, str):
             raise _none(chain, found)
-        return ClosedForm(*found, poses=True)
+        name, form = found
+        return ClosedForm(name, form.branches, poses=True, six_r=form)
     J = chain.joints
     ee = (J[-1].post @ chain.tool)[:3, 3]
     F1inv = np.linalg.inv(chain.base @ J[0].pre)

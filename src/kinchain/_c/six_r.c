@@ -1,0 +1,509 @@
+/* Closed-form IK of 6-joint arms, every branch, over batches: the C twin of the numpy
+ * reference kinchain.ik.six_joint (the formulas, their conventions and the geometries are in
+ * its docstrings; the tests hold this file to it).
+ *
+ * Per target: the raw branches of the geometry by Paden-Kahan subproblems 1-4 (IK-Geo's
+ * forms), both spherical-wrist solutions of each arm branch (kinchain.ik.decoupled's
+ * wrist_angles), then the FK of the 8 branches at once (the lanes of chain.h); a branch within
+ * POLISH of its pose gets up to POLISH_STEPS damped Newton steps, and one whose FK then misses
+ * by more than EXACT (x the geometry's scale in metres, and rad) is NaN. six_r_solve then fits
+ * each revolute angle into the limits by the multiple of 2 pi nearest q0 (kinchain.ik.analytic's
+ * fit_limits: LIMIT_ULPS ulp beyond a limit are taken onto it), FKs the branches it moved, and
+ * flags those within the tolerances (hits) and within the limits (inside).
+ *
+ * Geometry vector g (SIX_R_SIZE doubles, packed once at detection by kinchain.ik.six_joint.find):
+ * the layout of the G_* offsets of six_r_algebra.h, exported as SIX_R_LAYOUT. Targets are
+ * independent: batches of at least SIX_R_PARALLEL_MIN targets are shared among the cores
+ * (parallel.h) in chunks of SIX_R_CHUNK.
+ */
+#include "kinchain.h"
+
+#include "parallel.h"
+#include "six_r_algebra.h"
+
+/* The constants here and in six_r_algebra.h are exported to Python (six_r_constants). */
+#define EXACT 1e-9       /* a branch's FK within this x scale (m) and rad, else NaN */
+#define POLISH 1e-6      /* a branch this close gets Newton steps */
+#define POLISH_STEPS 3
+#define POLISH_DAMPING 1e-12
+#define SIX_R_PARALLEL_MIN 128 /* targets: ~200 us of work; waking the helpers costs 20-100 us */
+#define SIX_R_CHUNK 32
+#define SQRT8 2.8284271247461903 /* 2 sqrt(2) */
+
+/* the rotation block of a 4x4 pose, row-major 3x3 */
+INLINE void block(const double *T, double *R)
+{
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) R[3 * i + j] = T[4 * i + j];
+}
+
+/* ------------------------------------------------------------------ the checks */
+/* error of pose T (4x4) against the target P: e = [p_P - p_T; R_T v], v the rotation vector
+ * of R_T^T R_P (body_rotvec): position, and base-frame rotation vector of R_P R_T^T */
+INLINE void pose_error(const double *T, const double *P, double *e)
+{
+    double v[3];
+    body_rotvec(T, P, v);
+    for (int i = 0; i < 3; i++) {
+        e[i] = P[4 * i + 3] - T[4 * i + 3];
+        e[3 + i] = T[4 * i] * v[0] + T[4 * i + 1] * v[1] + T[4 * i + 2] * v[2];
+    }
+}
+
+/* |R^T R_t - I|_F = 2 sqrt(2) sin(theta / 2), theta the angle of R^T R_t (T, P 4x4): the
+ * rotation error without a logarithm; a monotonic function of theta on [0, pi]. */
+INLINE double rot_gap(const double *T, const double *P)
+{
+    double f = 0.0;
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) {
+            const double m = T[i] * P[j] + T[4 + i] * P[4 + j] + T[8 + i] * P[8 + j];
+            const double d = i == j ? m - 1.0 : m;
+            f += d * d;
+        }
+    return sqrt(f);
+}
+
+/* the angle theta of a rot_gap */
+INLINE double angle_of(double gap)
+{
+    const double s = gap / SQRT8;
+    return 2.0 * asin(s < 1.0 ? s : 1.0);
+}
+
+/* rot_gap of an angle theta (rad); every rotation is within theta >= pi */
+static double gap_of(double theta) { return theta >= PI_HI ? INFINITY : SQRT8 * sin(0.5 * theta); }
+
+typedef struct { /* a branch's error: position / scale, and rot_gap */
+    double p, r;
+} Err;
+
+INLINE Err error_of(const double *T, const double *P, double scale)
+{
+    double d = 0.0;
+    for (int i = 0; i < 3; i++) d += (P[4 * i + 3] - T[4 * i + 3]) * (P[4 * i + 3] - T[4 * i + 3]);
+    return (Err){sqrt(d) / scale, rot_gap(T, P)};
+}
+
+/* error within tol (scaled m, rad), its rot_gap gap */
+INLINE int within(Err e, double tol, double gap) { return e.p <= tol && e.r <= gap; }
+
+typedef struct { /* the thresholds of exact_branches, as rot_gap */
+    double rough, polish, exact;
+} Gaps;
+
+/* rough: not exact to 1/1000 of EXACT, but within POLISH */
+INLINE int rough(Err e, const Gaps *G)
+{
+    return !within(e, EXACT / 1000, G->rough) && within(e, POLISH, G->polish);
+}
+
+/* Up to POLISH_STEPS steps dq = J^T (J J^T + POLISH_DAMPING I)^-1 e on the rough branch q
+ * (e: the position and base-frame rotation-vector errors), while rough; T its pose. Returns
+ * the final error, T its pose. */
+static Err polish(const Chain *ch, double scale, const double *P, double *q, Err err,
+                  double *T, double *axes, const Gaps *G)
+{
+    const JacOptions opt = {.link = 6, .local = 0, .point = {0.0, 0.0, 0.0}};
+    for (int step = 0; step < POLISH_STEPS && rough(err, G); step++) {
+        double J[36], A[36], e[6], dq[6];
+        if (jacobian_lanes(ch, q, J, 1, &opt, axes, T)) return (Err){NAN, NAN};
+        pose_error(T, P, e);
+        for (int i = 0; i < 6; i++)
+            for (int j = 0; j < 6; j++) {
+                double s = 0.0;
+                for (int c = 0; c < 6; c++) s += J[6 * i + c] * J[6 * j + c];
+                A[6 * i + j] = s + (i == j ? POLISH_DAMPING : 0.0);
+            }
+        solve_spd(A, 6, e, 6);
+        for (int c = 0; c < 6; c++) {
+            double s = 0.0;
+            for (int i = 0; i < 6; i++) s += J[6 * i + c] * e[i];
+            dq[c] = s;
+        }
+        for (int c = 0; c < 6; c++) q[c] += dq[c];
+        if (fk_lanes(ch, q, T, 1)) return (Err){NAN, NAN};
+        err = error_of(T, P, scale);
+    }
+    return err;
+}
+
+static Gaps GAPS; /* of EXACT / 1000, POLISH and EXACT: set once by six_r_constants */
+
+typedef struct { /* one call, shared by all targets */
+    Chain chain;
+    const double *g, *poses, *q0s, *lower, *upper, *revolute, *weights;
+    npy_intp N, q0_step, w_step; /* rows of q0s and weights: 6 per target, or 0 (shared) */
+    double tol_p, tol_r, slack_lo[6], slack_hi[6];
+    Gaps gaps;
+    double gap_r; /* rot_gap of tol_r */
+    int fit, only_hits;
+    double *q;
+    npy_bool *hits, *inside;
+    double *errors; /* (N, 8, 2), or NULL */
+    int64_t *count;
+} Job;
+
+/* Of the 8 poses T against P: the position errors ep (m) and rot_gaps er. */
+INLINE void errors_lanes(double T[8][16], const double *P, double *ep, double *er)
+{
+    for (int b = 0; b < BRANCHES; b++) {
+        const double *t = T[b];
+        double d = 0.0;
+        for (int i = 0; i < 3; i++) {
+            const double e = P[4 * i + 3] - t[4 * i + 3];
+            d += e * e;
+        }
+        ep[b] = sqrt(d);
+        er[b] = rot_gap(t, P);
+    }
+}
+
+/* raw, polished, exact branches of target P into q (NaN where none); their poses into T */
+INLINE void exact_branches(const Job *J, const double *P, double q[8][6], double T[8][16],
+                           double *axes)
+{
+    const double *g = J->g;
+    double Rt[9];
+    block(P, Rt);
+    const int code = (int)g[G_CODE];
+    if (code == THREE) three(g, P, Rt, q);
+    else if (code == PARALLEL) parallel(g, P, Rt, q);
+    else meeting(g, P, Rt, q);
+    int finite[BRANCHES];
+    for (int b = 0; b < BRANCHES; b++) {
+        finite[b] = 1;
+        for (int j = 0; j < 6; j++) finite[b] &= isfinite(q[b][j]) != 0;
+        for (int j = 0; j < 6; j++) q[b][j] = finite[b] ? q[b][j] : 0.0;
+    }
+    fk_lanes(&J->chain, &q[0][0], &T[0][0], BRANCHES);
+    double ep[BRANCHES], er[BRANCHES];
+    errors_lanes(T, P, ep, er);
+    for (int b = 0; b < BRANCHES; b++) {
+        Err err = {ep[b] / g[G_SCALE], er[b]};
+        if (finite[b] && rough(err, &J->gaps))
+            err = polish(&J->chain, g[G_SCALE], P, q[b], err, T[b], axes, &J->gaps);
+        if (!(finite[b] && within(err, EXACT, J->gaps.exact)))
+            for (int j = 0; j < 6; j++) q[b][j] = NAN;
+    }
+}
+
+/* branches q (8, 6) fitted into the limits nearest q0 (fit_limits); inside (8,) */
+INLINE void fit(const Job *J, const double *q0, double q[8][6], int *inside)
+{
+    for (int b = 0; b < BRANCHES; b++) {
+        inside[b] = 1;
+        for (int j = 0; j < 6; j++) {
+            const double v = q[b][j], r = q0[j], lo = J->lower[j], hi = J->upper[j];
+            /* within the limits and nearer than pi to q0: no other turn is nearer (k0 = 0) */
+            if (v >= lo && v <= hi && (J->revolute[j] == 0.0 || fabs(r - v) <= 3.0)) continue;
+            const double k0 = nearbyint((r - v) / (2 * PI_HI));
+            double best = NAN, gap = INFINITY;
+            for (int t = 0; t < 3; t++) {
+                const double dk = t == 0 ? 0.0 : t == 1 ? -1.0 : 1.0;
+                double c = J->revolute[j] != 0.0 ? v + 2 * PI_HI * (k0 + dk) : v;
+                if (c < lo && c >= lo - J->slack_lo[j]) c = lo;
+                if (c > hi && c <= hi + J->slack_hi[j]) c = hi;
+                const double d = c >= lo && c <= hi ? fabs(c - r) : INFINITY;
+                if (d < gap) best = c, gap = d;
+            }
+            q[b][j] = best != best ? v : best;
+            inside[b] &= isfinite(gap) != 0;
+        }
+    }
+}
+
+/* target k: its branches (fitted, flagged when J->fit) into the outputs */
+CLONES static void solve_target(const Job *J, npy_intp k, double *axes)
+{
+    const double *P = J->poses + 16 * k;
+    double q[8][6], T[8][16], raw[8][6];
+    exact_branches(J, P, q, T, axes);
+    double *out = J->q + 48 * k;
+    if (!J->fit) {
+        memcpy(out, q, sizeof q);
+        return;
+    }
+    int inside[BRANCHES], moved[BRANCHES], m = 0;
+    memcpy(raw, q, sizeof q);
+    fit(J, J->q0s + J->q0_step * k, q, inside);
+    double Q[8][6], TQ[8][16];
+    for (int b = 0; b < BRANCHES; b++) { /* FK again where the fit moved a branch */
+        moved[b] = memcmp(raw[b], q[b], sizeof raw[b]) != 0 && isfinite(q[b][0]);
+        if (moved[b]) memcpy(Q[m++], q[b], sizeof Q[0]);
+    }
+    if (m) fk_lanes(&J->chain, &Q[0][0], &TQ[0][0], m);
+    const double *w = J->weights + J->w_step * k;
+    double TH[8][16], pe[BRANCHES], re[BRANCHES];
+    for (int b = 0, i = 0; b < BRANCHES; b++)
+        memcpy(TH[b], moved[b] ? TQ[i++] : T[b], sizeof TH[b]);
+    const int every = w[0] > 0.0 && w[1] > 0.0 && w[2] > 0.0 && w[3] > 0.0 && w[4] > 0.0 &&
+                      w[5] > 0.0;
+    if (every) {
+        errors_lanes(TH, P, pe, re); /* re: rot_gap */
+    } else { /* some axes free: the norms of the constrained components (base frame) */
+        for (int b = 0; b < BRANCHES; b++) {
+            double v[3], p = 0.0, a2 = 0.0;
+            body_rotvec(TH[b], P, v);
+            for (int a = 0; a < 3; a++) {
+                const double d = TH[b][4 * a + 3] - P[4 * a + 3];
+                const double r = TH[b][4 * a] * v[0] + TH[b][4 * a + 1] * v[1] +
+                                 TH[b][4 * a + 2] * v[2];
+                p += w[a] > 0.0 ? d * d : 0.0;
+                a2 += w[3 + a] > 0.0 ? r * r : 0.0;
+            }
+            pe[b] = sqrt(p);
+            re[b] = sqrt(a2);
+        }
+    }
+    int64_t count = 0;
+    for (int b = 0; b < BRANCHES; b++) {
+        int finite = 1;
+        for (int j = 0; j < 6; j++) finite &= isfinite(q[b][j]) != 0;
+        const int turn = every ? re[b] <= J->gap_r : re[b] <= J->tol_r;
+        const int hit = finite && pe[b] <= J->tol_p && turn;
+        if (J->errors) {
+            J->errors[16 * k + 2 * b] = finite ? pe[b] : NAN;
+            J->errors[16 * k + 2 * b + 1] = finite ? (every ? angle_of(re[b]) : re[b]) : NAN;
+        }
+        const int in = inside[b] && finite && (hit || !J->only_hits);
+        count += hit;
+        if (J->hits) J->hits[8 * k + b] = (npy_bool)hit;
+        J->inside[8 * k + b] = (npy_bool)in;
+        for (int j = 0; j < 6; j++) out[6 * b + j] = hit || !J->only_hits ? q[b][j] : NAN;
+    }
+    J->count[k] = count;
+}
+
+static int solve_task(const void *job, ptrdiff_t task, void *scratch)
+{
+    const Job *J = job;
+    const npy_intp first = (npy_intp)task * SIX_R_CHUNK;
+    const npy_intp last = first + SIX_R_CHUNK < J->N ? first + SIX_R_CHUNK : J->N;
+    for (npy_intp k = first; k < last; k++) solve_target(J, k, scratch);
+    return 0;
+}
+
+#define AXES_BYTES (sizeof(double) * 6 * LANES * 6)
+
+/* every target of the job, on the thread pool when the batch is large */
+static int run(const Job *J)
+{
+    const ptrdiff_t tasks = (J->N + SIX_R_CHUNK - 1) / SIX_R_CHUNK;
+    if (J->N < SIX_R_PARALLEL_MIN) {
+        double axes[6 * LANES * 6];
+        for (npy_intp k = 0; k < J->N; k++) solve_target(J, k, axes);
+        return 0;
+    }
+    int status;
+    Py_BEGIN_ALLOW_THREADS
+    status = parallel_run(J, tasks, solve_task, AXES_BYTES, NULL, kinchain_threads());
+    Py_END_ALLOW_THREADS
+    if (status) PyErr_NoMemory();
+    return status;
+}
+
+/* The geometry g (SIX_R_SIZE,), the chain (6 joints) and the poses (N, 4, 4) into J. */
+static int parse_common(PyObject *const *args, Job *J)
+{
+    memset(J, 0, sizeof *J);
+    const npy_intp d_g[1] = {SIX_R_SIZE}, d_T[3] = {-1, 4, 4};
+    J->g = f64_array(args[0], "six_r: geometry", 1, d_g);
+    if (!J->g || parse_params(args[1], &J->chain)) return -1;
+    if (J->chain.n != 6 || !(J->g[G_CODE] >= 0 && J->g[G_CODE] < N_GEOMETRIES)) {
+        PyErr_Format(PyExc_ValueError, "six_r: needs a 6-joint chain and a geometry code in "
+                     "0..%d, got %d joints and code %g", N_GEOMETRIES - 1, J->chain.n,
+                     J->g[G_CODE]);
+        return -1;
+    }
+    J->poses = f64_array(args[2], "six_r: poses", 3, d_T);
+    if (!J->poses) return -1;
+    J->N = PyArray_DIM((PyArrayObject *)args[2], 0);
+    J->gaps = GAPS;
+    return 0;
+}
+
+static PyObject *new_q(npy_intp N, double **data)
+{
+    const npy_intp dims[3] = {N, BRANCHES, 6};
+    PyObject *q = PyArray_SimpleNew(3, dims, NPY_DOUBLE);
+    if (q) *data = PyArray_DATA((PyArrayObject *)q);
+    return q;
+}
+
+/* six_r_branches(geometry, params, poses (N, 4, 4)) -> q (N, 8, 6), NaN where none */
+PyObject *py_six_r_branches(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    (void)self;
+    if (nargs != 3) return PyErr_Format(PyExc_TypeError, "six_r_branches takes 3 arguments");
+    Job J;
+    if (parse_common(args, &J)) return NULL;
+    PyObject *q = new_q(J.N, &J.q);
+    if (!q) return NULL;
+    if (run(&J)) {
+        Py_DECREF(q);
+        return NULL;
+    }
+    return q;
+}
+
+/* Rows of (N, 6) or (1, 6) shared: their data and step (6 or 0), or NULL with an error. */
+static const double *rows6(PyObject *obj, const char *what, npy_intp N, npy_intp *step)
+{
+    const npy_intp any[2] = {-1, 6};
+    const double *d = f64_array(obj, what, 2, any);
+    if (!d) return NULL;
+    const npy_intp M = PyArray_DIM((PyArrayObject *)obj, 0);
+    if (M != N && M != 1) {
+        PyErr_Format(PyExc_TypeError, "%s must have N = %ld rows or 1, got %ld", what, (long)N,
+                     (long)M);
+        return NULL;
+    }
+    *step = M == 1 ? 0 : 6;
+    return d;
+}
+
+/* The dimensions batch + tail of an output: nd, or -1 with an error unless batch is a tuple
+ * of sizes whose product is N. */
+static int out_dims(PyObject *batch, npy_intp N, const npy_intp *tail, int ntail, npy_intp *dims)
+{
+    if (!PyTuple_Check(batch) || PyTuple_GET_SIZE(batch) > NPY_MAXDIMS - 2) {
+        PyErr_SetString(PyExc_TypeError, "six_r_solve: batch must be a tuple of sizes");
+        return -1;
+    }
+    const int nb = (int)PyTuple_GET_SIZE(batch);
+    npy_intp total = 1;
+    for (int i = 0; i < nb; i++) {
+        dims[i] = PyLong_AsSsize_t(PyTuple_GET_ITEM(batch, i));
+        if (dims[i] < 0) {
+            if (!PyErr_Occurred())
+                PyErr_SetString(PyExc_ValueError, "six_r_solve: batch sizes must be >= 0");
+            return -1;
+        }
+        total *= dims[i];
+    }
+    if (total != N) {
+        PyErr_Format(PyExc_ValueError, "six_r_solve: batch holds %ld targets, poses %ld",
+                     (long)total, (long)N);
+        return -1;
+    }
+    for (int i = 0; i < ntail; i++) dims[nb + i] = tail[i];
+    return nb + ntail;
+}
+
+/* six_r_solve(geometry, params, poses (N, 4, 4), q0s (N | 1, 6), box (3, 6), weights
+ * (N | 1, 6), tol_position, tol_rotation, only_hits, batch) -> (q (*batch, 8, 6), hits
+ * (*batch, 8) or None, inside (*batch, 8), count (*batch), errors (*batch, 8, 2) or None);
+ * batch: a tuple of sizes whose product is N. errors: [position (m), rotation (rad)] on the
+ * weighted axes of each fitted branch, NaN where none. With only_hits, q is read-only, NaN
+ * where not a hit, inside False there, hits and errors None. */
+PyObject *py_six_r_solve(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    (void)self;
+    if (nargs != 10) return PyErr_Format(PyExc_TypeError, "six_r_solve takes 10 arguments");
+    Job J;
+    if (parse_common(args, &J)) return NULL;
+    const npy_intp d_box[2] = {3, 6};
+    J.q0s = rows6(args[3], "six_r_solve: q0s", J.N, &J.q0_step);
+    const double *box = J.q0s ? f64_array(args[4], "six_r_solve: box", 2, d_box) : NULL;
+    J.weights = box ? rows6(args[5], "six_r_solve: weights", J.N, &J.w_step) : NULL;
+    if (!J.weights) return NULL;
+    J.tol_p = PyFloat_AsDouble(args[6]);
+    if (J.tol_p == -1.0 && PyErr_Occurred()) return NULL;
+    J.tol_r = PyFloat_AsDouble(args[7]);
+    if (J.tol_r == -1.0 && PyErr_Occurred()) return NULL;
+    const int only_hits = PyObject_IsTrue(args[8]);
+    if (only_hits < 0) return NULL;
+    const npy_intp tail[2] = {BRANCHES, 6};
+    npy_intp dq[NPY_MAXDIMS], d8[NPY_MAXDIMS];
+    const int nq = out_dims(args[9], J.N, tail, 2, dq);
+    if (nq < 0) return NULL;
+    memcpy(d8, dq, sizeof(npy_intp) * (size_t)(nq - 1));
+    J.lower = box, J.upper = box + 6, J.revolute = box + 12;
+    J.gap_r = gap_of(J.tol_r);
+    J.fit = 1, J.only_hits = only_hits;
+    for (int j = 0; j < 6; j++) { /* numpy's LIMIT_ULPS * spacing(max(|limit|, 1)) */
+        const double lo = fabs(J.lower[j]) > 1.0 ? fabs(J.lower[j]) : 1.0;
+        const double hi = fabs(J.upper[j]) > 1.0 ? fabs(J.upper[j]) : 1.0;
+        J.slack_lo[j] = LIMIT_ULPS * (nextafter(lo, INFINITY) - lo);
+        J.slack_hi[j] = LIMIT_ULPS * (nextafter(hi, INFINITY) - hi);
+    }
+    PyObject *q = PyArray_SimpleNew(nq, dq, NPY_DOUBLE);
+    if (only_hits) Py_INCREF(Py_None);
+    PyObject *hits = only_hits ? Py_None : PyArray_SimpleNew(nq - 1, d8, NPY_BOOL);
+    PyObject *inside = PyArray_SimpleNew(nq - 1, d8, NPY_BOOL);
+    PyObject *count = PyArray_SimpleNew(nq - 2, d8, NPY_INT64);
+    d8[nq - 1] = 2;
+    if (only_hits) Py_INCREF(Py_None);
+    PyObject *errors = only_hits ? Py_None : PyArray_SimpleNew(nq, d8, NPY_DOUBLE);
+    if (!q || !hits || !inside || !count || !errors) goto fail;
+    J.errors = only_hits ? NULL : PyArray_DATA((PyArrayObject *)errors);
+    J.q = PyArray_DATA((PyArrayObject *)q);
+    J.hits = only_hits ? NULL : PyArray_DATA((PyArrayObject *)hits);
+    J.inside = PyArray_DATA((PyArrayObject *)inside);
+    J.count = PyArray_DATA((PyArrayObject *)count);
+    if (run(&J)) goto fail;
+    if (only_hits) PyArray_CLEARFLAGS((PyArrayObject *)q, NPY_ARRAY_WRITEABLE);
+    return Py_BuildValue("(NNNNN)", q, hits, inside, count, errors);
+fail:
+    Py_XDECREF(q);
+    Py_XDECREF(hits);
+    Py_XDECREF(inside);
+    Py_XDECREF(count);
+    Py_XDECREF(errors);
+    return NULL;
+}
+
+/* The geometry codes, the layout of the geometry vector ({name: (offset, size)}), its size and
+ * the tolerances as module attributes. 0, or -1 with an
+ * error. */
+int six_r_constants(PyObject *m)
+{
+    GAPS = (Gaps){gap_of(EXACT / 1000), gap_of(POLISH), gap_of(EXACT)};
+    static const struct {
+        const char *name;
+        int value;
+    } ints[] = {{"SIX_R_MEETING", MEETING}, {"SIX_R_SLIDE", SLIDE}, {"SIX_R_PARALLEL", PARALLEL},
+                {"SIX_R_THREE", THREE}, {"SIX_R_SIZE", SIX_R_SIZE}, {"SIX_R_BRANCHES", BRANCHES},
+                {"SIX_R_POLISH_STEPS", POLISH_STEPS}};
+    static const struct {
+        const char *name;
+        double value;
+    } reals[] = {{"SIX_R_EXACT_TOL", EXACT}, {"SIX_R_POLISH_TOL", POLISH},
+                 {"SIX_R_POLISH_DAMPING", POLISH_DAMPING}, {"SIX_R_FREE_TOL", FREE},
+                 {"SP_TANGENT_TOL", TANGENT}, {"SP_LS_TOL", LS}};
+    static const struct {
+        const char *name;
+        int offset, size;
+    } fields[] = {{"code", G_CODE, 1}, {"scale", G_SCALE, 1}, {"h", G_H, 18}, {"p", G_P, 18},
+                  {"o", G_O, 3}, {"c", G_C, 3}, {"center_ee", G_CEE, 3},
+                  {"wrist_axes", G_WAXES, 9}, {"wrist_R0", G_WR0, 9},
+                  {"wrist_offsets", G_WOFF, 3}, {"F3", G_F3, 9}, {"wrist_normal", G_WP, 3},
+                  {"R0", G_R0, 9}, {"p6T", G_P6T, 3}, {"s3", G_S3, 1}, {"s4", G_S4, 1},
+                  {"v", G_V, 3}};
+    PyObject *layout = PyDict_New();
+    if (!layout) return -1;
+    for (size_t i = 0; i < sizeof fields / sizeof fields[0]; i++) {
+        PyObject *v = Py_BuildValue("(ii)", fields[i].offset, fields[i].size);
+        if (!v || PyDict_SetItemString(layout, fields[i].name, v)) {
+            Py_XDECREF(v);
+            Py_DECREF(layout);
+            return -1;
+        }
+        Py_DECREF(v);
+    }
+    if (PyModule_AddObject(m, "SIX_R_LAYOUT", layout)) {
+        Py_DECREF(layout);
+        return -1;
+    }
+    for (size_t i = 0; i < sizeof ints / sizeof ints[0]; i++)
+        if (PyModule_AddIntConstant(m, ints[i].name, ints[i].value)) return -1;
+    for (size_t i = 0; i < sizeof reals / sizeof reals[0]; i++) {
+        PyObject *v = PyFloat_FromDouble(reals[i].value);
+        if (!v || PyModule_AddObject(m, reals[i].name, v)) {
+            Py_XDECREF(v);
+            return -1;
+        }
+    }
+    return 0;
+}
