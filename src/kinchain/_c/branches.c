@@ -23,27 +23,32 @@
 
 #define BRANCHES_PARALLEL_MIN 512 /* targets: ~0.3 ms of work for 8 branches of 6 joints */
 #define MAX_BRANCHES 64
+#define MAX_JOINTS 16 /* closed forms have at most 7 */
 
 typedef struct {
     Chain chain;
     int B;
     const double *raw, *poses, *weights, *q0, *lower, *upper; /* (N,B,n) (N,4,4) (N,6) (N,n) */
     double tol_p, tol_r;
+    double slack_lo[MAX_JOINTS], slack_hi[MAX_JOINTS]; /* LIMIT_ULPS ulp at each limit */
+    int revolute[MAX_JOINTS];
     double *sols;            /* (N, B, n) */
     npy_bool *hits, *inside; /* (N, B) */
     double *q, *pe, *re;     /* (N, n), (N,), (N,) */
     int64_t *status;         /* (N,) */
 } Job;
 
-/* numpy's spacing(max(|x|, 1)) * LIMIT_ULPS: the slack at a finite limit x */
+/* numpy's spacing(max(|x|, 1)) * LIMIT_ULPS: the slack at a finite limit x (0 if infinite) */
 static double slack(double x)
 {
+    if (!isfinite(x)) return 0.0;
     const double a = fabs(x) > 1.0 ? fabs(x) : 1.0;
     return LIMIT_ULPS * (nextafter(a, INFINITY) - a);
 }
 
 /* v moved into [lo, hi] nearest ref (see the header); *ok = 0 where it fits nowhere. */
-static double fit(double v, double ref, double lo, double hi, int revolute, int *ok)
+static double fit(double v, double ref, double lo, double hi, double slo, double shi,
+                  int revolute, int *ok)
 {
     const double twopi = 2.0 * M_PI;
     const double k0 = revolute ? nearbyint((ref - v) / twopi) : 0.0;
@@ -51,8 +56,8 @@ static double fit(double v, double ref, double lo, double hi, int revolute, int 
     for (int t = 0; t < (revolute ? 3 : 1); t++) {
         const double dk = t == 0 ? 0.0 : t == 1 ? -1.0 : 1.0;
         double c = revolute ? v + twopi * (k0 + dk) : v;
-        if (c < lo && isfinite(lo) && c >= lo - slack(lo)) c = lo;
-        if (c > hi && isfinite(hi) && c <= hi + slack(hi)) c = hi;
+        if (c < lo && c >= lo - slo) c = lo;
+        if (c > hi && c <= hi + shi) c = hi;
         if (c >= lo && c <= hi && fabs(c - ref) < gap) {
             best = c;
             gap = fabs(c - ref);
@@ -62,14 +67,12 @@ static double fit(double v, double ref, double lo, double hi, int revolute, int 
     return *ok ? best : v;
 }
 
-/* pose errors of q against target k; 0, or -1 where the FK is not finite */
-static int pose_errors(const Job *J, npy_intp k, const double *q, double *pe, double *re)
+/* the errors of the pose T against target k */
+static void errors_of(const Job *J, npy_intp k, const double *T, double *pe, double *re)
 {
-    double T[16], e[6], r[6];
-    if (fk_lanes(&J->chain, q, T, 1)) return -1;
+    double e[6], r[6];
     residual(J->poses + 16 * k, J->weights + 6 * k, T, e, r);
     errors(e, J->weights + 6 * k, pe, re);
-    return 0;
 }
 
 static int target_task(const void *arg, ptrdiff_t k, void *unused)
@@ -78,30 +81,40 @@ static int target_task(const void *arg, ptrdiff_t k, void *unused)
     const Job *J = arg;
     const int n = J->chain.n, B = J->B;
     const double *q0 = J->q0 + (npy_intp)n * k;
+    double *S = J->sols + (npy_intp)n * B * k;
+    double Q[MAX_BRANCHES * MAX_JOINTS], T[MAX_BRANCHES * 16], d[MAX_BRANCHES];
+    int finite[MAX_BRANCHES], in[MAX_BRANCHES];
+    for (int b = 0; b < B; b++) { /* the fit, and the branches' FK inputs (0 for NaN) */
+        const double *raw = J->raw + (npy_intp)n * (B * k + b);
+        double *s = S + n * b, d2 = 0.0;
+        finite[b] = in[b] = 1;
+        for (int i = 0; i < n; i++) {
+            int ok = 0;
+            finite[b] &= isfinite(raw[i]) != 0;
+            s[i] = isfinite(raw[i]) ? fit(raw[i], q0[i], J->lower[i], J->upper[i],
+                                          J->slack_lo[i], J->slack_hi[i], J->revolute[i], &ok)
+                                    : raw[i];
+            in[b] &= ok;
+            d2 += (s[i] - q0[i]) * (s[i] - q0[i]);
+        }
+        d[b] = sqrt(d2);
+        for (int i = 0; i < n; i++) Q[n * b + i] = finite[b] ? s[i] : 0.0;
+    }
+    for (int b = 0; b < B; b += LANES) {
+        const int W = B - b < LANES ? B - b : LANES;
+        if (fk_lanes(&J->chain, Q + n * b, T + 16 * b, W)) /* only beyond TRIG_BIG */
+            for (int c = b; c < b + W; c++) finite[c] = 0;
+    }
     double rank_best = INFINITY, best_pe = NAN, best_re = NAN;
     int pick = -1;
     for (int b = 0; b < B; b++) {
-        const npy_intp row = (npy_intp)B * k + b;
-        const double *raw = J->raw + n * row;
-        double *s = J->sols + n * row;
-        int finite = 1, in = 1;
-        for (int i = 0; i < n; i++) finite &= isfinite(raw[i]) != 0;
-        double pe = INFINITY, re = INFINITY, d2 = 0.0;
-        for (int i = 0; i < n; i++) {
-            int ok = 0;
-            const int revolute = J->chain.p[12 + NJ * i + 24] == 0.0;
-            s[i] = isfinite(raw[i]) ? fit(raw[i], q0[i], J->lower[i], J->upper[i], revolute, &ok)
-                                    : raw[i];
-            in &= ok;
-            d2 += (s[i] - q0[i]) * (s[i] - q0[i]);
-        }
-        if (finite && pose_errors(J, k, s, &pe, &re)) finite = 0;
-        const int hit = finite && pe <= J->tol_p && re <= J->tol_r;
-        J->hits[row] = (npy_bool)hit;
-        J->inside[row] = (npy_bool)(finite && in);
-        if (!finite) continue;
-        const double d = sqrt(d2);
-        const double rank = (hit && in ? 0.0 : hit ? 1.0 : 2.0) + 0.5 * (d / (1.0 + d));
+        double pe = INFINITY, re = INFINITY;
+        if (finite[b]) errors_of(J, k, T + 16 * b, &pe, &re);
+        const int hit = finite[b] && pe <= J->tol_p && re <= J->tol_r;
+        J->hits[(npy_intp)B * k + b] = (npy_bool)hit;
+        J->inside[(npy_intp)B * k + b] = (npy_bool)(finite[b] && in[b]);
+        if (!finite[b]) continue;
+        const double rank = (hit && in[b] ? 0.0 : hit ? 1.0 : 2.0) + 0.5 * (d[b] / (1.0 + d[b]));
         if (rank < rank_best) {
             rank_best = rank;
             pick = b;
@@ -110,9 +123,8 @@ static int target_task(const void *arg, ptrdiff_t k, void *unused)
         }
     }
     double *q = J->q + (npy_intp)n * k;
-    const int good = pick >= 0 && rank_best < 1.0;
-    if (good) {
-        memcpy(q, J->sols + n * ((npy_intp)B * k + pick), sizeof(double) * n);
+    if (pick >= 0 && rank_best < 1.0) {
+        memcpy(q, S + n * pick, sizeof(double) * n);
         J->pe[k] = best_pe;
         J->re[k] = best_re;
         J->status[k] = CONVERGED;
@@ -120,7 +132,12 @@ static int target_task(const void *arg, ptrdiff_t k, void *unused)
     }
     for (int i = 0; i < n; i++)
         q[i] = q0[i] < J->lower[i] ? J->lower[i] : q0[i] > J->upper[i] ? J->upper[i] : q0[i];
-    if (pose_errors(J, k, q, &J->pe[k], &J->re[k])) J->pe[k] = J->re[k] = INFINITY;
+    double Tq[16];
+    if (fk_lanes(&J->chain, q, Tq, 1)) {
+        J->pe[k] = J->re[k] = INFINITY;
+    } else {
+        errors_of(J, k, Tq, &J->pe[k], &J->re[k]);
+    }
     J->status[k] = pick >= 0 && rank_best < 2.0 ? AT_LIMIT : UNREACHABLE;
     return 0;
 }
@@ -158,9 +175,19 @@ PyObject *py_check_branches(PyObject *self, PyObject *const *args, Py_ssize_t na
                      (long)B);
         return NULL;
     }
+    if (n > MAX_JOINTS) {
+        PyErr_Format(PyExc_ValueError, "check_branches takes chains of at most %d joints, got %d",
+                     MAX_JOINTS, n);
+        return NULL;
+    }
     J.B = (int)B;
     J.lower = box;
     J.upper = box + n;
+    for (int i = 0; i < n; i++) {
+        J.slack_lo[i] = slack(J.lower[i]);
+        J.slack_hi[i] = slack(J.upper[i]);
+        J.revolute[i] = J.chain.p[12 + NJ * i + 24] == 0.0;
+    }
     const npy_intp sol_dims[3] = {N, B, n}, nb_dims[2] = {N, B}, one[1] = {N};
     PyObject *sols = PyArray_SimpleNew(3, sol_dims, NPY_DOUBLE);
     PyObject *hits = PyArray_SimpleNew(2, nb_dims, NPY_BOOL);

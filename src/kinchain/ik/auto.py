@@ -25,7 +25,7 @@ from . import analytic, numeric
 from . import options as O
 from .geometry import ClosedForm, closed_form
 from .registry import Solver, register
-from .request import IKRequest
+from .request import ALL_AXES, IKRequest
 from .result import CONVERGED, IKResult, make_result
 
 
@@ -59,6 +59,8 @@ def _closed(form: ClosedForm, req: IKRequest) -> Any:
         return True
     if req.position_only:  # a 6R arm needs a full pose with every axis weighted
         return False
+    if req.weights is ALL_AXES:  # the default weights of one target
+        return True
     weighted = req.weights > 0
     return True if weighted.all() else np.all(weighted, axis=1)
 
@@ -78,9 +80,9 @@ def solve(chain: Chain, req: IKRequest) -> IKResult:
             chain, sub._replace(options=_tolerances(o.tol_position, o.tol_rotation))
         )
     q, status, pe, re = exact
+    if every and (status.item(0) if len(status) == 1 else status.max()) == CONVERGED:
+        return make_result(q, status, _zeros(len(q)), pe, re, req.batch)  # no iteration
     done = status == CONVERGED
-    if every and done.all():  # the common case: no numerical solve
-        return make_result(q, status, np.zeros(len(q), dtype=np.int64), pe, re, req.batch)
     n = len(req.poses)
     out = [np.empty((n,) + a.shape[1:], a.dtype) for a in (q, status, status, pe, re)]
     rows = np.arange(n) if every else np.flatnonzero(take)
@@ -94,6 +96,14 @@ def solve(chain: Chain, req: IKRequest) -> IKResult:
             a[rest] = r
     q, status, its, pe, re = out
     return make_result(q, status, its, pe, re, req.batch)
+
+
+def _zeros(n: int) -> np.ndarray:
+    return _ZERO if n == 1 else np.zeros(n, dtype=np.int64)
+
+
+_ZERO = np.zeros(1, dtype=np.int64)
+_ZERO.setflags(write=False)
 
 
 def _subset(req: IKRequest, rows: np.ndarray) -> IKRequest:
