@@ -3,46 +3,32 @@ independent search, by FK round trips, batch against single, and out-of-reach po
 
 from __future__ import annotations
 
+import importlib.util
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 import kinchain
-from kinchain import DHRow
 from kinchain.ik import search
 
 
-def _general_arm(seed: int) -> kinchain.Robot:
-    rng = np.random.default_rng(seed)
-    rows = [
-        DHRow(
-            f"j{i}",
-            "revolute",
-            rng.uniform(0.05, 0.4),
-            rng.uniform(-np.pi, np.pi),
-            rng.uniform(-0.3, 0.3),
-            0.0,
-            -np.pi,
-            np.pi,
-        )  # fmt: skip
-        for i in range(6)
-    ]
-    return kinchain.Robot.from_dh(rows, name=f"general{seed}")
+def _bench():
+    """benchmarks/general_6r.py: its random general arms and its many-start reference."""
+    path = Path(__file__).parents[1] / "benchmarks" / "general_6r.py"
+    spec = importlib.util.spec_from_file_location("general_6r", path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+BENCH = _bench()
+_general_arm = BENCH.general_arm
 
 
 def _wrap(x: np.ndarray) -> np.ndarray:
     return np.pi - np.mod(np.pi - x, 2 * np.pi)
-
-
-def _brute_force(robot: kinchain.Robot, T: np.ndarray, starts: int) -> list[np.ndarray]:
-    """Distinct answers of ``starts`` damped least-squares solves from other random starts."""
-    Q0 = np.random.default_rng(99).uniform(-np.pi, np.pi, (starts, 6))
-    res = robot.ik(np.broadcast_to(T, (starts, 4, 4)), Q0, method="dls", max_iter=60,
-                   tol_position=1e-11, tol_rotation=1e-11)  # fmt: skip
-    found: list[np.ndarray] = []
-    for q in _wrap(res.q[res.success]):
-        if not any(np.abs(_wrap(q - f)).max() < 1e-6 for f in found):
-            found.append(q)
-    return found
 
 
 @pytest.mark.parametrize("seed", [1, 2])
@@ -52,7 +38,7 @@ def test_the_search_finds_every_branch_a_much_larger_search_finds(seed):
     every = kinchain.ik.solve_all(robot, robot.fk(Q))
     assert every.geometry.startswith("general 6R")
     for k, q in enumerate(Q):
-        truth = _brute_force(robot, robot.fk(q), 2048)
+        truth = BENCH.reference(robot, robot.fk(q))  # 2,048 other starts, clustered
         got = every.q[k][np.isfinite(every.q[k]).all(axis=-1)]
         assert len(truth) == every.count[k] == len(got)
         for t in truth:

@@ -89,17 +89,12 @@ static const double PIO4_HI = 0x1.921fb54442d18p-1, PIO4_LO = 0x1.1a62633145c07p
 static const double PIO2_HI = 0x1.921fb54442d18p+0, PIO2_LO = 0x1.1a62633145c07p-54;
 static const double PI_HI = 0x1.921fb54442d18p+1, PI_LO = 0x1.1a62633145c07p-53;
 
-INLINE double poly_atan2(double y, double x)
+/* The end of atan2(y, x) (ax = |x|, ay = |y|) reduced to t = tan(atan(a) - atan(c)),
+ * a = min(ax, ay) / max(ax, ay), |t| <= tan(pi/16), hi + lo = atan(c): the polynomial, the
+ * octant and the signs. Shared by poly_atan2 and six_r_algebra.h's lane_atan2. */
+INLINE double atan2_finish(double t, double hi, double lo, double ax, double ay, double x,
+                           double y)
 {
-    /* every choice below is a select between doubles: loops over lanes then vectorise */
-    const double ax = fabs(x), ay = fabs(y);
-    const double num = ay > ax ? ax : ay, den = ay > ax ? ay : ax;
-    const double a = num / (den > 0.0 ? den : 1.0); /* 0 / 0 -> 0 */
-    const double B2 = 0.6681786379192989, B1 = 0.198912367379658; /* tan(3pi/16), tan(pi/16) */
-    const double c = a > B2 ? 1.0 : a > B1 ? ATAN_C1 : 0.0;
-    const double hi = a > B2 ? PIO4_HI : a > B1 ? ATAN_C1_HI : 0.0;
-    const double lo = a > B2 ? PIO4_LO : a > B1 ? ATAN_C1_LO : 0.0;
-    const double t = (a - c) / (1.0 + a * c);
     const double z = t * t, z2 = z * z, z4 = z2 * z2, z8 = z4 * z4;
     const double p01 = -1.0 / 3 + z * (1.0 / 5), p23 = -1.0 / 7 + z * (1.0 / 9);
     const double p45 = -1.0 / 11 + z * (1.0 / 13), p67 = -1.0 / 15 + z * (1.0 / 17);
@@ -112,6 +107,19 @@ INLINE double poly_atan2(double y, double x)
     r = x == 0.0 && y == 0.0 && 1.0 / x < 0.0 ? reflected : r; /* 1 / -0 = -inf */
     r = y < 0.0 || (y == 0.0 && 1.0 / y < 0.0) ? -r : r;
     return (x != x || y != y) ? x + y : r;
+}
+
+INLINE double poly_atan2(double y, double x)
+{
+    /* every choice below is a select between doubles: loops over lanes then vectorise */
+    const double ax = fabs(x), ay = fabs(y);
+    const double num = ay > ax ? ax : ay, den = ay > ax ? ay : ax;
+    const double a = num / (den > 0.0 ? den : 1.0); /* 0 / 0 -> 0 */
+    const double B2 = 0.6681786379192989, B1 = 0.198912367379658; /* tan(3pi/16), tan(pi/16) */
+    const double c = a > B2 ? 1.0 : a > B1 ? ATAN_C1 : 0.0;
+    const double hi = a > B2 ? PIO4_HI : a > B1 ? ATAN_C1_HI : 0.0;
+    const double lo = a > B2 ? PIO4_LO : a > B1 ? ATAN_C1_LO : 0.0;
+    return atan2_finish((a - c) / (1.0 + a * c), hi, lo, ax, ay, x, y);
 }
 
 /* a wrapped into (-pi, pi], for |a| < 3 pi (differences of two angles), branch-free */

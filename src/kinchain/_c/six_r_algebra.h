@@ -119,18 +119,7 @@ INLINE double lane_atan2(double y, double x)
     const double lo = high ? PIO4_LO : mid ? ATAN_C1_LO : 0.0;
     const double under = den + c * num;
     const double t = (num - c * den) / (under > 0.0 ? under : 1.0); /* 0 / 0 -> 0 */
-    const double z = t * t, z2 = z * z, z4 = z2 * z2, z8 = z4 * z4;
-    const double p01 = -1.0 / 3 + z * (1.0 / 5), p23 = -1.0 / 7 + z * (1.0 / 9);
-    const double p45 = -1.0 / 11 + z * (1.0 / 13), p67 = -1.0 / 15 + z * (1.0 / 17);
-    const double p89 = -1.0 / 19 + z * (1.0 / 21), p10 = -1.0 / 23;
-    const double P = (p01 + z2 * p23) + z4 * (p45 + z2 * p67) + z8 * (p89 + z2 * p10);
-    const double at = hi + (lo + (t + t * z * P)); /* atan(num / den) in [0, pi/4] */
-    double r = ay > ax ? (PIO2_HI - at) + PIO2_LO : at;
-    const double reflected = (PI_HI - r) + PI_LO; /* x < 0, or x = -0 with y = 0 */
-    r = x < 0.0 ? reflected : r;
-    r = x == 0.0 && y == 0.0 && 1.0 / x < 0.0 ? reflected : r; /* 1 / -0 = -inf */
-    r = y < 0.0 || (y == 0.0 && 1.0 / y < 0.0) ? -r : r;
-    return (x != x || y != y) ? x + y : r;
+    return atan2_finish(t, hi, lo, ax, ay, x, y);
 }
 
 /* ------------------------------------------------------------------ subproblems */
