@@ -352,3 +352,22 @@ def test_near_singular_wrists_keep_every_branch_to_full_precision(name):
         b = _check_branches(robot, Q, tol=1e-9)
         if eps >= 1e-9:  # FREE_TOL of the UR: below it, one split of the free sum only
             assert np.mean(b.count == ref) > 0.9, eps
+
+
+def test_a_spherical_shoulder_is_solved_from_the_tool():
+    """The Puma reversed (tool to base): axes 1-3 meet; seen from its tool it is a Pieper
+    arm, solved at the inverse targets: 8 branches, each reaching its target."""
+    from kinchain.ik.reverse import reverse
+
+    back = reverse(ARMS["puma560"].chain)
+    robot = kinchain.Robot("puma-reversed", back.joints, back.base, back.tool)
+    Q = np.random.default_rng(41).uniform(robot.lower, robot.upper, (300, 6))
+    T = robot.fk(Q)
+    every = solve_all(robot, T)
+    assert every.geometry.endswith("solved from the tool (the chain reversed)")
+    assert (every.count == 8).all()
+    ok = np.isfinite(every.q).all(axis=-1)
+    assert np.abs(robot.fk(np.where(ok[..., None], every.q, 0.0)) - T[:, None])[ok].max() < 1e-10
+    assert (_wrapped(every.q - Q[:, None]).max(axis=-1).min(axis=-1) < 1e-9).all()
+    res = robot.ik(T)  # auto: the closed form, exact
+    assert res.success.all() and (res.iterations == 0).all()

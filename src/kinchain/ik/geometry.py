@@ -33,6 +33,7 @@ from ..chain import Chain
 from ..errors import InputError, NoSphericalWristError
 from . import search, six_joint
 from .decoupled import Wrist, find_wrist, wrist_angles  # the decoupled IK's wrist geometry
+from .reverse import from_tool, reverse
 
 GEOMETRY_TOL = 1e-9  # |n_a x n_b| of parallel axes; offsets relative to 1 m + the chain's span
 GEOMETRIES = (
@@ -151,16 +152,7 @@ def closed_form(chain: Chain) -> ClosedForm:
     dirs, points = _axes(chain)
     scale = 1.0 + chain.link_length()
     if n == 6:
-        found = six_joint.find(chain, dirs, points, scale, GEOMETRY_TOL)
-        if isinstance(found, str) and kinds == "RRRRRR":
-            return ClosedForm(
-                f"{search.GEOMETRY} ({found})", functools.partial(search.branches, chain),
-                poses=True, search=found,
-            )  # fmt: skip
-        if isinstance(found, str):
-            raise _none(chain, found)
-        name, form = found
-        return ClosedForm(name, form.branches, poses=True, six_r=form)
+        return _six_joint(chain, dirs, points, scale, kinds)
     J = chain.joints
     ee = (J[-1].post @ chain.tool)[:3, 3]
     F1inv = np.linalg.inv(chain.base @ J[0].pre)
@@ -177,6 +169,30 @@ def closed_form(chain: Chain) -> ClosedForm:
     except NoSphericalWristError as exc:
         raise _none(chain, f"its axes 2 and 3 are not parallel, and {exc}") from None
     return ClosedForm(GEOMETRIES[2], functools.partial(_wrist_branches, chain, wrist), False)
+
+
+def _six_joint(
+    chain: Chain, dirs: np.ndarray, points: np.ndarray, scale: float, kinds: str
+) -> ClosedForm:
+    """A 6-joint chain's form: its 6R class; else the class of the chain reversed (seen from
+    its tool: a spherical "shoulder" is a spherical wrist there), solved at the inverse
+    targets; else, all revolute, the general search; else an InputError."""
+    found = six_joint.find(chain, dirs, points, scale, GEOMETRY_TOL)
+    if not isinstance(found, str):
+        name, form = found
+        return ClosedForm(name, form.branches, poses=True, six_r=form)
+    back = reverse(chain)
+    rdirs, rpoints = _axes(back)
+    flipped = six_joint.find(back, rdirs, rpoints, scale, GEOMETRY_TOL)
+    if not isinstance(flipped, str):
+        name, form = flipped
+        solve = functools.partial(from_tool, form.branches)
+        return ClosedForm(f"{name}, solved from the tool (the chain reversed)", solve, poses=True)
+    why = f"{found}; seen from the tool, {flipped}"
+    if kinds == "RRRRRR":
+        branches = functools.partial(search.branches, chain)
+        return ClosedForm(f"{search.GEOMETRY} ({why})", branches, poses=True, search=why)
+    raise _none(chain, why)
 
 
 def _none(chain: Chain, why: str) -> InputError:

@@ -28,20 +28,10 @@ from ..chain import Chain, Joint
 from ..errors import InputError, NoSphericalWristError
 from .decoupled import find_wrist
 from .geometry import closed_form
+from .reverse import from_tool, reverse
 
 MIDDLE_PROBE = 0.5  # rad: the value at which a middle joint's 6R is checked for a closed form
 Solve6 = Callable[[np.ndarray], np.ndarray]
-
-
-def reverse(chain: Chain) -> Chain:
-    """The chain from its tool to its base: ``T_rev(q_rev) = T(q)^-1`` with ``q_rev = -q``
-    in reverse order (limits and home likewise)."""
-    inv = tf.inverse
-    joints = tuple(
-        Joint(j.name, j.kind, inv(j.post), inv(j.pre), -j.offset, -j.upper, -j.lower, -j.home)
-        for j in reversed(chain.joints)
-    )
-    return Chain(f"{chain.name}[reversed]", joints, inv(chain.tool), inv(chain.base))
 
 
 def _why(exc: InputError) -> str:
@@ -67,14 +57,9 @@ def solver6(chain: Chain, flip: bool | None = None) -> tuple[str, Solve6, bool] 
             continue
         if not rev:
             return form.geometry, form.branches, False
-        solve = functools.partial(_from_tool, form.branches)
+        solve = functools.partial(from_tool, form.branches)
         return f"{form.geometry}, solved from the tool (the chain reversed)", solve, True
     return "; and ".join(why)
-
-
-def _from_tool(branches: Solve6, poses: np.ndarray) -> np.ndarray:
-    """The branches of the chain from those of its reverse at the inverse targets."""
-    return -branches(np.ascontiguousarray(tf.inverse(poses)))[..., ::-1]
 
 
 @functools.lru_cache(maxsize=64)

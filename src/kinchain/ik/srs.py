@@ -53,7 +53,7 @@ from ..rotations import rotvec_from_matrix
 from . import subproblems as sp
 from .decoupled import Wrist, find_wrist, wrist_angles
 from .geometry import GEOMETRY_TOL, _axes
-from .locked_joint import reverse
+from .reverse import reverse
 
 STRUCTURE = "axes 1-3 meet in the shoulder, 3 and 4 in the elbow, 5-7 in the wrist"
 GEOMETRY = f"7R S-R-S ({STRUCTURE})"
