@@ -106,10 +106,12 @@ class IKBranches:
         microseconds): the fields go straight into the instance's dict, which the frozen
         dataclass's ``__init__`` fills one ``object.__setattr__`` at a time."""
         out = object.__new__(cls)
-        vars(out).update(
-            q=q, count=count, within_limits=within_limits, geometry=geometry, singular=None
-        )
+        fields = {"q": q, "count": count, "within_limits": within_limits, "geometry": geometry}
+        object.__setattr__(out, "__dict__", fields | _NO_SINGULAR)
         return out
+
+
+_NO_SINGULAR = {"singular": None}
 
 
 class _HasChain(Protocol):  # a kinchain.Robot (the ik package never imports robot.py)
@@ -129,9 +131,11 @@ def solve_all(
     against the targets' batch shape). A chain without a closed form raises InputError
     naming the geometries that have one."""
     chain = robot.chain
-    req = R.expand(request.make(chain, _SOLVER, target, q0, options))
+    req = request.make(chain, _SOLVER, target, q0, options)
     o = req.options
     assert isinstance(o, AnalyticOptions)
+    if o.redundancy is not None:  # its values broadcast against the targets
+        req = R.expand(req)
     form = R.form(chain, o.redundancy, req)
     if form.six_r is not None and not req.position_only:  # one kernel call does it all
         q, _, within, count = _six_r(chain, form, req)
