@@ -370,7 +370,7 @@ def build_parser() -> tuple[argparse.ArgumentParser, dict[str, argparse.Argument
     h = "solver, one of: " + "; ".join(f"{s.name}: {s.summary}" for s in registry.solvers())
     p.add_argument("--method", default="auto", choices=registry.methods(), help=h)
     p.add_argument("--seed", type=int, default=0, help="seed of the random restarts (default 0)")
-    h = "print every closed-form branch (planar2r, quadruped_leg; implies --method analytic)"
+    h = "print every closed-form branch (2R arms, legs, 6R arms; implies --method analytic)"
     _flag(p, "--all", h)
     from ._cli_demo import cmd_demo
 
