@@ -144,24 +144,28 @@ typedef struct { /* one call, shared by all targets */
     int64_t *count;
 } Job;
 
+/* The position error ep (m) and the rot_gap er of the pose t against P. */
+INLINE void pose_gap(const double *t, const double *P, double *ep, double *er)
+{
+    double d = 0.0;
+    for (int i = 0; i < 3; i++) {
+        const double e = P[4 * i + 3] - t[4 * i + 3];
+        d += e * e;
+    }
+    *ep = sqrt(d);
+    *er = rot_gap(t, P);
+}
+
 /* Of the 8 poses T against P: the position errors ep (m) and rot_gaps er. */
 INLINE void errors_lanes(double T[8][16], const double *P, double *ep, double *er)
 {
-    for (int b = 0; b < BRANCHES; b++) {
-        const double *t = T[b];
-        double d = 0.0;
-        for (int i = 0; i < 3; i++) {
-            const double e = P[4 * i + 3] - t[4 * i + 3];
-            d += e * e;
-        }
-        ep[b] = sqrt(d);
-        er[b] = rot_gap(t, P);
-    }
+    for (int b = 0; b < BRANCHES; b++) pose_gap(T[b], P, &ep[b], &er[b]);
 }
 
-/* raw, polished, exact branches of target P into q (NaN where none); their poses into T */
+/* raw, polished, exact branches of target P into q (NaN where none); their poses into T,
+ * their position errors (m) into ep and rot_gaps into er */
 INLINE void exact_branches(const Job *J, const double *P, double q[8][6], double T[8][16],
-                           double *axes)
+                           double *axes, double *ep, double *er)
 {
     const double *g = J->g;
     double Rt[9];
@@ -177,12 +181,13 @@ INLINE void exact_branches(const Job *J, const double *P, double q[8][6], double
         for (int j = 0; j < 6; j++) q[b][j] = finite[b] ? q[b][j] : 0.0;
     }
     fk_lanes(&J->chain, &q[0][0], &T[0][0], BRANCHES);
-    double ep[BRANCHES], er[BRANCHES];
     errors_lanes(T, P, ep, er);
     for (int b = 0; b < BRANCHES; b++) {
         Err err = {ep[b] / g[G_SCALE], er[b]};
-        if (finite[b] && rough(err, &J->gaps))
+        if (finite[b] && rough(err, &J->gaps)) {
             err = polish(&J->chain, g[G_SCALE], P, q[b], err, T[b], axes, &J->gaps);
+            pose_gap(T[b], P, &ep[b], &er[b]); /* of the polished branch */
+        }
         if (!(finite[b] && within(err, EXACT, J->gaps.exact)))
             for (int j = 0; j < 6; j++) q[b][j] = NAN;
     }
@@ -217,8 +222,8 @@ INLINE void fit(const Job *J, const double *q0, double q[8][6], int *inside)
 CLONES static void solve_target(const Job *J, npy_intp k, double *axes)
 {
     const double *P = J->poses + 16 * k;
-    double q[8][6], T[8][16], raw[8][6];
-    exact_branches(J, P, q, T, axes);
+    double q[8][6], T[8][16], raw[8][6], pe[BRANCHES], re[BRANCHES];
+    exact_branches(J, P, q, T, axes, pe, re);
     double *out = J->q + 48 * k;
     if (!J->fit) {
         memcpy(out, q, sizeof q);
@@ -234,13 +239,13 @@ CLONES static void solve_target(const Job *J, npy_intp k, double *axes)
     }
     if (m) fk_lanes(&J->chain, &Q[0][0], &TQ[0][0], m);
     const double *w = J->weights + J->w_step * k;
-    double TH[8][16], pe[BRANCHES], re[BRANCHES];
+    double TH[8][16];
     for (int b = 0, i = 0; b < BRANCHES; b++)
         memcpy(TH[b], moved[b] ? TQ[i++] : T[b], sizeof TH[b]);
     const int every = w[0] > 0.0 && w[1] > 0.0 && w[2] > 0.0 && w[3] > 0.0 && w[4] > 0.0 &&
                       w[5] > 0.0;
-    if (every) {
-        errors_lanes(TH, P, pe, re); /* re: rot_gap */
+    if (every) { /* re: rot_gap; those of the unmoved branches are exact_branches' */
+        if (m) errors_lanes(TH, P, pe, re);
     } else { /* some axes free: the norms of the constrained components (base frame) */
         for (int b = 0; b < BRANCHES; b++) {
             double v[3], p = 0.0, a2 = 0.0;
