@@ -202,7 +202,7 @@ def test_kernel_fit_and_flags_equal_fit_limits(name):
         if W is not None:
             given["weights"] = W
         req = request.make(robot.chain, _SOLVER, T, q0, given)
-        q, hits, inside, count, errors = B.six_r_solve(
+        q, hits, inside, count, errors, *_ = B.six_r_solve(
             form.six_r.packed, robot.chain.params, req.poses, req.q0, form.six_r.box,
             req.weights, tol, tol, False, (400,),
         )  # fmt: skip
@@ -251,3 +251,32 @@ def test_six_r_kernels_reject_bad_arguments():
         B.six_r_solve(g, params, T, np.zeros((3, 6)), box, np.ones((1, 6)), 1e-6, 1e-6, True, (2,))
     with pytest.raises(ValueError, match="batch"):
         B.six_r_solve(g, params, T, np.zeros((1, 6)), box, np.ones((1, 6)), 1e-6, 1e-6, True, (3,))
+
+
+@pytest.mark.parametrize("name", ["puma560", "ur5"])
+def test_the_kernels_choice_equals_the_compiled_check_of_its_branches(name):
+    """six_r_solve's answer (method="analytic"'s choice) against check_branches (branches.c)
+    run on the same branches: the same q, status and errors, within and beyond the limits."""
+    from kinchain.ik.numeric import kernel_bounds
+
+    rng = np.random.default_rng(11)
+    base = ARMS[name]
+    span = base.upper - base.lower
+    cut = 0.25 if name == "puma560" else 0.4  # the UR5's +-2 pi: more, for some at the limits
+    robot = base.with_limits(base.lower + cut * span, base.upper - cut * span)
+    T = robot.fk(rng.uniform(base.lower, base.upper, (500, 6)))  # some only beyond the limits
+    T[:20, :3, 3] += 5.0  # out of reach
+    q0 = rng.uniform(robot.lower, robot.upper, (500, 6))
+    form = closed_form(robot.chain)
+    W = np.ones((500, 6))
+    out = B.six_r_solve(form.six_r.packed, robot.chain.params, T, q0, form.six_r.box, W,
+                        1e-6, 1e-6, False, (500,))  # fmt: skip
+    box, _ = kernel_bounds(robot.chain)
+    raw = np.ascontiguousarray(form.branches(T))
+    want = B.check_branches(robot.chain.params, box, raw, T, W, q0, 1e-6, 1e-6)
+    q, status, pe, re = out[5:]
+    assert {0, 3, 4} <= set(np.unique(status))  # converged, at the limits, unreachable
+    np.testing.assert_array_equal(status, want[4])
+    np.testing.assert_allclose(q, want[3], atol=1e-12)
+    np.testing.assert_allclose(pe, want[5], atol=1e-15)
+    np.testing.assert_allclose(re, want[6], atol=1e-12)

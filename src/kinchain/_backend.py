@@ -64,7 +64,9 @@ Contract (sources in ``src/kinchain/_c``, arguments positional):
   ``SIX_R_THREE``; ``params`` a 6-joint chain.
 - ``six_r_solve(geometry, params, poses, q0s (N | 1, 6), box (3, 6), weights (N | 1, 6),
   tol_position, tol_rotation, only_hits, batch)`` -> ``(q (*batch, 8, 6), hits (*batch, 8)
-  bool, inside (*batch, 8) bool, count (*batch) int64, errors (*batch, 8, 2))``, ``batch`` a
+  bool, inside (*batch, 8) bool, count (*batch) int64, errors (*batch, 8, 2), answer (N,
+  6), status (N,) int64, its position and rotation errors (N,))``: the answer is
+  ``method="analytic"``'s choice, as ``check_branches``'s; ``batch`` a
   tuple of sizes whose product is N, a row of one (q0s, weights) shared by all targets: the
   same branches, each revolute angle moved by the multiple of 2 pi nearest q0 that lies
   within the limits (``LIMIT_ULPS`` ulp beyond a limit onto it: the semantics of
@@ -72,9 +74,9 @@ Contract (sources in ``src/kinchain/_c``, arguments positional):
   ``hits``: the FK of the fitted branch within tol_position (m) and tol_rotation (rad) on
   the axes whose weight is > 0; ``inside``: finite and within the limits; ``count``: hits per
   target; ``errors``: [position (m), rotation (rad)] errors on those axes, NaN where no
-  branch. ``only_hits``: q read-only, NaN and inside False where not a hit, hits and errors
-  None. Arrays as for ``ik_solve``, else a TypeError; batches of >= 128 targets use every
-  thread. ``SP_TANGENT_TOL``, ``SP_LS_TOL``: the subproblems' tolerances
+  branch. ``only_hits``: q read-only, NaN and inside False where not a hit, hits, errors
+  and the answer None. Arrays as for ``ik_solve``, else a TypeError; batches of >= 128
+  targets use every thread. ``SP_TANGENT_TOL``, ``SP_LS_TOL``: the subproblems' tolerances
   (:mod:`kinchain.ik.subproblems`).
 - ``threads()``, ``set_threads(n)``: threads used by large batches.
 """

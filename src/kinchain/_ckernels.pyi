@@ -89,7 +89,17 @@ def six_r_solve(
     only_hits: bool,
     batch: tuple[int, ...],
     /,
-) -> tuple[np.ndarray, np.ndarray | None, np.ndarray, np.ndarray, np.ndarray | None]: ...
+) -> tuple[
+    np.ndarray,
+    np.ndarray | None,
+    np.ndarray,
+    np.ndarray,
+    np.ndarray | None,
+    np.ndarray | None,
+    np.ndarray | None,
+    np.ndarray | None,
+    np.ndarray | None,
+]: ...
 
 NJ: int
 LIMIT_ULPS: int

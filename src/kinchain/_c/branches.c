@@ -114,7 +114,7 @@ static int target_task(const void *arg, ptrdiff_t k, void *unused)
         J->hits[(npy_intp)B * k + b] = (npy_bool)hit;
         J->inside[(npy_intp)B * k + b] = (npy_bool)(finite[b] && in[b]);
         if (!finite[b]) continue;
-        const double rank = (hit && in[b] ? 0.0 : hit ? 1.0 : 2.0) + 0.5 * (d[b] / (1.0 + d[b]));
+        const double rank = branch_rank(hit, in[b], d[b]);
         if (rank < rank_best) {
             rank_best = rank;
             pick = b;
@@ -130,14 +130,8 @@ static int target_task(const void *arg, ptrdiff_t k, void *unused)
         J->status[k] = CONVERGED;
         return 0;
     }
-    for (int i = 0; i < n; i++)
-        q[i] = q0[i] < J->lower[i] ? J->lower[i] : q0[i] > J->upper[i] ? J->upper[i] : q0[i];
-    double Tq[16];
-    if (fk_lanes(&J->chain, q, Tq, 1)) {
-        J->pe[k] = J->re[k] = INFINITY;
-    } else {
-        errors_of(J, k, Tq, &J->pe[k], &J->re[k]);
-    }
+    clamped_start(&J->chain, q0, J->lower, J->upper, J->poses + 16 * k, J->weights + 6 * k, q,
+                  &J->pe[k], &J->re[k]);
     J->status[k] = pick >= 0 && rank_best < 2.0 ? AT_LIMIT : UNREACHABLE;
     return 0;
 }

@@ -1,4 +1,5 @@
-/* The error of a pose against its target, shared by the IK kernels (ik.c, branches.c).
+/* The error of a pose against its target, shared by the IK kernels (ik.c, branches.c,
+ * six_r.c), and the choice among closed-form branches (branches.c, six_r.c).
  *
  *   e = [p_t - p ;  R 2 log(q_e^* o q_t)]   position error (m) and rotation error (rad, full
  *                                            angle, base frame; report IV-B)
@@ -41,6 +42,32 @@ static inline void errors(const double *e, const double *wt, double *pe, double 
     }
     *pe = sqrt(p);
     *re = sqrt(a);
+}
+
+/* The rank of a closed-form branch in the choice of kinchain.ik.analytic: the hits within
+ * the limits first (0), then the other hits (1), then the rest (2); within each, nearer q0
+ * first (d: the Euclidean distance to q0; 0.5 d / (1 + d) < 0.5 keeps the groups apart). */
+static inline double branch_rank(int hit, int inside, double d)
+{
+    return (hit && inside ? 0.0 : hit ? 1.0 : 2.0) + 0.5 * (d / (1.0 + d));
+}
+
+/* The answer where no branch reaches within the limits: q0 clamped into them (n joints),
+ * with its errors against the target Tt on the axes of weights wt (infinite if its FK is
+ * not finite). */
+static inline void clamped_start(const Chain *ch, const double *q0, const double *lower,
+                                 const double *upper, const double *Tt, const double *wt,
+                                 double *q, double *pe, double *re)
+{
+    double T[16], e[6], r[6];
+    for (int i = 0; i < ch->n; i++)
+        q[i] = q0[i] < lower[i] ? lower[i] : q0[i] > upper[i] ? upper[i] : q0[i];
+    if (fk_lanes(ch, q, T, 1)) {
+        *pe = *re = INFINITY;
+        return;
+    }
+    residual(Tt, wt, T, e, r);
+    errors(e, wt, pe, re);
 }
 
 #endif

@@ -19,6 +19,7 @@
 #include "kinchain.h"
 
 #include "parallel.h"
+#include "pose_error.h"
 #include "six_r_algebra.h"
 
 /* The constants here and in six_r_algebra.h are exported to Python (six_r_constants). */
@@ -142,6 +143,8 @@ typedef struct { /* one call, shared by all targets */
     npy_bool *hits, *inside;
     double *errors; /* (N, 8, 2), or NULL */
     int64_t *count;
+    double *pick, *pick_pe, *pick_re; /* the chosen answer (N, 6), its errors: or NULL */
+    int64_t *status;                  /* (N,) */
 } Job;
 
 /* The position error ep (m) and the rot_gap er of the pose t against P. */
@@ -262,11 +265,20 @@ CLONES static void solve_target(const Job *J, npy_intp k, double *axes)
         }
     }
     int64_t count = 0;
+    const double *q0 = J->q0s + J->q0_step * k;
+    double rank_best = INFINITY;
+    int pick = -1;
     for (int b = 0; b < BRANCHES; b++) {
         int finite = 1;
         for (int j = 0; j < 6; j++) finite &= isfinite(q[b][j]) != 0;
         const int turn = every ? re[b] <= J->gap_r : re[b] <= J->tol_r;
         const int hit = finite && pe[b] <= J->tol_p && turn;
+        if (J->pick && finite) { /* the choice of method="analytic" (pose_error.h) */
+            double d2 = 0.0;
+            for (int j = 0; j < 6; j++) d2 += (q[b][j] - q0[j]) * (q[b][j] - q0[j]);
+            const double rank = branch_rank(hit, inside[b], sqrt(d2));
+            if (rank < rank_best) rank_best = rank, pick = b;
+        }
         if (J->errors) {
             J->errors[16 * k + 2 * b] = finite ? pe[b] : NAN;
             J->errors[16 * k + 2 * b + 1] = finite ? (every ? angle_of(re[b]) : re[b]) : NAN;
@@ -278,6 +290,18 @@ CLONES static void solve_target(const Job *J, npy_intp k, double *axes)
         for (int j = 0; j < 6; j++) out[6 * b + j] = hit || !J->only_hits ? q[b][j] : NAN;
     }
     J->count[k] = count;
+    if (!J->pick) return;
+    double *answer = J->pick + 6 * k;
+    if (pick >= 0 && rank_best < 1.0) {
+        memcpy(answer, q[pick], sizeof q[pick]);
+        J->pick_pe[k] = pe[pick];
+        J->pick_re[k] = every ? angle_of(re[pick]) : re[pick];
+        J->status[k] = CONVERGED;
+        return;
+    }
+    clamped_start(&J->chain, q0, J->lower, J->upper, P, w, answer, &J->pick_pe[k],
+                  &J->pick_re[k]);
+    J->status[k] = pick >= 0 && rank_best < 2.0 ? AT_LIMIT : UNREACHABLE;
 }
 
 static int solve_task(const void *job, ptrdiff_t task, void *scratch)
@@ -398,10 +422,12 @@ static int out_dims(PyObject *batch, npy_intp N, const npy_intp *tail, int ntail
 
 /* six_r_solve(geometry, params, poses (N, 4, 4), q0s (N | 1, 6), box (3, 6), weights
  * (N | 1, 6), tol_position, tol_rotation, only_hits, batch) -> (q (*batch, 8, 6), hits
- * (*batch, 8) or None, inside (*batch, 8), count (*batch), errors (*batch, 8, 2) or None);
- * batch: a tuple of sizes whose product is N. errors: [position (m), rotation (rad)] on the
- * weighted axes of each fitted branch, NaN where none. With only_hits, q is read-only, NaN
- * where not a hit, inside False there, hits and errors None. */
+ * (*batch, 8) or None, inside (*batch, 8), count (*batch), errors (*batch, 8, 2) or None,
+ * answer (N, 6), status (N,), its position and rotation errors (N,); the last four None
+ * with only_hits); batch: a tuple of sizes whose product is N. errors: [position (m),
+ * rotation (rad)] on the weighted axes of each fitted branch, NaN where none. The answer is
+ * method="analytic"'s choice (pose_error.h: branch_rank, clamped_start). With only_hits, q
+ * is read-only, NaN where not a hit, inside False there, hits and errors None. */
 PyObject *py_six_r_solve(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
 {
     (void)self;
@@ -441,7 +467,26 @@ PyObject *py_six_r_solve(PyObject *self, PyObject *const *args, Py_ssize_t nargs
     d8[nq - 1] = 2;
     if (only_hits) Py_INCREF(Py_None);
     PyObject *errors = only_hits ? Py_None : PyArray_SimpleNew(nq, d8, NPY_DOUBLE);
-    if (!q || !hits || !inside || !count || !errors) goto fail;
+    const npy_intp d_pick[2] = {J.N, 6}, d_one[1] = {J.N};
+    PyObject *pick = only_hits ? Py_None : PyArray_SimpleNew(2, d_pick, NPY_DOUBLE);
+    PyObject *status = only_hits ? Py_None : PyArray_SimpleNew(1, d_one, NPY_INT64);
+    PyObject *pick_pe = only_hits ? Py_None : PyArray_SimpleNew(1, d_one, NPY_DOUBLE);
+    PyObject *pick_re = only_hits ? Py_None : PyArray_SimpleNew(1, d_one, NPY_DOUBLE);
+    if (only_hits) {
+        Py_INCREF(Py_None);
+        Py_INCREF(Py_None);
+        Py_INCREF(Py_None);
+        Py_INCREF(Py_None);
+    }
+    if (!q || !hits || !inside || !count || !errors || !pick || !status || !pick_pe ||
+        !pick_re)
+        goto fail;
+    if (!only_hits) {
+        J.pick = PyArray_DATA((PyArrayObject *)pick);
+        J.status = PyArray_DATA((PyArrayObject *)status);
+        J.pick_pe = PyArray_DATA((PyArrayObject *)pick_pe);
+        J.pick_re = PyArray_DATA((PyArrayObject *)pick_re);
+    }
     J.errors = only_hits ? NULL : PyArray_DATA((PyArrayObject *)errors);
     J.q = PyArray_DATA((PyArrayObject *)q);
     J.hits = only_hits ? NULL : PyArray_DATA((PyArrayObject *)hits);
@@ -449,13 +494,18 @@ PyObject *py_six_r_solve(PyObject *self, PyObject *const *args, Py_ssize_t nargs
     J.count = PyArray_DATA((PyArrayObject *)count);
     if (run(&J)) goto fail;
     if (only_hits) PyArray_CLEARFLAGS((PyArrayObject *)q, NPY_ARRAY_WRITEABLE);
-    return Py_BuildValue("(NNNNN)", q, hits, inside, count, errors);
+    return Py_BuildValue("(NNNNNNNNN)", q, hits, inside, count, errors, pick, status, pick_pe,
+                         pick_re);
 fail:
     Py_XDECREF(q);
     Py_XDECREF(hits);
     Py_XDECREF(inside);
     Py_XDECREF(count);
     Py_XDECREF(errors);
+    Py_XDECREF(pick);
+    Py_XDECREF(status);
+    Py_XDECREF(pick_pe);
+    Py_XDECREF(pick_re);
     return NULL;
 }
 

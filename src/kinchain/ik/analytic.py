@@ -37,15 +37,15 @@ class AnalyticOptions(O.Tolerances):
 
 def solve(chain: Chain, req: IKRequest) -> IKResult:
     """Every branch of the chain's closed form; the in-limit one nearest q0 that reaches."""
-    with np.errstate(invalid="ignore"):  # NaN marks the branches out of reach
-        return _solve(chain, R.expand(req))
+    return _solve(chain, R.expand(req))
 
 
 def checked(chain: Chain, req: IKRequest) -> tuple[ClosedForm, tuple[np.ndarray, ...]]:
-    """The closed form's branches of every target of ``req`` (NaN warnings silenced by the
-    caller), checked: (form, the kernel's check of its branches: (branches (N, B, n) fitted
-    into the limits nearest q0, hits (N, B), within the limits (N, B), q (N, n), status
-    (N,), position and rotation errors of q (N,))); see ``src/kinchain/_c/branches.c``."""
+    """The closed form's branches of every target of ``req``, checked: (form, (branches
+    (N, B, n) fitted into the limits nearest q0, hits (N, B), within the limits (N, B), the
+    chosen q (N, n), status (N,), position and rotation errors of q (N,))); see
+    ``src/kinchain/_c/branches.c`` (``six_r.c`` for a 6R form: its kernel checks and
+    chooses in the same call)."""
     o = req.options
     assert isinstance(o, AnalyticOptions)
     form = R.form(chain, o.redundancy, req)
@@ -54,9 +54,18 @@ def checked(chain: Chain, req: IKRequest) -> tuple[ClosedForm, tuple[np.ndarray,
             f"method 'analytic' on robot {chain.name!r} ({form.geometry}) needs full poses "
             f"(..., 4, 4) as targets, got positions of shape {req.batch + (3,)}"
         )
-    raw = np.ascontiguousarray(form.branches(req.poses), dtype=np.float64)  # (N, B, n)
-    box, _ = kernel_bounds(chain)
     args = (req.poses, req.weights, req.q0, o.tol_position, o.tol_rotation)
+    six = form.six_r
+    if six is not None:  # the 6R kernel checks and chooses in the same call (six_r.c)
+        N = len(req.poses)
+        out = B.six_r_solve(
+            six.packed, chain.params, req.poses, req.q0, six.box, req.weights, o.tol_position,
+            o.tol_rotation, False, (N,),
+        )  # fmt: skip
+        return form, out[:3] + out[5:]  # type: ignore[return-value]  # None with only_hits
+    with np.errstate(invalid="ignore"):  # NaN marks the branches out of reach
+        raw = np.ascontiguousarray(form.branches(req.poses), dtype=np.float64)  # (N, B, n)
+    box, _ = kernel_bounds(chain)
     return form, B.check_branches(chain.params, box, raw, *args)
 
 
@@ -140,8 +149,7 @@ def solve_all(
     if form.six_r is not None and not req.position_only:  # one kernel call does it all
         q, _, within, count = _six_r(chain, form, req)
         return IKBranches._of(q, count, within, form.geometry)
-    with np.errstate(invalid="ignore"):
-        form, (sols, hits, inside, *_) = checked(chain, req)
+    form, (sols, hits, inside, *_) = checked(chain, req)
     q = np.where(hits[..., None], sols, np.nan)
     q.setflags(write=False)
     shape = req.batch + sols.shape[1:]

@@ -75,10 +75,9 @@ def solve(chain: Chain, req: IKRequest) -> IKResult:
     if not every and not np.any(take):
         return numeric.solve(chain, req)
     sub = req if every else _subset(req, np.asarray(take))
-    with np.errstate(invalid="ignore"):  # NaN marks the branches out of reach
-        _, (_, _, _, *exact) = analytic.checked(
-            chain, sub._replace(options=_tolerances(o.tol_position, o.tol_rotation))
-        )
+    exact = analytic.checked(
+        chain, sub._replace(options=_tolerances(o.tol_position, o.tol_rotation))
+    )[1][3:]
     q, status, pe, re = exact
     if every and (status.item(0) if len(status) == 1 else status.max()) == CONVERGED:
         return make_result(q, status, _zeros(len(q)), pe, re, req.batch)  # no iteration
