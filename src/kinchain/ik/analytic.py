@@ -54,18 +54,13 @@ def checked(chain: Chain, req: IKRequest) -> tuple[ClosedForm, tuple[np.ndarray,
             f"method 'analytic' on robot {chain.name!r} ({form.geometry}) needs full poses "
             f"(..., 4, 4) as targets, got positions of shape {req.batch + (3,)}"
         )
-    args = (req.poses, req.weights, req.q0, o.tol_position, o.tol_rotation)
-    six = form.six_r
-    if six is not None:  # the 6R kernel checks and chooses in the same call (six_r.c)
-        N = len(req.poses)
-        out = B.six_r_solve(
-            six.packed, chain.params, req.poses, req.q0, six.box, req.weights, o.tol_position,
-            o.tol_rotation, False, (N,),
-        )  # fmt: skip
-        return form, out[:3] + out[5:]  # type: ignore[return-value]  # None with only_hits
+    if form.six_r is not None:  # the 6R kernel checks and chooses in the same call (six_r.c)
+        out = _six_r(chain, form, req, False, (len(req.poses),))
+        return form, out[:3] + out[5:]
     with np.errstate(invalid="ignore"):  # NaN marks the branches out of reach
         raw = np.ascontiguousarray(form.branches(req.poses), dtype=np.float64)  # (N, B, n)
     box, _ = kernel_bounds(chain)
+    args = (req.poses, req.weights, req.q0, o.tol_position, o.tol_rotation)
     return form, B.check_branches(chain.params, box, raw, *args)
 
 
@@ -75,15 +70,17 @@ def _solve(chain: Chain, req: IKRequest) -> IKResult:
     return make_result(q, status, its, pe, re, req.batch, sols)
 
 
-def _six_r(chain: Chain, form: ClosedForm, req: IKRequest) -> tuple[np.ndarray, ...]:
-    """The 6R kernel's (q (*batch, 8, 6), hits, within limits (*batch, 8), count (*batch))
-    of a 6R arm's targets: every branch that reaches, in the batch's shape."""
+def _six_r(
+    chain: Chain, form: ClosedForm, req: IKRequest, only_hits: bool, batch: tuple[int, ...]
+) -> tuple[Any, ...]:
+    """The 6R kernel's outputs for a 6R arm's targets (``B.six_r_solve``): every branch in
+    the shape ``batch``, and with ``only_hits`` False the chosen answer too."""
     o, six = req.options, form.six_r
     assert isinstance(o, AnalyticOptions) and six is not None
-    return B.six_r_solve(  # type: ignore[return-value]  # hits: None with only_hits
+    return B.six_r_solve(
         six.packed, chain.params, req.poses, req.q0, six.box, req.weights, o.tol_position,
-        o.tol_rotation, True, req.batch,
-    )[:4]  # fmt: skip
+        o.tol_rotation, only_hits, batch,
+    )  # fmt: skip
 
 
 @dataclasses.dataclass(frozen=True)
@@ -147,7 +144,7 @@ def solve_all(
         req = R.expand(req)
     form = R.form(chain, o.redundancy, req)
     if form.six_r is not None and not req.position_only:  # one kernel call does it all
-        q, _, within, count = _six_r(chain, form, req)
+        q, _, within, count, *_ = _six_r(chain, form, req, True, req.batch)
         return IKBranches._of(q, count, within, form.geometry)
     form, (sols, hits, inside, *_) = checked(chain, req)
     q = np.where(hits[..., None], sols, np.nan)
