@@ -102,7 +102,7 @@ static int target_task(const void *arg, ptrdiff_t k, void *unused)
     }
     for (int b = 0; b < B; b += LANES) {
         const int W = B - b < LANES ? B - b : LANES;
-        if (fk_lanes(&J->chain, Q + n * b, T + 16 * b, W)) /* only beyond TRIG_BIG */
+        if (fk_lanes(&J->chain, Q + n * b, T + 16 * b, W)) /* not expected: NaN fed as 0 */
             for (int c = b; c < b + W; c++) finite[c] = 0;
     }
     double rank_best = INFINITY, best_pe = NAN, best_re = NAN;

@@ -159,6 +159,31 @@ INLINE void lanes_mul(double T[12][LANES], const double *M, int W)
     }
 }
 
+/* s, c = sin v, cos v of W lanes: poly_sincos, and the C library beyond +-TRIG_BIG (the
+ * polynomial's reduction holds up to there). Returns 0, or -1 on a non-finite value. The
+ * loops are separate so that the first two vectorise. */
+INLINE int lanes_sincos(const double *v, double *s, double *c, int W)
+{
+    int odd = 0;
+    for (int b = 0; b < W; b++) poly_sincos(v[b], &s[b], &c[b]);
+    for (int b = 0; b < W; b++) odd |= !(fabs(v[b]) <= TRIG_BIG);
+    for (int b = 0; odd && b < W; b++) {
+        if (fabs(v[b]) <= TRIG_BIG) continue;
+        if (!isfinite(v[b])) return -1;
+        s[b] = sin(v[b]);
+        c[b] = cos(v[b]);
+    }
+    return 0;
+}
+
+/* 0 if the W lane values v are finite (a prismatic joint's displacement), else -1. */
+INLINE int lanes_finite(const double *v, int W)
+{
+    int odd = 0;
+    for (int b = 0; b < W; b++) odd |= !(fabs(v[b]) <= DBL_MAX);
+    return odd ? -1 : 0;
+}
+
 /* T = T @ Rz(q + offset) (revolute) or T @ Tz(q + offset) (prismatic) for joint i, with the
  * joint values of lane b at q[b * qs + i]. Returns 0, or -1 on a non-finite joint value. */
 INLINE int lanes_joint(double T[12][LANES], const Chain *ch, int i, const double *q,
@@ -167,21 +192,9 @@ INLINE int lanes_joint(double T[12][LANES], const Chain *ch, int i, const double
     const double *J = ch->p + 12 + NJ * i;
     const double offset = J[25];
     double v[LANES], s[LANES], c[LANES];
-    int odd = 0;
     for (int b = 0; b < W; b++) v[b] = q[b * qs + i] + offset;
     if (J[24] == 0.0) {
-        for (int b = 0; b < W; b++) {
-            poly_sincos(v[b], &s[b], &c[b]);
-            odd |= !(fabs(v[b]) <= TRIG_BIG);
-        }
-        if (odd) {
-            for (int b = 0; b < W; b++) {
-                if (fabs(v[b]) <= TRIG_BIG) continue;
-                if (!isfinite(v[b])) return -1;
-                s[b] = sin(v[b]);
-                c[b] = cos(v[b]);
-            }
-        }
+        if (lanes_sincos(v, s, c, W)) return -1;
         for (int b = 0; b < W; b++) {
             for (int row = 0; row < 3; row++) {
                 double t0 = T[4 * row][b], t1 = T[4 * row + 1][b];
@@ -190,8 +203,7 @@ INLINE int lanes_joint(double T[12][LANES], const Chain *ch, int i, const double
             }
         }
     } else {
-        for (int b = 0; b < W; b++) odd |= !(fabs(v[b]) <= DBL_MAX);
-        if (odd) return -1;
+        if (lanes_finite(v, W)) return -1;
         for (int b = 0; b < W; b++) {
             T[3][b] += v[b] * T[2][b];
             T[7][b] += v[b] * T[6][b];
@@ -260,25 +272,16 @@ INLINE int fk_position_lanes(const Chain *ch, const double *q, int W, double *re
     for (int i = n - 1; i >= 0; i--) {
         const double *J = ch->p + 12 + NJ * i, *A = M + 12 * i;
         double v[LANES], s[LANES], c[LANES];
-        int odd = 0;
         for (int b = 0; b < W; b++) v[b] = q[b * n + i] + J[25];
         if (J[24] == 0.0) {
-            for (int b = 0; b < W; b++) poly_sincos(v[b], &s[b], &c[b]);
-            for (int b = 0; b < W; b++) odd |= !(fabs(v[b]) <= TRIG_BIG);
-            for (int b = 0; odd && b < W; b++) {
-                if (fabs(v[b]) <= TRIG_BIG) continue;
-                if (!isfinite(v[b])) return -1;
-                s[b] = sin(v[b]);
-                c[b] = cos(v[b]);
-            }
+            if (lanes_sincos(v, s, c, W)) return -1;
             for (int b = 0; b < W; b++) { /* Rz v */
                 const double vx = x[b];
                 x[b] = c[b] * vx - s[b] * y[b];
                 y[b] = s[b] * vx + c[b] * y[b];
             }
         } else {
-            for (int b = 0; b < W; b++) odd |= !(fabs(v[b]) <= DBL_MAX);
-            if (odd) return -1;
+            if (lanes_finite(v, W)) return -1;
             for (int b = 0; b < W; b++) z[b] += v[b];
         }
         for (int b = 0; b < W; b++) { /* A v, A a 3x4 transform */

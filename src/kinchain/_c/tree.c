@@ -69,17 +69,9 @@ INLINE int stance_lanes(const TreeModel *t, const double *q, double *out, const 
     for (int r = 0; r < 12; r++)
         for (int b = 0; b < W; b++) T[r][b] = M[r * LANES + b];
     for (int i = 0; i < n; i++) {
-        int odd = 0;
         for (int b = 0; b < W; b++) v[b] = q[(int)cols[i * LANES + b]] + off[i * LANES + b];
         if (kinds[i] == 0.0) {
-            for (int b = 0; b < W; b++) poly_sincos(v[b], &s[b], &c[b]);
-            for (int b = 0; b < W; b++) odd |= !(fabs(v[b]) <= TRIG_BIG);
-            for (int b = 0; odd && b < W; b++) {
-                if (fabs(v[b]) <= TRIG_BIG) continue;
-                if (!isfinite(v[b])) return -1;
-                s[b] = sin(v[b]);
-                c[b] = cos(v[b]);
-            }
+            if (lanes_sincos(v, s, c, W)) return -1;
             for (int b = 0; b < W; b++)
                 for (int row = 0; row < 3; row++) {
                     const double t0 = T[4 * row][b], t1 = T[4 * row + 1][b];
@@ -87,8 +79,7 @@ INLINE int stance_lanes(const TreeModel *t, const double *q, double *out, const 
                     T[4 * row + 1][b] = c[b] * t1 - s[b] * t0;
                 }
         } else {
-            for (int b = 0; b < W; b++) odd |= !(fabs(v[b]) <= DBL_MAX);
-            if (odd) return -1;
+            if (lanes_finite(v, W)) return -1;
             for (int b = 0; b < W; b++)
                 for (int row = 0; row < 3; row++) T[4 * row + 3][b] += v[b] * T[4 * row + 2][b];
         }
