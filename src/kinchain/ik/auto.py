@@ -21,7 +21,7 @@ import numpy as np
 
 from ..chain import Chain
 from ..errors import InputError
-from . import analytic, numeric
+from . import analytic, numeric, request
 from . import options as O
 from .geometry import ClosedForm, closed_form
 from .registry import Solver, register
@@ -74,7 +74,7 @@ def solve(chain: Chain, req: IKRequest) -> IKResult:
     every = take is True
     if not every and not np.any(take):
         return numeric.solve(chain, req)
-    sub = req if every else _subset(req, np.asarray(take))
+    sub = req if every else request.subset(req, np.asarray(take))
     exact = analytic.checked(
         chain, sub._replace(options=_tolerances(o.tol_position, o.tol_rotation))
     )[1][3:]
@@ -91,7 +91,7 @@ def solve(chain: Chain, req: IKRequest) -> IKResult:
     solved[rows[done]] = True
     if not solved.all():
         rest = np.flatnonzero(~solved)
-        for a, r in zip(out, numeric.run(chain, _subset(req, ~solved))[:5]):
+        for a, r in zip(out, numeric.run(chain, request.subset(req, ~solved))[:5]):
             a[rest] = r
     q, status, its, pe, re = out
     return make_result(q, status, its, pe, re, req.batch)
@@ -103,13 +103,6 @@ def _zeros(n: int) -> np.ndarray:
 
 _ZERO = np.zeros(1, dtype=np.int64)
 _ZERO.setflags(write=False)
-
-
-def _subset(req: IKRequest, rows: np.ndarray) -> IKRequest:
-    idx = np.flatnonzero(rows)
-    return req._replace(
-        poses=req.poses[idx], weights=req.weights[idx], q0=req.q0[idx], batch=(len(idx),)
-    )
 
 
 register(

@@ -20,6 +20,7 @@ import numpy as np
 from .. import _backend as B
 from ..chain import Chain
 from . import options as O
+from . import request
 from .registry import Solver, register
 from .request import IKRequest
 from .result import CONVERGED, NOT_ATTEMPTED, TIMEOUT, UNREACHABLE, IKResult, make_result
@@ -167,7 +168,7 @@ def run(chain: Chain, req: IKRequest) -> tuple[np.ndarray, ...]:
     out = [np.array(a) for a in _attempts(chain, req, 0, 0)]
     todo = np.flatnonzero(~np.isin(out[1], (CONVERGED, NOT_ATTEMPTED, UNREACHABLE)))
     if todo.size:
-        sub = req._replace(poses=req.poses[todo], weights=req.weights[todo], q0=req.q0[todo])
+        sub = request.subset(req, todo)
         later = _attempts(chain, sub, 1, o.restarts)
         take = (later[1] == CONVERGED) | (later[5] < out[5][todo])
         iterations = out[2][todo] + later[2]

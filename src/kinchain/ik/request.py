@@ -83,6 +83,14 @@ def make(chain: Chain, solver: Solver, target: Any, q0: Any, given: dict[str, An
     return IKRequest(poses, W, Q0, batch, position_only, options, deadline)
 
 
+def subset(req: IKRequest, rows: np.ndarray) -> IKRequest:
+    """The request of the targets ``rows`` (indices or a mask ``(N,)``), a flat batch."""
+    idx = np.flatnonzero(rows) if rows.dtype == bool else rows
+    return req._replace(
+        poses=req.poses[idx], weights=req.weights[idx], q0=req.q0[idx], batch=(len(idx),)
+    )
+
+
 def _targets(target: Any) -> tuple[np.ndarray, tuple[int, ...], bool]:
     """(poses (N, 4, 4), batch shape, position only) of a pose or position target, checked:
     finite, rigid, positions within +-MAX_MAGNITUDE."""

@@ -48,8 +48,8 @@ def _kernel_inputs(chain: Chain) -> tuple[np.ndarray, np.ndarray, np.ndarray, np
     """(box without limits (4, n), reach (5,), options (IK_N_OPTS,), posture (n,))."""
     n = chain.dof
     box = np.ascontiguousarray([[-np.inf] * n, [np.inf] * n, [-np.pi] * n, [np.pi] * n])
-    opts = np.array([B.IK_DLS, 1.0, ROOT_TOL, ROOT_TOL, MAX_ITER, 0.5, 0.0, 0.0])
-    return box, numeric.kernel_bounds(chain)[1], opts, np.zeros(n)
+    dls = numeric.DLSOptions(tol_position=ROOT_TOL, tol_rotation=ROOT_TOL, max_iter=MAX_ITER)
+    return box, numeric.kernel_bounds(chain)[1], dls.kernel_opts, np.zeros(n)
 
 
 def branches(chain: Chain, poses: np.ndarray) -> np.ndarray:
