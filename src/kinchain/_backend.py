@@ -36,10 +36,10 @@ Contract (sources in ``src/kinchain/_c``, arguments positional):
   ``tree_fk(tparams, q[, out])`` -> ``(..., K, 4, 4)``, as ``fk`` (``None`` for joint values
   it does not take, at most ``MAX_JOINT_DIMS - 1`` dimensions).
 - ``tree_legs(tparams, legs (K, LEG_NC), targets (N, K, 3), q0 (N or 1, dof), lower (dof,),
-  upper (dof,), tol, ulps)`` -> ``(q (N, dof), branches (N, K, 4, 3), status (N, K) int64,
+  upper (dof,), tol)`` -> ``(q (N, dof), branches (N, K, 4, 3), status (N, K) int64,
   position error (N, K))``: every tip a 3-joint leg, finite targets in the base frame and
   finite starts; per leg the solve of ``method="analytic"`` (branches fitted into the limits
-  nearest q0, ``ulps`` the limit slack, reaching within ``tol`` m by the chain's FK, the
+  nearest q0 (``_c/limits.h``), reaching within ``tol`` m by the chain's FK, the
   in-limit one nearest q0 chosen, else the start clamped; status ``IK_CONVERGED``,
   ``IK_AT_LIMIT`` or ``IK_UNREACHABLE``).
 - ``ik_solve(params, box (4, n), reach (5,), targets (N, 4, 4), weights (N, 6), q0s (N, n),
@@ -51,9 +51,10 @@ Contract (sources in ``src/kinchain/_c``, arguments positional):
   target; ``deadline`` in ``time.monotonic()`` seconds (0: none); ``cancel[0] != 0`` set by
   another thread stops the call. Status codes are the ``IK_*`` constants, never mirrored:
   :mod:`kinchain.ik.result` reads them here.
-- ``ik_targets(T (..., 4, 4), tol, max_abs)`` -> ``(N, 4, 4)`` copy with the last row
-  exactly [0, 0, 0, 1], or ``None`` unless T is C-contiguous float64, finite, rigid within
-  ``tol`` and its translations within ``+-max_abs`` (the caller then explains).
+- ``ik_targets(T (..., 4, 4), tol, max_abs)`` -> ``((N, 4, 4), batch)``: a copy with the
+  last row exactly [0, 0, 0, 1] and T's batch shape ``(...)``, or ``None`` unless T is
+  C-contiguous float64, finite, rigid within ``tol`` and its translations within
+  ``+-max_abs`` (the caller then explains).
 - ``six_r_branches(geometry (SIX_R_SIZE,), params, poses (N, 4, 4))`` -> ``(N, 8, 6)``:
   every branch of a 6R closed form (:mod:`kinchain.ik.six_joint`, whose numpy classes are
   the reference), polished by up to ``SIX_R_POLISH_STEPS`` damped Newton steps where within

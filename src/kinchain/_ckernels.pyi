@@ -49,7 +49,6 @@ def tree_legs(
     lower: np.ndarray,
     upper: np.ndarray,
     tol: float,
-    ulps: float,
     /,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]: ...
 
@@ -73,7 +72,9 @@ def ik_solve(
     cancel: np.ndarray,
     /,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]: ...
-def ik_targets(T: np.ndarray, tol: float, max_abs: float, /) -> np.ndarray | None: ...
+def ik_targets(
+    T: np.ndarray, tol: float, max_abs: float, /
+) -> tuple[np.ndarray, tuple[int, ...]] | None: ...
 def six_r_branches(
     geometry: np.ndarray, params: np.ndarray, poses: np.ndarray, /
 ) -> np.ndarray: ...

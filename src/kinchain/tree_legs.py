@@ -60,7 +60,7 @@ def solve(
     K = len(tree.tips)
     T = np.ascontiguousarray(targets, dtype=np.float64).reshape(-1, K, 3)
     q, sols, status, pe = B.tree_legs(
-        tree._params, legs, T, q0, tree.lower, tree.upper, o.tol_position, float(B.LIMIT_ULPS)
+        tree._params, legs, T, q0, tree.lower, tree.upper, o.tol_position
     )
     N = T.shape[0]
     zeros = np.zeros((N, K))

@@ -4,8 +4,7 @@
  * For target k with pose Tt, weights w, start q0 and branches q_b (B of them, NaN where a
  * branch does not exist):
  *   - fit: each revolute angle moves by the multiple of 2 pi that puts it within its limits
- *     nearest q0 (of k0 = round((q0 - q) / 2 pi) and k0 -+ 1); a value within LIMIT_ULPS
- *     ulp beyond a limit is taken onto it; a branch some of whose values fit nowhere keeps
+ *     nearest q0 (limits.h); a branch some of whose values fit nowhere keeps
  *     them and is not `inside` (each finite value is fitted, in a branch with NaN too);
  *   - hit: the FK of the fitted branch is within tol_p (m) and tol_r (rad) of Tt on the
  *     axes whose weight is not 0 (the errors of pose_error.h, unweighted);
@@ -18,6 +17,7 @@
  */
 #include "kinchain.h"
 
+#include "limits.h"
 #include "parallel.h"
 #include "pose_error.h"
 
@@ -30,42 +30,13 @@ typedef struct {
     int B;
     const double *raw, *poses, *weights, *q0, *lower, *upper; /* (N,B,n) (N,4,4) (N,6) (N,n) */
     double tol_p, tol_r;
-    double slack_lo[MAX_JOINTS], slack_hi[MAX_JOINTS]; /* LIMIT_ULPS ulp at each limit */
+    double slack_lo[MAX_JOINTS], slack_hi[MAX_JOINTS]; /* limit_slack of each limit */
     int revolute[MAX_JOINTS];
     double *sols;            /* (N, B, n) */
     npy_bool *hits, *inside; /* (N, B) */
     double *q, *pe, *re;     /* (N, n), (N,), (N,) */
     int64_t *status;         /* (N,) */
 } Job;
-
-/* numpy's spacing(max(|x|, 1)) * LIMIT_ULPS: the slack at a finite limit x (0 if infinite) */
-static double slack(double x)
-{
-    if (!isfinite(x)) return 0.0;
-    const double a = fabs(x) > 1.0 ? fabs(x) : 1.0;
-    return LIMIT_ULPS * (nextafter(a, INFINITY) - a);
-}
-
-/* v moved into [lo, hi] nearest ref (see the header); *ok = 0 where it fits nowhere. */
-static double fit(double v, double ref, double lo, double hi, double slo, double shi,
-                  int revolute, int *ok)
-{
-    const double twopi = 2.0 * M_PI;
-    const double k0 = revolute ? nearbyint((ref - v) / twopi) : 0.0;
-    double best = NAN, gap = INFINITY;
-    for (int t = 0; t < (revolute ? 3 : 1); t++) {
-        const double dk = t == 0 ? 0.0 : t == 1 ? -1.0 : 1.0;
-        double c = revolute ? v + twopi * (k0 + dk) : v;
-        if (c < lo && c >= lo - slo) c = lo;
-        if (c > hi && c <= hi + shi) c = hi;
-        if (c >= lo && c <= hi && fabs(c - ref) < gap) {
-            best = c;
-            gap = fabs(c - ref);
-        }
-    }
-    *ok = isfinite(gap);
-    return *ok ? best : v;
-}
 
 /* the errors of the pose T against target k */
 static void errors_of(const Job *J, npy_intp k, const double *T, double *pe, double *re)
@@ -91,9 +62,10 @@ static int target_task(const void *arg, ptrdiff_t k, void *unused)
         for (int i = 0; i < n; i++) {
             int ok = 0;
             finite[b] &= isfinite(raw[i]) != 0;
-            s[i] = isfinite(raw[i]) ? fit(raw[i], q0[i], J->lower[i], J->upper[i],
-                                          J->slack_lo[i], J->slack_hi[i], J->revolute[i], &ok)
-                                    : raw[i];
+            s[i] = isfinite(raw[i])
+                       ? fit_value(raw[i], q0[i], J->lower[i], J->upper[i], J->slack_lo[i],
+                                   J->slack_hi[i], J->revolute[i], &ok)
+                       : raw[i];
             in[b] &= ok;
             d2 += (s[i] - q0[i]) * (s[i] - q0[i]);
         }
@@ -178,8 +150,8 @@ PyObject *py_check_branches(PyObject *self, PyObject *const *args, Py_ssize_t na
     J.lower = box;
     J.upper = box + n;
     for (int i = 0; i < n; i++) {
-        J.slack_lo[i] = slack(J.lower[i]);
-        J.slack_hi[i] = slack(J.upper[i]);
+        J.slack_lo[i] = limit_slack(J.lower[i]);
+        J.slack_hi[i] = limit_slack(J.upper[i]);
         J.revolute[i] = J.chain.p[12 + NJ * i + 24] == 0.0;
     }
     const npy_intp sol_dims[3] = {N, B, n}, nb_dims[2] = {N, B}, one[1] = {N};

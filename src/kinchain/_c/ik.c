@@ -597,8 +597,8 @@ int ik_constants(PyObject *m)
     return 0;
 }
 
-/* ik_targets(T (..., 4, 4), tol, max_abs) -> (N, 4, 4): a copy of the poses with the last
- * row exactly [0, 0, 0, 1], if T is a C-contiguous native float64 array of finite values
+/* ik_targets(T (..., 4, 4), tol, max_abs) -> ((N, 4, 4), batch): a copy of the poses with the
+ * last row exactly [0, 0, 0, 1] and T's batch shape (...), if T is a C-contiguous native float64 array of finite values
  * whose rotation blocks are orthonormal with det > 0 and last rows [0, 0, 0, 1] within tol,
  * and whose translations are within +-max_abs; else None (no error: the caller explains). */
 PyObject *py_ik_targets(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
@@ -643,5 +643,15 @@ PyObject *py_ik_targets(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
         m[12] = m[13] = m[14] = 0.0;
         m[15] = 1.0;
     }
-    return (PyObject *)out;
+    PyObject *batch = PyTuple_New(nd - 2);
+    for (int d = 0; batch && d < nd - 2; d++) {
+        PyObject *size = PyLong_FromSsize_t(PyArray_DIM(T, d));
+        if (!size) Py_CLEAR(batch);
+        else PyTuple_SET_ITEM(batch, d, size);
+    }
+    if (!batch) {
+        Py_DECREF(out);
+        return NULL;
+    }
+    return Py_BuildValue("(NN)", out, batch);
 }

@@ -24,6 +24,7 @@
 #include <stdlib.h>
 
 #include "closed_form.h"
+#include "limits.h"
 #include "parallel.h"
 
 /* The packed leg: F1^-1 (3x4, row-major), n, m, M1's rotation (3x3, row-major), d, o1, then
@@ -127,8 +128,8 @@ PyObject *py_leg_branches(PyObject *self, PyObject *const *args, Py_ssize_t narg
 
 /* ------------------------------------------------------------------ a tree's legs, solved
  * Per leg and target, as kinchain.ik.analytic does for one chain: each branch's revolute
- * angles move by the multiple of 2 pi nearest q0 that lies within the limits (a value
- * within `ulps` ulp of a limit onto it); a branch reaches when it is finite and the FK of
+ * angles move by the multiple of 2 pi nearest q0 that lies within the limits (limits.h); a
+ * branch reaches when it is finite and the FK of
  * its chain puts the foot within tol of the target; the answer is the reaching in-limit
  * branch nearest q0 (rank 0, then reaching but outside the limits, 1, then the rest, 2, each
  * plus |q - q0| / (1 + |q - q0|) / 2), else the start clamped into the limits; status
@@ -140,7 +141,7 @@ typedef struct {
     const double *q0;      /* (N, dof), or one row for all (q0_stride 0) */
     ptrdiff_t q0_stride;
     const double *lower, *upper; /* (dof,) */
-    double tol, ulps;
+    double tol;
     double *q;         /* (N, dof) */
     double *sols;      /* (N, K, 4, 3) */
     npy_int64 *status; /* (N, K) */
@@ -148,14 +149,6 @@ typedef struct {
     npy_intp N;
 } LegsJob;
 
-static const double TWO_PI = 2.0 * PI_HI;
-
-/* ulps ulp of max(|x|, 1) (numpy's ulps * spacing) */
-static double limit_slack(double x, double ulps)
-{
-    const double a = fabs(x) > 1.0 ? fabs(x) : 1.0;
-    return ulps * (nextafter(a, INFINITY) - a);
-}
 
 /* The distance of each lane's FK position (the chain's kernel, fk_position_lanes) to P, for
  * joints q (W, 3); -1 if q is not finite. */
@@ -171,18 +164,6 @@ INLINE int reach_error(const Chain *ch, const double *q, const double P[3][LANES
     return 0;
 }
 
-/* One candidate c of analytic.fit_limits: moved onto a limit within its slack; its distance
- * to ref if within the limits, else infinity, kept in (best, gap) when nearer. */
-INLINE void fit_candidate(double c, double ref, double lo, double hi, double slo, double shi,
-                          double *best, double *gap)
-{
-    c = c < lo && c >= lo - slo ? lo : c;
-    c = c > hi && c <= hi + shi ? hi : c;
-    const double d = c >= lo && c <= hi ? fabs(c - ref) : INFINITY;
-    *best = d < *gap ? c : *best;
-    *gap = d < *gap ? d : *gap;
-}
-
 /* Leg k of stances [s, s + W); 0, or -1 on a non-finite start. */
 INLINE int legs_lanes(const LegsJob *job, int k, npy_intp s, int W)
 {
@@ -196,8 +177,8 @@ INLINE int legs_lanes(const LegsJob *job, int k, npy_intp s, int W)
         const int c = (int)cols[j];
         lo[j] = job->lower[c];
         hi[j] = job->upper[c];
-        slo[j] = limit_slack(lo[j], job->ulps);
-        shi[j] = limit_slack(hi[j], job->ulps);
+        slo[j] = limit_slack(lo[j]);
+        shi[j] = limit_slack(hi[j]);
         for (int b = 0; b < W; b++) {
             P[j][b] = job->targets[3 * (K * (s + b) + k) + j];
             q0[j][b] = job->q0[job->q0_stride * (s + b) + c];
@@ -303,12 +284,12 @@ static int legs_task(const void *arg, ptrdiff_t task, void *unused)
 }
 
 /* tree_legs(tparams, legs (K, LEG_NC), targets (N, K, 3), q0 (N or 1, dof), lower (dof,),
- * upper (dof,), tol, ulps) -> (q (N, dof), branches (N, K, 4, 3), status (N, K) int64,
+ * upper (dof,), tol) -> (q (N, dof), branches (N, K, 4, 3), status (N, K) int64,
  * position error (N, K)) */
 PyObject *py_tree_legs(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
 {
     (void)self;
-    if (nargs != 8) return PyErr_Format(PyExc_TypeError, "tree_legs takes 8 arguments");
+    if (nargs != 7) return PyErr_Format(PyExc_TypeError, "tree_legs takes 7 arguments");
     TreeModel tree;
     if (parse_tree(args[0], &tree)) return NULL;
     for (int k = 0; k < tree.tips; k++)
@@ -334,8 +315,6 @@ PyObject *py_tree_legs(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
     if (!job.upper) return NULL;
     job.tol = PyFloat_AsDouble(args[6]);
     if (job.tol == -1.0 && PyErr_Occurred()) return NULL;
-    job.ulps = PyFloat_AsDouble(args[7]);
-    if (job.ulps == -1.0 && PyErr_Occurred()) return NULL;
     npy_intp qd[2] = {job.N, dof}, sd[4] = {job.N, K, BRANCHES, 3};
     PyObject *q = PyArray_SimpleNew(2, qd, NPY_DOUBLE);
     PyObject *sols = PyArray_SimpleNew(4, sd, NPY_DOUBLE);

@@ -7,8 +7,7 @@
  * wrist_angles), then the FK of the 8 branches at once (the lanes of chain.h); a branch within
  * POLISH of its pose gets up to POLISH_STEPS damped Newton steps, and one whose FK then misses
  * by more than EXACT (x the geometry's scale in metres, and rad) is NaN. six_r_solve then fits
- * each revolute angle into the limits by the multiple of 2 pi nearest q0 (kinchain.ik.analytic's
- * fit_limits: LIMIT_ULPS ulp beyond a limit are taken onto it), FKs the branches it moved, and
+ * each revolute angle into the limits nearest q0 (limits.h), FKs the branches it moved, and
  * flags those within the tolerances (hits) and within the limits (inside).
  *
  * Geometry vector g (SIX_R_SIZE doubles, packed once at detection by kinchain.ik.six_joint.find):
@@ -18,6 +17,7 @@
  */
 #include "kinchain.h"
 
+#include "limits.h"
 #include "parallel.h"
 #include "pose_error.h"
 #include "six_r_algebra.h"
@@ -135,7 +135,7 @@ typedef struct { /* one call, shared by all targets */
     Chain chain;
     const double *g, *poses, *q0s, *lower, *upper, *revolute, *weights;
     npy_intp N, q0_step, w_step; /* rows of q0s and weights: 6 per target, or 0 (shared) */
-    double tol_p, tol_r, slack_lo[6], slack_hi[6];
+    double tol_p, tol_r, slack_lo[6], slack_hi[6]; /* limit_slack of each limit */
     Gaps gaps;
     double gap_r; /* rot_gap of tol_r */
     int fit, only_hits;
@@ -196,27 +196,16 @@ INLINE void exact_branches(const Job *J, const double *P, double q[8][6], double
     }
 }
 
-/* branches q (8, 6) fitted into the limits nearest q0 (fit_limits); inside (8,) */
+/* branches q (8, 6) fitted into the limits nearest q0 (limits.h); inside (8,) */
 INLINE void fit(const Job *J, const double *q0, double q[8][6], int *inside)
 {
     for (int b = 0; b < BRANCHES; b++) {
         inside[b] = 1;
         for (int j = 0; j < 6; j++) {
-            const double v = q[b][j], r = q0[j], lo = J->lower[j], hi = J->upper[j];
-            /* within the limits and nearer than pi to q0: no other turn is nearer (k0 = 0) */
-            if (v >= lo && v <= hi && (J->revolute[j] == 0.0 || fabs(r - v) <= 3.0)) continue;
-            const double k0 = nearbyint((r - v) / (2 * PI_HI));
-            double best = NAN, gap = INFINITY;
-            for (int t = 0; t < 3; t++) {
-                const double dk = t == 0 ? 0.0 : t == 1 ? -1.0 : 1.0;
-                double c = J->revolute[j] != 0.0 ? v + 2 * PI_HI * (k0 + dk) : v;
-                if (c < lo && c >= lo - J->slack_lo[j]) c = lo;
-                if (c > hi && c <= hi + J->slack_hi[j]) c = hi;
-                const double d = c >= lo && c <= hi ? fabs(c - r) : INFINITY;
-                if (d < gap) best = c, gap = d;
-            }
-            q[b][j] = best != best ? v : best;
-            inside[b] &= isfinite(gap) != 0;
+            int ok;
+            q[b][j] = fit_value(q[b][j], q0[j], J->lower[j], J->upper[j], J->slack_lo[j],
+                                J->slack_hi[j], J->revolute[j] != 0.0, &ok);
+            inside[b] &= ok;
         }
     }
 }
@@ -453,11 +442,9 @@ PyObject *py_six_r_solve(PyObject *self, PyObject *const *args, Py_ssize_t nargs
     J.lower = box, J.upper = box + 6, J.revolute = box + 12;
     J.gap_r = gap_of(J.tol_r);
     J.fit = 1, J.only_hits = only_hits;
-    for (int j = 0; j < 6; j++) { /* numpy's LIMIT_ULPS * spacing(max(|limit|, 1)) */
-        const double lo = fabs(J.lower[j]) > 1.0 ? fabs(J.lower[j]) : 1.0;
-        const double hi = fabs(J.upper[j]) > 1.0 ? fabs(J.upper[j]) : 1.0;
-        J.slack_lo[j] = LIMIT_ULPS * (nextafter(lo, INFINITY) - lo);
-        J.slack_hi[j] = LIMIT_ULPS * (nextafter(hi, INFINITY) - hi);
+    for (int j = 0; j < 6; j++) {
+        J.slack_lo[j] = limit_slack(J.lower[j]);
+        J.slack_hi[j] = limit_slack(J.upper[j]);
     }
     PyObject *q = PyArray_SimpleNew(nq, dq, NPY_DOUBLE);
     if (only_hits) Py_INCREF(Py_None);

@@ -9,7 +9,7 @@ branches that reach, with a count and a within-limits flag each.
 from __future__ import annotations
 
 import dataclasses
-from typing import Any, Protocol
+from typing import Any, NamedTuple, Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -24,7 +24,7 @@ from .geometry import ClosedForm
 from .numeric import kernel_bounds
 from .registry import Solver, register
 from .request import IKRequest
-from .result import IKResult, make_result
+from .result import IKResult, make_result, named
 
 
 @dataclasses.dataclass(frozen=True)
@@ -76,16 +76,14 @@ def _six_r(
     """The 6R kernel's outputs for a 6R arm's targets (``B.six_r_solve``): every branch in
     the shape ``batch``, and with ``only_hits`` False the chosen answer too."""
     o, six = req.options, form.six_r
-    assert isinstance(o, AnalyticOptions) and six is not None
     return B.six_r_solve(
-        six.packed, chain.params, req.poses, req.q0, six.box, req.weights, o.tol_position,
-        o.tol_rotation, only_hits, batch,
+        six.packed, chain.params, req.poses, req.q0, six.box, req.weights,  # type: ignore[union-attr]
+        o.tol_position, o.tol_rotation, only_hits, batch,  # type: ignore[attr-defined]
     )  # fmt: skip
 
 
-@dataclasses.dataclass(frozen=True)
-class IKBranches:
-    """Every closed-form answer of a target: :func:`solve_all`'s result.
+class IKBranches(NamedTuple):
+    """Every closed-form answer of a target: :func:`solve_all`'s result, a named tuple.
 
     For targets of batch shape ``(...)``: ``q`` ``(..., B, dof)``, the branches that reach
     the target within the tolerances (revolute angles moved by multiples of 2 pi into the
@@ -99,25 +97,10 @@ class IKBranches:
     """
 
     q: np.ndarray
-    count: np.ndarray
+    count: np.ndarray  # type: ignore[assignment]  # the field hides tuple.count
     within_limits: np.ndarray
     geometry: str
     singular: np.ndarray | None = None
-
-    @classmethod
-    def _of(
-        cls, q: np.ndarray, count: np.ndarray, within_limits: np.ndarray, geometry: str
-    ) -> IKBranches:
-        """The same as ``IKBranches(...)`` in half the time (a call of one target takes a few
-        microseconds): the fields go straight into the instance's dict, which the frozen
-        dataclass's ``__init__`` fills one ``object.__setattr__`` at a time."""
-        out = object.__new__(cls)
-        fields = {"q": q, "count": count, "within_limits": within_limits, "geometry": geometry}
-        object.__setattr__(out, "__dict__", fields | _NO_SINGULAR)
-        return out
-
-
-_NO_SINGULAR = {"singular": None}
 
 
 class _HasChain(Protocol):  # a kinchain.Robot (the ik package never imports robot.py)
@@ -138,14 +121,13 @@ def solve_all(
     naming the geometries that have one."""
     chain = robot.chain
     req = request.make(chain, _SOLVER, target, q0, options)
-    o = req.options
-    assert isinstance(o, AnalyticOptions)
-    if o.redundancy is not None:  # its values broadcast against the targets
+    red = req.options.redundancy  # type: ignore[attr-defined]
+    if red is not None:  # its values broadcast against the targets
         req = R.expand(req)
-    form = R.form(chain, o.redundancy, req)
+    form = R.form(chain, red, req)
     if form.six_r is not None and not req.position_only:  # one kernel call does it all
-        q, _, within, count, *_ = _six_r(chain, form, req, True, req.batch)
-        return IKBranches._of(q, count, within, form.geometry)
+        out = _six_r(chain, form, req, True, req.batch)
+        return named(IKBranches, (out[0], out[3], out[2], form.geometry, None))
     form, (sols, hits, inside, *_) = checked(chain, req)
     q = np.where(hits[..., None], sols, np.nan)
     q.setflags(write=False)

@@ -20,7 +20,7 @@ if TYPE_CHECKING:
     from .result import IKResult
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # one instance per method: hashed by identity, at no cost
 class Solver:
     """One IK method: its name, a one-line summary, its options type and its solve function.
 

@@ -17,6 +17,7 @@ from .. import _backend as B
 from .. import _validate as V
 from ..chain import Chain
 from ..errors import InputError
+from .result import named
 
 if TYPE_CHECKING:
     from .options import Options
@@ -55,13 +56,16 @@ class IKRequest(NamedTuple):
 
 def make(chain: Chain, solver: Solver, target: Any, q0: Any, given: dict[str, Any]) -> IKRequest:
     """Check ``target``, ``q0`` and the options ``given`` for ``solver`` on ``chain``."""
-    weights = given.pop("weights", None) if solver.weights else None
-    options = solver.options.parse(given, chain.dof, ("weights",) if solver.weights else ())
-    timeout = getattr(options, "timeout", None)
-    deadline = 0.0 if timeout is None else time.monotonic() + timeout
-    poses = B.ik_targets(target, V.RIGID_TOL, MAX_MAGNITUDE)  # None: not simply good poses
-    if poses is not None:
-        batch, position_only = target.shape[:-2], False
+    if given:
+        weights = given.pop("weights", None) if solver.weights else None
+        options = solver.options.parse(given, chain.dof, ("weights",) if solver.weights else ())
+        timeout = getattr(options, "timeout", None)
+        deadline = 0.0 if timeout is None else time.monotonic() + timeout
+    else:  # the defaults (no timeout): a control loop's common call
+        weights, options, deadline = None, _defaults(solver), 0.0
+    good = B.ik_targets(target, V.RIGID_TOL, MAX_MAGNITUDE)  # None: not simply good poses
+    if good is not None:
+        (poses, batch), position_only = good, False
     else:
         poses, batch, position_only = _targets(target)
     if position_only and not solver.positions:
@@ -69,7 +73,7 @@ def make(chain: Chain, solver: Solver, target: Any, q0: Any, given: dict[str, An
             f"method {solver.name!r} needs full poses (..., 4, 4) as targets, got positions "
             f"of shape {batch + (3,)}"
         )
-    N, n = poses.shape[0], chain.dof
+    N, n = len(poses), chain.dof
     if weights is None:
         W = POSITION_AXES if position_only else ALL_AXES
         if N != 1:
@@ -80,7 +84,7 @@ def make(chain: Chain, solver: Solver, target: Any, q0: Any, given: dict[str, An
         Q0 = _home_row(chain) if N == 1 else np.tile(chain.home, (N, 1))
     else:
         Q0 = _starts(q0, batch, n).reshape(N, n)
-    return IKRequest(poses, W, Q0, batch, position_only, options, deadline)
+    return named(IKRequest, (poses, W, Q0, batch, position_only, options, deadline))
 
 
 def subset(req: IKRequest, rows: np.ndarray) -> IKRequest:
@@ -117,6 +121,12 @@ def _targets(target: Any) -> tuple[np.ndarray, tuple[int, ...], bool]:
     poses[..., 0, 0] = poses[..., 1, 1] = poses[..., 2, 2] = poses[..., 3, 3] = 1.0
     poses[..., :3, 3] = arr
     return poses.reshape(-1, 4, 4), batch, True
+
+
+@functools.cache
+def _defaults(solver: Solver) -> Options:
+    """The solver's options when the caller gives none (checked by ``parse`` once)."""
+    return solver.options.parse({}, 0)
 
 
 @functools.lru_cache(maxsize=256)

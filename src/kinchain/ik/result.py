@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -23,11 +23,11 @@ _TEXT = {
     NO_PROGRESS: "restarts made no progress: the target is likely out of reach of the chain "
     "within its joint limits",
 }
+named = tuple.__new__  # named(Cls, fields): a NamedTuple of its fields in order, in half the time
 MESSAGES = tuple(_TEXT[code] for code in range(B.IK_N_STATUS))  # index: status code
 
 
-@dataclass(frozen=True)
-class IKResult:
+class IKResult(NamedTuple):
     """Joint solution(s) with success flags, errors and the reason each solve stopped.
 
     For one target the fields are scalars and ``q`` is ``(dof,)``; for a batch of targets of
@@ -37,7 +37,8 @@ class IKResult:
     error 0), unweighted; ``success`` is true only where both are within the tolerances.
     Targets a ``timeout`` left untried keep their start, with infinite errors and the
     message "not attempted: ...". Closed-form
-    solvers also fill ``solutions`` ``(..., branches, dof)`` with every branch.
+    solvers also fill ``solutions`` ``(..., branches, dof)`` with every branch. A named
+    tuple: read its fields by name.
     """
 
     q: np.ndarray
@@ -107,23 +108,20 @@ def make_result(
 ) -> IKResult:
     """The result of ``N`` solves (arrays with a leading axis N) in the targets' batch shape;
     scalars for one target (``batch == ()``)."""
-    if batch == ():  # the single-call path: fields set directly (a frozen __init__ is slow)
+    if batch == ():  # the single-call path: the tuple built directly (half the time)
         s = status.item(0)
-        one = object.__new__(IKResult)
-        object.__setattr__(
-            one,
-            "__dict__",
-            {
-                "q": q[0],
-                "success": s == CONVERGED,
-                "iterations": iterations.item(0),
-                "position_error": position_error.item(0),
-                "rotation_error": rotation_error.item(0),
-                "status": s,
-                "solutions": None if solutions is None else solutions[0],
-            },
+        return named(
+            IKResult,
+            (
+                q[0],
+                s == CONVERGED,
+                iterations.item(0),
+                position_error.item(0),
+                rotation_error.item(0),
+                s,
+                None if solutions is None else solutions[0],
+            ),
         )
-        return one
     return IKResult(
         q.reshape(batch + q.shape[-1:]),
         (status == CONVERGED).reshape(batch),
