@@ -24,7 +24,7 @@ from .geometry import ClosedForm
 from .numeric import kernel_bounds
 from .registry import Solver, register
 from .request import IKRequest
-from .result import IKResult, make_result, named
+from .result import IKResult, make_result, named, no_iterations
 
 
 @dataclasses.dataclass(frozen=True)
@@ -46,9 +46,9 @@ def checked(chain: Chain, req: IKRequest) -> tuple[ClosedForm, tuple[np.ndarray,
     chosen q (N, n), status (N,), position and rotation errors of q (N,))); see
     ``src/kinchain/_c/branches.c`` (``six_r.c`` for a 6R form: its kernel checks and
     chooses in the same call)."""
-    o = req.options
-    assert isinstance(o, AnalyticOptions)
-    form = R.form(chain, o.redundancy, req)
+    o = req.options  # analytic's, or another method's tolerances (auto's): no redundancy
+    assert isinstance(o, O.Tolerances)
+    form = R.form(chain, getattr(o, "redundancy", None), req)
     if form.poses and req.position_only:
         raise InputError(
             f"method 'analytic' on robot {chain.name!r} ({form.geometry}) needs full poses "
@@ -66,8 +66,7 @@ def checked(chain: Chain, req: IKRequest) -> tuple[ClosedForm, tuple[np.ndarray,
 
 def _solve(chain: Chain, req: IKRequest) -> IKResult:
     _, (sols, _, _, q, status, pe, re) = checked(chain, req)
-    its = np.zeros(len(q), dtype=np.int64)
-    return make_result(q, status, its, pe, re, req.batch, sols)
+    return make_result(q, status, no_iterations(len(q)), pe, re, req.batch, sols)
 
 
 def _six_r(

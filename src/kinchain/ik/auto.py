@@ -26,7 +26,7 @@ from . import options as O
 from .geometry import ClosedForm, closed_form
 from .registry import Solver, register
 from .request import ALL_AXES, IKRequest
-from .result import CONVERGED, IKResult, make_result
+from .result import CONVERGED, IKResult, make_result, no_iterations
 
 
 @dataclasses.dataclass(frozen=True)
@@ -46,11 +46,6 @@ def _form(chain: Chain) -> ClosedForm | None:
     except InputError:  # no closed form: the numerical solver alone
         return None
     return None if form.search else form  # a search costs ~100 solves: one is enough
-
-
-@functools.lru_cache(maxsize=64)
-def _tolerances(tol_position: float, tol_rotation: float) -> analytic.AnalyticOptions:
-    return analytic.AnalyticOptions(tol_position=tol_position, tol_rotation=tol_rotation)
 
 
 def _closed(form: ClosedForm, req: IKRequest) -> Any:
@@ -75,12 +70,9 @@ def solve(chain: Chain, req: IKRequest) -> IKResult:
     if not every and not np.any(take):
         return numeric.solve(chain, req)
     sub = req if every else request.subset(req, np.asarray(take))
-    exact = analytic.checked(
-        chain, sub._replace(options=_tolerances(o.tol_position, o.tol_rotation))
-    )[1][3:]
-    q, status, pe, re = exact
+    q, status, pe, re = analytic.checked(chain, sub)[1][3:]
     if every and (status.item(0) if len(status) == 1 else status.max()) == CONVERGED:
-        return make_result(q, status, _zeros(len(q)), pe, re, req.batch)  # no iteration
+        return make_result(q, status, no_iterations(len(q)), pe, re, req.batch)
     done = status == CONVERGED
     n = len(req.poses)
     out = [np.empty((n,) + a.shape[1:], a.dtype) for a in (q, status, status, pe, re)]
@@ -95,14 +87,6 @@ def solve(chain: Chain, req: IKRequest) -> IKResult:
             a[rest] = r
     q, status, its, pe, re = out
     return make_result(q, status, its, pe, re, req.batch)
-
-
-def _zeros(n: int) -> np.ndarray:
-    return _ZERO if n == 1 else np.zeros(n, dtype=np.int64)
-
-
-_ZERO = np.zeros(1, dtype=np.int64)
-_ZERO.setflags(write=False)
 
 
 register(

@@ -97,6 +97,15 @@ def as_records(res: IKResult) -> np.ndarray:
     return out
 
 
+def no_iterations(n: int) -> np.ndarray:
+    """The iteration counts ``(n,)`` of closed-form answers: 0 (read-only)."""
+    return _ZERO if n == 1 else np.zeros(n, dtype=np.int64)
+
+
+_ZERO = np.zeros(1, dtype=np.int64)
+_ZERO.setflags(write=False)
+
+
 def make_result(
     q: np.ndarray,
     status: np.ndarray,
