@@ -371,3 +371,22 @@ def test_a_spherical_shoulder_is_solved_from_the_tool():
     assert (_wrapped(every.q - Q[:, None]).max(axis=-1).min(axis=-1) < 1e-9).all()
     res = robot.ik(T)  # auto: the closed form, exact
     assert res.success.all() and (res.iterations == 0).all()
+
+
+@pytest.mark.parametrize("batch", [(), (1,), (3,), (2, 3), (1, 1, 2)])
+def test_every_batch_shape_comes_back_the_shape_it_went_in(batch):
+    """The targets' batch shape (read by the pose check in C) shapes every output, and each
+    target's answers equal those of its own single call."""
+    robot = kinchain.load("ur5")
+    rng = np.random.default_rng(7)
+    T = robot.fk(rng.uniform(-2, 2, batch + (6,)))
+    b = solve_all(robot, T)
+    assert b.q.shape == batch + (8, 6) and b.count.shape == batch
+    assert b.within_limits.shape == batch + (8,)
+    res = robot.ik(T)
+    assert res.q.shape == batch + (6,) and np.shape(res.success) == batch
+    for k in np.ndindex(batch):
+        one = solve_all(robot, T[k])
+        np.testing.assert_array_equal(one.q, b.q[k])
+        assert one.count == b.count[k]
+        assert robot.ik(T[k]).status == np.asarray(res.status)[k]
