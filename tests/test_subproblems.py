@@ -6,7 +6,18 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from kinchain.ik.subproblems import rotate, rotation, sp1, sp2, sp3, sp4
+from kinchain.ik.subproblems import (
+    cross,
+    rotate,
+    rotation,
+    sp1,
+    sp2,
+    sp3,
+    sp4,
+    sp5,
+    sp6,
+    two_angles,
+)
 
 GRID = np.linspace(-np.pi, np.pi, 20001)
 
@@ -175,3 +186,131 @@ def test_batched_equals_one_at_a_time(f):
     # a (3,) axis shared by a (4, 10) batch
     t2, _ = g(k[0], p1.reshape(4, 10, 3), p2.reshape(4, 10, 3), d.reshape(4, 10))
     assert t2.shape == (4, 10, 2)
+
+
+# ---------------------------------------------------------------- subproblems 5 and 6
+def _distinct(t: np.ndarray, tol: float = 1e-6) -> list[np.ndarray]:
+    reps: list[np.ndarray] = []
+    for row in t:
+        if not any(np.abs(np.angle(np.exp(1j * (row - r)))).max() < tol for r in reps):
+            reps.append(row)
+    return reps
+
+
+def _newton(residual, jacobian, starts: np.ndarray, steps: int = 60) -> np.ndarray:
+    """Converged ends (|r| < 1e-12) of Newton's method from every start ``(m, n)``."""
+    t = starts.copy()
+    for _ in range(steps):
+        J, r = jacobian(t), residual(t)
+        dt = np.linalg.solve(J + 1e-14 * np.eye(J.shape[-1]), -r[..., None])[..., 0]
+        t = t + np.clip(dt, -0.3, 0.3)
+    ok = np.linalg.norm(residual(t), axis=-1) < 1e-12
+    return t[ok]
+
+
+def _sp6_problem(rng):
+    h, k, p = _units(rng, 4), _units(rng, 2), rng.normal(size=(4, 3))
+    t = rng.uniform(-np.pi, np.pi, 2)
+    d1 = h[0] @ rotate(k[0], t[0], p[0]) + h[1] @ rotate(k[1], t[1], p[1])
+    d2 = h[2] @ rotate(k[0], t[0], p[2]) + h[3] @ rotate(k[1], t[1], p[3])
+    return h, (k[0], k[1], k[0], k[1]), p, d1, d2, t
+
+
+def _sp6_residual(h, k, p, d1, d2):
+    def terms(t, i, j):  # h_i . R(k_i, t_j) p_i and its derivative
+        R = rotate(k[i], t[:, j], p[i])
+        return R @ h[i], cross(k[i], R) @ h[i]
+
+    def residual(t):
+        a, b, c, e = terms(t, 0, 0), terms(t, 1, 1), terms(t, 2, 0), terms(t, 3, 1)
+        return np.stack([a[0] + b[0] - d1, c[0] + e[0] - d2], axis=-1)
+
+    def jacobian(t):
+        a, b, c, e = terms(t, 0, 0), terms(t, 1, 1), terms(t, 2, 0), terms(t, 3, 1)
+        return np.stack([np.stack([a[1], b[1]], -1), np.stack([c[1], e[1]], -1)], -2)
+
+    return residual, jacobian
+
+
+def test_sp6_solutions_solve_it_and_count_as_a_many_start_newton_search():
+    rng = np.random.default_rng(20)
+    grid = np.stack(np.meshgrid(*[np.linspace(-np.pi, np.pi, 16, endpoint=False)] * 2), -1)
+    counts = []
+    for _ in range(25):
+        h, k, p, d1, d2, truth = _sp6_problem(rng)
+        t1, t2 = sp6(h, k, p, d1, d2)
+        got = np.stack([t1, t2], -1)[np.isfinite(t1)]
+        residual, jacobian = _sp6_residual(h, k, p, d1, d2)
+        assert np.abs(residual(got)).max() < 1e-10
+        assert np.abs(np.angle(np.exp(1j * (got - truth)))).max(axis=-1).min() < 1e-9
+        found = _distinct(_newton(residual, jacobian, grid.reshape(-1, 2)))
+        assert len(found) == len(got)
+        counts.append(len(got))
+    assert {2, 4} <= set(counts)  # both counts occur; no more than 4 (the shape)
+
+
+def test_sp6_batched_equals_single():
+    # (a batch of vectors takes other numpy products than one vector: 1e-15 apart)
+    rng = np.random.default_rng(21)
+    probs = [_sp6_problem(rng) for _ in range(6)]
+    H = [np.stack([q[0][i] for q in probs]) for i in range(4)]
+    P = [np.stack([q[2][i] for q in probs]) for i in range(4)]
+    d1 = np.array([q[3] for q in probs])
+    d2 = np.array([q[4] for q in probs])
+    k_all = [np.stack([q[1][i] for q in probs]) for i in range(4)]
+    t1, t2 = sp6(H, k_all, P, d1, d2)
+    for i, q in enumerate(probs):
+        one = sp6(q[0], q[1], q[2], q[3], q[4])
+        np.testing.assert_allclose(one[0], t1[i], rtol=0, atol=1e-13)
+        np.testing.assert_allclose(one[1], t2[i], rtol=0, atol=1e-13)
+
+
+def test_sp5_solutions_solve_it_and_count_as_a_many_start_newton_search():
+    rng = np.random.default_rng(22)
+    g = np.linspace(-np.pi, np.pi, 8, endpoint=False)
+    grid = np.stack(np.meshgrid(g, g, g), -1).reshape(-1, 3)
+    k1, k2, k3 = _units(rng, 3)
+    N = 12
+    p1, p2, p3 = rng.normal(size=(3, N, 3))
+    T = rng.uniform(-np.pi, np.pi, (N, 3))
+    p0 = rotate(k2, T[:, 1], p2 + rotate(k3, T[:, 2], p3)) - rotate(k1, T[:, 0], p1)
+    t1, t2, t3 = sp5(p0, k1, p1, k2, p2, k3, p3)  # batched
+    counts = []
+    for i in range(N):
+
+        def residual(t, i=i):
+            x = p0[i] + rotate(k1, t[:, 0], p1[i])
+            return x - rotate(k2, t[:, 1], p2[i] + rotate(k3, t[:, 2], p3[i]))
+
+        def jacobian(t, i=i):
+            y = p2[i] + rotate(k3, t[:, 2], p3[i])
+            c1 = cross(k1, rotate(k1, t[:, 0], p1[i]))
+            c2 = -cross(k2, rotate(k2, t[:, 1], y))
+            c3 = -rotate(k2, t[:, 1], cross(k3, rotate(k3, t[:, 2], p3[i])))
+            return np.stack([c1, c2, c3], -1)
+
+        got = np.stack([t1[i], t2[i], t3[i]], -1)[np.isfinite(t1[i])]
+        assert np.abs(residual(got)).max() < 1e-10
+        assert np.abs(np.angle(np.exp(1j * (got - T[i])))).max(axis=-1).min() < 1e-9
+        one = sp5(p0[i], k1, p1[i], k2, p2[i], k3, p3[i])
+        np.testing.assert_allclose(one[0], t1[i], rtol=0, atol=1e-11)  # batched ~ single
+        found = _distinct(_newton(residual, jacobian, grid))
+        assert len(found) == len(got), i
+        counts.append(len(got))
+    assert {2, 4} <= set(counts)
+
+
+def test_two_angles_tangent_double_root_is_one_solution_and_a_miss_none():
+    # u2 = u1 / 2 + (s, 0): a circle of radius 1/2 about (s, 0) against the unit circle
+    A = np.array([[-0.5, 0.0, 1.0, 0.0], [0.0, -0.5, 0.0, 1.0]])
+    for s, count in ((0.5, 1), (0.5 + 1e-3, 2), (0.5 - 1e-3, 0), (1.5, 1), (1.6, 0)):
+        t1, t2 = two_angles(A, np.array([s, 0.0]))
+        assert _count(t1) == count, s
+        ok = np.isfinite(t1)
+        u1 = np.stack([np.cos(t1[ok]), np.sin(t1[ok])], -1)
+        u2 = np.stack([np.cos(t2[ok]), np.sin(t2[ok])], -1)
+        err = np.abs(u2 - 0.5 * u1 - [s, 0.0])
+        assert (err < 1e-7).all()  # a double root: half the digits
+    # u1 = u2: every angle solves it, one (t = 0) stands for them
+    t1, t2 = two_angles(np.array([[1.0, 0, -1, 0], [0, 1, 0, -1]]), np.zeros(2))
+    assert _count(t1) == 1 and t1[0] == 0.0 and abs(t2[0]) < 1e-15

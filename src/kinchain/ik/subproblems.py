@@ -1,4 +1,4 @@
-"""Paden-Kahan subproblems 1-4 in the form of IK-Geo (Elias & Wen, "IK-Geo: unified robot
+"""Paden-Kahan subproblems 1-4, and subproblems 5 and 6, in the form of IK-Geo (Elias & Wen, "IK-Geo: unified robot
 inverse kinematics using subproblem decomposition", 2022), batched over leading axes.
 
 ``R(k, t)`` is the rotation by ``t`` (rad, right hand) about the unit axis ``k``. Vectors are
@@ -10,6 +10,11 @@ Counts: subproblem 1 has one solution; 2, 3 and 4 have two, or one (slot 0, slot
 the two coincide within rounding (for 3 and 4: within ``TANGENT_TOL``; a tangency), where the
 equation holds for every angle (slot 0 is then 0), or in the least-squares case. Tolerances
 are relative to the problem's size (unit vectors: absolute).
+
+Subproblems 5 and 6 (:func:`sp5`, :func:`sp6`) reduce to two equations linear in the cosines
+and sines of two angles (:func:`two_angles`), a quartic: up to 4 solutions ``(..., 4)``,
+exact ones only (NaN-padded; no least-squares answers), the roots of a tangency within
+rounding kept once, to about half the digits of the others.
 """
 
 from __future__ import annotations
@@ -172,3 +177,166 @@ def sp2(
     t1[..., 1] = np.where(drop, np.nan, t1[..., 1])
     t2[..., 1] = np.where(drop, np.nan, t2[..., 1])
     return t1, t2, ls
+
+
+# ---------------------------------------------------------------- subproblems 5 and 6
+IMAG_TOL = 1e-6  # a quartic root |Im t| <= this x (1 + |t|): real (a near-double root)
+DUP_TOL = 1e-7  # rad: two roots closer than this are one (a tangency)
+FLAT_TOL = 1e-13  # relative: a trig quartic this flat holds for every angle (or none)
+NEWTON_STEPS = 4
+
+
+def _harmonic(k: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
+    """``(c0, cc, cs)`` ``(..., 3)`` with ``a . R(k, t) v = c0 + cc cos t + cs sin t``
+    (Rodrigues: ``c0 = (a.k)(k.v)``, ``cc = a.v - c0``, ``cs = a . (k x v)``)."""
+    c0 = _dot(a, k) * _dot(k, v)
+    return np.stack(np.broadcast_arrays(c0, _dot(a, v) - c0, _dot(a, cross(k, v))), axis=-1)
+
+
+def _trig(c: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``F(t) = c0 + c1 cos t + c2 sin t + c3 cos 2t + c4 sin 2t`` and ``F'(t)``;
+    ``c`` ``(..., 5)``, ``t`` ``(..., m)``."""
+    c = c[..., None, :]
+    C, S, C2, S2 = np.cos(t), np.sin(t), np.cos(2 * t), np.sin(2 * t)
+    f = c[..., 0] + c[..., 1] * C + c[..., 2] * S + c[..., 3] * C2 + c[..., 4] * S2
+    df = -c[..., 1] * S + c[..., 2] * C - 2 * c[..., 3] * S2 + 2 * c[..., 4] * C2
+    return f, df
+
+
+def _trig_roots(c: np.ndarray) -> np.ndarray:
+    """The real roots ``(..., 4)`` (NaN-padded) of ``F(t) = 0`` (:func:`_trig`, ``c``
+    ``(..., 5)``; ``t = 0`` where ``F`` vanishes for every ``t``).
+
+    With ``a`` the angle of the largest of 8 samples of ``|F|``, ``b = a + pi`` and ``t = b +
+    2 atan(x)`` (``x`` infinite at ``t = a``): ``(1 + x^2)^2 F`` is the quartic ``sum e_i x^i`` with
+    ``e_4 = F(a)``, ``e_3 = 2 c1' - 4 c4'``, ``e_2 = 2 c0 - 6 c3'``, ``e_1 = 2 c1' + 4 c4'``,
+    ``e_0 = c0 + c1' + c3'`` (``c'``: the coefficients of ``F(b + s)`` in ``s``), whose
+    leading coefficient is as far from 0 as the samples allow. Its roots are the eigenvalues
+    of the companion matrix; those within ``IMAG_TOL`` of the real axis are taken (a double
+    root splits into a complex pair about 1e-8 off it), each polished by ``NEWTON_STEPS``
+    Newton steps on ``F``, and roots within ``DUP_TOL`` of each other merged."""
+    c = np.asarray(c, dtype=np.float64)
+    shape = c.shape[:-1]
+    c = c.reshape(-1, 5)
+    n = len(c)
+    size = np.abs(c).sum(axis=-1)
+    samples = np.arange(8) * (np.pi / 4)
+    f, _ = _trig(c, np.broadcast_to(samples, (n, 8)))
+    b = samples[np.argmax(np.abs(f), axis=-1)] + np.pi
+    z1 = (c[:, 1] - 1j * c[:, 2]) * np.exp(1j * b)  # c1' - i c2'
+    z2 = (c[:, 3] - 1j * c[:, 4]) * np.exp(2j * b)
+    c1, c2, c3, c4 = z1.real, -z1.imag, z2.real, -z2.imag
+    e = np.stack(
+        [c[:, 0] + c1 + c3, 2 * c2 + 4 * c4, 2 * c[:, 0] - 6 * c3, 2 * c2 - 4 * c4,
+         c[:, 0] - c1 + c3],
+        axis=-1,
+    )  # fmt: skip
+    flat = np.abs(c[:, 1:]).sum(axis=-1) <= FLAT_TOL * size
+    lead = np.where(flat | (e[:, 4] == 0), 1.0, e[:, 4])
+    comp = np.zeros((n, 4, 4))
+    comp[:, 0, :] = -e[:, 3::-1] / lead[:, None]
+    comp[:, 1, 0] = comp[:, 2, 1] = comp[:, 3, 2] = 1.0
+    x = np.linalg.eigvals(comp)
+    real = np.abs(x.imag) <= IMAG_TOL * (1.0 + np.abs(x))
+    t = np.where(real, b[:, None] + 2 * np.arctan(x.real), np.nan)
+    for _ in range(NEWTON_STEPS):
+        f, df = _trig(c, t)
+        step = np.where(np.abs(df) > 0, f / np.where(df == 0, 1.0, df), 0.0)
+        t = t - np.clip(step, -0.1, 0.1)
+    t = np.pi - np.mod(np.pi - t, 2 * np.pi)
+    t = np.sort(t, axis=-1)  # NaN last
+    for i in range(1, 4):
+        near = np.abs(np.angle(np.exp(1j * (t[:, i : i + 1] - t[:, :i]))))
+        t[:, i] = np.where((near < DUP_TOL).any(axis=-1), np.nan, t[:, i])
+    free = flat & (np.abs(c[:, 0]) <= FLAT_TOL * size)
+    none = flat & ~free
+    t[free] = [0.0, np.nan, np.nan, np.nan]
+    t[none] = np.nan
+    return np.sort(t, axis=-1).reshape(shape + (4,))
+
+
+def two_angles(A: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(t1, t2)`` ``(..., 4)`` each with ``A [cos t1, sin t1, cos t2, sin t2] = d``, ``A``
+    ``(..., 2, 4)``, ``d`` ``(..., 2)``: two lines in the plane of ``u = (cos, sin)`` of each
+    angle, up to 4 solutions (two conics meet in 4 points), NaN-padded.
+
+    With ``A = [M1 M2]``, the angle of the block with the larger ``|det| / |M|_F^2`` is
+    solved for, the other is free: for ``M2``, ``u2 = adj(M2) (d - M1 u1) / det M2`` and
+    ``|u2|^2 = 1`` is ``F(t1) = |g + G u1|^2 - det^2 = 0`` (``g = adj(M2) d``, ``G =
+    -adj(M2) M1``), a trigonometric polynomial of degree 2 (:func:`_trig_roots`); then
+    ``t2`` is the angle of ``sign(det) (g + G u1)``. Where both blocks are singular (the
+    lines of one angle parallel in both equations) the roots lose accuracy; the callers
+    check their answers."""
+    A = np.asarray(A, dtype=np.float64)
+    shape = A.shape[:-2]
+    A, d = A.reshape(-1, 2, 4), np.broadcast_to(d, shape + (2,)).reshape(-1, 2)
+
+    def cond(M: np.ndarray) -> np.ndarray:
+        det = M[:, 0, 0] * M[:, 1, 1] - M[:, 0, 1] * M[:, 1, 0]
+        return np.abs(det) / np.maximum(np.sum(M * M, axis=(-1, -2)), 1e-300)
+
+    swap = cond(A[:, :, :2]) > cond(A[:, :, 2:])
+    Mf = np.where(swap[:, None, None], A[:, :, 2:], A[:, :, :2])  # the free angle's block
+    Ms = np.where(swap[:, None, None], A[:, :, :2], A[:, :, 2:])
+    det = Ms[:, 0, 0] * Ms[:, 1, 1] - Ms[:, 0, 1] * Ms[:, 1, 0]
+    adj = np.stack([Ms[:, 1, 1], -Ms[:, 0, 1], -Ms[:, 1, 0], Ms[:, 0, 0]], -1).reshape(-1, 2, 2)
+    g = (adj @ d[..., None])[..., 0]
+    G = -adj @ Mf
+    S = np.swapaxes(G, -1, -2) @ G
+    lin = 2 * (np.swapaxes(G, -1, -2) @ g[..., None])[..., 0]
+    coef = np.stack(
+        [np.sum(g * g, axis=-1) - det * det + 0.5 * (S[:, 0, 0] + S[:, 1, 1]), lin[:, 0],
+         lin[:, 1], 0.5 * (S[:, 0, 0] - S[:, 1, 1]), S[:, 0, 1]],
+        axis=-1,
+    )  # fmt: skip
+    tf = _trig_roots(coef)  # (n, 4)
+    u = np.stack([np.cos(tf), np.sin(tf)], axis=-1)  # (n, 4, 2)
+    v = g[:, None] + u @ np.swapaxes(G, -1, -2)
+    ts = np.arctan2(np.sign(det)[:, None] * v[..., 1], np.sign(det)[:, None] * v[..., 0])
+    ts = np.where(np.isfinite(tf), ts, np.nan)
+    t1 = np.where(swap[:, None], ts, tf).reshape(shape + (4,))
+    t2 = np.where(swap[:, None], tf, ts).reshape(shape + (4,))
+    return t1, t2
+
+
+def sp6(
+    h: tuple[np.ndarray, ...], k: tuple[np.ndarray, ...], p: tuple[np.ndarray, ...],
+    d1: np.ndarray, d2: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """Subproblem 6: ``(t1, t2)`` ``(..., 4)`` with ``h1 . R(k1, t1) p1 + h2 . R(k2, t2) p2 =
+    d1`` and ``h3 . R(k3, t1) p3 + h4 . R(k4, t2) p4 = d2`` (``h``, ``k``, ``p``: the four
+    vectors of each, ``(3,)`` or ``(..., 3)``); each term is ``c0 + cc cos t + cs sin t``
+    (:func:`_harmonic`), so the pair is :func:`two_angles`' linear system. Up to 4."""
+    H = [_harmonic(k[i], p[i], h[i]) for i in range(4)]
+    shape = np.broadcast_shapes(*(x.shape[:-1] for x in H), np.shape(d1), np.shape(d2))
+    A = np.empty(shape + (2, 4))
+    A[..., 0, :2], A[..., 0, 2:] = H[0][..., 1:], H[1][..., 1:]
+    A[..., 1, :2], A[..., 1, 2:] = H[2][..., 1:], H[3][..., 1:]
+    rhs = np.stack(np.broadcast_arrays(d1 - H[0][..., 0] - H[1][..., 0],
+                                       d2 - H[2][..., 0] - H[3][..., 0]), -1)  # fmt: skip
+    return two_angles(A, rhs)
+
+
+def sp5(
+    p0: np.ndarray, k1: np.ndarray, p1: np.ndarray, k2: np.ndarray, p2: np.ndarray,
+    k3: np.ndarray, p3: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+    """Subproblem 5: ``(t1, t2, t3)`` ``(..., 4)`` each with ``p0 + R(k1, t1) p1 = R(k2, t2)
+    (p2 + R(k3, t3) p3)``, up to 4 solutions; the axes ``k`` are ``(3,)``, the points ``(3,)``
+    or ``(..., 3)``.
+
+    ``R(k2, t2) y = x`` has a solution ``t2`` iff ``k2 . x = k2 . y`` and ``|x| = |y|``; with
+    ``x = p0 + R(k1, t1) p1`` and ``y = p2 + R(k3, t3) p3`` these are ``k2 . R(k1, t1) p1 -
+    k2 . R(k3, t3) p3 = k2 . (p2 - p0)`` and ``2 p0 . R(k1, t1) p1 - 2 p2 . R(k3, t3) p3 =
+    |p2|^2 + |p3|^2 - |p0|^2 - |p1|^2``, subproblem 6 in ``(t1, t3)``; then ``t2`` by
+    subproblem 1 on ``y``, ``x``."""
+    rhs1 = _dot(k2, p2) - _dot(k2, p0)
+    rhs2 = _dot(p2, p2) + _dot(p3, p3) - _dot(p0, p0) - _dot(p1, p1)
+    m2p2, m2k2 = -2.0 * np.asarray(p2), -np.asarray(k2)
+    t1, t3 = sp6((k2, m2k2, 2.0 * np.asarray(p0), m2p2), (k1, k3, k1, k3), (p1, p3, p1, p3),
+                 rhs1, rhs2)  # fmt: skip
+    x = np.asarray(p0)[..., None, :] + rotate(k1, t1, np.asarray(p1)[..., None, :])
+    y = np.asarray(p2)[..., None, :] + rotate(k3, t3, np.asarray(p3)[..., None, :])
+    t2, _ = sp1(k2, y, x)
+    t2 = np.where(np.isfinite(t1), t2, np.nan)
+    return t1, t2, t3
