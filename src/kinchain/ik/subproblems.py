@@ -1,5 +1,6 @@
-"""Paden-Kahan subproblems 1-4, and subproblems 5 and 6, in the form of IK-Geo (Elias & Wen, "IK-Geo: unified robot
-inverse kinematics using subproblem decomposition", 2022), batched over leading axes.
+"""Paden-Kahan subproblems 1-4, and subproblems 5 and 6, in the form of IK-Geo (Elias & Wen,
+"IK-Geo: unified robot inverse kinematics using subproblem decomposition", 2022), batched
+over leading axes.
 
 ``R(k, t)`` is the rotation by ``t`` (rad, right hand) about the unit axis ``k``. Vectors are
 ``(..., 3)`` (a ``(3,)`` vector is shared by the whole batch), angles ``(...)``. Each function
