@@ -33,8 +33,8 @@ import numpy as np  # noqa: E402
 import timing as tm  # noqa: E402
 
 import kinchain  # noqa: E402
+from kinchain.ik import six_joint  # noqa: E402
 from kinchain.ik.geometry import _axes, closed_form  # noqa: E402
-from kinchain.ik.six_joint import THREE_PARALLEL  # noqa: E402
 
 try:
     import ik_geo
@@ -42,9 +42,52 @@ except ImportError:  # the peer is optional
     ik_geo = None
 
 
+def _pose(rng: np.random.Generator, reach: float) -> np.ndarray:
+    T = np.eye(4)
+    T[:3, :3] = kinchain.rotations.matrix_from_rpy(rng.uniform(-1, 1, 3))
+    T[:3, 3] = rng.uniform(-reach, reach, 3)
+    return T
+
+
+def _random_dh(name: str, rows: list[tuple[float, float, float]], rng) -> kinchain.Robot:
+    dh = [
+        kinchain.DHRow(f"j{i + 1}", "revolute", a, alpha, d, 0.0, -np.pi, np.pi)
+        for i, (a, alpha, d) in enumerate(rows)
+    ]
+    return kinchain.Robot.from_dh(dh, name=name, base=_pose(rng, 0.3), tool=_pose(rng, 0.1))
+
+
+def spherical_general_arm(seed: int) -> kinchain.Robot:
+    """A random arm with a spherical wrist and axes 1-3 in general position (no two meet,
+    none parallel), on a random base, with a random tool: IK-Geo's ``spherical``."""
+    rng = np.random.default_rng(seed)
+    arm = [(rng.uniform(0.1, 0.5), rng.uniform(-np.pi, np.pi), rng.uniform(-0.3, 0.3))]
+    arm += [(rng.uniform(0.1, 0.5), rng.uniform(-np.pi, np.pi), rng.uniform(-0.3, 0.3))]
+    arm += [(rng.uniform(0.05, 0.2), np.pi / 2 * rng.choice([-1, 1]), rng.uniform(-0.1, 0.1))]
+    wrist = [(0.0, -np.pi / 2, rng.uniform(0.2, 0.5)), (0.0, np.pi / 2, 0.0)]
+    wrist += [(0.0, 0.0, rng.uniform(0.05, 0.2))]
+    return _random_dh(f"spherical-general-{seed}", arm + wrist, rng)
+
+
+def three_parallel_general_arm(seed: int) -> kinchain.Robot:
+    """A random arm with axes 2-4 parallel and axes 5, 6 skew (neither meeting nor
+    parallel), on a random base, with a random tool: IK-Geo's ``three_parallel``."""
+    rng = np.random.default_rng(seed)
+    rows = [
+        (rng.uniform(0.0, 0.2), rng.uniform(0.3, 2.8) * rng.choice([-1, 1]), rng.uniform(0.1, 0.3)),
+        (rng.uniform(0.3, 0.6), 0.0, rng.uniform(-0.1, 0.1)),
+        (rng.uniform(0.3, 0.5), 0.0, rng.uniform(-0.1, 0.1)),
+        (rng.uniform(0.0, 0.1), rng.uniform(0.3, 2.8), rng.uniform(0.05, 0.2)),
+        (rng.uniform(0.05, 0.2), rng.uniform(0.3, 2.8), rng.uniform(0.05, 0.2)),
+        (0.0, 0.0, rng.uniform(0.05, 0.2)),
+    ]  # fmt: skip
+    return _random_dh(f"three-parallel-general-{seed}", rows, rng)
+
+
 def ik_geo_robot(robot: kinchain.Robot):
     """The arm in IK-Geo's form: points on the axes chosen where the solver wants them to be
-    (axes 1, 2 and axes 4, 5, 6 meeting on the Puma; axes 5, 6 on the UR), ``p[0]`` the first,
+    (axes 1, 2 and axes 4, 5, 6 meeting on the Puma; axes 5, 6 on the UR; axes 4, 5, 6 on a
+    general spherical-wrist arm; any on a general three-parallel arm), ``p[0]`` the first,
     ``p[i]`` the step to the next, ``p[6]`` the step to the end effector."""
     chain = robot.chain
     h, pts = _axes(chain)
@@ -57,9 +100,15 @@ def ik_geo_robot(robot: kinchain.Robot):
         s, _ = np.linalg.solve(A, [h[a] @ r, h[b] @ r])
         return pts[a] + s * h[a]
 
-    if closed_form(chain).geometry == THREE_PARALLEL:
+    geometry = closed_form(chain).geometry
+    if geometry == six_joint.THREE_PARALLEL:
         pts[4] = pts[5] = meet(4, 5)
         make = ik_geo.Robot.three_parallel_two_intersecting
+    elif geometry == six_joint.THREE_PARALLEL_GENERAL:
+        make = ik_geo.Robot.three_parallel
+    elif geometry == six_joint.SPHERICAL_GENERAL:
+        pts[3] = pts[4] = pts[5] = meet(3, 4)
+        make = ik_geo.Robot.spherical
     else:
         pts[0] = pts[1] = meet(0, 1)
         pts[3] = pts[4] = pts[5] = meet(3, 4)

@@ -55,6 +55,12 @@ SPHERICAL = (
     "joint 3 may be prismatic when axes 1, 2 meet)"
 )
 THREE_PARALLEL = "6R with three parallel axes (axes 2-4 parallel, axes 5 and 6 meet)"
+SPHERICAL_GENERAL = (
+    "6R with a spherical wrist and general axes 1-3 (axes 4-6 meet; the arm by subproblem 5)"
+)
+THREE_PARALLEL_GENERAL = (
+    "6R with three parallel axes, axes 5 and 6 not meeting (axes 2-4 parallel; subproblem 6)"
+)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -66,8 +72,11 @@ class SixR:
 
     chain: Chain
     scale: float
-    form: _SphericalMeeting | _SphericalParallel | _ThreeParallel
-    packed: np.ndarray
+    form: (
+        _SphericalMeeting | _SphericalParallel | _ThreeParallel | _SphericalGeneral
+        | _ThreeParallelGeneral
+    )  # fmt: skip
+    packed: np.ndarray  # empty: no compiled kernel for this geometry (numpy only)
     box: np.ndarray = dataclasses.field(init=False)
 
     def __post_init__(self) -> None:
@@ -76,7 +85,10 @@ class SixR:
         object.__setattr__(self, "box", box)
 
     def branches(self, poses: np.ndarray) -> np.ndarray:
-        """Every exact branch ``(N, 8, 6)`` of poses ``(N, 4, 4)``, NaN where none (C)."""
+        """Every exact branch ``(N, 8, 6)`` of poses ``(N, 4, 4)``, NaN where none (C; the
+        numpy reference where the geometry has no kernel, ``packed`` empty)."""
+        if not self.packed.size:
+            return self.reference(poses)
         return B.six_r_branches(
             self.packed, self.chain.params, np.ascontiguousarray(poses, dtype=np.float64)
         )
@@ -84,6 +96,10 @@ class SixR:
     def reference(self, poses: np.ndarray) -> np.ndarray:
         """The same branches by the numpy reference (the kernel's oracle)."""
         return _exact(self.chain, self.scale, poses, self.form.branches(poses))
+
+
+_NO_KERNEL = np.zeros(0)
+_NO_KERNEL.setflags(write=False)
 
 
 def _pack(code: int, scale: float, **fields: np.ndarray | float) -> np.ndarray:
@@ -146,7 +162,8 @@ def find(
             return "axes 2-4 are parallel, but axes 5 and 6 are parallel too"
         o56, gap = _meet(p[4], h[4], p[5], h[5])
         if gap > tol * scale:
-            return f"axes 2-4 are parallel, but axes 5 and 6 miss each other by {gap:.3g} m"
+            skew = _ThreeParallelGeneral(h, p, T0)
+            return THREE_PARALLEL_GENERAL, SixR(chain, scale, skew, _NO_KERNEL)
         form = _ThreeParallel(h, p, o56, T0)
         g = _pack(
             B.SIX_R_THREE, scale, h=h, p=p, o=o56, R0=form.R0, p6T=form.p6T, s3=form.s3,
@@ -173,10 +190,10 @@ def find(
             return SPHERICAL, SixR(chain, scale, par, g)
     if slide:
         return "it has a spherical wrist after a prismatic joint 3, but axes 1 and 2 do not meet"
-    return (
-        "it has a spherical wrist, but neither do axes 1 and 2 meet nor are axes 2 and 3 "
-        "parallel (with 1 not parallel to 2): a general arm needs subproblem 5, not here yet"
-    )
+    if _parallel(h[1], h[2], tol):
+        return "it has a spherical wrist, but axes 1, 2 and 3 are parallel"
+    general = _SphericalGeneral(h, p, c, wrist, F3)
+    return SPHERICAL_GENERAL, SixR(chain, scale, general, _NO_KERNEL)
 
 
 def _exact(chain: Chain, scale: float, poses: np.ndarray, q: np.ndarray) -> np.ndarray:
@@ -324,6 +341,95 @@ class _ThreeParallel:
         q = np.stack(
             [
                 np.broadcast_to(q1[:, :, None, None], shape),
+                q2,
+                q3,
+                q4,
+                np.broadcast_to(q5[..., None], shape),
+                np.broadcast_to(q6[..., None], shape),
+            ],
+            axis=-1,
+        )
+        return q.reshape(N, 8, 6)
+
+
+class _SphericalGeneral:
+    """Spherical wrist, axes 1-3 in general position: subproblem 5 gives (q1, q2, q3).
+
+    ``R_1^T (w - p_1) - (p_2 - p_1) = R_2 ((p_3 - p_2) + R_3 (c - p_3))`` is
+    :func:`~kinchain.ik.subproblems.sp5` with ``p0 = p_1 - p_2``, ``k1 = -h_1`` (``R_1^T =
+    R(-h_1, q_1)``), ``p1 = w - p_1``, ``k2 = h_2``, ``p2 = p_3 - p_2``, ``k3 = h_3``, ``p3 =
+    c - p_3``: up to 4 arm branches (a general 3R positions a point 4 ways at most), x 2
+    wrist solutions: 8."""
+
+    def __init__(
+        self, h: np.ndarray, p: np.ndarray, c: np.ndarray, wrist: Wrist, F3: np.ndarray
+    ) -> None:
+        self.h, self.p, self.c, self.wrist, self.F3 = h, p, c, wrist, F3
+
+    def branches(self, poses: np.ndarray) -> np.ndarray:
+        h, p = self.h, self.p
+        w = poses[:, :3, 3] + poses[:, :3, :3] @ self.wrist.center_ee - p[0]  # (N, 3)
+        q1, q2, q3 = sp.sp5(p[0] - p[1], -h[0], w, h[1], p[2] - p[1], h[2], self.c - p[2])
+        arm = np.stack([q1, q2, q3], axis=-1)  # (N, 4, 3)
+        return _with_wrist(self.wrist, self.F3, h, arm, poses[:, :3, :3])
+
+
+class _ThreeParallelGeneral:
+    """Axes 2-4 parallel, axes 5 and 6 not meeting: subproblem 6 gives (q1, q5).
+
+    With ``R = R_1 .. R_6`` and ``x = p_t - p_1 - R (p_T - p_6) = R_1 [(p_2 - p_1) + R_2 (p_3
+    - p_2) + .. + R_2 .. R_5 (p_6 - p_5)]``, and ``h_2 . R_2 R_3 R_4 = h_2``: ``h_2 .
+    R(-h_1, q_1) x - h_2 . R_5 (p_6 - p_5) = h_2 . (p_5 - p_1)`` and ``h_2 . R(-h_1, q_1) R
+    h_6 - h_2 . R_5 h_6 = 0`` (:func:`~kinchain.ik.subproblems.sp6`, up to 4 pairs). Then the
+    sum ``s`` of joints 2-4 from ``R(h_2, s) R_5 h_6 = R_1^T R h_6`` (subproblem 1; where
+    ``R_5 h_6`` lies along ``h_2``, the wrist singular, ``s`` puts the planar arm mid-reach),
+    q6 by subproblem 1, and the planar 2R of joints 2, 3 on ``delta = R_1^T x - (p_2 - p_1)
+    - R(h_2, s) ((p_5 - p_4) + R_5 (p_6 - p_5))`` (subproblems 3, 1), q4 from the sum: 4 x 2
+    = 8 branches at most."""
+
+    def __init__(self, h: np.ndarray, p: np.ndarray, T0: np.ndarray) -> None:
+        self.h, self.p = h, p
+        self.R0, self.p6T = T0[:3, :3], T0[:3, 3] - p[5]
+        self.s3, self.s4 = float(np.sign(h[2] @ h[1])), float(np.sign(h[3] @ h[1]))
+        self.v = _normal(h[5])
+
+    def branches(self, poses: np.ndarray) -> np.ndarray:
+        h, p = self.h, self.p
+        N = poses.shape[0]
+        R = poses[:, :3, :3] @ self.R0.T  # R_1 .. R_6
+        x = poses[:, :3, 3] - p[0] - R @ self.p6T  # (N, 3)
+        Rh6 = R @ h[5]
+        q1, q5 = sp.sp6(
+            (h[1], -h[1], h[1], -h[1]),
+            (-h[0], h[4], -h[0], h[4]),
+            (x, p[5] - p[4], Rh6, h[5]),
+            np.full(N, h[1] @ (p[4] - p[0])),
+            np.zeros(N),
+        )  # fmt: skip  (N, 4) each
+        M = sp.rotation(h[0], -q1) @ R[:, None]  # R_1^T R: (N, 4, 3, 3)
+        xr = sp.rotate(h[0], -q1, x[:, None])  # R_1^T x: (N, 4, 3)
+        y = M @ h[5]
+        total, _ = sp.sp1(h[1], sp.rotate(h[4], q5, h[5]), y)
+        e = (p[4] - p[3]) + sp.rotate(h[4], q5, p[5] - p[4])  # (N, 4, 3)
+        p23, p34 = p[2] - p[1], p[3] - p[2]
+        free = np.linalg.norm(sp.cross(h[1], y), axis=-1) <= FREE_TOL
+        if free.any():  # the wrist singular: the planar arm of joints 2, 3 mid-reach
+            A = xr - (p[1] - p[0])
+            mid = 0.5 * np.sum(A * A, axis=-1) + 0.5 * (
+                np.sum(e * e, axis=-1) - p23 @ p23 - p34 @ p34
+            )
+            pick, _ = sp.sp4(A, h[1], e, mid)  # A . R(h_2, t) e = mid
+            total = np.where(free, pick[..., 0], total)
+        Mv = M @ self.v
+        q6, _ = sp.sp1(h[5], self.v, sp.rotate(h[4], -q5, sp.rotate(h[1], -total, Mv)))
+        delta = xr - (p[1] - p[0]) - sp.rotate(h[1], total, e)  # (N, 4, 3)
+        q3, _ = sp.sp3(h[2], p34, -p23, np.linalg.norm(delta, axis=-1))  # (N, 4, 2)
+        q2, _ = sp.sp1(h[1], p23 + sp.rotate(h[2], q3, p34), delta[..., None, :])
+        q4 = _wrap(self.s4 * (total[..., None] - q2 - self.s3 * q3))
+        shape = q3.shape
+        q = np.stack(
+            [
+                np.broadcast_to(q1[..., None], shape),
                 q2,
                 q3,
                 q4,

@@ -214,8 +214,10 @@ def _trig_roots(c: np.ndarray) -> np.ndarray:
     ``e_0 = c0 + c1' + c3'`` (``c'``: the coefficients of ``F(b + s)`` in ``s``), whose
     leading coefficient is as far from 0 as the samples allow. Its roots are the eigenvalues
     of the companion matrix; those within ``IMAG_TOL`` of the real axis are taken (a double
-    root splits into a complex pair about 1e-8 off it), each polished by ``NEWTON_STEPS``
-    Newton steps on ``F``, and roots within ``DUP_TOL`` of each other merged."""
+    root splits into a complex pair about 1e-8 off it), each polished by up to
+    ``NEWTON_STEPS`` Newton steps on ``F``, each taken only where it lowers ``|F|`` (near a
+    double root, where ``F'`` vanishes too, a full step would leave it), and roots within
+    ``DUP_TOL`` of each other merged."""
     c = np.asarray(c, dtype=np.float64)
     shape = c.shape[:-1]
     c = c.reshape(-1, 5)
@@ -240,10 +242,17 @@ def _trig_roots(c: np.ndarray) -> np.ndarray:
     x = np.linalg.eigvals(comp)
     real = np.abs(x.imag) <= IMAG_TOL * (1.0 + np.abs(x))
     t = np.where(real, b[:, None] + 2 * np.arctan(x.real), np.nan)
-    for _ in range(NEWTON_STEPS):
-        f, df = _trig(c, t)
+    f, df = _trig(c, t)
+    for _ in range(NEWTON_STEPS):  # a step is taken only where it makes |F| smaller
         step = np.where(np.abs(df) > 0, f / np.where(df == 0, 1.0, df), 0.0)
-        t = t - np.clip(step, -0.1, 0.1)
+        t_new = t - np.clip(step, -0.1, 0.1)
+        f_new, df_new = _trig(c, t_new)
+        better = np.abs(f_new) < np.abs(f)
+        t, f, df = (
+            np.where(better, t_new, t),
+            np.where(better, f_new, f),
+            np.where(better, df_new, df),
+        )
     t = np.pi - np.mod(np.pi - t, 2 * np.pi)
     t = np.sort(t, axis=-1)  # NaN last
     for i in range(1, 4):

@@ -1,0 +1,173 @@
+"""The 6R closed forms by subproblems 5 and 6: a spherical wrist after general axes 1-3, and
+three parallel axes 2-4 with axes 5, 6 not meeting. Random arms of each class (on random
+bases, with random tools): FK round trips of every branch, branch counts against a many-start
+numerical solve and against IK-Geo's solver, singular and unreachable targets, batch against
+single."""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from kinchain.ik import six_joint, solve_all
+
+
+def _bench():
+    """benchmarks/six_joint_ik.py: the random arms of both classes, and ik-geo's arms."""
+    path = Path(__file__).parents[1] / "benchmarks" / "six_joint_ik.py"
+    spec = importlib.util.spec_from_file_location("six_joint_ik", path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+BENCH = _bench()
+CLASSES = {
+    "spherical": (BENCH.spherical_general_arm, six_joint.SPHERICAL_GENERAL),
+    "three-parallel": (BENCH.three_parallel_general_arm, six_joint.THREE_PARALLEL_GENERAL),
+}
+CASES = [(name, seed) for name in CLASSES for seed in (1, 2, 3)]
+
+
+def _arm(name: str, seed: int):
+    return CLASSES[name][0](seed)
+
+
+def _wrapped(a: np.ndarray) -> np.ndarray:
+    return np.abs(np.angle(np.exp(1j * a)))
+
+
+def _distinct(q: np.ndarray, tol: float = 1e-5) -> list[np.ndarray]:
+    reps: list[np.ndarray] = []
+    for row in q:
+        if not any(_wrapped(row - r).max() < tol for r in reps):
+            reps.append(row)
+    return reps
+
+
+@pytest.mark.parametrize(("name", "seed"), CASES)
+def test_the_class_is_found_and_every_branch_round_trips(name, seed):
+    robot = _arm(name, seed)
+    Q = np.random.default_rng(seed).uniform(-np.pi, np.pi, (200, 6))
+    T = robot.fk(Q)
+    b = solve_all(robot, T)
+    assert b.geometry == CLASSES[name][1]
+    ok = np.isfinite(b.q).all(axis=-1)
+    assert (ok.sum(axis=-1) == b.count).all() and (b.count % 2 == 0).all()
+    assert b.count.max() <= 8 and b.count.min() >= 2
+    err = np.abs(robot.fk(np.where(ok[..., None], b.q, 0.0)) - T[:, None]).max(axis=(-1, -2))
+    assert err[ok].max() <= 1e-10
+    near = np.nanmin(_wrapped(b.q - Q[:, None]).max(axis=-1), axis=-1)
+    assert near.max() < 1e-8  # the generating configuration is a branch
+    assert (b.count == 8).any()  # the largest count occurs
+
+
+@pytest.mark.parametrize(("name", "seed"), [(n, 4) for n in CLASSES] + [(n, 5) for n in CLASSES])
+def test_branch_counts_equal_a_many_start_numerical_solve(name, seed):
+    robot = _arm(name, seed).with_limits(np.full(6, -2 * np.pi), np.full(6, 2 * np.pi))
+    rng = np.random.default_rng(seed + 30)
+    Q = rng.uniform(-np.pi, np.pi, (3, 6))
+    starts = rng.uniform(-np.pi, np.pi, (3, 400, 6))
+    T = robot.fk(Q)
+    num = robot.ik(np.broadcast_to(T[:, None], (3, 400, 4, 4)), q0=starts, method="dls",
+                   max_iter=200, tol_position=1e-11, tol_rotation=1e-11)  # fmt: skip
+    b = solve_all(robot, T)
+    for k in range(3):
+        found = _distinct(num.q[k][num.success[k]])
+        closed = b.q[k][np.isfinite(b.q[k]).all(axis=-1)]
+        assert len(found) == len(_distinct(closed)) == b.count[k], (k, len(found), b.count[k])
+        for q in found:
+            assert _wrapped(closed - q).max(axis=-1).min() < 1e-6
+
+
+@pytest.mark.parametrize(("name", "seed"), CASES)
+def test_branches_equal_ik_geos(name, seed):
+    """IK-Geo's solver (ik-geo: ``spherical``, ``three_parallel``) on the same arm finds the
+    same exact branches (its answers checked by FK to 1e-8: its own precision)."""
+    pytest.importorskip("ik_geo")
+    robot = _arm(name, seed)
+    geo, R0 = BENCH.ik_geo_robot(robot)
+    T = robot.fk(np.random.default_rng(seed + 40).uniform(-np.pi, np.pi, (40, 6)))
+    b = solve_all(robot, T)
+    same = 0
+    for k in range(40):
+        theirs = [
+            q for q in BENCH.ik_geo_all(geo, R0, T[k]) if np.abs(robot.fk(q) - T[k]).max() < 1e-8
+        ]
+        ours = b.q[k][np.isfinite(b.q[k]).all(axis=-1)]
+        same += len(theirs) == b.count[k]
+        for q in theirs:
+            assert _wrapped(ours - q).max(axis=-1).min() < 1e-7
+    assert same >= 38  # most poses (a near-tangent pair may count differently)
+
+
+def _arm_singular(robot, name, q: np.ndarray) -> np.ndarray:
+    """q with joint 3 moved (bisection) to where the position Jacobian of the wrist centre
+    (spherical) or of the tool's origin (three parallel, joints 2-4 with joint 1) loses rank:
+    the arm's reach boundary, where two branches meet."""
+    cols = [0, 1, 2] if name == "spherical" else [0, 1, 2, 4]
+    chain = robot.chain
+    centre = np.zeros(3)
+    if name == "spherical":
+        from kinchain.ik.decoupled import find_wrist
+
+        centre = find_wrist(chain, 1e-9).center_ee
+
+    def det(q3: np.ndarray) -> np.ndarray:
+        Qs = np.repeat(q[None], len(q3), axis=0)
+        Qs[:, 2] = q3
+        J = robot.jacobian(Qs, point=centre)[:, :3]
+        if name == "spherical":
+            return np.linalg.det(J[:, :, cols])
+        return np.linalg.det(robot.jacobian(Qs)[:, :, [0, 1, 2, 3, 4, 5]])
+
+    grid = np.linspace(-np.pi, np.pi, 721)
+    d = det(grid)
+    i = int(np.flatnonzero(np.sign(d[1:]) != np.sign(d[:-1]))[0])
+    lo, hi = grid[i], grid[i + 1]
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        if np.sign(det(np.array([mid]))[0]) == np.sign(det(np.array([lo]))[0]):
+            lo = mid
+        else:
+            hi = mid
+    out = q.copy()
+    out[2] = 0.5 * (lo + hi)
+    return out
+
+
+@pytest.mark.parametrize("name", list(CLASSES))
+def test_singular_and_unreachable_targets_are_never_flagged_valid(name):
+    robot = _arm(name, 6)
+    rng = np.random.default_rng(16)
+    Q = np.array([_arm_singular(robot, name, q) for q in rng.uniform(-np.pi, np.pi, (6, 6))])
+    T = robot.fk(Q)
+    b = solve_all(robot, T)
+    ok = np.isfinite(b.q).all(axis=-1)
+    err = np.abs(robot.fk(np.where(ok[..., None], b.q, 0.0)) - T[:, None]).max(axis=(-1, -2))
+    assert (b.count >= 1).all() and err[ok].max() <= 1e-10  # every flagged branch is exact
+    near = np.nanmin(_wrapped(b.q - Q[:, None]).max(axis=-1), axis=-1)
+    assert near.max() < 1e-5  # the singular configuration is found (half the digits)
+    far = T.copy()
+    far[:, :3, 3] += 10.0
+    out = solve_all(robot, far)
+    assert (out.count == 0).all() and np.isnan(out.q).all()
+    res = robot.ik(far, method="analytic")
+    assert not res.success.any()
+
+
+@pytest.mark.parametrize("name", list(CLASSES))
+def test_batched_equals_single_and_analytic_ik_reaches(name):
+    robot = _arm(name, 7)
+    Q = np.random.default_rng(17).uniform(-np.pi, np.pi, (5, 6))
+    T = robot.fk(Q)
+    batch = solve_all(robot, T)
+    for k in range(5):
+        np.testing.assert_allclose(solve_all(robot, T[k]).q, batch.q[k], rtol=0, atol=1e-12)
+    res = robot.ik(T, method="analytic")
+    assert res.success.all()
+    assert np.abs(robot.fk(res.q) - T).max() <= 1e-10
