@@ -35,6 +35,7 @@ HEADERS = (  # in the sdist through MANIFEST.in
     "parallel",
     "pose_error",
     "six_r_algebra",
+    "six_r_quartic",
 )
 FLAGS = ["-O3", "-ffp-contract=off", "-fno-math-errno", "-std=c11", "-Wall", "-Wextra"]
 MSVC_FLAGS = ["/O2", "/fp:precise", "/std:c11", "/experimental:c11atomics"]

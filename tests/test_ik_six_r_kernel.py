@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import kinchain
+import test_ik_six_general
 from kinchain import _backend as B
 from kinchain._reference import fit_limits
 from kinchain.ik import request, solve_all
@@ -27,11 +28,20 @@ def _erd_ur5():
     return kinchain.load(path, tip_link="tool0")
 
 
+# random arms of the classes of subproblems 5 and 6 (test_ik_six_general's, seed 1)
+GENERAL = {
+    "spherical-general": test_ik_six_general.BENCH.spherical_general_arm,
+    "three-skew": test_ik_six_general.BENCH.three_parallel_general_arm,
+}
+
+
 def _arm(name):
+    if name in GENERAL:
+        return GENERAL[name](1)
     return _erd_ur5() if name == "erd-ur5" else ARMS[name]
 
 
-NAMES = list(ARMS) + ["erd-ur5"]
+NAMES = list(ARMS) + ["erd-ur5", *GENERAL]
 
 
 def _poses(robot, n, seed):
@@ -92,7 +102,7 @@ def _singular_configurations(name, robot, n=200):
         S = Q.copy()
         S[:, joint] = value
         out.append(S)
-    if name not in SPHERICAL:  # UR: the elbow straight, q3 = 0 or pi
+    if name not in (*SPHERICAL, "spherical-general"):  # UR: the elbow straight, q3 = 0 or pi
         for value in (0.0, PI):
             S = Q.copy()
             S[:, 2] = value

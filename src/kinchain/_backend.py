@@ -61,7 +61,8 @@ Contract (sources in ``src/kinchain/_c``, arguments positional):
   than ``SIX_R_EXACT_TOL`` (x the geometry's scale in m, and rad). ``geometry``: the vector
   of :func:`kinchain.ik.six_joint.find`, its fields at ``SIX_R_LAYOUT[name] = (offset,
   size)``, ``code`` one of ``SIX_R_MEETING``, ``SIX_R_SLIDE``, ``SIX_R_PARALLEL``,
-  ``SIX_R_THREE``; ``params`` a 6-joint chain.
+  ``SIX_R_THREE``, ``SIX_R_SPHERICAL_GENERAL``, ``SIX_R_THREE_SKEW``; ``params`` a 6-joint
+  chain.
 - ``six_r_solve(geometry, params, poses, q0s (N | 1, 6), box (3, 6), weights (N | 1, 6),
   tol_position, tol_rotation, only_hits, batch)`` -> ``(q (*batch, 8, 6), hits (*batch, 8)
   bool, inside (*batch, 8) bool, count (*batch) int64, errors (*batch, 8, 2), answer (N,
@@ -77,7 +78,8 @@ Contract (sources in ``src/kinchain/_c``, arguments positional):
   branch. ``only_hits``: q read-only, NaN and inside False where not a hit, hits, errors
   and the answer None. Arrays as for ``ik_solve``, else a TypeError; batches of >= 128
   targets use every thread. ``SP_TANGENT_TOL``, ``SP_LS_TOL``: the subproblems' tolerances
-  (:mod:`kinchain.ik.subproblems`).
+  (:mod:`kinchain.ik.subproblems`); ``SP_IMAG_TOL``, ``SP_DUP_TOL``, ``SP_FLAT_TOL``,
+  ``SP_NEWTON_STEPS``: those of subproblems 5 and 6 (``six_r_quartic.h``).
 - ``threads()``, ``set_threads(n)``: threads used by large batches.
 """
 
@@ -133,6 +135,8 @@ SIX_R_MEETING: int = _C.SIX_R_MEETING
 SIX_R_SLIDE: int = _C.SIX_R_SLIDE
 SIX_R_PARALLEL: int = _C.SIX_R_PARALLEL
 SIX_R_THREE: int = _C.SIX_R_THREE
+SIX_R_SPHERICAL_GENERAL: int = _C.SIX_R_SPHERICAL_GENERAL
+SIX_R_THREE_SKEW: int = _C.SIX_R_THREE_SKEW
 SIX_R_SIZE: int = _C.SIX_R_SIZE
 SIX_R_LAYOUT: dict[str, tuple[int, int]] = _C.SIX_R_LAYOUT
 SIX_R_BRANCHES: int = _C.SIX_R_BRANCHES
@@ -143,3 +147,7 @@ SIX_R_POLISH_DAMPING: float = _C.SIX_R_POLISH_DAMPING
 SIX_R_FREE_TOL: float = _C.SIX_R_FREE_TOL
 SP_TANGENT_TOL: float = _C.SP_TANGENT_TOL
 SP_LS_TOL: float = _C.SP_LS_TOL
+SP_IMAG_TOL: float = _C.SP_IMAG_TOL
+SP_DUP_TOL: float = _C.SP_DUP_TOL
+SP_FLAT_TOL: float = _C.SP_FLAT_TOL
+SP_NEWTON_STEPS: int = _C.SP_NEWTON_STEPS

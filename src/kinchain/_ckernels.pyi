@@ -121,6 +121,8 @@ SIX_R_MEETING: int
 SIX_R_SLIDE: int
 SIX_R_PARALLEL: int
 SIX_R_THREE: int
+SIX_R_SPHERICAL_GENERAL: int
+SIX_R_THREE_SKEW: int
 SIX_R_SIZE: int
 SIX_R_LAYOUT: dict[str, tuple[int, int]]
 SIX_R_BRANCHES: int
@@ -131,3 +133,7 @@ SIX_R_POLISH_DAMPING: float
 SIX_R_FREE_TOL: float
 SP_TANGENT_TOL: float
 SP_LS_TOL: float
+SP_IMAG_TOL: float
+SP_DUP_TOL: float
+SP_FLAT_TOL: float
+SP_NEWTON_STEPS: int

@@ -3,7 +3,8 @@
  * its docstrings; the tests hold this file to it).
  *
  * Per target: the raw branches of the geometry by Paden-Kahan subproblems 1-4 (IK-Geo's
- * forms), both spherical-wrist solutions of each arm branch (kinchain.ik.decoupled's
+ * forms; subproblems 5 and 6, a quartic, for a general arm before a spherical wrist and for
+ * three parallel axes before skew axes 5, 6), both spherical-wrist solutions of each arm branch (kinchain.ik.decoupled's
  * wrist_angles), then the FK of the 8 branches at once (the lanes of chain.h); a branch within
  * POLISH of its pose gets up to POLISH_STEPS damped Newton steps, and one whose FK then misses
  * by more than EXACT (x the geometry's scale in metres, and rad) is NaN. six_r_solve then fits
@@ -176,6 +177,8 @@ INLINE void exact_branches(const Job *J, const double *P, double q[8][6], double
     const int code = (int)g[G_CODE];
     if (code == THREE) three(g, P, Rt, q);
     else if (code == PARALLEL) parallel(g, P, Rt, q);
+    else if (code == SPHERICAL_GENERAL) spherical_general(g, P, Rt, q);
+    else if (code == THREE_SKEW) three_skew(g, P, Rt, q);
     else meeting(g, P, Rt, q);
     int finite[BRANCHES];
     for (int b = 0; b < BRANCHES; b++) {
@@ -519,14 +522,17 @@ int six_r_constants(PyObject *m)
         const char *name;
         int value;
     } ints[] = {{"SIX_R_MEETING", MEETING}, {"SIX_R_SLIDE", SLIDE}, {"SIX_R_PARALLEL", PARALLEL},
-                {"SIX_R_THREE", THREE}, {"SIX_R_SIZE", SIX_R_SIZE}, {"SIX_R_BRANCHES", BRANCHES},
-                {"SIX_R_POLISH_STEPS", POLISH_STEPS}};
+                {"SIX_R_THREE", THREE}, {"SIX_R_SPHERICAL_GENERAL", SPHERICAL_GENERAL},
+                {"SIX_R_THREE_SKEW", THREE_SKEW}, {"SIX_R_SIZE", SIX_R_SIZE},
+                {"SIX_R_BRANCHES", BRANCHES}, {"SIX_R_POLISH_STEPS", POLISH_STEPS},
+                {"SP_NEWTON_STEPS", NEWTON_STEPS}};
     static const struct {
         const char *name;
         double value;
     } reals[] = {{"SIX_R_EXACT_TOL", EXACT}, {"SIX_R_POLISH_TOL", POLISH},
                  {"SIX_R_POLISH_DAMPING", POLISH_DAMPING}, {"SIX_R_FREE_TOL", FREE},
-                 {"SP_TANGENT_TOL", TANGENT}, {"SP_LS_TOL", LS}};
+                 {"SP_TANGENT_TOL", TANGENT}, {"SP_LS_TOL", LS}, {"SP_IMAG_TOL", IMAG_TOL},
+                 {"SP_DUP_TOL", DUP_TOL}, {"SP_FLAT_TOL", FLAT_TOL}};
     static const struct {
         const char *name;
         int offset, size;

@@ -1,11 +1,12 @@
-/* The algebra of the 6R closed forms (six_r.c): Paden-Kahan subproblems 1-4 in IK-Geo's forms
- * and the three geometries of kinchain.ik.six_joint, whose numpy classes are the reference
- * (formulas and conventions in their docstrings).
+/* The algebra of the 6R closed forms (six_r.c): Paden-Kahan subproblems 1-4 in IK-Geo's forms,
+ * subproblems 5 and 6 (six_r_quartic.h), and the geometries of kinchain.ik.six_joint, whose
+ * numpy classes are the reference (formulas and conventions in their docstrings).
  *
  * One lane per branch: the 8 branches of a target are computed at once, each lane taking its
  * own root at every fork (lane b of the three-parallel arm takes root b >> 2 of q1, (b >> 1) & 1
  * of q5, b & 1 of q3; lane b of a spherical-wrist arm takes arm branch b >> 1 and wrist
- * solution b & 1), so that every loop below is a loop over 8 lanes of straight-line code that
+ * solution b & 1; of the quartic classes, lane b takes the quartic's root b >> 1, found once per
+ * target, and the fork b & 1 after it: at most 4 x 2 = 8 branches), so that every loop below is a loop over 8 lanes of straight-line code that
  * the compiler turns into SIMD; the sin and cos of chain.h and lane_atan2 keep them branch-free
  * (within 2 ulp of the C library's). Each lane computes only the roots it takes (one atan2 per
  * root of subproblems 3 and 4 instead of the reference's atan2 and acos). Angles here stay within
@@ -15,6 +16,7 @@
 #define KINCHAIN_SIX_R_ALGEBRA_H
 
 #include "chain.h"
+#include "six_r_quartic.h"
 
 #define BRANCHES 8
 #define FREE 1e-10    /* |h_2 x R_1^T R h_6| below this: the UR wrist singular */
@@ -231,7 +233,7 @@ INLINE void roots_of(int bit, double *root1)
 
 /* ------------------------------------------------------------------ the geometries */
 /* Geometry vector offsets (six_r.c exports them as SIX_R_LAYOUT). */
-enum Geometry { MEETING, SLIDE, PARALLEL, THREE, N_GEOMETRIES };
+enum Geometry { MEETING, SLIDE, PARALLEL, THREE, SPHERICAL_GENERAL, THREE_SKEW, N_GEOMETRIES };
 enum Layout {
     G_CODE = 0, G_SCALE = 1, G_H = 2, G_P = 20, G_O = 38, G_C = 41, G_CEE = 44, G_WAXES = 47,
     G_WR0 = 56, G_WOFF = 65, G_F3 = 68, G_WP = 77, G_R0 = 80, G_P6T = 89, G_S3 = 92, G_S4 = 93,
@@ -460,6 +462,143 @@ INLINE void three(const double *g, const double *T, const double *Rt, double q[8
     for (int b = 0; b < BRANCHES; b++) q4[b] = s4 * (total[b] - q2[b] - s3 * q3[b]);
     wrap_mod(q4);
     double *const t[6] = {q1, q2, q3, q4, q5, q6};
+    store(t, q);
+}
+
+/* lanes whose root (b >> 1) is NaN: every angle NaN */
+INLINE void drop_missing(const double *root, double *const t[6])
+{
+    for (int b = 0; b < BRANCHES; b++)
+        if (isnan(root[b >> 1]))
+            for (int j = 0; j < 6; j++) t[j][b] = NAN;
+}
+
+/* Spherical wrist, axes 1-3 general: subproblem 5 (p0 = p_1 - p_2, k1 = -h_1, p1 = w - p_1,
+ * k2 = h_2, p2 = p_3 - p_2, k3 = h_3, p3 = c - p_3) by subproblem 6 in (q1, q3), then q2 by
+ * subproblem 1; lane b takes arm root b >> 1 and wrist solution b & 1. */
+INLINE void spherical_general(const double *g, const double *T, const double *Rt, double q[8][6])
+{
+    const double *h = g + G_H, *p = g + G_P, *c = g + G_C, *ce = g + G_CEE;
+    double W[3], p0[3], p2[3], p3[3], k1[3], mk2[3], hp0[3], mp2[3];
+    for (int i = 0; i < 3; i++) {
+        const double rc = Rt[3 * i] * ce[0] + Rt[3 * i + 1] * ce[1] + Rt[3 * i + 2] * ce[2];
+        W[i] = (T[4 * i + 3] + rc) - p[i];
+        p0[i] = p[i] - p[3 + i], p2[i] = p[6 + i] - p[3 + i], p3[i] = c[i] - p[6 + i];
+        k1[i] = -h[i], mk2[i] = -h[3 + i], hp0[i] = 2.0 * p0[i], mp2[i] = -2.0 * p2[i];
+    }
+    const double *k2 = h + 3, *k3 = h + 6;
+    const double d1 = dot3(k2, p2) - dot3(k2, p0);
+    const double d2 = dot3(p2, p2) + dot3(p3, p3) - dot3(p0, p0) - dot3(W, W);
+    const double *const hh[4] = {k2, mk2, hp0, mp2}, *const kk[4] = {k1, k3, k1, k3};
+    const double *const pp[4] = {W, p3, W, p3};
+    double r1[4], r3[4];
+    sp6_pair(hh, kk, pp, d1, d2, r1, r3);
+    V q1, q2, q3, q4, q5, q6;
+    V3 a, x, y;
+    for (int b = 0; b < BRANCHES; b++) q1[b] = r1[b >> 1], q3[b] = r3[b >> 1];
+    v3_set(&a, W);
+    v3_rotate(k1, q1, &a, &x);
+    v3_set(&a, p3);
+    v3_rotate(k3, q3, &a, &y);
+    for (int b = 0; b < BRANCHES; b++) {
+        x.x[b] += p0[0], x.y[b] += p0[1], x.z[b] += p0[2];
+        y.x[b] += p2[0], y.y[b] += p2[1], y.z[b] += p2[2];
+    }
+    sp1(k2, &y, &x, q2);
+    with_wrist(g, Rt, q1, q2, q3, q4, q5, q6);
+    double *const t[6] = {q1, q2, q3, q4, q5, q6};
+    drop_missing(r1, t);
+    store(t, q);
+}
+
+/* Axes 2-4 parallel, axes 5 and 6 skew: subproblem 6 in (q1, q5) on h_2 . R(-h_1, q1) x -
+ * h_2 . R_5 (p_6 - p_5) = h_2 . (p_5 - p_1) and h_2 . R(-h_1, q1) R h_6 - h_2 . R_5 h_6 = 0;
+ * lane b takes root b >> 1 of (q1, q5) and q3's root b & 1. */
+INLINE void three_skew(const double *g, const double *T, const double *Rt, double q[8][6])
+{
+    const double *h = g + G_H, *p = g + G_P, *v = g + G_V, *R0 = g + G_R0, *P6 = g + G_P6T;
+    const double s3 = g[G_S3], s4 = g[G_S4], *h2 = h + 3, *h5 = h + 12, *h6 = h + 15;
+    double R[9], x[3], Rh6[3], Rv[3], p21[3], p23[3], p34[3], m23[3], p45[3], p56[3];
+    double mh1[3], mh2[3], d1;
+    for (int i = 0; i < 3; i++) /* R = R_t R0^T */
+        for (int j = 0; j < 3; j++)
+            R[3 * i + j] = Rt[3 * i] * R0[3 * j] + Rt[3 * i + 1] * R0[3 * j + 1] +
+                           Rt[3 * i + 2] * R0[3 * j + 2];
+    for (int i = 0; i < 3; i++) {
+        const double rp = R[3 * i] * P6[0] + R[3 * i + 1] * P6[1] + R[3 * i + 2] * P6[2];
+        x[i] = (T[4 * i + 3] - p[i]) - rp;
+        Rh6[i] = R[3 * i] * h6[0] + R[3 * i + 1] * h6[1] + R[3 * i + 2] * h6[2];
+        Rv[i] = R[3 * i] * v[0] + R[3 * i + 1] * v[1] + R[3 * i + 2] * v[2];
+        p21[i] = p[3 + i] - p[i], p23[i] = p[6 + i] - p[3 + i], p34[i] = p[9 + i] - p[6 + i];
+        m23[i] = -p23[i], p45[i] = p[12 + i] - p[9 + i], p56[i] = p[15 + i] - p[12 + i];
+        mh1[i] = -h[i], mh2[i] = -h2[i];
+    }
+    {
+        const double p51[3] = {p[12] - p[0], p[13] - p[1], p[14] - p[2]};
+        d1 = dot3(h2, p51);
+    }
+    const double *const hh[4] = {h2, mh2, h2, mh2}, *const kk[4] = {mh1, h5, mh1, h5};
+    const double *const pp[4] = {x, p56, Rh6, h6};
+    double r1[4], r5[4];
+    sp6_pair(hh, kk, pp, d1, 0.0, r1, r5);
+    V q1, q2, q3, q4, q5, q6, m, S1, C1, total, t0, mid, D;
+    V3 a, c, X, xr, y, Mv, e, A, delta;
+    for (int b = 0; b < BRANCHES; b++) q1[b] = r1[b >> 1], q5[b] = r5[b >> 1], m[b] = -q1[b];
+    sincos_lanes(m, S1, C1);
+    v3_set(&X, x);
+    v3_turn(h, S1, C1, &X, &xr); /* R_1^T x */
+    v3_set(&a, Rh6);
+    v3_turn(h, S1, C1, &a, &y); /* M h_6, M = R_1^T R */
+    v3_set(&a, Rv);
+    v3_turn(h, S1, C1, &a, &Mv);
+    V S5, C5;
+    sincos_lanes(q5, S5, C5);
+    v3_set(&a, h6);
+    v3_turn(h5, S5, C5, &a, &c); /* R_5 h_6 */
+    sp1(h2, &c, &y, total);
+    v3_set(&a, p56);
+    v3_turn(h5, S5, C5, &a, &e);
+    int any_free = 0;
+    const double fixed = dot3(p23, p23) + dot3(p34, p34);
+    for (int b = 0; b < BRANCHES; b++) {
+        e.x[b] += p45[0], e.y[b] += p45[1], e.z[b] += p45[2];
+        const double cx = h2[1] * y.z[b] - h2[2] * y.y[b], cy = h2[2] * y.x[b] - h2[0] * y.z[b];
+        const double cz = h2[0] * y.y[b] - h2[1] * y.x[b];
+        m[b] = sqrt(cx * cx + cy * cy + cz * cz) <= FREE;
+        any_free |= m[b] != 0.0;
+        A.x[b] = xr.x[b] - p21[0], A.y[b] = xr.y[b] - p21[1], A.z[b] = xr.z[b] - p21[2];
+        const double ee = e.x[b] * e.x[b] + e.y[b] * e.y[b] + e.z[b] * e.z[b];
+        mid[b] = 0.5 * (A.x[b] * A.x[b] + A.y[b] * A.y[b] + A.z[b] * A.z[b]) +
+                 0.5 * (ee - fixed);
+    }
+    if (any_free) { /* the wrist singular: the planar arm of joints 2, 3 mid-reach */
+        sp4(&A, h2, &e, mid, 0, t0);
+        for (int b = 0; b < BRANCHES; b++) total[b] = m[b] != 0.0 ? t0[b] : total[b];
+    }
+    V St, Ct, mSt, mS5;
+    sincos_lanes(total, St, Ct);
+    for (int b = 0; b < BRANCHES; b++) mSt[b] = -St[b], mS5[b] = -S5[b];
+    v3_turn(h2, mSt, Ct, &Mv, &a); /* by -total */
+    v3_turn(h5, mS5, C5, &a, &c);  /* by -q5 */
+    v3_set(&a, v);
+    sp1(h6, &a, &c, q6);
+    v3_turn(h2, St, Ct, &e, &a);
+    for (int b = 0; b < BRANCHES; b++) {
+        delta.x[b] = (xr.x[b] - p21[0]) - a.x[b];
+        delta.y[b] = (xr.y[b] - p21[1]) - a.y[b];
+        delta.z[b] = (xr.z[b] - p21[2]) - a.z[b];
+    }
+    v3_norm(&delta, D);
+    sp3(h + 6, p34, m23, D, 1, q3);
+    v3_set(&a, p34);
+    v3_rotate(h + 6, q3, &a, &c);
+    for (int b = 0; b < BRANCHES; b++)
+        c.x[b] = p23[0] + c.x[b], c.y[b] = p23[1] + c.y[b], c.z[b] = p23[2] + c.z[b];
+    sp1(h2, &c, &delta, q2);
+    for (int b = 0; b < BRANCHES; b++) q4[b] = s4 * (total[b] - q2[b] - s3 * q3[b]);
+    wrap_mod(q4);
+    double *const t[6] = {q1, q2, q3, q4, q5, q6};
+    drop_missing(r1, t);
     store(t, q);
 }
 

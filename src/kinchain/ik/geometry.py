@@ -180,8 +180,7 @@ def _six_joint(
     found = six_joint.find(chain, dirs, points, scale, GEOMETRY_TOL)
     if not isinstance(found, str):
         name, form = found
-        compiled = form if form.packed.size else None  # else checked by check_branches
-        return ClosedForm(name, form.branches, poses=True, six_r=compiled)
+        return ClosedForm(name, form.branches, poses=True, six_r=form)
     back = reverse(chain)
     rdirs, rpoints = _axes(back)
     flipped = six_joint.find(back, rdirs, rpoints, scale, GEOMETRY_TOL)

@@ -4,7 +4,7 @@ The chain is read in product-of-exponentials form at q = 0: joint i turns about 
 through ``p_i`` along the unit ``h_i`` (base frame), so ``T(q) = e^{[h_1] q_1} ... e^{[h_6]
 q_6} T(0)`` whatever the DH convention, base or tool, with ``R_i = R(h_i, q_i)`` and the
 position ``p_t = p_1 + R_1 (p_2 - p_1) + R_1 R_2 (p_3 - p_2) + ... + R_1..R_6 (p_T - p_6)``
-for any points ``p_i`` on the axes (Elias & Wen's form). Two geometries (:func:`find`):
+for any points ``p_i`` on the axes (Elias & Wen's form). Geometries (:func:`find`):
 
 - **spherical wrist** (Pieper): axes 4, 5, 6 meet in the wrist centre ``c``; the target
   fixes it, ``w = p_t + R_t c_ee``, and ``w - p_1 = R_1 [(p_2 - p_1) + R_2 ((p_3 - p_2) +
@@ -21,6 +21,12 @@ for any points ``p_i`` on the axes (Elias & Wen's form). Two geometries (:func:`
   and q5 (IK-Geo takes subproblem 4 for q5, which loses half the digits near the wrist
   singularity), ``R_6 v = R_5^T R(h_2, -s) M v`` (subproblem 1) q6; the planar 2R of joints
   2, 3 (subproblems 3 and 1) q2, q3; q4 from the sum: 2 x 2 x 2 = 8 branches.
+- **spherical wrist, general axes 1-3** (:class:`_SphericalGeneral`): subproblem 5 (a quartic)
+  positions the wrist centre, up to 4 arm branches (a general 3R reaches a point 4 ways at
+  most) x the wrist's 2: 8.
+- **three parallel axes, axes 5 and 6 skew** (:class:`_ThreeParallelGeneral`): subproblem 6
+  (a quartic) gives (q1, q5), up to 4 pairs, each with one q6 and the planar elbow's 2: 8.
+  So every class has at most 8 branches: the kernel's 8 lanes hold them all.
 
 Near a singularity the subproblems' roots lose half their digits; such branches are polished
 by a few Newton steps. Branches whose FK then misses the target by more than ``EXACT_TOL``
@@ -76,7 +82,7 @@ class SixR:
         _SphericalMeeting | _SphericalParallel | _ThreeParallel | _SphericalGeneral
         | _ThreeParallelGeneral
     )  # fmt: skip
-    packed: np.ndarray  # empty: no compiled kernel for this geometry (numpy only)
+    packed: np.ndarray
     box: np.ndarray = dataclasses.field(init=False)
 
     def __post_init__(self) -> None:
@@ -85,10 +91,7 @@ class SixR:
         object.__setattr__(self, "box", box)
 
     def branches(self, poses: np.ndarray) -> np.ndarray:
-        """Every exact branch ``(N, 8, 6)`` of poses ``(N, 4, 4)``, NaN where none (C; the
-        numpy reference where the geometry has no kernel, ``packed`` empty)."""
-        if not self.packed.size:
-            return self.reference(poses)
+        """Every exact branch ``(N, 8, 6)`` of poses ``(N, 4, 4)``, NaN where none (C)."""
         return B.six_r_branches(
             self.packed, self.chain.params, np.ascontiguousarray(poses, dtype=np.float64)
         )
@@ -96,10 +99,6 @@ class SixR:
     def reference(self, poses: np.ndarray) -> np.ndarray:
         """The same branches by the numpy reference (the kernel's oracle)."""
         return _exact(self.chain, self.scale, poses, self.form.branches(poses))
-
-
-_NO_KERNEL = np.zeros(0)
-_NO_KERNEL.setflags(write=False)
 
 
 def _pack(code: int, scale: float, **fields: np.ndarray | float) -> np.ndarray:
@@ -163,7 +162,11 @@ def find(
         o56, gap = _meet(p[4], h[4], p[5], h[5])
         if gap > tol * scale:
             skew = _ThreeParallelGeneral(h, p, T0)
-            return THREE_PARALLEL_GENERAL, SixR(chain, scale, skew, _NO_KERNEL)
+            g = _pack(
+                B.SIX_R_THREE_SKEW, scale, h=h, p=p, R0=skew.R0, p6T=skew.p6T, s3=skew.s3,
+                s4=skew.s4, v=skew.v,
+            )  # fmt: skip
+            return THREE_PARALLEL_GENERAL, SixR(chain, scale, skew, g)
         form = _ThreeParallel(h, p, o56, T0)
         g = _pack(
             B.SIX_R_THREE, scale, h=h, p=p, o=o56, R0=form.R0, p6T=form.p6T, s3=form.s3,
@@ -193,7 +196,8 @@ def find(
     if _parallel(h[1], h[2], tol):
         return "it has a spherical wrist, but axes 1, 2 and 3 are parallel"
     general = _SphericalGeneral(h, p, c, wrist, F3)
-    return SPHERICAL_GENERAL, SixR(chain, scale, general, _NO_KERNEL)
+    g = _pack(B.SIX_R_SPHERICAL_GENERAL, scale, h=h, p=p, **_wrist_fields(wrist, F3, c))
+    return SPHERICAL_GENERAL, SixR(chain, scale, general, g)
 
 
 def _exact(chain: Chain, scale: float, poses: np.ndarray, q: np.ndarray) -> np.ndarray:

@@ -181,10 +181,10 @@ def sp2(
 
 
 # ---------------------------------------------------------------- subproblems 5 and 6
-IMAG_TOL = 1e-6  # a quartic root |Im t| <= this x (1 + |t|): real (a near-double root)
-DUP_TOL = 1e-7  # rad: two roots closer than this are one (a tangency)
-FLAT_TOL = 1e-13  # relative: a trig quartic this flat holds for every angle (or none)
-NEWTON_STEPS = 4
+IMAG_TOL = B.SP_IMAG_TOL  # a quartic root |Im x| <= this x (1 + |x|): real (near-double)
+DUP_TOL = B.SP_DUP_TOL  # rad: two roots closer than this are one (a tangency)
+FLAT_TOL = B.SP_FLAT_TOL  # relative: a trig quartic this flat holds for every angle (or none)
+NEWTON_STEPS = B.SP_NEWTON_STEPS
 
 
 def _harmonic(k: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
