@@ -2,7 +2,10 @@
 
     python benchmarks/six_joint_ik.py [--quick] [--batch N]
 
-Arms: kinchain's ur5 (three parallel axes) and puma560 (spherical wrist, axes 1 and 2 meeting).
+Arms: kinchain's ur5 (three parallel axes) and puma560 (spherical wrist, axes 1 and 2 meeting),
+and one random arm of each quartic class (:func:`spherical_general_arm`: a spherical wrist after
+general axes 1-3, ik-geo's ``spherical``; :func:`three_parallel_general_arm`: axes 2-4 parallel,
+axes 5 and 6 skew, ik-geo's ``three_parallel``).
 Rows: one target per call (kinchain ``solve_all(robot, T)``, ``robot.ik(T, method="analytic")``
 and the bare closed form ``closed_form(chain).branches`` (the compiled six_r kernel's branches,
 polished and FK-checked, without request checks, limits fit or hit flags); ik-geo
@@ -155,9 +158,9 @@ def one_thread(f, *args):
         kinchain._backend.set_threads(threads)
 
 
-def measure(name: str, n: int, repeats: int, quick: bool) -> tuple[list[str], str]:
+def measure(robot: kinchain.Robot, n: int, repeats: int, quick: bool) -> tuple[list[str], str]:
     """The table rows of one arm and its check line."""
-    robot = kinchain.load(name)
+    name = robot.name
     rng = np.random.default_rng(2024)
     T = robot.fk(rng.uniform(robot.lower, robot.upper, (n, 6)))
     geo, R0 = ik_geo_robot(robot) if ik_geo is not None else (None, None)
@@ -202,8 +205,10 @@ def main() -> None:
     args = ap.parse_args()
     repeats = 3 if args.quick else 7
     rows, notes = [], []
-    for name in ("ur5", "puma560"):
-        r, note = measure(name, args.batch, repeats, args.quick)
+    arms = [kinchain.load("ur5"), kinchain.load("puma560")]
+    arms += [spherical_general_arm(1), three_parallel_general_arm(1)]
+    for robot in arms:
+        r, note = measure(robot, args.batch, repeats, args.quick)
         rows += r
         notes.append(note)
     threads = kinchain._backend.threads()
