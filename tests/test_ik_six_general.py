@@ -171,3 +171,29 @@ def test_batched_equals_single_and_analytic_ik_reaches(name):
     res = robot.ik(T, method="analytic")
     assert res.success.all()
     assert np.abs(robot.fk(res.q) - T).max() <= 1e-10
+
+
+def test_a_spherical_wrist_after_parallel_axes_1_2_is_the_general_class():
+    """Axes 1, 2 parallel (not meeting) and axis 3 skew to 2: neither older spherical class,
+    the general one (subproblem 5's first equation then holds joint 3 alone)."""
+    import kinchain
+
+    rows = [(0.3, 0.0, 0.2), (0.4, 0.9, 0.1), (0.1, np.pi / 2, 0.05), (0.0, -np.pi / 2, 0.4),
+            (0.0, np.pi / 2, 0.0), (0.0, 0.0, 0.1)]  # fmt: skip
+    dh = [kinchain.DHRow(f"j{i}", "revolute", a, al, d, 0.0, -np.pi, np.pi)
+          for i, (a, al, d) in enumerate(rows)]  # fmt: skip
+    robot = kinchain.Robot.from_dh(dh, name="parallel-12")
+    Q = np.random.default_rng(18).uniform(-np.pi, np.pi, (200, 6))
+    T = robot.fk(Q)
+    b = solve_all(robot, T)
+    assert b.geometry == six_joint.SPHERICAL_GENERAL
+    ok = np.isfinite(b.q).all(axis=-1)
+    err = np.abs(robot.fk(np.where(ok[..., None], b.q, 0.0)) - T[:, None]).max(axis=(-1, -2))
+    assert err[ok].max() <= 1e-10 and (b.count == 8).any()
+    assert np.nanmin(_wrapped(b.q - Q[:, None]).max(axis=-1), axis=-1).max() < 1e-8
+    starts = np.random.default_rng(19).uniform(-np.pi, np.pi, (2, 400, 6))
+    wide = robot.with_limits(np.full(6, -2 * np.pi), np.full(6, 2 * np.pi))
+    num = wide.ik(np.broadcast_to(T[:2, None], (2, 400, 4, 4)), q0=starts, method="dls",
+                   max_iter=200, tol_position=1e-11, tol_rotation=1e-11)  # fmt: skip
+    for k in range(2):
+        assert len(_distinct(num.q[k][num.success[k]])) == b.count[k]

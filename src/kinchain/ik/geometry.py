@@ -13,8 +13,10 @@ base, tool or lengths (axes compared at q = 0 with the tolerance ``GEOMETRY_TOL`
   subproblems 2 and 1 on the target rotation): 2 branches;
 - **6R arms** (:mod:`.six_joint`): a spherical wrist after axes 1, 2 meeting or axes 2, 3
   parallel (Pieper: the Puma), or axes 2-4 parallel with axes 5, 6 meeting (the UR family):
-  8 branches; any other 6R arm: up to 16 branches by the many-start search of
-  :mod:`.search` (not a closed form; ``ClosedForm.search``).
+  8 branches; a spherical wrist after general axes 1-3 (subproblem 5), or axes 2-4 parallel
+  with axes 5, 6 skew (subproblem 6): up to 8 (a quartic's 4 roots x 2); any other 6R arm:
+  up to 16 branches by the many-start search of :mod:`.search` (not a closed form;
+  ``ClosedForm.search``).
 
 Branches are joint values ``q`` (offsets removed), NaN where the target is out of reach.
 """
@@ -42,6 +44,8 @@ GEOMETRIES = (
     "spherical wrist (3 revolute joints whose axes meet in one point)",
     six_joint.SPHERICAL,
     six_joint.THREE_PARALLEL,
+    six_joint.SPHERICAL_GENERAL,
+    six_joint.THREE_PARALLEL_GENERAL,
     "any other 6R arm: every branch by a many-start search (kinchain.ik.search)",
 )
 
