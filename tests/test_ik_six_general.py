@@ -106,24 +106,21 @@ def test_branches_equal_ik_geos(name, seed):
 
 
 def _arm_singular(robot, name, q: np.ndarray) -> np.ndarray:
-    """q with joint 3 moved (bisection) to where the position Jacobian of the wrist centre
-    (spherical) or of the tool's origin (three parallel, joints 2-4 with joint 1) loses rank:
-    the arm's reach boundary, where two branches meet."""
-    cols = [0, 1, 2] if name == "spherical" else [0, 1, 2, 4]
-    chain = robot.chain
+    """q with joint 3 moved (bisection on a sign change) to where the arm loses rank: the
+    position Jacobian of the wrist centre in joints 1-3 (spherical; the reach boundary, where
+    two roots of subproblem 5 meet), the full Jacobian (three parallel)."""
     centre = np.zeros(3)
     if name == "spherical":
         from kinchain.ik.decoupled import find_wrist
 
-        centre = find_wrist(chain, 1e-9).center_ee
+        centre = find_wrist(robot.chain, 1e-9).center_ee
 
     def det(q3: np.ndarray) -> np.ndarray:
         Qs = np.repeat(q[None], len(q3), axis=0)
         Qs[:, 2] = q3
-        J = robot.jacobian(Qs, point=centre)[:, :3]
         if name == "spherical":
-            return np.linalg.det(J[:, :, cols])
-        return np.linalg.det(robot.jacobian(Qs)[:, :, [0, 1, 2, 3, 4, 5]])
+            return np.linalg.det(robot.jacobian(Qs, point=centre)[:, :3, :3])
+        return np.linalg.det(robot.jacobian(Qs))
 
     grid = np.linspace(-np.pi, np.pi, 721)
     d = det(grid)
