@@ -170,16 +170,25 @@ def test_batched_equals_single_and_analytic_ik_reaches(name):
     assert np.abs(robot.fk(res.q) - T).max() <= 1e-10
 
 
-def test_a_spherical_wrist_after_parallel_axes_1_2_is_the_general_class():
-    """Axes 1, 2 parallel (not meeting) and axis 3 skew to 2: neither older spherical class,
-    the general one (subproblem 5's first equation then holds joint 3 alone)."""
+SPECIAL = {  # DH (a, alpha, d) of joints 1-3; a spherical wrist after them
+    # axes 1, 2 parallel (not meeting), axis 3 skew to 2: subproblem 5's first equation then
+    # holds joint 3 alone
+    "parallel-12": [(0.3, 0.0, 0.2), (0.4, 0.9, 0.1), (0.1, np.pi / 2, 0.05)],
+    # axes 2, 3 meeting (a2 = 0), axes 1, 2 skew: joint 3's block of subproblem 6 is singular,
+    # joint 1's is solved for instead
+    "meeting-23": [(0.3, 0.7, 0.2), (0.0, 0.9, 0.3), (0.25, np.pi / 2, 0.05)],
+}
+
+
+@pytest.mark.parametrize("name", list(SPECIAL))
+def test_special_arms_of_the_general_spherical_class(name):
+    """Arms in neither older spherical class, with a degenerate pair among axes 1-3."""
     import kinchain
 
-    rows = [(0.3, 0.0, 0.2), (0.4, 0.9, 0.1), (0.1, np.pi / 2, 0.05), (0.0, -np.pi / 2, 0.4),
-            (0.0, np.pi / 2, 0.0), (0.0, 0.0, 0.1)]  # fmt: skip
+    rows = SPECIAL[name] + [(0.0, -np.pi / 2, 0.4), (0.0, np.pi / 2, 0.0), (0.0, 0.0, 0.1)]
     dh = [kinchain.DHRow(f"j{i}", "revolute", a, al, d, 0.0, -np.pi, np.pi)
           for i, (a, al, d) in enumerate(rows)]  # fmt: skip
-    robot = kinchain.Robot.from_dh(dh, name="parallel-12")
+    robot = kinchain.Robot.from_dh(dh, name=name)
     Q = np.random.default_rng(18).uniform(-np.pi, np.pi, (200, 6))
     T = robot.fk(Q)
     b = solve_all(robot, T)
