@@ -4,12 +4,13 @@
  *
  * Per target: the raw branches of the geometry by Paden-Kahan subproblems 1-4 (IK-Geo's
  * forms; subproblems 5 and 6, a quartic, for a general arm before a spherical wrist and for
- * three parallel axes before skew axes 5, 6), both spherical-wrist solutions of each arm branch (kinchain.ik.decoupled's
- * wrist_angles), then the FK of the 8 branches at once (the lanes of chain.h); a branch within
- * POLISH of its pose gets up to POLISH_STEPS damped Newton steps, and one whose FK then misses
- * by more than EXACT (x the geometry's scale in metres, and rad) is NaN. six_r_solve then fits
- * each revolute angle into the limits nearest q0 (limits.h), FKs the branches it moved, and
- * flags those within the tolerances (hits) and within the limits (inside).
+ * three parallel axes before skew axes 5, 6), both spherical-wrist solutions of each arm
+ * branch (kinchain.ik.decoupled's wrist_angles); six_r_solve fits each revolute angle into
+ * the limits nearest q0 (limits.h); then the FK of the 8 branches at once (the lanes of
+ * chain.h), so the check is of the values returned; a branch within POLISH of its pose gets
+ * up to POLISH_STEPS damped Newton steps, and one whose FK then misses by more than EXACT (x
+ * the geometry's scale in metres, and rad) is NaN; six_r_solve flags those within the
+ * tolerances (hits) and within the limits (inside).
  *
  * Geometry vector g (SIX_R_SIZE doubles, packed once at detection by kinchain.ik.six_joint.find):
  * the layout of the G_* offsets of six_r_algebra.h, exported as SIX_R_LAYOUT. Targets are
@@ -166,10 +167,27 @@ INLINE void errors_lanes(double T[8][16], const double *P, double *ep, double *e
     for (int b = 0; b < BRANCHES; b++) pose_gap(T[b], P, &ep[b], &er[b]);
 }
 
-/* raw, polished, exact branches of target P into q (NaN where none); their poses into T,
- * their position errors (m) into ep and rot_gaps into er */
-INLINE void exact_branches(const Job *J, const double *P, double q[8][6], double T[8][16],
-                           double *axes, double *ep, double *er)
+/* branch q (6,) fitted into the limits nearest q0 (limits.h); returns whether it lies within */
+INLINE int fit(const Job *J, const double *q0, double *q)
+{
+    int inside = 1;
+    for (int j = 0; j < 6; j++) {
+        int ok;
+        q[j] = fit_value(q[j], q0[j], J->lower[j], J->upper[j], J->slack_lo[j], J->slack_hi[j],
+                         J->revolute[j] != 0.0, &ok);
+        inside &= ok;
+    }
+    return inside;
+}
+
+/* The branches of target P into q (NaN where none): raw, then (when q0 is not NULL) fitted
+ * into the limits nearest q0, with inside (8,) saying which lie within, then polished and
+ * kept where exact. Their poses into T (the FK of the values returned), their position
+ * errors (m) into ep and rot_gaps into er. Fitting before the FK check checks the values
+ * returned in one FK pass; a polished branch is fitted again (and its FK redone if that moved
+ * it: a polish step that crossed a limit by more than its slack). */
+INLINE void exact_branches(const Job *J, const double *P, const double *q0, double q[8][6],
+                           int *inside, double T[8][16], double *axes, double *ep, double *er)
 {
     const double *g = J->g;
     double Rt[9];
@@ -184,6 +202,7 @@ INLINE void exact_branches(const Job *J, const double *P, double q[8][6], double
     for (int b = 0; b < BRANCHES; b++) {
         finite[b] = 1;
         for (int j = 0; j < 6; j++) finite[b] &= isfinite(q[b][j]) != 0;
+        if (q0) inside[b] = finite[b] && fit(J, q0, q[b]);
         for (int j = 0; j < 6; j++) q[b][j] = finite[b] ? q[b][j] : 0.0;
     }
     fk_lanes(&J->chain, &q[0][0], &T[0][0], BRANCHES);
@@ -192,6 +211,13 @@ INLINE void exact_branches(const Job *J, const double *P, double q[8][6], double
         Err err = {ep[b] / g[G_SCALE], er[b]};
         if (finite[b] && rough(err, &J->gaps)) {
             err = polish(&J->chain, g[G_SCALE], P, q[b], err, T[b], axes, &J->gaps);
+            double before[6];
+            memcpy(before, q[b], sizeof before);
+            if (q0) inside[b] = fit(J, q0, q[b]);
+            if (q0 && memcmp(before, q[b], sizeof before) != 0) {
+                if (fk_lanes(&J->chain, q[b], T[b], 1)) err = (Err){NAN, NAN};
+                else err = error_of(T[b], P, g[G_SCALE]);
+            }
             pose_gap(T[b], P, &ep[b], &er[b]); /* of the polished branch */
         }
         if (!(finite[b] && within(err, EXACT, J->gaps.exact)))
@@ -199,56 +225,30 @@ INLINE void exact_branches(const Job *J, const double *P, double q[8][6], double
     }
 }
 
-/* branches q (8, 6) fitted into the limits nearest q0 (limits.h); inside (8,) */
-INLINE void fit(const Job *J, const double *q0, double q[8][6], int *inside)
-{
-    for (int b = 0; b < BRANCHES; b++) {
-        inside[b] = 1;
-        for (int j = 0; j < 6; j++) {
-            int ok;
-            q[b][j] = fit_value(q[b][j], q0[j], J->lower[j], J->upper[j], J->slack_lo[j],
-                                J->slack_hi[j], J->revolute[j] != 0.0, &ok);
-            inside[b] &= ok;
-        }
-    }
-}
-
 /* target k: its branches (fitted, flagged when J->fit) into the outputs */
 CLONES static void solve_target(const Job *J, npy_intp k, double *axes)
 {
     const double *P = J->poses + 16 * k;
-    double q[8][6], T[8][16], raw[8][6], pe[BRANCHES], re[BRANCHES];
-    exact_branches(J, P, q, T, axes, pe, re);
+    double q[8][6], T[8][16], pe[BRANCHES], re[BRANCHES];
+    int inside[BRANCHES];
+    const double *q0 = J->fit ? J->q0s + J->q0_step * k : NULL;
+    exact_branches(J, P, q0, q, inside, T, axes, pe, re);
     double *out = J->q + 48 * k;
     if (!J->fit) {
         memcpy(out, q, sizeof q);
         return;
     }
-    int inside[BRANCHES], moved[BRANCHES], m = 0;
-    memcpy(raw, q, sizeof q);
-    fit(J, J->q0s + J->q0_step * k, q, inside);
-    double Q[8][6], TQ[8][16];
-    for (int b = 0; b < BRANCHES; b++) { /* FK again where the fit moved a branch */
-        moved[b] = memcmp(raw[b], q[b], sizeof raw[b]) != 0 && isfinite(q[b][0]);
-        if (moved[b]) memcpy(Q[m++], q[b], sizeof Q[0]);
-    }
-    if (m) fk_lanes(&J->chain, &Q[0][0], &TQ[0][0], m);
     const double *w = J->weights + J->w_step * k;
-    double TH[8][16];
-    for (int b = 0, i = 0; b < BRANCHES; b++)
-        memcpy(TH[b], moved[b] ? TQ[i++] : T[b], sizeof TH[b]);
     const int every = w[0] > 0.0 && w[1] > 0.0 && w[2] > 0.0 && w[3] > 0.0 && w[4] > 0.0 &&
                       w[5] > 0.0;
-    if (every) { /* re: rot_gap; those of the unmoved branches are exact_branches' */
-        if (m) errors_lanes(TH, P, pe, re);
-    } else { /* some axes free: the norms of the constrained components (base frame) */
+    if (!every) { /* some axes free: the norms of the constrained components (base frame) */
         for (int b = 0; b < BRANCHES; b++) {
             double v[3], p = 0.0, a2 = 0.0;
-            body_rotvec(TH[b], P, v);
+            body_rotvec(T[b], P, v);
             for (int a = 0; a < 3; a++) {
-                const double d = TH[b][4 * a + 3] - P[4 * a + 3];
-                const double r = TH[b][4 * a] * v[0] + TH[b][4 * a + 1] * v[1] +
-                                 TH[b][4 * a + 2] * v[2];
+                const double d = T[b][4 * a + 3] - P[4 * a + 3];
+                const double r = T[b][4 * a] * v[0] + T[b][4 * a + 1] * v[1] +
+                                 T[b][4 * a + 2] * v[2];
                 p += w[a] > 0.0 ? d * d : 0.0;
                 a2 += w[3 + a] > 0.0 ? r * r : 0.0;
             }
@@ -257,7 +257,6 @@ CLONES static void solve_target(const Job *J, npy_intp k, double *axes)
         }
     }
     int64_t count = 0;
-    const double *q0 = J->q0s + J->q0_step * k;
     double rank_best = INFINITY;
     int pick = -1;
     for (int b = 0; b < BRANCHES; b++) {
