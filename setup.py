@@ -27,6 +27,7 @@ SOURCES = (
     "tree",
     "ik",
     "six_r",
+    "srs",
 )
 HEADERS = (  # in the sdist through MANIFEST.in
     "chain",

@@ -3,9 +3,12 @@
     python benchmarks/seven_joint_ik.py [--quick] [--batch N]
 
 Arm: kinchain's iiwa14 (S-R-S). Rows: ``solve_all(robot, T, redundancy=Redundancy.arm_angle(
-psi))`` and ``Redundancy.joint(0, q1)`` (joint 1 locked), one target per call and a batch of
-N (one call); ik-geo (IK-Geo's Rust solver) on the same problem with joint 1 locked: the 6R
-arm left (joints 2-7: axes 1, 2 meeting, a spherical wrist) built in IK-Geo's form by
+psi))`` (the compiled kernel of ``src/kinchain/_c/srs.c``, then the check of every branch) and
+``Redundancy.joint(0, q1)`` (joint 1 locked), one target per call and a batch of N (one
+call); the numpy reference of the arm angle's branches (``kinchain.ik.srs``, which
+``solve_all`` ran before the kernel: the branches alone, without the check); ik-geo
+(IK-Geo's Rust solver) on the same problem with joint 1 locked: the 6R arm left (joints 2-7:
+axes 1, 2 meeting, a spherical wrist) built in IK-Geo's form by
 ``six_joint_ik.ik_geo_robot``, at the targets moved by the locked joint's transform (no
 batch call: a Python loop); and kinchain's numerical ``robot.ik(T)`` (``auto``: one answer,
 not every branch) as the usual alternative.
@@ -32,7 +35,7 @@ from six_joint_ik import ik_geo, ik_geo_all, ik_geo_robot  # noqa: E402
 
 import kinchain  # noqa: E402
 from kinchain import transforms as tf  # noqa: E402
-from kinchain.ik import Redundancy, arm_angle, solve_all  # noqa: E402
+from kinchain.ik import Redundancy, arm_angle, solve_all, srs  # noqa: E402
 from kinchain.ik.locked_joint import locked  # noqa: E402
 
 
@@ -92,14 +95,18 @@ def main() -> None:
     geo, R0 = ik_geo_robot(six) if ik_geo is not None else (None, None)
     note = check(robot, T[:200], Q[:200], geo, R0, target)
     by_psi, by_q1 = Redundancy.arm_angle(psi[0]), Redundancy.joint(0, Q[0, 0])
+    arm = srs.find(robot.chain)
+    psis = np.ascontiguousarray(psi)
     single = {
         "solve_all, arm angle": (lambda t: solve_all(robot, t, redundancy=by_psi), T[0]),
+        "numpy reference (srs.py), arm angle": (lambda t: arm.branches(t, psis[:1]), T[:1]),
         "solve_all, joint 1 locked": (lambda t: solve_all(robot, t, redundancy=by_q1), T[0]),
         "robot.ik (auto: numerical, one answer)": (robot.ik, T[0]),
     }
     all_psi, all_q1 = Redundancy.arm_angle(psi), Redundancy.joint(0, Q[:, 0])
     batch = {
         "solve_all, arm angle": (lambda t: solve_all(robot, t, redundancy=all_psi), T),
+        "numpy reference (srs.py), arm angle": (lambda t: arm.branches(t, psis), T),
         "solve_all, joint 1 locked": (lambda t: solve_all(robot, t, redundancy=all_q1), T),
         "robot.ik (auto: numerical, one answer)": (robot.ik, T),
     }

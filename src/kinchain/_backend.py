@@ -78,6 +78,18 @@ Contract (sources in ``src/kinchain/_c``, arguments positional):
   and the answer None. Arrays as for ``ik_solve``, else a TypeError; batches of >= 128
   targets use every thread. ``SP_TANGENT_TOL``, ``SP_LS_TOL``: the subproblems' tolerances
   (:mod:`kinchain.ik.subproblems`).
+- ``srs_branches(geometry (SRS_SIZE,), params, poses (N, 4, 4), psi (N, K))`` -> ``(q (N,
+  8 K, 7), singular (N,) bool)``: every branch of an S-R-S 7R arm at the arm angles ``psi[:,
+  a]`` (branch ``8 a + b``; :mod:`kinchain.ik.srs`, whose numpy class is the reference and
+  states the convention), ``1 <= K <= SRS_MAX_ANGLES``, polished by up to
+  ``SRS_POLISH_STEPS`` damped Newton steps on the 7 joints where within ``SRS_POLISH_TOL``,
+  NaN where none or where its FK misses the pose by more than ``SRS_EXACT_TOL`` (x the
+  geometry's scale in m, and rad); ``singular``: the wrist centre on axis 1 (its branches
+  NaN) or the shoulder, elbow and wrist centre in line (q3 = 0). ``geometry``: the vector of
+  :func:`kinchain.ik.srs.find`, its fields at ``SRS_LAYOUT[name] = (offset, size)``;
+  ``params`` a 7-joint chain. ``srs_arm_angle(geometry, params, q (N, 7))`` -> ``(N,)``:
+  the arm angle of finite configurations, NaN where undefined. Arrays as for ``ik_solve``,
+  else a TypeError; batches of >= 128 targets use every thread.
 - ``threads()``, ``set_threads(n)``: threads used by large batches.
 """
 
@@ -109,6 +121,8 @@ ik_solve = _C.ik_solve
 ik_targets = _C.ik_targets
 six_r_branches = _C.six_r_branches
 six_r_solve = _C.six_r_solve
+srs_branches = _C.srs_branches
+srs_arm_angle = _C.srs_arm_angle
 threads = _C.threads
 set_threads = _C.set_threads
 
@@ -143,3 +157,15 @@ SIX_R_POLISH_DAMPING: float = _C.SIX_R_POLISH_DAMPING
 SIX_R_FREE_TOL: float = _C.SIX_R_FREE_TOL
 SP_TANGENT_TOL: float = _C.SP_TANGENT_TOL
 SP_LS_TOL: float = _C.SP_LS_TOL
+
+# S-R-S 7R arms at an arm angle (srs.c)
+SRS_SIZE: int = _C.SRS_SIZE
+SRS_LAYOUT: dict[str, tuple[int, int]] = _C.SRS_LAYOUT
+SRS_MAX_ANGLES: int = _C.SRS_MAX_ANGLES
+SRS_EXACT_TOL: float = _C.SRS_EXACT_TOL
+SRS_POLISH_TOL: float = _C.SRS_POLISH_TOL
+SRS_POLISH_STEPS: int = _C.SRS_POLISH_STEPS
+SRS_POLISH_DAMPING: float = _C.SRS_POLISH_DAMPING
+SRS_AXIS_TOL: float = _C.SRS_AXIS_TOL
+SRS_LINE_TOL: float = _C.SRS_LINE_TOL
+SRS_REACH_TOL: float = _C.SRS_REACH_TOL

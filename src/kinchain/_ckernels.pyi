@@ -100,6 +100,10 @@ def six_r_solve(
     np.ndarray | None,
     np.ndarray | None,
 ]: ...
+def srs_branches(
+    geometry: np.ndarray, params: np.ndarray, poses: np.ndarray, psi: np.ndarray, /
+) -> tuple[np.ndarray, np.ndarray]: ...
+def srs_arm_angle(geometry: np.ndarray, params: np.ndarray, q: np.ndarray, /) -> np.ndarray: ...
 
 NJ: int
 LIMIT_ULPS: int
@@ -131,3 +135,13 @@ SIX_R_POLISH_DAMPING: float
 SIX_R_FREE_TOL: float
 SP_TANGENT_TOL: float
 SP_LS_TOL: float
+SRS_SIZE: int
+SRS_LAYOUT: dict[str, tuple[int, int]]
+SRS_MAX_ANGLES: int
+SRS_EXACT_TOL: float
+SRS_POLISH_TOL: float
+SRS_POLISH_STEPS: int
+SRS_POLISH_DAMPING: float
+SRS_AXIS_TOL: float
+SRS_LINE_TOL: float
+SRS_REACH_TOL: float

@@ -98,4 +98,9 @@ PyObject *py_six_r_branches(PyObject *self, PyObject *const *args, Py_ssize_t na
 PyObject *py_six_r_solve(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
 int six_r_constants(PyObject *m);
 
+/* srs.c */
+PyObject *py_srs_branches(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
+PyObject *py_srs_arm_angle(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
+int srs_constants(PyObject *m);
+
 #endif

@@ -80,6 +80,12 @@ static PyMethodDef methods[] = {
      "six_r_solve(geometry, params, poses, q0s, box, weights, tol_position, tol_rotation, "
      "only_hits, batch) -> (q "
      "(*batch, 8, 6), hits (*batch, 8), inside (*batch, 8), count (*batch), errors); see six_r.c"},
+    {"srs_branches", (PyCFunction)(void (*)(void))py_srs_branches, METH_FASTCALL,
+     "srs_branches(geometry, params, poses (N, 4, 4), psi (N, K)) -> (every exact branch "
+     "(N, 8 K, 7), NaN where none; singular (N,)); see srs.c"},
+    {"srs_arm_angle", (PyCFunction)(void (*)(void))py_srs_arm_angle, METH_FASTCALL,
+     "srs_arm_angle(geometry, params, q (N, 7)) -> the arm angle (N,), NaN where undefined; "
+     "see srs.c"},
     {NULL, NULL, 0, NULL},
 };
 
@@ -99,7 +105,7 @@ PyMODINIT_FUNC PyInit__ckernels(void)
     if (PyModule_AddIntConstant(m, "LANES", LANES) || PyModule_AddIntConstant(m, "NJ", NJ) ||
         PyModule_AddIntConstant(m, "MAX_JOINT_DIMS", MAX_JOINT_DIMS) ||
         PyModule_AddIntConstant(m, "LIMIT_ULPS", LIMIT_ULPS) || ik_constants(m) ||
-        leg_constants(m) || six_r_constants(m)) {
+        leg_constants(m) || six_r_constants(m) || srs_constants(m)) {
         Py_DECREF(m);
         return NULL;
     }

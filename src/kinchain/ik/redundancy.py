@@ -23,6 +23,7 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .. import _backend as B
 from .. import _validate as V
 from ..chain import Chain
 from ..errors import InputError
@@ -114,9 +115,27 @@ def expand(req: IKRequest) -> IKRequest:
 @dataclass(frozen=True)
 class RedundantForm(ClosedForm):
     """A 7R closed form at given redundancy values; ``singular`` (N,): where the parameter
-    does not fix the branches (see :func:`form`)."""
+    does not fix the branches (see :func:`form`), or None where ``branches`` is an
+    :class:`_ArmAngle`, which knows it once called."""
 
     singular: np.ndarray | None = None
+
+
+class _ArmAngle:
+    """The branches of an S-R-S arm at given arm angles (N,) by the compiled kernel
+    (``B.srs_branches``), computed when first asked for; ``singular`` (N,) from then on."""
+
+    def __init__(self, arm: srs.SRS, values: np.ndarray) -> None:
+        self.arm, self.psi = arm, values[:, None]
+        self.q: np.ndarray | None = None
+        self.singular: np.ndarray | None = None
+
+    def __call__(self, poses: np.ndarray) -> np.ndarray:
+        if self.q is None:
+            arm = self.arm
+            self.q, self.singular = B.srs_branches(arm.packed, arm.chain.params, poses, self.psi)
+        assert poses.shape[0] == self.q.shape[0], "the request's own targets"
+        return self.q
 
 
 def form(chain: Chain, red: Redundancy | None, req: IKRequest) -> ClosedForm:
@@ -135,7 +154,11 @@ def form(chain: Chain, red: Redundancy | None, req: IKRequest) -> ClosedForm:
                 f"redundancy parameter{fits}: pass redundancy={USAGE}"
             ) from None
     N = req.poses.shape[0]
-    values = np.ascontiguousarray(np.broadcast_to(red.value, req.batch).reshape(N))
+    if red.value.shape == req.batch:
+        values = np.ascontiguousarray(red.value.reshape(N))
+    else:
+        values = np.full(N, float(red.value)) if red.value.ndim == 0 else (
+            np.ascontiguousarray(np.broadcast_to(red.value, req.batch).reshape(N)))  # fmt: skip
     if red.kind == "arm_angle":
         arm = srs.find(chain)
         if isinstance(arm, str):
@@ -143,10 +166,7 @@ def form(chain: Chain, red: Redundancy | None, req: IKRequest) -> ClosedForm:
                 f"robot {chain.name!r} has no arm angle: it is not an S-R-S arm ({srs.STRUCTURE}): "
                 f"{arm}. Lock a joint instead: kinchain.ik.Redundancy.joint(k, value)"
             )
-        q, bad = arm.branches(req.poses, values), arm.singular(req.poses)
-        return RedundantForm(
-            f"{srs.GEOMETRY}, at an arm angle", _given(q), poses=True, singular=bad
-        )
+        return RedundantForm(f"{srs.GEOMETRY}, at an arm angle", _ArmAngle(arm, values), poses=True)
     k = _index(chain, red.index)
     arm = srs.find(chain)
     # S-R-S subproblems: a shoulder joint, or a wrist joint if the arm reversed is S-R-S too
@@ -182,6 +202,7 @@ def _index(chain: Chain, joint: int | str | None) -> int:
 
 def singular(form: ClosedForm, batch: tuple[int, ...]) -> np.ndarray | None:
     """``(...)`` bool of a redundant form (see :class:`RedundantForm`), else None."""
-    if isinstance(form, RedundantForm) and form.singular is not None:
-        return form.singular.reshape(batch)
-    return None
+    if not isinstance(form, RedundantForm):
+        return None
+    bad = form.branches.singular if isinstance(form.branches, _ArmAngle) else form.singular
+    return None if bad is None else bad.reshape(batch)

@@ -54,15 +54,17 @@ from . import subproblems as sp
 from .decoupled import Wrist, find_wrist, wrist_angles
 from .geometry import GEOMETRY_TOL, _axes
 from .reverse import reverse
+from .six_joint import _normal
 
 STRUCTURE = "axes 1-3 meet in the shoulder, 3 and 4 in the elbow, 5-7 in the wrist"
 GEOMETRY = f"7R S-R-S ({STRUCTURE})"
-EXACT_TOL = 1e-9  # a branch's FK within this x (1 m + span) and rad of the target, or NaN
-POLISH_TOL = 1e-6  # a locked-joint branch this close (same units) is polished by Newton steps
-POLISH_STEPS = 3
-AXIS_TOL = 1e-9  # |h_1 x u| below this: the wrist centre on axis 1, no reference plane
-LINE_TOL = 1e-7  # rho / (1 m + span) below this: S, E, W in line (rho rounds to ~1e-8 there)
-REACH_TOL = 1e-9  # relative: |W - S| this far out of the elbow's range is on its rim
+EXACT_TOL = B.SRS_EXACT_TOL  # a branch's FK within this x (1 m + span) and rad, or NaN
+POLISH_TOL = B.SRS_POLISH_TOL  # a branch this close (same units) is polished by Newton steps
+POLISH_STEPS = B.SRS_POLISH_STEPS
+POLISH_DAMPING = B.SRS_POLISH_DAMPING
+AXIS_TOL = B.SRS_AXIS_TOL  # |h_1 x u| below this: the wrist centre on axis 1, no plane
+LINE_TOL = B.SRS_LINE_TOL  # rho / (1 m + span) below this: S, E, W in line (rho ~1e-8 there)
+REACH_TOL = B.SRS_REACH_TOL  # relative: |W - S| this far out of the elbow's range: its rim
 
 
 def _meet(
@@ -97,6 +99,7 @@ class SRS:
     F4: np.ndarray
     E_link: np.ndarray
     scale: float
+    packed: np.ndarray  # the compiled kernel's geometry vector (layout B.SRS_LAYOUT)
 
     def circle(self, poses: np.ndarray) -> tuple[np.ndarray, ...]:
         """(W, u, x, rho, v, on_axis) of targets (N, 4, 4): the elbow circle's frame; ``rho``
@@ -192,10 +195,11 @@ class SRS:
 
     def exact(self, poses: np.ndarray, q: np.ndarray, lock: int | None = None) -> np.ndarray:
         """``q`` (N, B, 7) with NaN where a branch's FK misses its pose by more than
-        ``EXACT_TOL`` (x scale in m; rad). With joint ``lock`` held, a branch within
-        ``POLISH_TOL`` first gets up to ``POLISH_STEPS`` damped Newton steps on the other
-        six joints, ``dq = J^T (J J^T + 1e-12 I)^-1 e`` (a root of subproblem 3 near its
-        tangency loses half its digits: the elbow near straight)."""
+        ``EXACT_TOL`` (x scale in m; rad). A branch within ``POLISH_TOL`` first gets up to
+        ``POLISH_STEPS`` damped Newton steps ``dq = J^T (J J^T + POLISH_DAMPING I)^-1 e`` on
+        its 7 joints (the minimum-norm step: the arm angle moves by rounding only), or on
+        the six others with joint ``lock`` held (a root of subproblem 3 near its tangency
+        loses half its digits: the elbow near straight)."""
         N, nb, n = q.shape
         finite = np.isfinite(q).reshape(-1, n).all(axis=-1)
         flat = np.ascontiguousarray(np.where(finite[:, None], q.reshape(-1, n), 0.0))
@@ -209,14 +213,15 @@ class SRS:
                 np.linalg.norm(e[:, :3], axis=-1) / self.scale, np.linalg.norm(e[:, 3:], axis=-1)
             )
             rough = finite & (err > EXACT_TOL / 1000) & (err <= POLISH_TOL)
-            if lock is None or step == POLISH_STEPS or not rough.any():
+            if step == POLISH_STEPS or not rough.any():
                 break
             J = B.jacobian(self.chain.params, np.ascontiguousarray(flat[rough]))
             assert J is not None, "finite C-contiguous float64 joints"
-            J = np.delete(J, lock, axis=-1)  # (k, 6, 6)
-            JJ = J @ np.swapaxes(J, -1, -2) + 1e-12 * np.eye(6)
+            if lock is not None:
+                J = np.delete(J, lock, axis=-1)  # (k, 6, 6)
+            JJ = J @ np.swapaxes(J, -1, -2) + POLISH_DAMPING * np.eye(6)
             dq = (np.swapaxes(J, -1, -2) @ np.linalg.solve(JJ, e[rough][..., None]))[..., 0]
-            flat[rough] += np.insert(dq, lock, 0.0, axis=-1)
+            flat[rough] += dq if lock is None else np.insert(dq, lock, 0.0, axis=-1)
         ok = finite & (err <= EXACT_TOL)
         return np.where(ok[:, None], flat, np.nan).reshape(N, nb, n)
 
@@ -305,4 +310,20 @@ def find(chain: Chain) -> SRS | str:
         return "its wrist centre is on axis 4: the elbow does not change |W - S|"
     F = chain.frames(np.zeros(7))
     E_link = F[3, :3, :3].T @ (E0 - F[3, :3, 3])
-    return SRS(chain, h, S, E0, W0, wrist, F[4, :3, :3], E_link, scale)
+    F4 = F[4, :3, :3]
+    packed = _pack(
+        scale=scale, h=h[:4], S=S, E0=E0, W0=W0, center_ee=wrist.center_ee,
+        wrist_axes=wrist.axes, wrist_R0=wrist.R0, wrist_offsets=wrist.offsets, F4=F4,
+        wrist_normal=_normal(wrist.axes[2]), E_link=E_link,
+    )  # fmt: skip
+    return SRS(chain, h, S, E0, W0, wrist, F4, E_link, scale, packed)
+
+
+def _pack(**fields: np.ndarray | float) -> np.ndarray:
+    """The kernel's geometry vector: each field at its offset of ``B.SRS_LAYOUT``."""
+    g = np.zeros(B.SRS_SIZE)
+    for name, value in fields.items():
+        start, size = B.SRS_LAYOUT[name]
+        g[start : start + size] = np.ravel(value)
+    g.setflags(write=False)
+    return g
