@@ -157,7 +157,7 @@ def test_null_space_posture_never_degrades_the_target():
     robot = kinchain.load("minibot7r")
     Q = random_q(robot, 30, seed=SAMPLER)
     targets = robot.fk(Q)
-    plain = robot.ik(targets, seed=SOLVER)
+    plain = robot.ik(targets, seed=SOLVER, closed_form=False)  # numerical, as with posture
     pref = robot.home
     shaped = robot.ik(targets, seed=SOLVER, posture=pref)
     assert check(robot, shaped, targets).all()

@@ -59,7 +59,7 @@ typedef struct { /* the elbow circle of a target (kinchain.ik.srs's SRS.circle) 
 /* The circle of the wrist centre W = p + R c_ee of pose P (4x4): u = (W - S) / r, x = (a^2 -
  * b^2 + r^2) / (2 r), rho = sqrt(a^2 - x^2) (NaN beyond REACH_TOL of the rim, 0 within
  * LINE_TOL x scale of the line), v = the unit part of h_1 normal to u. */
-static void circle(const double *g, const double *P, Circle *C)
+INLINE void circle(const double *g, const double *P, Circle *C)
 {
     const double *S = g + S_S, *E0 = g + S_E0, *W0 = g + S_W0, *ce = g + S_CEE, *h1 = g + S_H;
     const double scale = g[S_SCALE];
@@ -98,10 +98,19 @@ INLINE void turn_back(const double *k, const double *t, const V3 *a, V3 *o)
     v3_rotate(k, m, a, o);
 }
 
-/* Lane b's wrist solution b & 1 of its arm branch q1..q4: q5, q6, q7 (offsets removed,
- * wrapped). G = R_rel R0^T with R_rel = (R_1 R_2 R_3 R_4 F4)^T R_t, applied to w3 and to the
- * wrist normal n: G x = F4^T R(h4, -q4) ... R(h1, -q1) K x, K = R_t R0^T. */
-INLINE void wrist7(const double *g, const double *P, double *const q[7])
+/* the sines S and cosines C of -t in every lane */
+INLINE void sincos_back(const double *t, double *S, double *C)
+{
+    V m;
+    for (int b = 0; b < BRANCHES; b++) m[b] = -t[b];
+    sincos_lanes(m, S, C);
+}
+
+/* Lane b's wrist solution b & 1 of its arm branch q1..q4 (S, C: the sines and cosines of
+ * -q1..-q4): q5, q6, q7 (offsets removed, wrapped). G = R_rel R0^T with R_rel = (R_1 R_2 R_3
+ * R_4 F4)^T R_t, applied to w3 and to the wrist normal n: G x = F4^T R(h4, -q4) ... R(h1,
+ * -q1) K x, K = R_t R0^T. */
+INLINE void wrist7(const double *g, const double *P, V S[4], V C[4], double *const q[7])
 {
     const double *h = g + S_H, *w1 = g + S_WAXES, *w2 = w1 + 3, *w3 = w1 + 6, *n = g + S_WN;
     const double *R0 = g + S_WR0, *F4 = g + S_F4;
@@ -118,7 +127,7 @@ INLINE void wrist7(const double *g, const double *P, double *const q[7])
     for (int pass = 0; pass < 2; pass++) { /* G w3, then G n */
         v3_set(&a, pass ? Kn : Kw);
         for (int j = 0; j < 4; j++) {
-            turn_back(h + 3 * j, q[j], &a, &c);
+            v3_turn(h + 3 * j, S[j], C[j], &a, &c);
             a = c;
         }
         v3_tmul(F4, &a, pass ? &Gn : &Gw);
@@ -141,7 +150,7 @@ INLINE void wrist7(const double *g, const double *P, double *const q[7])
 }
 
 /* The raw branches q (8, 7) of pose P at arm angle psi on circle C (NaN where none). */
-static void raw_branches(const double *g, const double *P, const Circle *C, double psi,
+INLINE void raw_branches(const double *g, const double *P, const Circle *C, double psi,
                          double q[8][7])
 {
     const double *h = g + S_H, *S = g + S_S, *E0 = g + S_E0, *W0 = g + S_W0;
@@ -152,7 +161,7 @@ static void raw_branches(const double *g, const double *P, const Circle *C, doub
         ES[i] = E[i] - S[i], E0S[i] = E0[i] - S[i], WE[i] = C->W[i] - E[i];
         f[i] = W0[i] - E0[i];
     }
-    V t[7], root1, one;
+    V t[7], root1, one, S4[4], C4[4];
     V3 a, b3, G, F;
     const double mh1[3] = {-h[0], -h[1], -h[2]}, mh3[3] = {-h[6], -h[7], -h[8]};
     v3_set(&a, ES);
@@ -160,8 +169,10 @@ static void raw_branches(const double *g, const double *P, const Circle *C, doub
     roots_of(4, root1);
     sp2(mh1, h + 3, &a, &b3, root1, t[0], t[1], one); /* R_1 R_2 (E_0 - S) = E - S */
     v3_set(&a, WE);
-    turn_back(h, t[0], &a, &b3);
-    turn_back(h + 3, t[1], &b3, &G); /* (R_1 R_2)^T (W - E) */
+    sincos_back(t[0], S4[0], C4[0]);
+    sincos_back(t[1], S4[1], C4[1]);
+    v3_turn(h, S4[0], C4[0], &a, &b3);
+    v3_turn(h + 3, S4[1], C4[1], &b3, &G); /* (R_1 R_2)^T (W - E) */
     v3_set(&F, f);
     roots_of(2, root1);
     sp2(mh3, h + 9, &G, &F, root1, t[2], t[3], one);
@@ -169,8 +180,10 @@ static void raw_branches(const double *g, const double *P, const Circle *C, doub
         sp1(h + 9, &F, &G, t[3]);
         for (int b = 0; b < BRANCHES; b++) t[2][b] = (b & 2) ? NAN : 0.0;
     }
+    sincos_back(t[2], S4[2], C4[2]);
+    sincos_back(t[3], S4[3], C4[3]);
     double *const qs[7] = {t[0], t[1], t[2], t[3], t[4], t[5], t[6]};
-    wrist7(g, P, qs);
+    wrist7(g, P, S4, C4, qs);
     for (int b = 0; b < BRANCHES; b++)
         for (int j = 0; j < 7; j++) q[b][j] = t[j][b];
 }

@@ -4,7 +4,10 @@ the targets it leaves unsolved) the numerical solver with seeded restarts.
 Where the chain's geometry has a closed form (:mod:`kinchain.ik.geometry`) and a target
 constrains what that form solves (a 6R arm: every axis of a full pose; a planar 2R or a
 3-joint leg: the position), the answer is the branch within the limits nearest ``q0`` among
-those that reach the target, exact to rounding (``iterations`` 0). Every other target, and
+those that reach the target, exact to rounding (``iterations`` 0); on an S-R-S 7R arm the
+same among the branches at the arm angle of ``q0``, else at a few others
+(:mod:`kinchain.ik.srs_auto`), with every axis of a full pose weighted and no ``posture``
+(a null-space preference is the numerical solver's). Every other target, and
 every target the closed form does not reach within the limits, goes to the numerical solver
 of :mod:`kinchain.ik.numeric` with the same start, tolerances, budget and deadline: a
 singular target whose family of answers has members within the limits the closed form did
@@ -21,7 +24,7 @@ import numpy as np
 
 from ..chain import Chain
 from ..errors import InputError
-from . import analytic, numeric, request
+from . import analytic, numeric, request, srs, srs_auto
 from . import options as O
 from .geometry import ClosedForm, closed_form
 from .registry import Solver, register
@@ -40,11 +43,12 @@ class AutoOptions(numeric.NumericOptions):
 
 
 @functools.lru_cache(maxsize=256)  # chains are immutable and hash by identity
-def _form(chain: Chain) -> ClosedForm | None:
+def _form(chain: Chain) -> ClosedForm | srs.SRS | None:
     try:
         form = closed_form(chain)
-    except InputError:  # no closed form: the numerical solver alone
-        return None
+    except InputError:  # no closed form: an S-R-S arm's arm angles, else numerical alone
+        arm = srs.find(chain)
+        return arm if isinstance(arm, srs.SRS) else None
     return None if form.search else form  # a search costs ~100 solves: one is enough
 
 
@@ -53,11 +57,11 @@ def _tolerances(tol_position: float, tol_rotation: float) -> analytic.AnalyticOp
     return analytic.AnalyticOptions(tol_position=tol_position, tol_rotation=tol_rotation)
 
 
-def _closed(form: ClosedForm, req: IKRequest) -> Any:
+def _closed(form: ClosedForm | srs.SRS, req: IKRequest) -> Any:
     """Which targets the closed form takes: True (all), False (none) or a mask ``(N,)``."""
-    if not form.poses:  # a planar 2R, a leg, a wrist: every target, judged by its FK
-        return True
-    if req.position_only:  # a 6R arm needs a full pose with every axis weighted
+    if isinstance(form, ClosedForm) and not form.poses:  # a planar 2R, a leg, a wrist:
+        return True  # every target, judged by its FK
+    if req.position_only:  # a 6R or S-R-S arm needs a full pose with every axis weighted
         return False
     if req.weights is ALL_AXES:  # the default weights of one target
         return True
@@ -70,14 +74,19 @@ def solve(chain: Chain, req: IKRequest) -> IKResult:
     o = req.options
     assert isinstance(o, AutoOptions)
     form = _form(chain) if o.closed_form else None
+    if isinstance(form, srs.SRS) and o.posture is not None:  # a null-space preference:
+        form = None  # the numerical solver's, which the arm angles of q0 do not honour
     take = False if form is None else _closed(form, req)
     every = take is True
     if not every and not np.any(take):
         return numeric.solve(chain, req)
     sub = req if every else request.subset(req, np.asarray(take))
-    exact = analytic.checked(
-        chain, sub._replace(options=_tolerances(o.tol_position, o.tol_rotation))
-    )[1][3:]
+    if isinstance(form, srs.SRS):
+        exact = srs_auto.solve(form, chain, sub, o.tol_position, o.tol_rotation)
+    else:
+        exact = analytic.checked(
+            chain, sub._replace(options=_tolerances(o.tol_position, o.tol_rotation))
+        )[1][3:]
     q, status, pe, re = exact
     if every and (status.item(0) if len(status) == 1 else status.max()) == CONVERGED:
         return make_result(q, status, _zeros(len(q)), pe, re, req.batch)  # no iteration

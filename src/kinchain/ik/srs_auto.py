@@ -1,0 +1,82 @@
+"""``method="auto"``'s closed form on an S-R-S 7R arm (:mod:`.srs`): the branch within the
+limits nearest ``q0`` that reaches the target, at a few arm angles.
+
+First the arm angle of the start, ``psi0 = arm_angle(q0)`` (where ``q0`` itself reaches the
+target it is one of the 8 branches at ``psi0``, so it is returned). Where ``psi0`` is
+undefined (``q0`` stretched, or its wrist centre on axis 1: ``psi = 0`` is tried instead) or
+no branch at it reaches the target within the limits, the arm angles ``psi0 + AROUND`` (or
+``SPREAD``, where ``psi0`` is undefined) in one kernel call: 64 branches. The choice is the
+compiled check's (``B.check_branches``: each revolute angle fitted into the limits nearest
+``q0``, the FK within the tolerances, the nearest ``q0`` (Euclidean) among the in-limit hits;
+status CONVERGED only then). The targets still unsolved are the caller's (auto's numerical
+solver): a closed form at 9 arm angles does not cover the self-motion.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from .. import _backend as B
+from ..chain import Chain
+from . import request
+from .numeric import kernel_bounds
+from .request import IKRequest
+from .result import CONVERGED
+from .srs import SRS
+
+_STEP = np.pi / 8
+AROUND = _STEP * np.array([-6.0, -4.0, -2.0, -1.0, 1.0, 2.0, 4.0, 6.0])  # from psi0 (rad)
+SPREAD = _STEP * np.array([-7.0, -5.0, -3.0, -1.0, 1.0, 3.0, 5.0, 7.0])  # around 0, not it
+assert len(AROUND) == len(SPREAD) <= B.SRS_MAX_ANGLES
+CHUNK = 4096  # targets per kernel call under a deadline: ~30 ms
+
+
+def solve(
+    arm: SRS, chain: Chain, req: IKRequest, tol_position: float, tol_rotation: float
+) -> tuple[np.ndarray, ...]:
+    """(q (N, 7), status (N,), position and rotation errors of q (N,)) of the targets of
+    ``req`` (full poses): as ``B.check_branches`` returns them for the chosen branch; status
+    CONVERGED where a branch reaches within the limits, else the start clamped. With a
+    deadline, batches go in chunks of ``CHUNK`` targets, and those of the chunks not begun
+    by then are NOT_ATTEMPTED (q0, infinite errors)."""
+    tol = (tol_position, tol_rotation)
+    N = len(req.poses)
+    if not req.deadline or N <= CHUNK:
+        return _solve(arm, chain, req, tol)
+    out = (req.q0.copy(), np.full(N, B.IK_NOT_ATTEMPTED), np.full(N, np.inf), np.full(N, np.inf))
+    for start in range(0, N, CHUNK):
+        if time.monotonic() >= req.deadline:
+            break
+        rows = np.arange(start, min(N, start + CHUNK))
+        for a, r in zip(out, _solve(arm, chain, request.subset(req, rows), tol)):
+            a[rows] = r
+    return out
+
+
+def _solve(
+    arm: SRS, chain: Chain, req: IKRequest, tol: tuple[float, float]
+) -> tuple[np.ndarray, ...]:
+    """:func:`solve` of every target: at psi0, then at the angles around it (module)."""
+    psi0 = B.srs_arm_angle(arm.packed, chain.params, req.q0)
+    defined = psi0 == psi0  # not NaN
+    first = (psi0 if defined.all() else np.where(defined, psi0, 0.0))[:, None]
+    out = _choose(arm, chain, req, first, tol)
+    status = out[1]
+    if (status.item(0) if len(status) == 1 else status.max()) != CONVERGED:  # the least
+        rest = np.flatnonzero(status != CONVERGED)
+        sub = request.subset(req, rest)
+        angles = np.where(defined[rest, None], first[rest] + AROUND, SPREAD)
+        for a, r in zip(out, _choose(arm, chain, sub, np.ascontiguousarray(angles), tol)):
+            a[rest] = r
+    return out
+
+
+def _choose(
+    arm: SRS, chain: Chain, req: IKRequest, psi: np.ndarray, tol: tuple[float, float]
+) -> tuple[np.ndarray, ...]:
+    """The compiled check's choice among the branches of every arm angle psi (N, K)."""
+    raw, _ = B.srs_branches(arm.packed, chain.params, req.poses, psi)
+    box, _ = kernel_bounds(chain)
+    return B.check_branches(chain.params, box, raw, req.poses, req.weights, req.q0, *tol)[3:]
