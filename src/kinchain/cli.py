@@ -18,7 +18,7 @@ from typing import Any, TextIO, cast
 
 import numpy as np
 
-from . import _cli_batch
+from . import _cli_batch, _cli_redundancy
 from . import rotations as rot
 from ._cli_files import Output, output_file
 from ._cli_report import _ik_lines, _jac_report, _pose, _print_jac, _print_pose
@@ -172,8 +172,9 @@ def cmd_ik(args: Args) -> int:
             for f in ("position", "quaternion", "rpy", "matrix", "all", "json")
             if getattr(args, f) not in (None, False)
         ]
+        given = [f"--{f}" for f in given] + _cli_redundancy.flags(args)
         if given:
-            flags = ", ".join(f"--{f}" for f in given)
+            flags = ", ".join(given)
             raise InputError(f"--input takes no {flags}: the targets are in the file")
         return _cli_batch.ik(robot, args, q0, _seed_option(args.method, args.seed))
     if args.output is not None:
@@ -181,12 +182,16 @@ def cmd_ik(args: Args) -> int:
     if args.position is None:
         raise InputError("the following arguments are required: --position (or --input FILE)")
     target = _target(args)
-    method = "analytic" if args.all and args.method == "auto" else args.method
-    if args.all and method != "analytic":
-        raise InputError("--all lists the closed-form branches: use it with --method analytic")
-    res = robot.ik(target, q0, method=method, **_seed_option(method, args.seed))
+    red = _cli_redundancy.redundancy(robot, args)  # a 7R arm's --arm-angle or --lock-joint
+    every = args.all or red is not None
+    method = "analytic" if every and args.method == "auto" else args.method
+    if every and method != "analytic":
+        flag = "--all" if args.all else _cli_redundancy.flags(args)[0]
+        raise InputError(f"{flag} lists the closed-form branches: use it with --method analytic")
+    more = {"redundancy": red} if red is not None else {}
+    res = robot.ik(target, q0, method=method, **_seed_option(method, args.seed), **more)
     branches: list[dict[str, Any]] = []
-    for s in np.asarray(res.solutions) if args.all and res.solutions is not None else []:
+    for s in np.asarray(res.solutions) if every and res.solutions is not None else []:
         reach = bool(np.isfinite(s).all())
         inside = reach and bool(robot.within_limits(s))
         branches.append({"q": _user(robot, s, deg), "reachable": reach, "within_limits": inside})
@@ -194,7 +199,7 @@ def cmd_ik(args: Args) -> int:
         f: dict[str, Any] = {"method": method, "success": bool(res.success)}
         f.update(message=str(res.message), iterations=int(res.iterations))
         f.update(position_error=float(res.position_error), rotation_error=res.rotation_error)
-        _print_json(robot, res.q, deg, **f, **({"solutions": branches} if args.all else {}))
+        _print_json(robot, res.q, deg, **f, **({"solutions": branches} if every else {}))
     else:
         print(f"{robot.name} IK, method {method}: {_ik_lines(robot, res, deg)}")
         for k, b in enumerate(branches, 1):
@@ -372,6 +377,7 @@ def build_parser() -> tuple[argparse.ArgumentParser, dict[str, argparse.Argument
     p.add_argument("--seed", type=int, default=0, help="seed of the random restarts (default 0)")
     h = "print every closed-form branch (2R arms, legs, 6R arms; implies --method analytic)"
     _flag(p, "--all", h)
+    _cli_redundancy.add_options(p)
     from ._cli_demo import cmd_demo
 
     p = add("demo", cmd_demo, "minibot7r tour: home pose, Jacobian, IK round trip, picture")
