@@ -141,3 +141,14 @@ def test_targets_the_closed_form_does_not_take_go_to_the_numerical_solver():
     assert robot.ik(T[:, :3, 3]).iterations.min() > 0  # positions alone: numerical
     assert robot.ik(T, closed_form=False).iterations.min() > 0
     assert robot.ik(T, posture=robot.home).iterations.min() > 0  # a null-space preference
+
+
+def test_a_target_with_no_arm_angle_goes_to_the_numerical_solver():
+    from test_ik_seven_joint import UNLIMITED, _wrist_on_axis_1
+
+    robot = kinchain.load("iiwa14").with_limits(*UNLIMITED)
+    Q = np.random.default_rng(30).uniform(-1.5, 1.5, (5, 7))
+    T = _wrist_on_axis_1(robot, robot.fk(Q), 0.0)  # the wrist centre on axis 1: NaN branches
+    res = robot.ik(T)
+    assert res.success.all() and (res.iterations > 0).all()
+    assert np.abs(robot.fk(res.q) - T).max() <= 1e-5
