@@ -33,6 +33,10 @@ line, the arm stretched or folded: the arm angle moves nothing, the elbow's two 
 one, and joints 3 and 5 turn about one line: q3 = 0 is returned) and ``|h_1 x u| <=
 AXIS_TOL`` (the wrist centre on axis 1: no reference plane; the branches are NaN, lock a
 joint instead).
+
+At run time the compiled kernel (``src/kinchain/_c/srs.c``, ``B.srs_branches``) computes the
+arm angle's branches from the geometry vector :attr:`SRS.packed`, with this module's
+tolerances (exported by it); :meth:`SRS.branches` is its numpy reference.
 """
 
 from __future__ import annotations
