@@ -8,9 +8,9 @@
  * subproblem 2 for q1, q2 (R_1 R_2 (E_0 - S) = E - S), root (b >> 1) & 1 for q3, q4 (R_3 R_4
  * (W_0 - E_0) = (R_1 R_2)^T (W - E)) and wrist solution b & 1 (kinchain.ik.decoupled's
  * wrist_angles). Then the FK of the 8 branches at once; a branch within POLISH of its pose
- * gets up to POLISH_STEPS damped Newton steps on its 7 joints (the minimum-norm step, which
- * moves the arm angle by rounding only), and one whose FK then misses by more than EXACT (x
- * the geometry's scale in m, and rad) is NaN.
+ * gets up to POLISH_STEPS damped Newton steps on its 7 joints (the minimum-norm step, none of
+ * it along the self-motion: the arm angle moves by about the branch's error), and one whose
+ * FK then misses by more than EXACT (x the geometry's scale in m, and rad) is NaN.
  *
  * Geometry vector g (SRS_SIZE doubles, packed once by kinchain.ik.srs.find): the S_* offsets
  * below, exported as SRS_LAYOUT. Targets are independent: batches of at least SRS_PARALLEL_MIN

@@ -76,7 +76,7 @@ def solve(chain: Chain, req: IKRequest) -> IKResult:
     form = _form(chain) if o.closed_form else None
     if isinstance(form, srs.SRS) and o.posture is not None:  # a null-space preference:
         form = None  # the numerical solver's, which the arm angles of q0 do not honour
-    take = False if form is None else _closed(form, req)
+    take = False if form is None or not len(req.poses) else _closed(form, req)  # 0 targets
     every = take is True
     if not every and not np.any(take):
         return numeric.solve(chain, req)

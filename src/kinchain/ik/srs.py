@@ -201,7 +201,8 @@ class SRS:
         """``q`` (N, B, 7) with NaN where a branch's FK misses its pose by more than
         ``EXACT_TOL`` (x scale in m; rad). A branch within ``POLISH_TOL`` first gets up to
         ``POLISH_STEPS`` damped Newton steps ``dq = J^T (J J^T + POLISH_DAMPING I)^-1 e`` on
-        its 7 joints (the minimum-norm step: the arm angle moves by rounding only), or on
+        its 7 joints (the minimum-norm step, none of it along the self-motion: the arm
+        angle moves by about the branch's error), or on
         the six others with joint ``lock`` held (a root of subproblem 3 near its tangency
         loses half its digits: the elbow near straight)."""
         N, nb, n = q.shape

@@ -64,7 +64,7 @@ def _solve(
     first = (psi0 if defined.all() else np.where(defined, psi0, 0.0))[:, None]
     out = _choose(arm, chain, req, first, tol)
     status = out[1]
-    if (status.item(0) if len(status) == 1 else status.max()) != CONVERGED:  # the least
+    if len(status) and (status.item(0) if len(status) == 1 else status.max()) != CONVERGED:
         rest = np.flatnonzero(status != CONVERGED)
         sub = request.subset(req, rest)
         angles = np.where(defined[rest, None], first[rest] + AROUND, SPREAD)
