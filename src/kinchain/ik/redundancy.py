@@ -16,6 +16,7 @@ is a sweep of the self-motion in one call, with results of batch shape ``(S,)``.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, ClassVar
@@ -114,26 +115,24 @@ def expand(req: IKRequest) -> IKRequest:
 
 @dataclass(frozen=True)
 class RedundantForm(ClosedForm):
-    """A 7R closed form at given redundancy values; ``singular`` (N,): where the parameter
-    does not fix the branches (see :func:`form`), or None where ``branches`` is an
-    :class:`_ArmAngle`, which knows it once called."""
-
-    singular: np.ndarray | None = None
+    """A 7R closed form at given redundancy values: ``branches`` is a :class:`_Branches`,
+    whose ``singular`` (N,) says, once called, where the parameter does not fix them (see
+    :func:`form`)."""
 
 
-class _ArmAngle:
-    """The branches of an S-R-S arm at given arm angles (N,) by the compiled kernel
-    (``B.srs_branches``), computed when first asked for; ``singular`` (N,) from then on."""
+class _Branches:
+    """The branches (N, 8, 7) of the request's targets at their redundancy values and where
+    they are singular (N,): ``solve(poses) -> (q, singular)``, computed when first asked for
+    (a form is built twice per call of solve_all; its branches are computed once)."""
 
-    def __init__(self, arm: srs.SRS, values: np.ndarray) -> None:
-        self.arm, self.psi = arm, values[:, None]
+    def __init__(self, solve: Callable[[np.ndarray], tuple[np.ndarray, ...]]) -> None:
+        self.solve = solve
         self.q: np.ndarray | None = None
         self.singular: np.ndarray | None = None
 
     def __call__(self, poses: np.ndarray) -> np.ndarray:
         if self.q is None:
-            arm = self.arm
-            self.q, self.singular = B.srs_branches(arm.packed, arm.chain.params, poses, self.psi)
+            self.q, self.singular = self.solve(poses)
         assert poses.shape[0] == self.q.shape[0], "the request's own targets"
         return self.q
 
@@ -166,28 +165,24 @@ def form(chain: Chain, red: Redundancy | None, req: IKRequest) -> ClosedForm:
                 f"robot {chain.name!r} has no arm angle: it is not an S-R-S arm ({srs.STRUCTURE}): "
                 f"{arm}. Lock a joint instead: kinchain.ik.Redundancy.joint(k, value)"
             )
-        return RedundantForm(f"{srs.GEOMETRY}, at an arm angle", _ArmAngle(arm, values), poses=True)
+        psi = values[:, None]
+
+        def at_angle(poses: np.ndarray, arm: srs.SRS = arm) -> tuple[np.ndarray, np.ndarray]:
+            return B.srs_branches(arm.packed, chain.params, poses, psi)
+
+        return RedundantForm(f"{srs.GEOMETRY}, at an arm angle", _Branches(at_angle), poses=True)
     k = _index(chain, red.index)
     arm = srs.find(chain)
     # S-R-S subproblems: a shoulder joint, or a wrist joint if the arm reversed is S-R-S too
     # (the elbow: locked() says why not)
     if isinstance(arm, srs.SRS) and (k < 3 or (k > 3 and srs.reversed_arm(chain) is not None)):
-        q, bad = srs.locked(arm, req.poses, k, values)
         geometry = f"{srs.GEOMETRY}, joint {k + 1} ({chain.joints[k].name!r}) locked"
-        return RedundantForm(geometry, _given(q), poses=True, singular=bad)
+        held = functools.partial(srs.locked, arm, k=k, value=values)
+        return RedundantForm(geometry, _Branches(held), poses=True)
     lock = locked(chain, k)
-    q, bad = lock.branches(req.poses, values)
-    return RedundantForm(lock.geometry, _given(q), poses=True, singular=bad)
-
-
-def _given(q: np.ndarray) -> Callable[[np.ndarray], np.ndarray]:
-    """The branches of the request's targets, computed once by :func:`form`."""
-
-    def branches(poses: np.ndarray) -> np.ndarray:
-        assert poses.shape[0] == q.shape[0], "the request's own targets"
-        return q
-
-    return branches
+    return RedundantForm(
+        lock.geometry, _Branches(functools.partial(lock.branches, values=values)), poses=True
+    )
 
 
 def _index(chain: Chain, joint: int | str | None) -> int:
@@ -202,7 +197,7 @@ def _index(chain: Chain, joint: int | str | None) -> int:
 
 def singular(form: ClosedForm, batch: tuple[int, ...]) -> np.ndarray | None:
     """``(...)`` bool of a redundant form (see :class:`RedundantForm`), else None."""
-    if not isinstance(form, RedundantForm):
+    if not isinstance(form, RedundantForm) or not isinstance(form.branches, _Branches):
         return None
-    bad = form.branches.singular if isinstance(form.branches, _ArmAngle) else form.singular
+    bad = form.branches.singular
     return None if bad is None else bad.reshape(batch)
