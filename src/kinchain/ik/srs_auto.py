@@ -30,7 +30,8 @@ _STEP = np.pi / 8
 AROUND = _STEP * np.array([-6.0, -4.0, -2.0, -1.0, 1.0, 2.0, 4.0, 6.0])  # from psi0 (rad)
 SPREAD = _STEP * np.array([-7.0, -5.0, -3.0, -1.0, 1.0, 3.0, 5.0, 7.0])  # around 0, not it
 assert len(AROUND) == len(SPREAD) <= B.SRS_MAX_ANGLES
-CHUNK = 4096  # targets per kernel call under a deadline: ~30 ms
+CHUNK = 1024  # targets per kernel call under a deadline: ~5 ms
+HANDOFF = 5e-7  # s per target left: auto's copy of those for the numerical solver, its marks
 
 
 def solve(
@@ -39,19 +40,23 @@ def solve(
     """(q (N, 7), status (N,), position and rotation errors of q (N,)) of the targets of
     ``req`` (full poses): as ``B.check_branches`` returns them for the chosen branch; status
     CONVERGED where a branch reaches within the limits, else the start clamped. With a
-    deadline, batches go in chunks of ``CHUNK`` targets, and those of the chunks not begun
-    by then are NOT_ATTEMPTED (q0, infinite errors)."""
+    deadline, batches go in chunks of ``CHUNK`` targets; a chunk is not begun if it (as long
+    as the last one) and the hand-off of the targets left (``HANDOFF`` each) would end past
+    the deadline: those are NOT_ATTEMPTED (q0, infinite errors)."""
     tol = (tol_position, tol_rotation)
     N = len(req.poses)
     if not req.deadline or N <= CHUNK:
         return _solve(arm, chain, req, tol)
     out = (req.q0.copy(), np.full(N, B.IK_NOT_ATTEMPTED), np.full(N, np.inf), np.full(N, np.inf))
+    took = 0.0  # the last chunk's time
     for start in range(0, N, CHUNK):
-        if time.monotonic() >= req.deadline:
+        began = time.monotonic()
+        if began + took + HANDOFF * (N - start) >= req.deadline:  # it would end too late
             break
         rows = np.arange(start, min(N, start + CHUNK))
         for a, r in zip(out, _solve(arm, chain, request.subset(req, rows), tol)):
             a[rows] = r
+        took = time.monotonic() - began
     return out
 
 
