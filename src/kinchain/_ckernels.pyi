@@ -101,6 +101,10 @@ def six_r_solve(
     np.ndarray | None,
     np.ndarray | None,
 ]: ...
+def srs_branches(
+    geometry: np.ndarray, params: np.ndarray, poses: np.ndarray, psi: np.ndarray, /
+) -> tuple[np.ndarray, np.ndarray]: ...
+def srs_arm_angle(geometry: np.ndarray, params: np.ndarray, q: np.ndarray, /) -> np.ndarray: ...
 
 NJ: int
 LIMIT_ULPS: int
@@ -138,3 +142,13 @@ SP_IMAG_TOL: float
 SP_DUP_TOL: float
 SP_FLAT_TOL: float
 SP_NEWTON_STEPS: int
+SRS_SIZE: int
+SRS_LAYOUT: dict[str, tuple[int, int]]
+SRS_MAX_ANGLES: int
+SRS_EXACT_TOL: float
+SRS_POLISH_TOL: float
+SRS_POLISH_STEPS: int
+SRS_POLISH_DAMPING: float
+SRS_AXIS_TOL: float
+SRS_LINE_TOL: float
+SRS_REACH_TOL: float

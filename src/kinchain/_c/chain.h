@@ -122,6 +122,12 @@ INLINE double poly_atan2(double y, double x)
     return atan2_finish((a - c) / (1.0 + a * c), hi, lo, ax, ay, x, y);
 }
 
+/* a . b of 3-vectors */
+INLINE double dot3(const double *a, const double *b)
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
 /* a wrapped into (-pi, pi], for |a| < 3 pi (differences of two angles), branch-free */
 INLINE double wrap_angle(double a)
 {

@@ -25,10 +25,6 @@ INLINE Cx cx_div(Cx a, Cx b)
     const double n = b.re * b.re + b.im * b.im;
     return (Cx){(a.re * b.re + a.im * b.im) / n, (a.im * b.re - a.re * b.im) / n};
 }
-INLINE double dot3(const double *a, const double *b)
-{
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
 
 /* (c0, cc, cs) with a . R(k, t) v = c0 + cc cos t + cs sin t (subproblems._harmonic) */
 INLINE void harmonic(const double *k, const double *v, const double *a, double *c)
