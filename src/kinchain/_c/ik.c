@@ -575,10 +575,7 @@ fail:
  * IK_N_OPTS, IK_MAX_BUDGET. 0, or -1 with a Python error. */
 int ik_constants(PyObject *m)
 {
-    static const struct {
-        const char *name;
-        int value;
-    } c[] = {{"IK_DLS", DLS},
+    static const IntConst c[] = {{"IK_DLS", DLS},
              {"IK_PINV", PINV},
              {"IK_TRANSPOSE", TRANSPOSE},
              {"IK_CONVERGED", CONVERGED},
@@ -592,9 +589,7 @@ int ik_constants(PyObject *m)
              {"IK_N_STATUS", N_STATUS},
              {"IK_N_OPTS", N_OPTS},
              {"IK_MAX_BUDGET", (int)MAX_BUDGET}};
-    for (size_t i = 0; i < sizeof c / sizeof c[0]; i++)
-        if (PyModule_AddIntConstant(m, c[i].name, c[i].value)) return -1;
-    return 0;
+    return add_ints(m, c, sizeof c / sizeof c[0]);
 }
 
 /* ik_targets(T (..., 4, 4), tol, max_abs) -> ((N, 4, 4), batch): a copy of the poses with the

@@ -41,6 +41,23 @@ static inline void gil_restore(PyThreadState *saved)
 /* module.c: the one check of array arguments. obj is a C-contiguous, aligned, native
  * float64 numpy array (no other check, no error). */
 int is_f64(PyObject *obj);
+/* Constants and geometry layouts as module attributes (the kernels' *_constants): 0, or -1
+ * with a Python error. A layout is a dict {field: (offset, size)} of a packed vector. */
+typedef struct {
+    const char *name;
+    int value;
+} IntConst;
+typedef struct {
+    const char *name;
+    double value;
+} RealConst;
+typedef struct {
+    const char *name;
+    int offset, size;
+} LayoutField;
+int add_ints(PyObject *m, const IntConst *c, size_t n);
+int add_reals(PyObject *m, const RealConst *c, size_t n);
+int add_layout(PyObject *m, const char *name, const LayoutField *f, size_t n);
 /* obj is_f64 with ndim dimensions of sizes dims (-1: any size). Returns its data, or NULL
  * with a TypeError naming `what` and the expected shape. */
 const double *f64_array(PyObject *obj, const char *what, int ndim, const npy_intp *dims);

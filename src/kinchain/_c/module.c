@@ -12,6 +12,45 @@ int is_f64(PyObject *obj)
            PyArray_ISBEHAVED_RO(a);
 }
 
+int add_ints(PyObject *m, const IntConst *c, size_t n)
+{
+    for (size_t i = 0; i < n; i++)
+        if (PyModule_AddIntConstant(m, c[i].name, c[i].value)) return -1;
+    return 0;
+}
+
+int add_reals(PyObject *m, const RealConst *c, size_t n)
+{
+    for (size_t i = 0; i < n; i++) {
+        PyObject *v = PyFloat_FromDouble(c[i].value);
+        if (!v || PyModule_AddObject(m, c[i].name, v)) {
+            Py_XDECREF(v);
+            return -1;
+        }
+    }
+    return 0;
+}
+
+int add_layout(PyObject *m, const char *name, const LayoutField *f, size_t n)
+{
+    PyObject *layout = PyDict_New();
+    if (!layout) return -1;
+    for (size_t i = 0; i < n; i++) {
+        PyObject *v = Py_BuildValue("(ii)", f[i].offset, f[i].size);
+        if (!v || PyDict_SetItemString(layout, f[i].name, v)) {
+            Py_XDECREF(v);
+            Py_DECREF(layout);
+            return -1;
+        }
+        Py_DECREF(v);
+    }
+    if (PyModule_AddObject(m, name, layout)) {
+        Py_DECREF(layout);
+        return -1;
+    }
+    return 0;
+}
+
 const double *f64_array(PyObject *obj, const char *what, int ndim, const npy_intp *dims)
 {
     int ok = is_f64(obj) && PyArray_NDIM((PyArrayObject *)obj) == ndim;

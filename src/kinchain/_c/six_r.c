@@ -499,58 +499,28 @@ fail:
 }
 
 /* The geometry codes, the layout of the geometry vector ({name: (offset, size)}), its size and
- * the tolerances as module attributes. 0, or -1 with an
- * error. */
+ * the tolerances as module attributes. 0, or -1 with an error. */
 int six_r_constants(PyObject *m)
 {
     GAPS = (Gaps){gap_of(EXACT / 1000), gap_of(POLISH), gap_of(EXACT)};
-    static const struct {
-        const char *name;
-        int value;
-    } ints[] = {{"SIX_R_MEETING", MEETING}, {"SIX_R_SLIDE", SLIDE}, {"SIX_R_PARALLEL", PARALLEL},
-                {"SIX_R_THREE", THREE}, {"SIX_R_SPHERICAL_GENERAL", SPHERICAL_GENERAL},
-                {"SIX_R_THREE_SKEW", THREE_SKEW}, {"SIX_R_SIZE", SIX_R_SIZE},
-                {"SIX_R_BRANCHES", BRANCHES}, {"SIX_R_POLISH_STEPS", POLISH_STEPS},
-                {"SP_NEWTON_STEPS", NEWTON_STEPS}};
-    static const struct {
-        const char *name;
-        double value;
-    } reals[] = {{"SIX_R_EXACT_TOL", EXACT}, {"SIX_R_POLISH_TOL", POLISH},
-                 {"SIX_R_POLISH_DAMPING", POLISH_DAMPING}, {"SIX_R_FREE_TOL", FREE},
-                 {"SP_TANGENT_TOL", TANGENT}, {"SP_LS_TOL", LS}, {"SP_IMAG_TOL", IMAG_TOL},
-                 {"SP_DUP_TOL", DUP_TOL}, {"SP_FLAT_TOL", FLAT_TOL}};
-    static const struct {
-        const char *name;
-        int offset, size;
-    } fields[] = {{"code", G_CODE, 1}, {"scale", G_SCALE, 1}, {"h", G_H, 18}, {"p", G_P, 18},
-                  {"o", G_O, 3}, {"c", G_C, 3}, {"center_ee", G_CEE, 3},
-                  {"wrist_axes", G_WAXES, 9}, {"wrist_R0", G_WR0, 9},
-                  {"wrist_offsets", G_WOFF, 3}, {"F3", G_F3, 9}, {"wrist_normal", G_WP, 3},
-                  {"R0", G_R0, 9}, {"p6T", G_P6T, 3}, {"s3", G_S3, 1}, {"s4", G_S4, 1},
-                  {"v", G_V, 3}};
-    PyObject *layout = PyDict_New();
-    if (!layout) return -1;
-    for (size_t i = 0; i < sizeof fields / sizeof fields[0]; i++) {
-        PyObject *v = Py_BuildValue("(ii)", fields[i].offset, fields[i].size);
-        if (!v || PyDict_SetItemString(layout, fields[i].name, v)) {
-            Py_XDECREF(v);
-            Py_DECREF(layout);
-            return -1;
-        }
-        Py_DECREF(v);
-    }
-    if (PyModule_AddObject(m, "SIX_R_LAYOUT", layout)) {
-        Py_DECREF(layout);
-        return -1;
-    }
-    for (size_t i = 0; i < sizeof ints / sizeof ints[0]; i++)
-        if (PyModule_AddIntConstant(m, ints[i].name, ints[i].value)) return -1;
-    for (size_t i = 0; i < sizeof reals / sizeof reals[0]; i++) {
-        PyObject *v = PyFloat_FromDouble(reals[i].value);
-        if (!v || PyModule_AddObject(m, reals[i].name, v)) {
-            Py_XDECREF(v);
-            return -1;
-        }
-    }
-    return 0;
+    static const IntConst ints[] = {
+        {"SIX_R_MEETING", MEETING}, {"SIX_R_SLIDE", SLIDE}, {"SIX_R_PARALLEL", PARALLEL},
+        {"SIX_R_THREE", THREE}, {"SIX_R_SPHERICAL_GENERAL", SPHERICAL_GENERAL},
+        {"SIX_R_THREE_SKEW", THREE_SKEW}, {"SIX_R_SIZE", SIX_R_SIZE},
+        {"SIX_R_BRANCHES", BRANCHES}, {"SIX_R_POLISH_STEPS", POLISH_STEPS},
+        {"SP_NEWTON_STEPS", NEWTON_STEPS}};
+    static const RealConst reals[] = {
+        {"SIX_R_EXACT_TOL", EXACT}, {"SIX_R_POLISH_TOL", POLISH},
+        {"SIX_R_POLISH_DAMPING", POLISH_DAMPING}, {"SIX_R_FREE_TOL", FREE},
+        {"SP_TANGENT_TOL", TANGENT}, {"SP_LS_TOL", LS}, {"SP_IMAG_TOL", IMAG_TOL},
+        {"SP_DUP_TOL", DUP_TOL}, {"SP_FLAT_TOL", FLAT_TOL}};
+    static const LayoutField fields[] = {
+        {"code", G_CODE, 1}, {"scale", G_SCALE, 1}, {"h", G_H, 18}, {"p", G_P, 18},
+        {"o", G_O, 3}, {"c", G_C, 3}, {"center_ee", G_CEE, 3}, {"wrist_axes", G_WAXES, 9},
+        {"wrist_R0", G_WR0, 9}, {"wrist_offsets", G_WOFF, 3}, {"F3", G_F3, 9},
+        {"wrist_normal", G_WP, 3}, {"R0", G_R0, 9}, {"p6T", G_P6T, 3}, {"s3", G_S3, 1},
+        {"s4", G_S4, 1}, {"v", G_V, 3}};
+    return add_layout(m, "SIX_R_LAYOUT", fields, sizeof fields / sizeof fields[0]) ||
+           add_ints(m, ints, sizeof ints / sizeof ints[0]) ||
+           add_reals(m, reals, sizeof reals / sizeof reals[0]);
 }

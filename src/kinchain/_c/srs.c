@@ -369,44 +369,19 @@ PyObject *py_srs_arm_angle(PyObject *self, PyObject *const *args, Py_ssize_t nar
  * as module attributes. 0, or -1 with an error. */
 int srs_constants(PyObject *m)
 {
-    static const struct {
-        const char *name;
-        int offset, size;
-    } fields[] = {{"scale", S_SCALE, 1}, {"h", S_H, 12}, {"S", S_S, 3}, {"E0", S_E0, 3},
-                  {"W0", S_W0, 3}, {"center_ee", S_CEE, 3}, {"wrist_axes", S_WAXES, 9},
-                  {"wrist_R0", S_WR0, 9}, {"wrist_offsets", S_WOFF, 3}, {"F4", S_F4, 9},
-                  {"wrist_normal", S_WN, 3}, {"E_link", S_ELINK, 3}};
-    PyObject *layout = PyDict_New();
-    if (!layout) return -1;
-    for (size_t i = 0; i < sizeof fields / sizeof fields[0]; i++) {
-        PyObject *v = Py_BuildValue("(ii)", fields[i].offset, fields[i].size);
-        if (!v || PyDict_SetItemString(layout, fields[i].name, v)) {
-            Py_XDECREF(v);
-            Py_DECREF(layout);
-            return -1;
-        }
-        Py_DECREF(v);
-    }
-    if (PyModule_AddObject(m, "SRS_LAYOUT", layout)) {
-        Py_DECREF(layout);
-        return -1;
-    }
-    if (PyModule_AddIntConstant(m, "SRS_SIZE", SRS_SIZE) ||
-        PyModule_AddIntConstant(m, "SRS_MAX_ANGLES", SRS_MAX_ANGLES) ||
-        PyModule_AddIntConstant(m, "SRS_POLISH_STEPS", POLISH_STEPS))
-        return -1;
-    static const struct {
-        const char *name;
-        double value;
-    } reals[] = {{"SRS_EXACT_TOL", EXACT}, {"SRS_POLISH_TOL", POLISH},
-                 {"SRS_POLISH_DAMPING", POLISH_DAMPING}, {"SRS_AXIS_TOL", AXIS_TOL},
-                 {"SRS_LINE_TOL", LINE_TOL}, {"SRS_REACH_TOL", REACH_TOL}};
-    for (size_t i = 0; i < sizeof reals / sizeof reals[0]; i++) {
-        PyObject *v = PyFloat_FromDouble(reals[i].value);
-        if (!v || PyModule_AddObject(m, reals[i].name, v)) {
-            Py_XDECREF(v);
-            return -1;
-        }
-    }
-    return 0;
+    static const LayoutField fields[] = {
+        {"scale", S_SCALE, 1}, {"h", S_H, 12}, {"S", S_S, 3}, {"E0", S_E0, 3},
+        {"W0", S_W0, 3}, {"center_ee", S_CEE, 3}, {"wrist_axes", S_WAXES, 9},
+        {"wrist_R0", S_WR0, 9}, {"wrist_offsets", S_WOFF, 3}, {"F4", S_F4, 9},
+        {"wrist_normal", S_WN, 3}, {"E_link", S_ELINK, 3}};
+    static const IntConst ints[] = {
+        {"SRS_SIZE", SRS_SIZE}, {"SRS_MAX_ANGLES", SRS_MAX_ANGLES},
+        {"SRS_POLISH_STEPS", POLISH_STEPS}};
+    static const RealConst reals[] = {
+        {"SRS_EXACT_TOL", EXACT}, {"SRS_POLISH_TOL", POLISH},
+        {"SRS_POLISH_DAMPING", POLISH_DAMPING}, {"SRS_AXIS_TOL", AXIS_TOL},
+        {"SRS_LINE_TOL", LINE_TOL}, {"SRS_REACH_TOL", REACH_TOL}};
+    return add_layout(m, "SRS_LAYOUT", fields, sizeof fields / sizeof fields[0]) ||
+           add_ints(m, ints, sizeof ints / sizeof ints[0]) ||
+           add_reals(m, reals, sizeof reals / sizeof reals[0]);
 }
