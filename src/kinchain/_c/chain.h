@@ -487,4 +487,27 @@ INLINE void solve_spd(double *restrict A, int ld, double *restrict b, int k)
     }
 }
 
+/* dq = J^T (J J^T + lam I)^-1 r: the damped least-squares step of the 6 residuals r for J
+ * (6, n) row-major (the row space form: a 6 x 6 solve whatever n). */
+INLINE void dls_step(const double *J, int n, double lam, const double *r, double *dq)
+{
+    double A[36], y[6];
+    for (int i = 0; i < 6; i++) {
+        for (int j = 0; j <= i; j++) {
+            double s = 0.0;
+            for (int c = 0; c < n; c++) s += J[i * n + c] * J[j * n + c];
+            A[i * 6 + j] = s;
+            A[j * 6 + i] = s;
+        }
+        A[i * 6 + i] += lam;
+        y[i] = r[i];
+    }
+    solve_spd(A, 6, y, 6);
+    for (int c = 0; c < n; c++) {
+        double s = 0.0;
+        for (int i = 0; i < 6; i++) s += J[i * n + c] * y[i];
+        dq[c] = s;
+    }
+}
+
 #endif

@@ -159,23 +159,7 @@ static void damped_step(const double *restrict Jw, int n, const double *restrict
     int rows = 0;
     for (int i = 0; i < 6; i++) rows += r[i] != 0.0 || Jw[i * n] != 0.0;
     if (n >= rows) {
-        double A[36], y[6];
-        for (int i = 0; i < 6; i++) {
-            for (int j = 0; j <= i; j++) {
-                double s = 0.0;
-                for (int c = 0; c < n; c++) s += Jw[i * n + c] * Jw[j * n + c];
-                A[i * 6 + j] = s;
-                A[j * 6 + i] = s;
-            }
-            A[i * 6 + i] += lam;
-            y[i] = r[i];
-        }
-        solve_spd(A, 6, y, 6);
-        for (int c = 0; c < n; c++) {
-            double s = 0.0;
-            for (int i = 0; i < 6; i++) s += Jw[i * n + c] * y[i];
-            dq[c] = s;
-        }
+        dls_step(Jw, n, lam, r, dq);
     } else {
         double *A = w->A, *y = w->y;
         const int ld = w->ld;

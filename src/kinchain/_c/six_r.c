@@ -109,21 +109,10 @@ static Err polish(const Chain *ch, double scale, const double *P, double *q, Err
 {
     const JacOptions opt = {.link = 6, .local = 0, .point = {0.0, 0.0, 0.0}};
     for (int step = 0; step < POLISH_STEPS && rough(err, G); step++) {
-        double J[36], A[36], e[6], dq[6];
+        double J[36], e[6], dq[6];
         if (jacobian_lanes(ch, q, J, 1, &opt, axes, T)) return (Err){NAN, NAN};
         pose_error(T, P, e);
-        for (int i = 0; i < 6; i++)
-            for (int j = 0; j < 6; j++) {
-                double s = 0.0;
-                for (int c = 0; c < 6; c++) s += J[6 * i + c] * J[6 * j + c];
-                A[6 * i + j] = s + (i == j ? POLISH_DAMPING : 0.0);
-            }
-        solve_spd(A, 6, e, 6);
-        for (int c = 0; c < 6; c++) {
-            double s = 0.0;
-            for (int i = 0; i < 6; i++) s += J[6 * i + c] * e[i];
-            dq[c] = s;
-        }
+        dls_step(J, 6, POLISH_DAMPING, e, dq);
         for (int c = 0; c < 6; c++) q[c] += dq[c];
         if (fk_lanes(ch, q, T, 1)) return (Err){NAN, NAN};
         err = error_of(T, P, scale);

@@ -201,20 +201,10 @@ static double polish(const Chain *ch, double scale, const double *P, double *q, 
 {
     const JacOptions opt = {.link = 7, .local = 0, .point = {0.0, 0.0, 0.0}};
     for (int step = 0; step < POLISH_STEPS && err > EXACT / 1000 && err <= POLISH; step++) {
-        double J[42], A[36], T[16];
+        double J[42], T[16], dq[7];
         if (jacobian_lanes(ch, q, J, 1, &opt, axes, T)) return NAN;
-        for (int i = 0; i < 6; i++)
-            for (int j = 0; j < 6; j++) {
-                double s = 0.0;
-                for (int c = 0; c < 7; c++) s += J[7 * i + c] * J[7 * j + c];
-                A[6 * i + j] = s + (i == j ? POLISH_DAMPING : 0.0);
-            }
-        solve_spd(A, 6, e, 6);
-        for (int c = 0; c < 7; c++) {
-            double s = 0.0;
-            for (int i = 0; i < 6; i++) s += J[7 * i + c] * e[i];
-            q[c] += s;
-        }
+        dls_step(J, 7, POLISH_DAMPING, e, dq);
+        for (int c = 0; c < 7; c++) q[c] += dq[c];
         if (fk_lanes(ch, q, T, 1)) return NAN;
         err = error_of(T, P, scale, e);
     }
