@@ -33,6 +33,7 @@ HEADERS = (  # in the sdist through MANIFEST.in
     "chain",
     "closed_form",
     "kinchain",
+    "limits",
     "parallel",
     "pose_error",
     "six_r_algebra",

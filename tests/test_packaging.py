@@ -11,6 +11,7 @@ missing.
 from __future__ import annotations
 
 import os
+import re
 import subprocess
 import sys
 import tarfile
@@ -52,6 +53,19 @@ def test_sdist_holds_sources_headers_license_and_data(sdist: Path):
         wanted |= {f"src/kinchain/{folder}/{p.name}" for p in files}
     wanted |= {"LICENSE", "setup.py", "pyproject.toml", "src/kinchain/py.typed"}
     assert sorted(wanted - names) == []
+
+
+def test_every_c_source_and_header_is_built_and_a_dependency_of_the_build():
+    """setup.py lists each .c file as a source and each header as a dependency (an edited
+    header then rebuilds the extension), and names none that is missing."""
+    text = (REPO / "setup.py").read_text()
+    listed = {
+        kind: set(re.findall(r'"(\w+)"', re.search(rf"{kind} = \((.*?)\)", text, re.S)[1]))
+        for kind in ("SOURCES", "HEADERS")
+    }
+    c_dir = REPO / "src" / "kinchain" / "_c"
+    assert listed["SOURCES"] == {p.stem for p in c_dir.glob("*.c")}
+    assert listed["HEADERS"] == {p.stem for p in c_dir.glob("*.h")}
 
 
 def test_sdist_installs_in_a_fresh_venv_and_runs_fk(sdist: Path, tmp_path: Path):
