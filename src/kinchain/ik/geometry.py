@@ -33,7 +33,7 @@ from .. import _backend as B
 from .. import transforms as tf
 from ..chain import Chain
 from ..errors import InputError, NoSphericalWristError
-from . import search, six_joint
+from . import search, six_joint, six_joint_1d
 from .decoupled import Wrist, find_wrist, wrist_angles  # the decoupled IK's wrist geometry
 from .reverse import from_tool, reverse
 
@@ -46,6 +46,8 @@ GEOMETRIES = (
     six_joint.THREE_PARALLEL,
     six_joint.SPHERICAL_GENERAL,
     six_joint.THREE_PARALLEL_GENERAL,
+    six_joint_1d.TWO_INTERSECTING,
+    six_joint_1d.TWO_PARALLEL,
     "any other 6R arm: every branch by a many-start search (kinchain.ik.search)",
 )
 
@@ -193,6 +195,16 @@ def _six_joint(
         solve = functools.partial(from_tool, form.branches)
         return ClosedForm(f"{name}, solved from the tool (the chain reversed)", solve, poses=True)
     why = f"{found}; seen from the tool, {flipped}"
+    for rev, c in ((False, chain), (True, back)):
+        line = six_joint_1d.find(c, rdirs, rpoints, scale, GEOMETRY_TOL) if rev else (
+            six_joint_1d.find(c, dirs, points, scale, GEOMETRY_TOL)
+        )
+        if not isinstance(line, str):
+            name, one = line
+            solve = functools.partial(from_tool, one.branches) if rev else one.branches
+            name += ", solved from the tool (the chain reversed)" if rev else ""
+            return ClosedForm(name, solve, poses=True, search=why)
+        why += f"; {'seen from the tool, ' if rev else ''}{line}"
     if kinds == "RRRRRR":
         branches = functools.partial(search.branches, chain)
         return ClosedForm(f"{search.GEOMETRY} ({why})", branches, poses=True, search=why)

@@ -200,19 +200,22 @@ def find(
     return SPHERICAL_GENERAL, SixR(chain, scale, general, g)
 
 
-def _exact(chain: Chain, scale: float, poses: np.ndarray, q: np.ndarray) -> np.ndarray:
+def _exact(
+    chain: Chain, scale: float, poses: np.ndarray, q: np.ndarray, near: float = POLISH_TOL,
+    steps: int = POLISH_STEPS,
+) -> np.ndarray:  # fmt: skip
     """``q`` ``(N, B, 6)``, polished, with NaN where a branch's FK misses its pose.
 
     Near a singularity a subproblem's root loses half its digits (an acos or a square root
-    near 0: 1e-8 of 1e-16); a branch within ``POLISH_TOL`` of its pose gets up to
-    ``POLISH_STEPS`` damped Newton steps ``dq = J^T (J J^T + POLISH_DAMPING I)^-1 e`` (e:
-    position and rotation-vector errors in the base frame); it is kept if it then lies within
-    ``EXACT_TOL``."""
+    near 0: 1e-8 of 1e-16); a branch within ``near`` (``POLISH_TOL``) of its pose gets up to
+    ``steps`` (``POLISH_STEPS``) damped Newton steps ``dq = J^T (J J^T + POLISH_DAMPING I)^-1
+    e`` (e: position and rotation-vector errors in the base frame); it is kept if it then
+    lies within ``EXACT_TOL``."""
     N, nb, n = q.shape
     finite = np.isfinite(q).reshape(-1, n).all(axis=-1)
     flat = np.ascontiguousarray(np.where(finite[:, None], q.reshape(-1, n), 0.0))
     targets = np.repeat(poses, nb, axis=0)
-    for step in range(POLISH_STEPS + 1):
+    for step in range(steps + 1):
         T = chain.fk(flat)
         e = np.empty((N * nb, 6))
         e[:, :3] = targets[:, :3, 3] - T[:, :3, 3]
@@ -220,8 +223,8 @@ def _exact(chain: Chain, scale: float, poses: np.ndarray, q: np.ndarray) -> np.n
         err = np.maximum(
             np.linalg.norm(e[:, :3], axis=-1) / scale, np.linalg.norm(e[:, 3:], axis=-1)
         )
-        rough = finite & (err > EXACT_TOL / 1000) & (err <= POLISH_TOL)
-        if step == POLISH_STEPS or not rough.any():
+        rough = finite & (err > EXACT_TOL / 1000) & (err <= near)
+        if step == steps or not rough.any():
             break
         J = B.jacobian(chain.params, np.ascontiguousarray(flat[rough]))  # (k, 6, 6)
         assert J is not None, "finite C-contiguous float64 joints"

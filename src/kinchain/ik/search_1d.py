@@ -1,0 +1,249 @@
+"""Every zero of a family of scalar errors over one joint angle: the 1-D search of IK-Geo
+(Elias & Wen, 2022) for 6R arms with only two intersecting or two parallel axes.
+
+Fixing one joint angle ``t`` leaves a problem solved by subproblem 5 or 6
+(:mod:`.six_joint_1d`): up to ``SLOTS`` partial solutions ``P_s(t)`` (the joint angles it
+fixes), each with a scalar error ``e_s(t)`` that vanishes where the partial solution extends to
+an answer of the whole pose. Every answer is a zero of one of them. Batched over targets x
+samples:
+
+1. **grid**: ``e`` and ``P`` at ``GRID`` samples of ``t`` over ``[-pi, pi)`` (periodic). The
+   slots of a subproblem hold sorted roots of a quartic, not continuous branches: slot ``s`` at
+   sample ``g`` continues as the slot ``r`` at ``g + 1`` whose ``P_r`` lies nearest ``P_s``
+   (the largest wrapped joint difference), if within ``MATCH_TOL``.
+2. **brackets**: a sign change of ``e`` along a branch between two samples, refined by
+   ``REFINE_STEPS`` steps of regula falsi (Illinois' variant), each new sample's branch the
+   slot nearest the bracket's interpolated ``P``.
+3. **near-zero minima**: a local minimum of ``|e|`` along a branch without a sign change (a
+   tangent zero, or two zeros between two samples, which a sign test misses): the parabola
+   through the three samples; where it reaches 0 or comes within ``PROBE_SLACK`` of its rise
+   over a grid step, ``e`` is evaluated at its vertex: a sign change there gives two brackets
+   (step 2), none a tangency seed (a double zero, to be polished).
+4. every candidate's remaining joints (``complete``), then up to ``NEWTON_STEPS`` Newton steps
+   on the full pose (:func:`kinchain.ik.six_joint._exact`, from within ``NEWTON_NEAR``); kept
+   only if its FK lies within the 6R kernel's ``EXACT_TOL``; answers within ``CLUSTER_TOL``
+   rad of each other on every joint merged.
+
+A zero is missed where its branch ends (two roots of the quartic meet) between two samples and
+the zero lies between the last sample and that end; the tests measure the count against a
+many-start numerical search. Branches ``(N, MAX_BRANCHES, 6)``, NaN-padded.
+"""
+
+from __future__ import annotations
+
+from typing import Protocol
+
+import numpy as np
+
+from ..chain import Chain
+from . import search, six_joint
+
+GRID = 128  # samples of the free joint over [-pi, pi)
+SPLITS = 2  # times an interval where a branch ends (or two come close) is subdivided
+SUB = 16  # into this many
+SLOTS = 4  # partial solutions per sample (subproblems 5 and 6: up to 4)
+MATCH_TOL = 0.5  # rad: a slot continues as the nearest slot of the next sample within this
+REFINE_STEPS = 10  # regula falsi steps per bracket
+PROBE_SLACK = 1.0  # a minimum's parabola this close to 0 (x its rise over a step): probed
+NEWTON_NEAR = 1e-2  # candidates this close to their pose (m / scale, rad) get Newton steps
+NEWTON_STEPS = 8
+CLUSTER_TOL = search.CLUSTER_TOL
+MAX_BRANCHES = search.MAX_BRANCHES
+
+Data = dict[str, np.ndarray]
+
+
+class Problem(Protocol):
+    """A 6R arm's 1-D family: ``targets(poses (N, 4, 4))`` the per-target data (arrays with
+    leading axis N); ``errors(data, t)``: ``(e (..., SLOTS), P (..., SLOTS, k))`` at the free
+    angles ``t`` ``(...)`` (data broadcast against them), NaN where a slot is empty;
+    ``complete(data, t, P)``: the joints ``(..., 6)`` of the partial solutions ``P``
+    ``(..., k)`` at ``t``."""
+
+    def targets(self, poses: np.ndarray) -> Data: ...
+
+    def errors(self, data: Data, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]: ...
+
+    def complete(self, data: Data, t: np.ndarray, P: np.ndarray) -> np.ndarray: ...
+
+
+def _gap(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The largest wrapped difference of two angle vectors over the last axis, inf for NaN."""
+    d = np.abs(np.pi - np.mod(np.pi - (a - b), 2 * np.pi)).max(axis=-1)
+    return np.where(np.isnan(d), np.inf, d)
+
+
+def _take(data: Data, idx: np.ndarray) -> Data:
+    return {k: v[idx] for k, v in data.items()}
+
+
+def _nearest(
+    problem: Problem, data: Data, t: np.ndarray, guess: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(e, P, found) of the slot at ``t`` ``(M,)`` nearest ``guess`` ``(M, k)``."""
+    e, P = problem.errors(data, t)  # (M, S), (M, S, k)
+    d = _gap(P, guess[:, None])
+    s = np.argmin(d, axis=-1)
+    rows = np.arange(len(t))
+    return e[rows, s], P[rows, s], d[rows, s] <= MATCH_TOL
+
+
+def _refine(
+    problem: Problem, data: Data, br: tuple[np.ndarray, ...]
+) -> tuple[np.ndarray, np.ndarray]:
+    """Regula falsi (Illinois) on the brackets ``(n, lo, hi, e_lo, e_hi, P_lo, P_hi)``:
+    ``(t, P)`` of each bracket's end with the smaller ``|e|``."""
+    n, lo, hi, e_lo, e_hi, P_lo, P_hi = (np.array(x, dtype=float) for x in br)
+    n = n.astype(np.intp)
+    sub = _take(data, n)
+    side = np.zeros(len(n))  # the end moved last: -1 lo, +1 hi
+    for _ in range(REFINE_STEPS):
+        den = e_hi - e_lo
+        w = np.where(den != 0, -e_lo / np.where(den != 0, den, 1.0), 0.5)
+        w = np.clip(w, 0.0, 1.0)
+        t = lo + w * (hi - lo)
+        guess = P_lo + w[:, None] * (np.pi - np.mod(np.pi - (P_hi - P_lo), 2 * np.pi))
+        e, P, found = _nearest(problem, sub, t, guess)
+        low = found & (np.sign(e) == np.sign(e_lo))
+        high = found & ~low
+        e_hi = np.where(low & (side < 0), 0.5 * e_hi, e_hi)  # Illinois: the stuck end halved
+        e_lo = np.where(high & (side > 0), 0.5 * e_lo, e_lo)
+        lo, e_lo = np.where(low, t, lo), np.where(low, e, e_lo)
+        hi, e_hi = np.where(high, t, hi), np.where(high, e, e_hi)
+        P_lo, P_hi = np.where(low[:, None], P, P_lo), np.where(high[:, None], P, P_hi)
+        side = np.where(low, -1.0, np.where(high, 1.0, side))
+    # the halved ends' errors are not their values: the end at the last sample is the root's
+    at_hi = side > 0
+    return np.where(at_hi, hi, lo), np.where(at_hi[:, None], P_hi, P_lo)
+
+
+def roots(problem: Problem, chain: Chain, scale: float, poses: np.ndarray) -> np.ndarray:
+    """Every answer found for ``poses`` ``(N, 4, 4)``: ``(N, MAX_BRANCHES, 6)``, NaN-padded."""
+    N = len(poses)
+    data = problem.targets(poses)
+    step = 2 * np.pi / GRID
+    rows = np.arange(N)  # the grid over [-pi, pi + step]: the minima at -pi have neighbours
+    t = np.tile(-np.pi + step * np.arange(GRID + 2), (N, 1))
+    brackets: list[list[np.ndarray]] = []
+    seeds: list[tuple[np.ndarray, ...]] = []
+    with np.errstate(invalid="ignore", divide="ignore"):
+        for level in range(SPLITS + 1):
+            br, sd, ends, split = _scan(problem, data, rows, t)
+            brackets += br
+            seeds.append(sd)
+            if level == SPLITS or not len(split[0]):
+                seeds.append(ends)  # the last samples before branches end: Newton seeds
+                break
+            m, k = split  # the intervals where a branch ends or two come close: subdivided
+            rows = rows[m]
+            t = t[m, k, None] + (t[m, k + 1] - t[m, k])[:, None] * np.linspace(0, 1, SUB + 1)
+        br = [np.concatenate(x) for x in zip(*brackets)]
+        t, P = _refine(problem, data, tuple(br))
+        n = np.concatenate([br[0].astype(np.intp)] + [x[0] for x in seeds])
+        t = np.concatenate([t] + [x[1] for x in seeds])
+        P = np.concatenate([P] + [x[2] for x in seeds])
+        q = problem.complete(_take(data, n), t, P)  # (M, 6)
+    q = np.pi - np.mod(np.pi - q, 2 * np.pi)
+    q = six_joint._exact(chain, scale, poses[n], q[:, None], NEWTON_NEAR, NEWTON_STEPS)[:, 0]
+    return _merged(N, n, q)
+
+
+def _scan(
+    problem: Problem, data: Data, rows: np.ndarray, t: np.ndarray
+) -> tuple[list[list[np.ndarray]], tuple[np.ndarray, ...], tuple[np.ndarray, ...], tuple]:
+    """One pass over the samples ``t`` ``(M, K)`` of targets ``rows`` ``(M,)``: (brackets
+    (n, lo, hi, e_lo, e_hi, P_lo, P_hi), tangency seeds (n, t, P), the seeds of the branches
+    that end (n, t, P), the intervals to subdivide (m, k))."""
+    E, P = problem.errors(_take(data, rows[:, None]), t)  # (M, K, S), (M, K, S, k)
+    d = _gap(P[:, :-1, :, None], P[:, 1:, None, :])  # (M, K - 1, S, S)
+    order = np.argsort(d, axis=-1)
+    nxt = order[..., 0]
+    best = np.take_along_axis(d, nxt[..., None], -1)[..., 0]
+    second = np.take_along_axis(d, order[..., 1:2], -1)[..., 0]
+    linked = (best <= MATCH_TOL) & (second > 2 * best)  # a clear continuation
+    e_next = np.take_along_axis(E[:, 1:], nxt, -1)
+    P_next = np.take_along_axis(P[:, 1:], nxt[..., None], -2)
+    finite = np.isfinite(E)
+    has_prev = np.zeros_like(finite)
+    m, g, s = np.nonzero(linked)
+    has_prev[m, g + 1, nxt[m, g, s]] = True
+    broken = (finite[:, :-1] & ~linked).any(axis=-1) | (finite[:, 1:] & ~has_prev[:, 1:]).any(-1)
+    split = np.nonzero(broken)
+    m, g, s = np.nonzero(linked & (np.sign(E[:, :-1]) != np.sign(e_next)))
+    br = [[rows[m], t[m, g], t[m, g + 1], E[m, g, s], e_next[m, g, s], P[m, g, s],
+           P_next[m, g, s]]]  # fmt: skip
+    probe, touch = _minima(problem, data, rows, t, E, P, nxt, linked, e_next, P_next)
+    m, g, s = np.nonzero(finite[:, :-1] & ~linked)
+    m2, g2, s2 = np.nonzero(finite[:, 1:] & ~has_prev[:, 1:])
+    ends = (
+        np.concatenate([rows[m], rows[m2]]),
+        np.concatenate([t[m, g], t[m2, g2 + 1]]),
+        np.concatenate([P[m, g, s], P[m2, g2 + 1, s2]]),
+    )
+    return br + [probe], touch, ends, split
+
+
+def _minima(
+    problem: Problem, data: Data, rows: np.ndarray, t: np.ndarray, E: np.ndarray,
+    P: np.ndarray, nxt: np.ndarray, linked: np.ndarray, e_next: np.ndarray,
+    P_next: np.ndarray,
+) -> tuple[list[np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]:  # fmt: skip
+    """The near-zero minima of ``|e|`` along the branches, probed at their parabola's vertex:
+    (the brackets a sign change there gives, the tangency seeds (n, t, P))."""
+    M, K, S = E.shape
+    prev = np.full((M, K, S), -1)
+    m, g, s = np.nonzero(linked)
+    prev[m, g + 1, nxt[m, g, s]] = s
+    inner = np.zeros((M, K, S), dtype=bool)
+    inner[:, 1:-1] = linked[:, 1:]
+    m, g, s = np.nonzero(inner & (prev >= 0))
+    sp_ = prev[m, g, s]
+    e_m, e_0, e_p = E[m, g - 1, sp_], E[m, g, s], e_next[m, g, s]
+    same = (np.sign(e_m) == np.sign(e_0)) & (np.sign(e_p) == np.sign(e_0))
+    low = same & (np.abs(e_0) <= np.abs(e_m)) & (np.abs(e_0) <= np.abs(e_p))
+    a = 0.5 * (e_m - 2 * e_0 + e_p)  # e(g + x step) = a x^2 + b x + e_0 through the samples
+    b = 0.5 * (e_p - e_m)
+    a_ = np.where(a != 0, a, 1.0)
+    x = np.clip(-b / (2 * a_), -1.0, 1.0)
+    vertex = e_0 - b * b / (4 * a_)
+    near = low & (a != 0) & ((np.sign(vertex) != np.sign(e_0)) | (np.abs(vertex) <= PROBE_SLACK * np.abs(a)))
+    m, g, s, x, sp_, e_0 = m[near], g[near], s[near], x[near], sp_[near], e_0[near]
+    n = rows[m]
+    P0 = P[m, g, s]
+    Pside = np.where((x >= 0)[:, None], P_next[m, g, s], P[m, g - 1, sp_])
+    wrap = np.pi - np.mod(np.pi - (Pside - P0), 2 * np.pi)
+    t0 = t[m, g]
+    t_side = np.where(x >= 0, t[m, g + 1], t[m, g - 1])
+    tv = t0 + np.abs(x) * (t_side - t0)
+    e_v, P_v, found = _nearest(problem, _take(data, n), tv, P0 + np.abs(x)[:, None] * wrap)
+    # two zeros: one between the sample and the vertex, one between the vertex and the
+    # neighbour on the vertex's side (the neighbour has the sample's sign)
+    e_side = np.where(x >= 0, e_next[m, g, s], E[m, g - 1, sp_])
+    k = found & (np.sign(e_v) != np.sign(e_0))
+    out = [
+        np.concatenate([n[k], n[k]]),
+        np.concatenate([t0[k], tv[k]]),
+        np.concatenate([tv[k], t_side[k]]),
+        np.concatenate([e_0[k], e_v[k]]),
+        np.concatenate([e_v[k], e_side[k]]),
+        np.concatenate([P0[k], P_v[k]]),
+        np.concatenate([P_v[k], Pside[k]]),
+    ]
+    touch = found & ~k
+    return out, (n[touch], tv[touch], P_v[touch])
+
+
+def _merged(N: int, n: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """The distinct exact answers ``q`` ``(M, 6)`` of targets ``n`` ``(M,)``, per target:
+    ``(N, MAX_BRANCHES, 6)``."""
+    ok = np.isfinite(q).all(axis=-1)
+    n, q = n[ok], q[ok]
+    order = np.argsort(n, kind="stable")
+    n, q = n[order], q[order]
+    counts = np.bincount(n, minlength=N)
+    width = max(1, int(counts.max(initial=0)))
+    rank = np.arange(len(n)) - (np.cumsum(counts) - counts)[n]
+    padded = np.zeros((N, width, 6))
+    filled = np.zeros((N, width), dtype=bool)
+    padded[n, rank], filled[n, rank] = q, True
+    return search._clustered(padded, filled)
