@@ -27,6 +27,7 @@ SOURCES = (
     "tree",
     "ik",
     "six_r",
+    "search_1d",
 )
 HEADERS = (  # in the sdist through MANIFEST.in
     "chain",

@@ -81,6 +81,15 @@ Contract (sources in ``src/kinchain/_c``, arguments positional):
   targets use every thread. ``SP_TANGENT_TOL``, ``SP_LS_TOL``: the subproblems' tolerances
   (:mod:`kinchain.ik.subproblems`); ``SP_IMAG_TOL``, ``SP_DUP_TOL``, ``SP_FLAT_TOL``,
   ``SP_NEWTON_STEPS``: those of subproblems 5 and 6 (``six_r_quartic.h``).
+- ``search_1d_candidates(geometry (SEARCH_1D_SIZE,), poses (N, 4, 4))`` -> ``(N,
+  SEARCH_1D_CANDIDATES, 6)``: the 1-D search of a 6R arm with only axes 5, 6 meeting
+  (``code`` ``SEARCH_1D_INTERSECTING``) or only axes 2, 3 parallel (``SEARCH_1D_PARALLEL``),
+  ``search_1d.c``, the twin of :func:`kinchain.ik.search_1d.roots` before its polish: every
+  zero's joints (revolute angles not wrapped), unpolished, NaN-padded; duplicates and misses
+  left to the caller's Newton steps, FK check and merge. ``geometry``: the vector of
+  :func:`kinchain.ik.six_joint_1d.find`, fields at ``SEARCH_1D_LAYOUT[name] = (offset,
+  size)``; the search's constants ``SEARCH_1D_GRID``, ``_SPLITS``, ``_SUB``,
+  ``_REFINE_STEPS``, ``_MATCH_TOL``, ``_PROBE_SLACK`` are the numpy reference's too.
 - ``threads()``, ``set_threads(n)``: threads used by large batches.
 """
 
@@ -112,6 +121,7 @@ ik_solve = _C.ik_solve
 ik_targets = _C.ik_targets
 six_r_branches = _C.six_r_branches
 six_r_solve = _C.six_r_solve
+search_1d_candidates = _C.search_1d_candidates
 threads = _C.threads
 set_threads = _C.set_threads
 
@@ -152,3 +162,16 @@ SP_IMAG_TOL: float = _C.SP_IMAG_TOL
 SP_DUP_TOL: float = _C.SP_DUP_TOL
 SP_FLAT_TOL: float = _C.SP_FLAT_TOL
 SP_NEWTON_STEPS: int = _C.SP_NEWTON_STEPS
+
+# the 1-D search of 6R arms with two intersecting or two parallel axes (search_1d.c)
+SEARCH_1D_INTERSECTING: int = _C.SEARCH_1D_INTERSECTING
+SEARCH_1D_PARALLEL: int = _C.SEARCH_1D_PARALLEL
+SEARCH_1D_SIZE: int = _C.SEARCH_1D_SIZE
+SEARCH_1D_LAYOUT: dict[str, tuple[int, int]] = _C.SEARCH_1D_LAYOUT
+SEARCH_1D_CANDIDATES: int = _C.SEARCH_1D_CANDIDATES
+SEARCH_1D_GRID: int = _C.SEARCH_1D_GRID
+SEARCH_1D_SPLITS: int = _C.SEARCH_1D_SPLITS
+SEARCH_1D_SUB: int = _C.SEARCH_1D_SUB
+SEARCH_1D_REFINE_STEPS: int = _C.SEARCH_1D_REFINE_STEPS
+SEARCH_1D_MATCH_TOL: float = _C.SEARCH_1D_MATCH_TOL
+SEARCH_1D_PROBE_SLACK: float = _C.SEARCH_1D_PROBE_SLACK

@@ -78,6 +78,7 @@ def ik_targets(
 def six_r_branches(
     geometry: np.ndarray, params: np.ndarray, poses: np.ndarray, /
 ) -> np.ndarray: ...
+def search_1d_candidates(geometry: np.ndarray, poses: np.ndarray, /) -> np.ndarray: ...
 def six_r_solve(
     geometry: np.ndarray,
     params: np.ndarray,
@@ -138,3 +139,14 @@ SP_IMAG_TOL: float
 SP_DUP_TOL: float
 SP_FLAT_TOL: float
 SP_NEWTON_STEPS: int
+SEARCH_1D_INTERSECTING: int
+SEARCH_1D_PARALLEL: int
+SEARCH_1D_SIZE: int
+SEARCH_1D_LAYOUT: dict[str, tuple[int, int]]
+SEARCH_1D_CANDIDATES: int
+SEARCH_1D_GRID: int
+SEARCH_1D_SPLITS: int
+SEARCH_1D_SUB: int
+SEARCH_1D_REFINE_STEPS: int
+SEARCH_1D_MATCH_TOL: float
+SEARCH_1D_PROBE_SLACK: float

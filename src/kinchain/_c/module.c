@@ -80,6 +80,10 @@ static PyMethodDef methods[] = {
      "six_r_solve(geometry, params, poses, q0s, box, weights, tol_position, tol_rotation, "
      "only_hits, batch) -> (q "
      "(*batch, 8, 6), hits (*batch, 8), inside (*batch, 8), count (*batch), errors); see six_r.c"},
+    {"search_1d_candidates", (PyCFunction)(void (*)(void))py_search_1d_candidates,
+     METH_FASTCALL,
+     "search_1d_candidates(geometry, poses (N, 4, 4)) -> the candidates of the 1-D search "
+     "(N, SEARCH_1D_CANDIDATES, 6), unpolished, NaN-padded; see search_1d.c"},
     {NULL, NULL, 0, NULL},
 };
 
@@ -99,7 +103,7 @@ PyMODINIT_FUNC PyInit__ckernels(void)
     if (PyModule_AddIntConstant(m, "LANES", LANES) || PyModule_AddIntConstant(m, "NJ", NJ) ||
         PyModule_AddIntConstant(m, "MAX_JOINT_DIMS", MAX_JOINT_DIMS) ||
         PyModule_AddIntConstant(m, "LIMIT_ULPS", LIMIT_ULPS) || ik_constants(m) ||
-        leg_constants(m) || six_r_constants(m)) {
+        leg_constants(m) || six_r_constants(m) || search_1d_constants(m)) {
         Py_DECREF(m);
         return NULL;
     }

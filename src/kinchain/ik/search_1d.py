@@ -35,16 +35,17 @@ from typing import Protocol
 
 import numpy as np
 
+from .. import _backend as B
 from ..chain import Chain
 from . import search, six_joint
 
-GRID = 128  # samples of the free joint over [-pi, pi)
-SPLITS = 2  # times an interval where a branch ends (or two come close) is subdivided
-SUB = 16  # into this many
+GRID = B.SEARCH_1D_GRID  # samples of the free joint over [-pi, pi)
+SPLITS = B.SEARCH_1D_SPLITS  # times an interval where a branch ends (or two meet): subdivided
+SUB = B.SEARCH_1D_SUB  # into this many
 SLOTS = 4  # partial solutions per sample (subproblems 5 and 6: up to 4)
-MATCH_TOL = 0.5  # rad: a slot continues as the nearest slot of the next sample within this
-REFINE_STEPS = 10  # regula falsi steps per bracket
-PROBE_SLACK = 1.0  # a minimum's parabola this close to 0 (x its rise over a step): probed
+MATCH_TOL = B.SEARCH_1D_MATCH_TOL  # rad: a slot continues as the next sample's nearest slot
+REFINE_STEPS = B.SEARCH_1D_REFINE_STEPS  # regula falsi steps per bracket
+PROBE_SLACK = B.SEARCH_1D_PROBE_SLACK  # a minimum's parabola this near 0 (x its rise): probed
 NEWTON_NEAR = 1e-2  # candidates this close to their pose (m / scale, rad) get Newton steps
 NEWTON_STEPS = 8
 CLUSTER_TOL = search.CLUSTER_TOL
@@ -143,9 +144,18 @@ def roots(problem: Problem, chain: Chain, scale: float, poses: np.ndarray) -> np
         t = np.concatenate([t] + [x[1] for x in seeds])
         P = np.concatenate([P] + [x[2] for x in seeds])
         q = problem.complete(_take(data, n), t, P)  # (M, 6)
+    return finish(chain, scale, poses, n, q)
+
+
+def finish(
+    chain: Chain, scale: float, poses: np.ndarray, n: np.ndarray, q: np.ndarray
+) -> np.ndarray:
+    """The candidates ``q`` ``(M, 6)`` of targets ``n`` ``(M,)`` wrapped, polished by Newton
+    steps, FK-checked and merged: ``(N, MAX_BRANCHES, 6)``."""
     q = np.pi - np.mod(np.pi - q, 2 * np.pi)
-    q = six_joint._exact(chain, scale, poses[n], q[:, None], NEWTON_NEAR, NEWTON_STEPS)[:, 0]
-    return _merged(N, n, q)
+    with np.errstate(invalid="ignore"):
+        q = six_joint._exact(chain, scale, poses[n], q[:, None], NEWTON_NEAR, NEWTON_STEPS)
+    return _merged(len(poses), n, q[:, 0])
 
 
 def _scan(

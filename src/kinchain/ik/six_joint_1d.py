@@ -32,6 +32,7 @@ import functools
 
 import numpy as np
 
+from .. import _backend as B
 from ..chain import Chain
 from . import search_1d
 from . import subproblems as sp
@@ -142,14 +143,38 @@ class TwoParallel:
 
 @dataclasses.dataclass(frozen=True)
 class Search1D:
-    """A 1-D search class as detected: ``branches(poses (N, 4, 4)) -> (N, 16, 6)``."""
+    """A 1-D search class as detected: ``problem`` (the numpy reference of its errors) and
+    ``packed``, the geometry vector of the compiled search (layout ``B.SEARCH_1D_LAYOUT``,
+    read-only)."""
 
     chain: Chain
     scale: float
     problem: TwoIntersecting | TwoParallel
+    packed: np.ndarray
 
     def branches(self, poses: np.ndarray) -> np.ndarray:
+        """Every branch found ``(N, 16, 6)`` of poses ``(N, 4, 4)``, NaN-padded: the compiled
+        search's candidates (``search_1d.c``), polished, checked and merged."""
+        poses = np.ascontiguousarray(poses, dtype=np.float64)
+        cand = B.search_1d_candidates(self.packed, poses)  # (N, C, 6)
+        N, C, _ = cand.shape
+        keep = np.isfinite(cand[..., 0]).reshape(-1)
+        n = np.repeat(np.arange(N), C)[keep]
+        return search_1d.finish(self.chain, self.scale, poses, n, cand.reshape(-1, 6)[keep])
+
+    def reference(self, poses: np.ndarray) -> np.ndarray:
+        """The same search in numpy (:func:`kinchain.ik.search_1d.roots`): the kernel's oracle."""
         return search_1d.roots(self.problem, self.chain, self.scale, poses)
+
+
+def _pack(code: int, **fields: np.ndarray | float) -> np.ndarray:
+    """The compiled search's geometry vector: each field at its ``B.SEARCH_1D_LAYOUT`` offset."""
+    g = np.zeros(B.SEARCH_1D_SIZE)
+    for name, value in dict(fields, code=code).items():
+        start, size = B.SEARCH_1D_LAYOUT[name]
+        g[start : start + size] = np.ravel(value)
+    g.setflags(write=False)
+    return g
 
 
 def find(
@@ -166,11 +191,17 @@ def find(
     if not par(h[4], h[5]) and not par(h[0], h[1]) and not par(h[1], h[2]):
         o, gap = _meet(p[4], h[4], p[5], h[5])
         if gap <= tol * scale:
-            return TWO_INTERSECTING, Search1D(chain, scale, TwoIntersecting(h, p, o, T0))
+            f = TwoIntersecting(h, p, o, T0)
+            g = _pack(B.SEARCH_1D_INTERSECTING, h=h, p=p, o=o, R0=f.R0, pT=f.pT, n=f.n6,
+                      cos56=f.cos56)  # fmt: skip
+            return TWO_INTERSECTING, Search1D(chain, scale, f, g)
     if par(h[1], h[2]):
         offset = p[2] - p[1]
         apart = np.linalg.norm(offset - (offset @ h[1]) * h[1]) > tol * scale
         if apart and not (par(h[0], h[1]) or par(h[2], h[3]) or par(h[4], h[5])):
-            return TWO_PARALLEL, Search1D(chain, scale, TwoParallel(h, p, T0))
+            f2 = TwoParallel(h, p, T0)
+            g = _pack(B.SEARCH_1D_PARALLEL, h=h, p=p, R0=f2.R0, pT=f2.pT, n=f2.n5, s3=f2.s3,
+                      l23=f2.l23)  # fmt: skip
+            return TWO_PARALLEL, Search1D(chain, scale, f2, g)
         return "axes 2, 3 are parallel, but so are axes 1, 2, 3, 4 or 5, 6, or 2, 3 coincide"
     return "neither do axes 5, 6 meet nor are axes 2, 3 parallel"

@@ -1,0 +1,478 @@
+/* The 1-D search of 6R arms with only axes 5, 6 meeting or only axes 2, 3 parallel, over
+ * batches: the C twin of the numpy reference kinchain.ik.search_1d (the steps: grid, branch
+ * continuation, brackets refined by regula falsi, near-zero minima probed, intervals where a
+ * branch ends subdivided) and kinchain.ik.six_joint_1d (the two classes' errors by
+ * subproblems 5 and 6, formulas and conventions in their docstrings; the tests hold this
+ * file to them).
+ *
+ * Per target, one thread: the candidates (every joint of each zero found, before any
+ * polish), up to S1D_CANDIDATES, NaN-padded; Python then polishes them by Newton steps on
+ * the full pose, checks their FK and merges duplicates (kinchain.ik.search_1d.roots).
+ * Geometry vector g (S1D_SIZE doubles, packed by kinchain.ik.six_joint_1d.find): the L_*
+ * offsets below, exported as SEARCH_1D_LAYOUT. Batches of at least S1D_PARALLEL_MIN targets
+ * are shared among the cores (parallel.h), one target per task.
+ */
+#include "kinchain.h"
+
+#include "parallel.h"
+#include "six_r_quartic.h"
+
+/* exported to Python (search_1d_constants) */
+#define GRID 128          /* samples of the free joint over [-pi, pi) */
+#define SPLITS 2          /* times an interval where a branch ends is subdivided */
+#define SUB 16            /* into this many */
+#define MATCH_TOL 0.5     /* rad: a slot continues as the nearest slot of the next sample */
+#define REFINE_STEPS 10   /* regula falsi steps per bracket */
+#define PROBE_SLACK 1.0   /* a minimum's parabola this close to 0 (x its rise): probed */
+#define CANDIDATES 64     /* per target, at most */
+#define S1D_PARALLEL_MIN 4 /* targets: each ~100 us of work */
+#define SLOTS 4
+
+enum { TWO_INTERSECTING, TWO_PARALLEL };
+enum Layout1D {
+    L_CODE = 0, L_H = 1, L_P = 19, L_O = 37, L_R0 = 40, L_PT = 49, L_N = 52, L_COS56 = 55,
+    L_S3 = 56, L_L23 = 57, S1D_SIZE = 58
+};
+
+typedef struct { /* the errors e and partial solutions P (k joints) of the slots at t */
+    double t, e[SLOTS], P[SLOTS][4];
+} Sample;
+
+typedef struct { /* a target's data */
+    const double *g;
+    int k; /* joints per partial solution: 3 (q1-q3) or 4 (q2, th, q4, q6) */
+    double w[3], Rh6[3], Rn6[3], x[3], R[9];
+    double *out; /* CANDIDATES x 6 */
+    int n;
+} Target;
+
+/* ------------------------------------------------------------------ vectors */
+INLINE void cross3(const double *a, const double *b, double *o)
+{
+    o[0] = a[1] * b[2] - a[2] * b[1], o[1] = a[2] * b[0] - a[0] * b[2];
+    o[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+/* R(k, t) v (Rodrigues), into o (may alias v) */
+INLINE void rot(const double *k, double t, const double *v, double *o)
+{
+    const double c = cos(t), s = sin(t), kv = dot3(k, v);
+    double x[3];
+    cross3(k, v, x);
+    for (int i = 0; i < 3; i++) x[i] = v[i] * c + x[i] * s + k[i] * kv * (1.0 - c);
+    o[0] = x[0], o[1] = x[1], o[2] = x[2];
+}
+
+/* R v, or R^T v (R row-major 3x3) */
+INLINE void mat_vec(const double *R, const double *v, double *o, int transpose)
+{
+    for (int i = 0; i < 3; i++)
+        o[i] = transpose ? R[i] * v[0] + R[3 + i] * v[1] + R[6 + i] * v[2]
+                         : R[3 * i] * v[0] + R[3 * i + 1] * v[1] + R[3 * i + 2] * v[2];
+}
+
+/* subproblem 1: t with R(k, t) p1 = p2 (subproblems.sp1) */
+INLINE double sp1s(const double *k, const double *p1, const double *p2)
+{
+    double a[3], b[3], ab[3];
+    cross3(k, p1, a);
+    cross3(k, p2, b);
+    cross3(a, b, ab);
+    return atan2(dot3(k, ab), dot3(a, b));
+}
+
+INLINE void diff3(const double *a, const double *b, double *o)
+{
+    o[0] = a[0] - b[0], o[1] = a[1] - b[1], o[2] = a[2] - b[2];
+}
+
+/* ------------------------------------------------------------------ the two classes */
+/* axes 5, 6 meeting: subproblem 5 in (q1, q2, q3) at q4 = t, e = (R_04 h_5) . (R h_6) -
+ * h_5 . h_6 (six_joint_1d.TwoIntersecting.errors) */
+static void errors_meeting(const Target *T, double t, Sample *S)
+{
+    const double *g = T->g, *h = g + L_H, *p = g + L_P, *o = g + L_O;
+    double p3[3], a[3], p0[3], p2[3], k1[3], mk2[3], hp0[3], mp2[3];
+    diff3(o, p + 9, a);
+    rot(h + 9, t, a, p3);
+    for (int i = 0; i < 3; i++) {
+        p3[i] += p[9 + i] - p[6 + i];
+        p0[i] = p[i] - p[3 + i], p2[i] = p[6 + i] - p[3 + i];
+        k1[i] = -h[i], mk2[i] = -h[3 + i], hp0[i] = 2.0 * p0[i], mp2[i] = -2.0 * p2[i];
+    }
+    const double *k2 = h + 3, *k3 = h + 6, *W = T->w;
+    const double d1 = dot3(k2, p2) - dot3(k2, p0);
+    const double d2 = dot3(p2, p2) + dot3(p3, p3) - dot3(p0, p0) - dot3(W, W);
+    const double *const hh[4] = {k2, mk2, hp0, mp2}, *const kk[4] = {k1, k3, k1, k3};
+    const double *const pp[4] = {W, p3, W, p3};
+    double r1[4], r3[4], h5[3];
+    sp6_pair(hh, kk, pp, d1, d2, r1, r3);
+    rot(h + 9, t, h + 12, h5); /* R_4 h_5 */
+    S->t = t;
+    for (int s = 0; s < SLOTS; s++) {
+        double x[3], y[3];
+        rot(k1, r1[s], W, x);
+        rot(k3, r3[s], p3, y);
+        for (int i = 0; i < 3; i++) x[i] += p0[i], y[i] += p2[i];
+        const double q2 = sp1s(k2, y, x);
+        rot(h + 6, r3[s], h5, a);
+        rot(h + 3, q2, a, a);
+        rot(h, r1[s], a, a);
+        const int ok = !isnan(r1[s]);
+        S->e[s] = ok ? dot3(a, T->Rh6) - g[L_COS56] : NAN;
+        S->P[s][0] = ok ? r1[s] : NAN, S->P[s][1] = ok ? q2 : NAN, S->P[s][2] = ok ? r3[s] : NAN;
+    }
+}
+
+/* R_1^T R R_6^T v (q1 = t) */
+INLINE void rest(const Target *T, double t, double q6, const double *v, double *o)
+{
+    const double *h = T->g + L_H;
+    double m6[3], a[3];
+    for (int i = 0; i < 3; i++) m6[i] = -h[15 + i];
+    rot(m6, q6, v, a);
+    mat_vec(T->R, a, o, 0);
+    rot(h, -t, o, o);
+}
+
+/* axes 2, 3 parallel: subproblem 6 in (q6, q4) at q1 = t, e = |v| - |p_3 - p_2|
+ * (six_joint_1d.TwoParallel.errors) */
+static void errors_parallel(const Target *T, double t, Sample *S)
+{
+    const double *g = T->g, *h = g + L_H, *p = g + L_P, *h2 = h + 3, *h4 = h + 9, *h5 = h + 12;
+    double a[3], xr[3], b[3], m6[3], p56[3], p45[3], mh5[3], p41[3];
+    rot(h, t, h2, b);
+    mat_vec(T->R, b, a, 1);
+    rot(h, -t, T->x, xr);
+    for (int i = 0; i < 3; i++) {
+        m6[i] = -h[15 + i], mh5[i] = -h5[i];
+        p56[i] = p[15 + i] - p[12 + i], p45[i] = p[12 + i] - p[9 + i], p41[i] = p[9 + i] - p[i];
+    }
+    diff3(xr, p41, b);
+    const double d1 = dot3(b, h2);
+    const double *const hh[4] = {a, h2, a, h2}, *const kk[4] = {m6, h4, m6, h4};
+    const double *const pp[4] = {p56, p45, h5, mh5};
+    double r6[4], r4[4];
+    sp6_pair(hh, kk, pp, d1, 0.0, r6, r4);
+    S->t = t;
+    for (int s = 0; s < SLOTS; s++) {
+        double c[3], u[3], arm[3], v[3], p23[3];
+        rot(h4, r4[s], h5, c);
+        rest(T, t, r6[s], h5, u);
+        const double th = sp1s(h2, c, u);
+        rot(h4, r4[s], p45, arm);
+        for (int i = 0; i < 3; i++) arm[i] += p[9 + i] - p[6 + i];
+        rot(h2, th, arm, arm);
+        rest(T, t, r6[s], p56, u);
+        for (int i = 0; i < 3; i++) {
+            v[i] = xr[i] - (p[3 + i] - p[i]) - arm[i] - u[i];
+            p23[i] = p[6 + i] - p[3 + i];
+        }
+        const int ok = !isnan(r6[s]);
+        S->e[s] = ok ? sqrt(dot3(v, v)) - g[L_L23] : NAN;
+        S->P[s][0] = ok ? sp1s(h2, p23, v) : NAN, S->P[s][1] = ok ? th : NAN;
+        S->P[s][2] = ok ? r4[s] : NAN, S->P[s][3] = ok ? r6[s] : NAN;
+    }
+}
+
+INLINE void errors(const Target *T, double t, Sample *S)
+{
+    if ((int)T->g[L_CODE] == TWO_PARALLEL) errors_parallel(T, t, S);
+    else errors_meeting(T, t, S);
+}
+
+/* a candidate: the joints of partial solution P at t (six_joint_1d's complete) */
+static void candidate(Target *T, double t, const double *P)
+{
+    if (T->n >= CANDIDATES) return;
+    const double *g = T->g, *h = g + L_H, *n = g + L_N;
+    double *q = T->out + 6 * T->n++, a[3];
+    if ((int)g[L_CODE] == TWO_PARALLEL) {
+        rest(T, t, P[3], n, a);
+        rot(h + 3, -P[1], a, a);
+        rot(h + 9, -P[2], a, a);
+        const double q5 = sp1s(h + 12, n, a);
+        const double v[6] = {t, P[0], g[L_S3] * (P[1] - P[0]), P[2], q5, P[3]};
+        memcpy(q, v, sizeof v);
+        return;
+    }
+    double b[3];
+    const double arm[4] = {P[0], P[1], P[2], t};
+    memcpy(a, T->Rh6, sizeof a);
+    memcpy(b, T->Rn6, sizeof b);
+    for (int j = 0; j < 4; j++) rot(h + 3 * j, -arm[j], a, a), rot(h + 3 * j, -arm[j], b, b);
+    const double q5 = sp1s(h + 12, h + 15, a);
+    rot(h + 12, -q5, b, b);
+    const double v[6] = {arm[0], arm[1], arm[2], arm[3], q5, sp1s(h + 15, n, b)};
+    memcpy(q, v, sizeof v);
+}
+
+/* ------------------------------------------------------------------ the search */
+/* the largest wrapped difference of two k-vectors of angles, inf where NaN */
+INLINE double gap(const double *a, const double *b, int k)
+{
+    double d = 0.0;
+    for (int j = 0; j < k; j++) {
+        const double x = fabs(wrap1(a[j] - b[j]));
+        if (isnan(x)) return INFINITY;
+        d = x > d ? x : d;
+    }
+    return d;
+}
+
+INLINE double sgn(double x) { return x > 0.0 ? 1.0 : x < 0.0 ? -1.0 : x == 0.0 ? 0.0 : NAN; }
+INLINE int differ(double a, double b) { return !(sgn(a) == sgn(b)); } /* numpy's sign != */
+
+/* the slot of S nearest guess within MATCH_TOL, or -1 */
+static int nearest(const Sample *S, const double *guess, int k)
+{
+    int best = -1;
+    double d = INFINITY;
+    for (int s = 0; s < SLOTS; s++) {
+        const double x = gap(S->P[s], guess, k);
+        if (x < d) d = x, best = s;
+    }
+    return d <= MATCH_TOL ? best : -1;
+}
+
+/* guess = a + w wrap(b - a) */
+INLINE void between(const double *a, const double *b, double w, int k, double *o)
+{
+    for (int j = 0; j < k; j++) o[j] = a[j] + w * wrap1(b[j] - a[j]);
+}
+
+/* regula falsi (Illinois) on the bracket, then its candidate (search_1d._refine) */
+static void refine(Target *T, double lo, double hi, double e_lo, double e_hi, const double *P0,
+                   const double *P1)
+{
+    const int k = T->k;
+    double P_lo[4], P_hi[4], guess[4];
+    memcpy(P_lo, P0, sizeof P_lo);
+    memcpy(P_hi, P1, sizeof P_hi);
+    int side = 0;
+    for (int it = 0; it < REFINE_STEPS; it++) {
+        const double den = e_hi - e_lo;
+        double w = den != 0.0 ? -e_lo / den : 0.5;
+        w = w < 0.0 ? 0.0 : w > 1.0 ? 1.0 : w;
+        const double t = lo + w * (hi - lo);
+        between(P_lo, P_hi, w, k, guess);
+        Sample S;
+        errors(T, t, &S);
+        const int s = nearest(&S, guess, k);
+        if (s < 0) continue;
+        const double e = S.e[s];
+        if (!differ(e, e_lo)) {
+            if (side < 0) e_hi *= 0.5;
+            lo = t, e_lo = e, side = -1;
+            memcpy(P_lo, S.P[s], sizeof P_lo);
+        } else {
+            if (side > 0) e_lo *= 0.5;
+            hi = t, e_hi = e, side = 1;
+            memcpy(P_hi, S.P[s], sizeof P_hi);
+        }
+    }
+    if (side > 0) candidate(T, hi, P_hi);
+    else candidate(T, lo, P_lo);
+}
+
+/* a near-zero minimum of |e| at slot s of sample g (its neighbours: slot sp of g - 1, slot
+ * sn of g + 1): the parabola's vertex probed (search_1d._minima) */
+static void probe(Target *T, const Sample *S, int g, int s, int sp, int sn)
+{
+    const int k = T->k;
+    const double e_m = S[g - 1].e[sp], e_0 = S[g].e[s], e_p = S[g + 1].e[sn];
+    if (differ(e_m, e_0) || differ(e_p, e_0)) return;
+    if (!(fabs(e_0) <= fabs(e_m) && fabs(e_0) <= fabs(e_p))) return;
+    const double a = 0.5 * (e_m - 2 * e_0 + e_p), b = 0.5 * (e_p - e_m);
+    if (a == 0.0) return;
+    double x = -b / (2 * a);
+    x = x < -1.0 ? -1.0 : x > 1.0 ? 1.0 : x;
+    const double vertex = e_0 - b * b / (4 * a);
+    if (!(differ(vertex, e_0) || fabs(vertex) <= PROBE_SLACK * fabs(a))) return;
+    const Sample *side = x >= 0 ? &S[g + 1] : &S[g - 1];
+    const double *Pside = side->P[x >= 0 ? sn : sp], e_side = side->e[x >= 0 ? sn : sp];
+    double guess[4];
+    between(S[g].P[s], Pside, fabs(x), k, guess);
+    const double tv = S[g].t + fabs(x) * (side->t - S[g].t);
+    Sample V;
+    errors(T, tv, &V);
+    const int v = nearest(&V, guess, k);
+    if (v < 0) return;
+    if (differ(V.e[v], e_0)) { /* two zeros: either side of the vertex */
+        refine(T, S[g].t, tv, e_0, V.e[v], S[g].P[s], V.P[v]);
+        refine(T, tv, side->t, V.e[v], e_side, V.P[v], Pside);
+    } else {
+        candidate(T, tv, V.P[v]); /* a tangency: Newton's steps decide */
+    }
+}
+
+/* one pass over the samples t_lo + (t_hi - t_lo) j / (K - 1), j = 0..K-1 (search_1d._scan):
+ * brackets refined, minima probed, intervals where a branch ends subdivided (at depth SPLITS:
+ * the ends' samples are candidates) */
+static void scan(Target *T, double t_lo, double t_hi, int K, int depth)
+{
+    const int k = T->k;
+    Sample S[GRID + 2];
+    int nxt[GRID + 2][SLOTS], linked[GRID + 2][SLOTS], prev[GRID + 2][SLOTS];
+    for (int j = 0; j < K; j++) errors(T, t_lo + (t_hi - t_lo) * ((double)j / (K - 1)), &S[j]);
+    for (int j = 0; j < K; j++)
+        for (int s = 0; s < SLOTS; s++) prev[j][s] = -1, linked[j][s] = 0, nxt[j][s] = 0;
+    for (int j = 0; j + 1 < K; j++) {
+        for (int s = 0; s < SLOTS; s++) {
+            double d1 = INFINITY, d2 = INFINITY;
+            int r1 = 0;
+            for (int r = 0; r < SLOTS; r++) { /* numpy's argsort: the first of equals */
+                const double d = gap(S[j].P[s], S[j + 1].P[r], k);
+                if (d < d1) d2 = d1, d1 = d, r1 = r;
+                else if (d < d2) d2 = d;
+            }
+            nxt[j][s] = r1;
+            linked[j][s] = d1 <= MATCH_TOL && d2 > 2 * d1;
+            if (linked[j][s]) prev[j + 1][r1] = s;
+        }
+    }
+    for (int j = 0; j + 1 < K; j++) {
+        int broken = 0;
+        for (int s = 0; s < SLOTS; s++) {
+            broken |= !isnan(S[j].e[s]) && !linked[j][s];
+            broken |= !isnan(S[j + 1].e[s]) && prev[j + 1][s] < 0;
+        }
+        for (int s = 0; s < SLOTS; s++) {
+            const int r = nxt[j][s];
+            if (linked[j][s] && differ(S[j].e[s], S[j + 1].e[r]))
+                refine(T, S[j].t, S[j + 1].t, S[j].e[s], S[j + 1].e[r], S[j].P[s], S[j + 1].P[r]);
+        }
+        if (!broken) continue;
+        if (depth < SPLITS) {
+            scan(T, S[j].t, S[j + 1].t, SUB + 1, depth + 1);
+            continue;
+        }
+        for (int s = 0; s < SLOTS; s++) {
+            if (!isnan(S[j].e[s]) && !linked[j][s]) candidate(T, S[j].t, S[j].P[s]);
+            if (!isnan(S[j + 1].e[s]) && prev[j + 1][s] < 0) candidate(T, S[j + 1].t, S[j + 1].P[s]);
+        }
+    }
+    for (int j = 1; j + 1 < K; j++)
+        for (int s = 0; s < SLOTS; s++)
+            if (linked[j][s] && prev[j][s] >= 0) probe(T, S, j, s, prev[j][s], nxt[j][s]);
+}
+
+/* ------------------------------------------------------------------ batches */
+typedef struct {
+    const double *g, *poses;
+    npy_intp N;
+    double *out;
+} Job;
+
+/* target i: its data, then the search from [-pi, pi + step] (the minima at -pi have
+ * neighbours; the interval past pi repeats the first, and its zeros are merged) */
+static void solve_target(const Job *J, npy_intp i)
+{
+    const double *g = J->g, *P = J->poses + 16 * i, *R0 = g + L_R0, *pT = g + L_PT;
+    Target T = {.g = g, .k = (int)g[L_CODE] == TWO_PARALLEL ? 4 : 3,
+                .out = J->out + 6 * CANDIDATES * i, .n = 0};
+    for (int r = 0; r < 3; r++) /* R = R_t R0^T */
+        for (int c = 0; c < 3; c++)
+            T.R[3 * r + c] = P[4 * r] * R0[3 * c] + P[4 * r + 1] * R0[3 * c + 1] +
+                             P[4 * r + 2] * R0[3 * c + 2];
+    double Rp[3];
+    mat_vec(T.R, pT, Rp, 0);
+    const double *h = g + L_H, *p = g + L_P;
+    for (int r = 0; r < 3; r++) {
+        T.w[r] = P[4 * r + 3] - Rp[r] - p[r];
+        T.x[r] = T.w[r];
+    }
+    mat_vec(T.R, h + 15, T.Rh6, 0);
+    mat_vec(T.R, g + L_N, T.Rn6, 0);
+    for (int c = 0; c < 6 * CANDIDATES; c++) T.out[c] = NAN;
+    const double step = 2 * PI_HI / GRID;
+    scan(&T, -PI_HI, -PI_HI + step * (GRID + 1), GRID + 2, 0);
+}
+
+static int solve_task(const void *job, ptrdiff_t task, void *scratch)
+{
+    (void)scratch;
+    solve_target(job, (npy_intp)task);
+    return 0;
+}
+
+/* search_1d_candidates(geometry (S1D_SIZE,), poses (N, 4, 4)) -> (N, S1D_CANDIDATES, 6) */
+PyObject *py_search_1d_candidates(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    (void)self;
+    if (nargs != 2) return PyErr_Format(PyExc_TypeError, "search_1d_candidates takes 2 arguments");
+    const npy_intp d_g[1] = {S1D_SIZE}, d_T[3] = {-1, 4, 4};
+    Job J;
+    J.g = f64_array(args[0], "search_1d: geometry", 1, d_g);
+    if (!J.g) return NULL;
+    J.poses = f64_array(args[1], "search_1d: poses", 3, d_T);
+    if (!J.poses) return NULL;
+    const int code = (int)J.g[L_CODE];
+    if (code != TWO_INTERSECTING && code != TWO_PARALLEL)
+        return PyErr_Format(PyExc_ValueError, "search_1d: geometry code must be %d or %d, got %g",
+                            TWO_INTERSECTING, TWO_PARALLEL, J.g[L_CODE]);
+    J.N = PyArray_DIM((PyArrayObject *)args[1], 0);
+    const npy_intp dims[3] = {J.N, CANDIDATES, 6};
+    PyObject *out = PyArray_SimpleNew(3, dims, NPY_DOUBLE);
+    if (!out) return NULL;
+    J.out = PyArray_DATA((PyArrayObject *)out);
+    if (J.N < S1D_PARALLEL_MIN) {
+        for (npy_intp i = 0; i < J.N; i++) solve_target(&J, i);
+        return out;
+    }
+    int status;
+    Py_BEGIN_ALLOW_THREADS
+    status = parallel_run(&J, J.N, solve_task, 0, NULL, kinchain_threads());
+    Py_END_ALLOW_THREADS
+    if (status) {
+        Py_DECREF(out);
+        return PyErr_NoMemory();
+    }
+    return out;
+}
+
+int search_1d_constants(PyObject *m)
+{
+    static const struct {
+        const char *name;
+        int value;
+    } ints[] = {{"SEARCH_1D_INTERSECTING", TWO_INTERSECTING}, {"SEARCH_1D_PARALLEL", TWO_PARALLEL},
+                {"SEARCH_1D_SIZE", S1D_SIZE}, {"SEARCH_1D_GRID", GRID},
+                {"SEARCH_1D_SPLITS", SPLITS}, {"SEARCH_1D_SUB", SUB},
+                {"SEARCH_1D_REFINE_STEPS", REFINE_STEPS}, {"SEARCH_1D_CANDIDATES", CANDIDATES}};
+    static const struct {
+        const char *name;
+        double value;
+    } reals[] = {{"SEARCH_1D_MATCH_TOL", MATCH_TOL}, {"SEARCH_1D_PROBE_SLACK", PROBE_SLACK}};
+    static const struct {
+        const char *name;
+        int offset, size;
+    } fields[] = {{"code", L_CODE, 1}, {"h", L_H, 18}, {"p", L_P, 18}, {"o", L_O, 3},
+                  {"R0", L_R0, 9}, {"pT", L_PT, 3}, {"n", L_N, 3}, {"cos56", L_COS56, 1},
+                  {"s3", L_S3, 1}, {"l23", L_L23, 1}};
+    for (size_t i = 0; i < sizeof ints / sizeof ints[0]; i++)
+        if (PyModule_AddIntConstant(m, ints[i].name, ints[i].value)) return -1;
+    for (size_t i = 0; i < sizeof reals / sizeof reals[0]; i++) {
+        PyObject *v = PyFloat_FromDouble(reals[i].value);
+        if (!v || PyModule_AddObject(m, reals[i].name, v)) {
+            Py_XDECREF(v);
+            return -1;
+        }
+    }
+    PyObject *layout = PyDict_New();
+    if (!layout) return -1;
+    for (size_t i = 0; i < sizeof fields / sizeof fields[0]; i++) {
+        PyObject *v = Py_BuildValue("(ii)", fields[i].offset, fields[i].size);
+        if (!v || PyDict_SetItemString(layout, fields[i].name, v)) {
+            Py_XDECREF(v);
+            Py_DECREF(layout);
+            return -1;
+        }
+        Py_DECREF(v);
+    }
+    if (PyModule_AddObject(m, "SEARCH_1D_LAYOUT", layout)) {
+        Py_DECREF(layout);
+        return -1;
+    }
+    return 0;
+}
