@@ -25,6 +25,7 @@
 #define REFINE_STEPS 10   /* regula falsi steps per bracket */
 #define PROBE_SLACK 1.0   /* a minimum's parabola this close to 0 (x its rise): probed */
 #define CANDIDATES 64     /* per target, at most */
+#define SAME_TOL 1e-9     /* rad: candidates this close on every joint are one */
 #define S1D_PARALLEL_MIN 4 /* targets: each ~100 us of work */
 #define SLOTS 4
 
@@ -181,12 +182,24 @@ INLINE void errors(const Target *T, double t, Sample *S)
     else errors_meeting(T, t, S);
 }
 
-/* a candidate: the joints of partial solution P at t (six_joint_1d's complete) */
-static void candidate(Target *T, double t, const double *P)
+/* ------------------------------------------------------------------ the search */
+/* the largest wrapped difference of two k-vectors of angles, inf where NaN */
+INLINE double gap(const double *a, const double *b, int k)
 {
-    if (T->n >= CANDIDATES) return;
+    double d = 0.0;
+    for (int j = 0; j < k; j++) {
+        const double x = fabs(wrap1(a[j] - b[j]));
+        if (isnan(x)) return INFINITY;
+        d = x > d ? x : d;
+    }
+    return d;
+}
+
+/* the joints q (6) of partial solution P at t (six_joint_1d's complete) */
+static void joints(const Target *T, double t, const double *P, double *q)
+{
     const double *g = T->g, *h = g + L_H, *n = g + L_N;
-    double *q = T->out + 6 * T->n++, a[3];
+    double a[3];
     if ((int)g[L_CODE] == TWO_PARALLEL) {
         rest(T, t, P[3], n, a);
         rot(h + 3, -P[1], a, a);
@@ -207,17 +220,16 @@ static void candidate(Target *T, double t, const double *P)
     memcpy(q, v, sizeof v);
 }
 
-/* ------------------------------------------------------------------ the search */
-/* the largest wrapped difference of two k-vectors of angles, inf where NaN */
-INLINE double gap(const double *a, const double *b, int k)
+/* a candidate of target T, unless it is one already found (within SAME_TOL rad: the same
+ * zero, found again on the interval past pi or by a probe) */
+static void candidate(Target *T, double t, const double *P)
 {
-    double d = 0.0;
-    for (int j = 0; j < k; j++) {
-        const double x = fabs(wrap1(a[j] - b[j]));
-        if (isnan(x)) return INFINITY;
-        d = x > d ? x : d;
-    }
-    return d;
+    double q[6];
+    if (T->n >= CANDIDATES) return;
+    joints(T, t, P, q);
+    for (int c = 0; c < T->n; c++)
+        if (gap(T->out + 6 * c, q, 6) <= SAME_TOL) return;
+    memcpy(T->out + 6 * T->n++, q, sizeof q);
 }
 
 INLINE double sgn(double x) { return x > 0.0 ? 1.0 : x < 0.0 ? -1.0 : x == 0.0 ? 0.0 : NAN; }
@@ -306,6 +318,15 @@ static void probe(Target *T, const Sample *S, int g, int s, int sp, int sn)
     }
 }
 
+/* branches that end (or begin) at a sample with both signs of e among them: two join
+ * between the samples, and a zero lies on the way (search_1d._pairs) */
+INLINE int joined(const int *end, const double *e)
+{
+    int pos = 0, neg = 0;
+    for (int s = 0; s < SLOTS; s++) pos |= end[s] && e[s] > 0, neg |= end[s] && e[s] < 0;
+    return pos && neg;
+}
+
 /* one pass over the samples t_lo + (t_hi - t_lo) j / (K - 1), j = 0..K-1 (search_1d._scan):
  * brackets refined, minima probed, intervals where a branch ends subdivided (at depth SPLITS:
  * the ends' samples are candidates) */
@@ -347,10 +368,17 @@ static void scan(Target *T, double t_lo, double t_hi, int K, int depth)
             scan(T, S[j].t, S[j + 1].t, SUB + 1, depth + 1);
             continue;
         }
+        int end[SLOTS], begin[SLOTS];
         for (int s = 0; s < SLOTS; s++) {
-            if (!isnan(S[j].e[s]) && !linked[j][s]) candidate(T, S[j].t, S[j].P[s]);
-            if (!isnan(S[j + 1].e[s]) && prev[j + 1][s] < 0) candidate(T, S[j + 1].t, S[j + 1].P[s]);
+            end[s] = !isnan(S[j].e[s]) && !linked[j][s];
+            begin[s] = !isnan(S[j + 1].e[s]) && prev[j + 1][s] < 0;
         }
+        if (joined(end, S[j].e))
+            for (int s = 0; s < SLOTS; s++)
+                if (end[s]) candidate(T, S[j].t, S[j].P[s]);
+        if (joined(begin, S[j + 1].e))
+            for (int s = 0; s < SLOTS; s++)
+                if (begin[s]) candidate(T, S[j + 1].t, S[j + 1].P[s]);
     }
     for (int j = 1; j + 1 < K; j++)
         for (int s = 0; s < SLOTS; s++)

@@ -62,9 +62,12 @@ static void quartic_roots(const double *a, Cx *z)
         const double ang = 0.4 + k * (PI_HI / 2);
         z[k] = (Cx){rho * cos(ang), rho * sin(ang)};
     }
+    double last[4] = {INFINITY, INFINITY, INFINITY, INFINITY};
+    int done[4] = {0, 0, 0, 0};
     for (int it = 0; it < ABERTH_ITER; it++) {
         int moving = 0;
         for (int k = 0; k < 4; k++) {
+            if (done[k]) continue;
             Cx p = {1.0, 0.0}, dp = {0.0, 0.0};
             for (int i = 3; i >= 0; i--) { /* Horner: p and p' */
                 dp = cx_mul(dp, z[k]);
@@ -72,7 +75,10 @@ static void quartic_roots(const double *a, Cx *z)
                 p = cx_mul(p, z[k]);
                 p.re += a[i];
             }
-            if (p.re == 0.0 && p.im == 0.0) continue;
+            if (p.re == 0.0 && p.im == 0.0) {
+                done[k] = 1;
+                continue;
+            }
             if (dp.re == 0.0 && dp.im == 0.0) dp = (Cx){DBL_EPSILON, 0.0};
             const Cx r = cx_div(p, dp);
             Cx s = {0.0, 0.0};
@@ -86,8 +92,16 @@ static void quartic_roots(const double *a, Cx *z)
             const Cx rs = cx_mul(r, s);
             const Cx w = cx_div(r, (Cx){1.0 - rs.re, -rs.im});
             z[k].re -= w.re, z[k].im -= w.im;
-            const double step = hypot(w.re, w.im), size = hypot(z[k].re, z[k].im);
-            moving |= step > 4 * DBL_EPSILON * (size > 1.0 ? size : 1.0);
+            /* a root is done once its step is within rounding (|w| <= 4 eps max(|z|, 1);
+             * squared: libm's hypot would be half the time), or stops shrinking below 1e-8
+             * max(|z|, 1) (a cluster's rounding; near-double roots are then polished on F) */
+            const double step2 = w.re * w.re + w.im * w.im;
+            const double size2 = z[k].re * z[k].re + z[k].im * z[k].im;
+            const double unit2 = size2 > 1.0 ? size2 : 1.0;
+            done[k] = step2 <= 16 * DBL_EPSILON * DBL_EPSILON * unit2 ||
+                      (step2 >= last[k] && step2 <= 1e-16 * unit2);
+            last[k] = step2;
+            moving |= !done[k];
         }
         if (!moving) break;
     }

@@ -47,7 +47,7 @@ MATCH_TOL = B.SEARCH_1D_MATCH_TOL  # rad: a slot continues as the next sample's 
 REFINE_STEPS = B.SEARCH_1D_REFINE_STEPS  # regula falsi steps per bracket
 PROBE_SLACK = B.SEARCH_1D_PROBE_SLACK  # a minimum's parabola this near 0 (x its rise): probed
 NEWTON_NEAR = 1e-2  # candidates this close to their pose (m / scale, rad) get Newton steps
-NEWTON_STEPS = 8
+NEWTON_STEPS = 6
 CLUSTER_TOL = search.CLUSTER_TOL
 MAX_BRANCHES = search.MAX_BRANCHES
 
@@ -183,14 +183,23 @@ def _scan(
     br = [[rows[m], t[m, g], t[m, g + 1], E[m, g, s], e_next[m, g, s], P[m, g, s],
            P_next[m, g, s]]]  # fmt: skip
     probe, touch = _minima(problem, data, rows, t, E, P, nxt, linked, e_next, P_next)
-    m, g, s = np.nonzero(finite[:, :-1] & ~linked)
-    m2, g2, s2 = np.nonzero(finite[:, 1:] & ~has_prev[:, 1:])
+    m, g, s = np.nonzero(_pairs(finite[:, :-1] & ~linked, E[:, :-1]))
+    m2, g2, s2 = np.nonzero(_pairs(finite[:, 1:] & ~has_prev[:, 1:], E[:, 1:]))
     ends = (
         np.concatenate([rows[m], rows[m2]]),
         np.concatenate([t[m, g], t[m2, g2 + 1]]),
         np.concatenate([P[m, g, s], P[m2, g2 + 1, s2]]),
     )
     return br + [probe], touch, ends, split
+
+
+def _pairs(end: np.ndarray, E: np.ndarray) -> np.ndarray:
+    """The branches that end (or begin) at a sample ``end`` ``(M, K, S)`` where another one
+    that ends there has the other sign of ``e``: the two join between the samples, and a
+    zero lies on the way."""
+    pos = (end & (E > 0)).any(axis=-1, keepdims=True)
+    neg = (end & (E < 0)).any(axis=-1, keepdims=True)
+    return end & pos & neg
 
 
 def _minima(
