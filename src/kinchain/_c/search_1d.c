@@ -19,8 +19,8 @@
 
 /* exported to Python (search_1d_constants) */
 #define GRID 128          /* samples of the free joint over [-pi, pi) */
-#define SPLITS 2          /* times an interval where a branch ends is subdivided */
-#define SUB 16            /* into this many */
+#define SPLITS 3          /* times an interval where a branch ends is subdivided */
+#define SUB 8             /* into this many */
 #define MATCH_TOL 0.5     /* rad: a slot continues as the nearest slot of the next sample */
 #define REFINE_STEPS 10   /* regula falsi steps per bracket */
 #define PROBE_SLACK 1.0   /* a minimum's parabola this close to 0 (x its rise): probed */
@@ -54,14 +54,20 @@ INLINE void cross3(const double *a, const double *b, double *o)
     o[2] = a[0] * b[1] - a[1] * b[0];
 }
 
-/* R(k, t) v (Rodrigues), into o (may alias v) */
-INLINE void rot(const double *k, double t, const double *v, double *o)
+/* R(k, t) v (Rodrigues) of c = cos t, s = sin t, into o (may alias v) */
+INLINE void rot_cs(const double *k, double c, double s, const double *v, double *o)
 {
-    const double c = cos(t), s = sin(t), kv = dot3(k, v);
+    const double kv = dot3(k, v);
     double x[3];
     cross3(k, v, x);
     for (int i = 0; i < 3; i++) x[i] = v[i] * c + x[i] * s + k[i] * kv * (1.0 - c);
     o[0] = x[0], o[1] = x[1], o[2] = x[2];
+}
+
+/* R(k, t) v, into o (may alias v) */
+INLINE void rot(const double *k, double t, const double *v, double *o)
+{
+    rot_cs(k, cos(t), sin(t), v, o);
 }
 
 /* R v, or R^T v (R row-major 3x3) */
@@ -94,8 +100,9 @@ static void errors_meeting(const Target *T, double t, Sample *S)
 {
     const double *g = T->g, *h = g + L_H, *p = g + L_P, *o = g + L_O;
     double p3[3], a[3], p0[3], p2[3], k1[3], mk2[3], hp0[3], mp2[3];
+    const double ct = cos(t), st = sin(t);
     diff3(o, p + 9, a);
-    rot(h + 9, t, a, p3);
+    rot_cs(h + 9, ct, st, a, p3);
     for (int i = 0; i < 3; i++) {
         p3[i] += p[9 + i] - p[6 + i];
         p0[i] = p[i] - p[3 + i], p2[i] = p[6 + i] - p[3 + i];
@@ -108,32 +115,33 @@ static void errors_meeting(const Target *T, double t, Sample *S)
     const double *const pp[4] = {W, p3, W, p3};
     double r1[4], r3[4], h5[3];
     sp6_pair(hh, kk, pp, d1, d2, r1, r3);
-    rot(h + 9, t, h + 12, h5); /* R_4 h_5 */
+    rot_cs(h + 9, ct, st, h + 12, h5); /* R_4 h_5 */
     S->t = t;
     for (int s = 0; s < SLOTS; s++) {
         double x[3], y[3];
-        rot(k1, r1[s], W, x);
-        rot(k3, r3[s], p3, y);
+        const double c1 = cos(r1[s]), s1 = sin(r1[s]), c3 = cos(r3[s]), s3 = sin(r3[s]);
+        rot_cs(k1, c1, s1, W, x);
+        rot_cs(k3, c3, s3, p3, y);
         for (int i = 0; i < 3; i++) x[i] += p0[i], y[i] += p2[i];
         const double q2 = sp1s(k2, y, x);
-        rot(h + 6, r3[s], h5, a);
+        rot_cs(h + 6, c3, s3, h5, a);
         rot(h + 3, q2, a, a);
-        rot(h, r1[s], a, a);
+        rot_cs(h, c1, s1, a, a);
         const int ok = !isnan(r1[s]);
         S->e[s] = ok ? dot3(a, T->Rh6) - g[L_COS56] : NAN;
         S->P[s][0] = ok ? r1[s] : NAN, S->P[s][1] = ok ? q2 : NAN, S->P[s][2] = ok ? r3[s] : NAN;
     }
 }
 
-/* R_1^T R R_6^T v (q1 = t) */
-INLINE void rest(const Target *T, double t, double q6, const double *v, double *o)
+/* R_1^T R R_6^T v of (c1, s1) = (cos, sin) q1 and (c6, s6) of q6 */
+INLINE void rest(const Target *T, double c1, double s1, double c6, double s6, const double *v,
+                 double *o)
 {
     const double *h = T->g + L_H;
-    double m6[3], a[3];
-    for (int i = 0; i < 3; i++) m6[i] = -h[15 + i];
-    rot(m6, q6, v, a);
+    double a[3];
+    rot_cs(h + 15, c6, -s6, v, a);
     mat_vec(T->R, a, o, 0);
-    rot(h, -t, o, o);
+    rot_cs(h, c1, -s1, o, o);
 }
 
 /* axes 2, 3 parallel: subproblem 6 in (q6, q4) at q1 = t, e = |v| - |p_3 - p_2|
@@ -142,9 +150,10 @@ static void errors_parallel(const Target *T, double t, Sample *S)
 {
     const double *g = T->g, *h = g + L_H, *p = g + L_P, *h2 = h + 3, *h4 = h + 9, *h5 = h + 12;
     double a[3], xr[3], b[3], m6[3], p56[3], p45[3], mh5[3], p41[3];
-    rot(h, t, h2, b);
+    const double ct = cos(t), st = sin(t);
+    rot_cs(h, ct, st, h2, b);
     mat_vec(T->R, b, a, 1);
-    rot(h, -t, T->x, xr);
+    rot_cs(h, ct, -st, T->x, xr);
     for (int i = 0; i < 3; i++) {
         m6[i] = -h[15 + i], mh5[i] = -h5[i];
         p56[i] = p[15 + i] - p[12 + i], p45[i] = p[12 + i] - p[9 + i], p41[i] = p[9 + i] - p[i];
@@ -158,13 +167,14 @@ static void errors_parallel(const Target *T, double t, Sample *S)
     S->t = t;
     for (int s = 0; s < SLOTS; s++) {
         double c[3], u[3], arm[3], v[3], p23[3];
-        rot(h4, r4[s], h5, c);
-        rest(T, t, r6[s], h5, u);
+        const double c4 = cos(r4[s]), s4 = sin(r4[s]), c6 = cos(r6[s]), s6 = sin(r6[s]);
+        rot_cs(h4, c4, s4, h5, c);
+        rest(T, ct, st, c6, s6, h5, u);
         const double th = sp1s(h2, c, u);
-        rot(h4, r4[s], p45, arm);
+        rot_cs(h4, c4, s4, p45, arm);
         for (int i = 0; i < 3; i++) arm[i] += p[9 + i] - p[6 + i];
         rot(h2, th, arm, arm);
-        rest(T, t, r6[s], p56, u);
+        rest(T, ct, st, c6, s6, p56, u);
         for (int i = 0; i < 3; i++) {
             v[i] = xr[i] - (p[3 + i] - p[i]) - arm[i] - u[i];
             p23[i] = p[6 + i] - p[3 + i];
@@ -201,7 +211,7 @@ static void joints(const Target *T, double t, const double *P, double *q)
     const double *g = T->g, *h = g + L_H, *n = g + L_N;
     double a[3];
     if ((int)g[L_CODE] == TWO_PARALLEL) {
-        rest(T, t, P[3], n, a);
+        rest(T, cos(t), sin(t), cos(P[3]), sin(P[3]), n, a);
         rot(h + 3, -P[1], a, a);
         rot(h + 9, -P[2], a, a);
         const double q5 = sp1s(h + 12, n, a);
@@ -353,10 +363,11 @@ static void scan(Target *T, double t_lo, double t_hi, int K, int depth)
         }
     }
     for (int j = 0; j + 1 < K; j++) {
-        int broken = 0;
+        int end[SLOTS], begin[SLOTS], broken = 0;
         for (int s = 0; s < SLOTS; s++) {
-            broken |= !isnan(S[j].e[s]) && !linked[j][s];
-            broken |= !isnan(S[j + 1].e[s]) && prev[j + 1][s] < 0;
+            end[s] = !isnan(S[j].e[s]) && !linked[j][s];
+            begin[s] = !isnan(S[j + 1].e[s]) && prev[j + 1][s] < 0;
+            broken |= end[s] || begin[s];
         }
         for (int s = 0; s < SLOTS; s++) {
             const int r = nxt[j][s];
@@ -367,11 +378,6 @@ static void scan(Target *T, double t_lo, double t_hi, int K, int depth)
         if (depth < SPLITS) {
             scan(T, S[j].t, S[j + 1].t, SUB + 1, depth + 1);
             continue;
-        }
-        int end[SLOTS], begin[SLOTS];
-        for (int s = 0; s < SLOTS; s++) {
-            end[s] = !isnan(S[j].e[s]) && !linked[j][s];
-            begin[s] = !isnan(S[j + 1].e[s]) && prev[j + 1][s] < 0;
         }
         if (joined(end, S[j].e))
             for (int s = 0; s < SLOTS; s++)

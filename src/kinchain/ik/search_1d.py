@@ -177,14 +177,15 @@ def _scan(
     has_prev = np.zeros_like(finite)
     m, g, s = np.nonzero(linked)
     has_prev[m, g + 1, nxt[m, g, s]] = True
-    broken = (finite[:, :-1] & ~linked).any(axis=-1) | (finite[:, 1:] & ~has_prev[:, 1:]).any(-1)
-    split = np.nonzero(broken)
+    end, begin = finite[:, :-1] & ~linked, finite[:, 1:] & ~has_prev[:, 1:]
+    pair_e, pair_b = _pairs(end, E[:, :-1]), _pairs(begin, E[:, 1:])
+    split = np.nonzero(end.any(axis=-1) | begin.any(axis=-1))
     m, g, s = np.nonzero(linked & (np.sign(E[:, :-1]) != np.sign(e_next)))
     br = [[rows[m], t[m, g], t[m, g + 1], E[m, g, s], e_next[m, g, s], P[m, g, s],
            P_next[m, g, s]]]  # fmt: skip
     probe, touch = _minima(problem, data, rows, t, E, P, nxt, linked, e_next, P_next)
-    m, g, s = np.nonzero(_pairs(finite[:, :-1] & ~linked, E[:, :-1]))
-    m2, g2, s2 = np.nonzero(_pairs(finite[:, 1:] & ~has_prev[:, 1:], E[:, 1:]))
+    m, g, s = np.nonzero(pair_e)
+    m2, g2, s2 = np.nonzero(pair_b)
     ends = (
         np.concatenate([rows[m], rows[m2]]),
         np.concatenate([t[m, g], t[m2, g2 + 1]]),
