@@ -196,8 +196,10 @@ def _six_joint(
         return ClosedForm(f"{name}, solved from the tool (the chain reversed)", solve, poses=True)
     why = f"{found}; seen from the tool, {flipped}"
     for rev, c in ((False, chain), (True, back)):
-        line = six_joint_1d.find(c, rdirs, rpoints, scale, GEOMETRY_TOL) if rev else (
-            six_joint_1d.find(c, dirs, points, scale, GEOMETRY_TOL)
+        line = (
+            six_joint_1d.find(c, rdirs, rpoints, scale, GEOMETRY_TOL)
+            if rev
+            else (six_joint_1d.find(c, dirs, points, scale, GEOMETRY_TOL))
         )
         if not isinstance(line, str):
             name, one = line

@@ -226,7 +226,11 @@ def _minima(
     a_ = np.where(a != 0, a, 1.0)
     x = np.clip(-b / (2 * a_), -1.0, 1.0)
     vertex = e_0 - b * b / (4 * a_)
-    near = low & (a != 0) & ((np.sign(vertex) != np.sign(e_0)) | (np.abs(vertex) <= PROBE_SLACK * np.abs(a)))
+    near = (
+        low
+        & (a != 0)
+        & ((np.sign(vertex) != np.sign(e_0)) | (np.abs(vertex) <= PROBE_SLACK * np.abs(a)))
+    )
     m, g, s, x, sp_, e_0 = m[near], g[near], s[near], x[near], sp_[near], e_0[near]
     n = rows[m]
     P0 = P[m, g, s]

@@ -120,8 +120,11 @@ class TwoParallel:
         xr = _rot(h[0], -t, np.broadcast_to(data["x"], t.shape + (3,)))  # R_1^T x
         d1 = (xr - (p[3] - p[0])) @ h[1]
         q6, q4 = sp.sp6(
-            (a, h[1], a, h[1]), (-h[5], h[3], -h[5], h[3]),
-            (p[5] - p[4], p[4] - p[3], h[4], -h[4]), d1, np.zeros_like(d1),
+            (a, h[1], a, h[1]),
+            (-h[5], h[3], -h[5], h[3]),
+            (p[5] - p[4], p[4] - p[3], h[4], -h[4]),
+            d1,
+            np.zeros_like(d1),
         )  # fmt: skip  (..., 4) each
         q1 = t[..., None]
         th, _ = sp.sp1(h[1], _rot(h[3], q4, h[4]), self._rest(R, q1, q6, h[4]))
