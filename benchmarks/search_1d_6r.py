@@ -8,11 +8,11 @@ Arms: random DH arms on random bases with random tools, of each class
 (:func:`two_intersecting_arm`: axes 5 and 6 meeting, no other pair meeting or parallel;
 :func:`two_parallel_arm`: axes 2 and 3 parallel, none meeting). Poses: FK of uniform joint
 vectors (seed 7). The reference set of each pose: the branches of a ``REFERENCE_STARTS``-start
-damped least-squares search (its own seed) and of every implementation measured, each
-checked by FK to 1e-10 (ik-geo's are not: left about 1e-4 off, they join only through the match), clustered to
-1e-6 rad. A branch counts as found when one answer lies within 1e-3 rad of it on every
-joint (ik-geo leaves its answers about 1e-4 off). Rows: per-pose time (one pose per call, median), the branches found per pose against
-the reference's, and the FK error of the answers (median / worst).
+damped least-squares search (its own seed) and kinchain's answers, each checked by FK to
+1e-10, clustered to 1e-6 rad. A branch counts as found when one answer lies within 1e-3 rad
+of it on every joint (ik-geo's answers are scored as returned: its search leaves them about
+1e-4 off). Rows: per-pose time (one pose per call, median), the branches found per pose
+against the reference's, and the FK error of the answers (median / worst).
 """
 
 from __future__ import annotations
