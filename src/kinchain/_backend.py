@@ -89,7 +89,7 @@ Contract (sources in ``src/kinchain/_c``, arguments positional):
   left to the caller's Newton steps, FK check and merge. ``geometry``: the vector of
   :func:`kinchain.ik.six_joint_1d.find`, fields at ``SEARCH_1D_LAYOUT[name] = (offset,
   size)``; the search's constants ``SEARCH_1D_GRID``, ``_SPLITS``, ``_SUB``,
-  ``_REFINE_STEPS``, ``_MATCH_TOL``, ``_PROBE_SLACK`` are the numpy reference's too.
+  ``_REFINE_STEPS``, ``_PROBE_STEPS``, ``_MATCH_TOL``, ``_PROBE_RATIO`` are the numpy reference's too.
 - ``threads()``, ``set_threads(n)``: threads used by large batches.
 """
 
@@ -173,5 +173,6 @@ SEARCH_1D_GRID: int = _C.SEARCH_1D_GRID
 SEARCH_1D_SPLITS: int = _C.SEARCH_1D_SPLITS
 SEARCH_1D_SUB: int = _C.SEARCH_1D_SUB
 SEARCH_1D_REFINE_STEPS: int = _C.SEARCH_1D_REFINE_STEPS
+SEARCH_1D_PROBE_STEPS: int = _C.SEARCH_1D_PROBE_STEPS
 SEARCH_1D_MATCH_TOL: float = _C.SEARCH_1D_MATCH_TOL
-SEARCH_1D_PROBE_SLACK: float = _C.SEARCH_1D_PROBE_SLACK
+SEARCH_1D_PROBE_RATIO: float = _C.SEARCH_1D_PROBE_RATIO

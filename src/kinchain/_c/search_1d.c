@@ -23,7 +23,8 @@
 #define SUB 8             /* into this many */
 #define MATCH_TOL 0.5     /* rad: a slot continues as the nearest slot of the next sample */
 #define REFINE_STEPS 10   /* regula falsi steps per bracket */
-#define PROBE_SLACK 1.0   /* a minimum's parabola this close to 0 (x its rise): probed */
+#define PROBE_RATIO 0.5   /* a minimum of |e| below this x its neighbours' is probed */
+#define PROBE_STEPS 6     /* parabolic steps per probed minimum */
 #define CANDIDATES 64     /* per target, at most */
 #define SAME_TOL 1e-9     /* rad: candidates this close on every joint are one */
 #define S1D_PARALLEL_MIN 4 /* targets: each ~100 us of work */
@@ -298,34 +299,54 @@ static void refine(Target *T, double lo, double hi, double e_lo, double e_hi, co
 }
 
 /* a near-zero minimum of |e| at slot s of sample g (its neighbours: slot sp of g - 1, slot
- * sn of g + 1): the parabola's vertex probed (search_1d._minima) */
+ * sn of g + 1), probed by successive parabolic interpolation (search_1d._minima, _probe) */
 static void probe(Target *T, const Sample *S, int g, int s, int sp, int sn)
 {
     const int k = T->k;
     const double e_m = S[g - 1].e[sp], e_0 = S[g].e[s], e_p = S[g + 1].e[sn];
     if (differ(e_m, e_0) || differ(e_p, e_0)) return;
     if (!(fabs(e_0) <= fabs(e_m) && fabs(e_0) <= fabs(e_p))) return;
-    const double a = 0.5 * (e_m - 2 * e_0 + e_p), b = 0.5 * (e_p - e_m);
-    if (a == 0.0) return;
-    double x = -b / (2 * a);
-    x = x < -1.0 ? -1.0 : x > 1.0 ? 1.0 : x;
-    const double vertex = e_0 - b * b / (4 * a);
-    if (!(differ(vertex, e_0) || fabs(vertex) <= PROBE_SLACK * fabs(a))) return;
-    const Sample *side = x >= 0 ? &S[g + 1] : &S[g - 1];
-    const double *Pside = side->P[x >= 0 ? sn : sp], e_side = side->e[x >= 0 ? sn : sp];
-    double guess[4];
-    between(S[g].P[s], Pside, fabs(x), k, guess);
-    const double tv = S[g].t + fabs(x) * (side->t - S[g].t);
-    Sample V;
-    errors(T, tv, &V);
-    const int v = nearest(&V, guess, k);
-    if (v < 0) return;
-    if (differ(V.e[v], e_0)) { /* two zeros: either side of the vertex */
-        refine(T, S[g].t, tv, e_0, V.e[v], S[g].P[s], V.P[v]);
-        refine(T, tv, side->t, V.e[v], e_side, V.P[v], Pside);
-    } else {
-        candidate(T, tv, V.P[v]); /* a tangency: Newton's steps decide */
+    if (!(fabs(e_0) <= PROBE_RATIO * (fabs(e_m) > fabs(e_p) ? fabs(e_m) : fabs(e_p)))) return;
+    double tm = S[g - 1].t, em = e_m, t0 = S[g].t, e0 = e_0, tp = S[g + 1].t, ep = e_p;
+    double Pm[4], P0[4], Pp[4], guess[4];
+    memcpy(Pm, S[g - 1].P[sp], sizeof Pm);
+    memcpy(P0, S[g].P[s], sizeof P0);
+    memcpy(Pp, S[g + 1].P[sn], sizeof Pp);
+    for (int it = 0; it < PROBE_STEPS; it++) {
+        const double u = (t0 - tm) * (e0 - ep), w = (t0 - tp) * (e0 - em), den = u - w;
+        if (den == 0.0) break;
+        double tv = t0 - 0.5 * ((t0 - tm) * u - (t0 - tp) * w) / den;
+        const double lo = tm < tp ? tm : tp, hi = tm < tp ? tp : tm;
+        tv = tv < lo ? lo : tv > hi ? hi : tv;
+        const int right = tv > t0;
+        const double t_side = right ? tp : tm, e_side = right ? ep : em;
+        const double *P_side = right ? Pp : Pm;
+        const double span = t_side != t0 ? t_side - t0 : 1.0;
+        double frac = (tv - t0) / span;
+        frac = frac < 0.0 ? 0.0 : frac > 1.0 ? 1.0 : frac;
+        between(P0, P_side, frac, k, guess);
+        Sample V;
+        errors(T, tv, &V);
+        const int v = nearest(&V, guess, k);
+        if (v < 0) break;
+        const double ev = V.e[v];
+        if (differ(ev, e0)) { /* two zeros: either side of the vertex */
+            refine(T, t0, tv, e0, ev, P0, V.P[v]);
+            refine(T, tv, t_side, ev, e_side, V.P[v], P_side);
+            return;
+        }
+        if (fabs(ev) < fabs(e0)) { /* the new middle; the old one bounds the other side */
+            if (right) tm = t0, em = e0, memcpy(Pm, P0, sizeof Pm);
+            else tp = t0, ep = e0, memcpy(Pp, P0, sizeof Pp);
+            t0 = tv, e0 = ev;
+            memcpy(P0, V.P[v], sizeof P0);
+        } else if (right) {
+            tp = tv, ep = ev, memcpy(Pp, V.P[v], sizeof Pp);
+        } else {
+            tm = tv, em = ev, memcpy(Pm, V.P[v], sizeof Pm);
+        }
     }
+    candidate(T, t0, P0); /* a tangency: Newton's steps decide */
 }
 
 /* branches that end (or begin) at a sample with both signs of e among them: two join
@@ -337,15 +358,16 @@ INLINE int joined(const int *end, const double *e)
     return pos && neg;
 }
 
-/* one pass over the samples t_lo + (t_hi - t_lo) j / (K - 1), j = 0..K-1 (search_1d._scan):
- * brackets refined, minima probed, intervals where a branch ends subdivided (at depth SPLITS:
- * the ends' samples are candidates) */
-static void scan(Target *T, double t_lo, double t_hi, int K, int depth)
+/* one pass over the K samples ts (search_1d._scan): brackets
+ * refined, minima probed, intervals where a branch ends subdivided (at depth SPLITS: the
+ * ends' samples are candidates); below the top, the first and last intervals lie outside the
+ * interval subdivided and serve only the minima at its ends */
+static void scan(Target *T, const double *ts, int K, int depth)
 {
     const int k = T->k;
     Sample S[GRID + 2];
     int nxt[GRID + 2][SLOTS], linked[GRID + 2][SLOTS], prev[GRID + 2][SLOTS];
-    for (int j = 0; j < K; j++) errors(T, t_lo + (t_hi - t_lo) * ((double)j / (K - 1)), &S[j]);
+    for (int j = 0; j < K; j++) errors(T, ts[j], &S[j]);
     for (int j = 0; j < K; j++)
         for (int s = 0; s < SLOTS; s++) prev[j][s] = -1, linked[j][s] = 0, nxt[j][s] = 0;
     for (int j = 0; j + 1 < K; j++) {
@@ -362,7 +384,8 @@ static void scan(Target *T, double t_lo, double t_hi, int K, int depth)
             if (linked[j][s]) prev[j + 1][r1] = s;
         }
     }
-    for (int j = 0; j + 1 < K; j++) {
+    const int pad = depth > 0; /* the first and last intervals: only the minima's neighbours */
+    for (int j = pad; j + 1 + pad < K; j++) {
         int end[SLOTS], begin[SLOTS], broken = 0;
         for (int s = 0; s < SLOTS; s++) {
             end[s] = !isnan(S[j].e[s]) && !linked[j][s];
@@ -376,7 +399,14 @@ static void scan(Target *T, double t_lo, double t_hi, int K, int depth)
         }
         if (!broken) continue;
         if (depth < SPLITS) {
-            scan(T, S[j].t, S[j + 1].t, SUB + 1, depth + 1);
+            /* the interval cut in SUB, with the samples before and after it (else one step
+             * of the cut beyond): the minima at its ends have neighbours (search_1d._subdivided) */
+            double sub[SUB + 3];
+            const double step = (S[j + 1].t - S[j].t) / SUB;
+            for (int i = 0; i < SUB + 3; i++) sub[i] = S[j].t + step * (i - 1);
+            if (j >= 1) sub[0] = S[j - 1].t;
+            if (j + 2 < K) sub[SUB + 2] = S[j + 2].t;
+            scan(T, sub, SUB + 3, depth + 1);
             continue;
         }
         if (joined(end, S[j].e))
@@ -420,7 +450,9 @@ static void solve_target(const Job *J, npy_intp i)
     mat_vec(T.R, g + L_N, T.Rn6, 0);
     for (int c = 0; c < 6 * CANDIDATES; c++) T.out[c] = NAN;
     const double step = 2 * PI_HI / GRID;
-    scan(&T, -PI_HI, -PI_HI + step * (GRID + 1), GRID + 2, 0);
+    double ts[GRID + 2];
+    for (int j = 0; j < GRID + 2; j++) ts[j] = -PI_HI + step * j;
+    scan(&T, ts, GRID + 2, 0);
 }
 
 static int solve_task(const void *job, ptrdiff_t task, void *scratch)
@@ -473,11 +505,12 @@ int search_1d_constants(PyObject *m)
     } ints[] = {{"SEARCH_1D_INTERSECTING", TWO_INTERSECTING}, {"SEARCH_1D_PARALLEL", TWO_PARALLEL},
                 {"SEARCH_1D_SIZE", S1D_SIZE}, {"SEARCH_1D_GRID", GRID},
                 {"SEARCH_1D_SPLITS", SPLITS}, {"SEARCH_1D_SUB", SUB},
-                {"SEARCH_1D_REFINE_STEPS", REFINE_STEPS}, {"SEARCH_1D_CANDIDATES", CANDIDATES}};
+                {"SEARCH_1D_REFINE_STEPS", REFINE_STEPS},
+                {"SEARCH_1D_PROBE_STEPS", PROBE_STEPS}, {"SEARCH_1D_CANDIDATES", CANDIDATES}};
     static const struct {
         const char *name;
         double value;
-    } reals[] = {{"SEARCH_1D_MATCH_TOL", MATCH_TOL}, {"SEARCH_1D_PROBE_SLACK", PROBE_SLACK}};
+    } reals[] = {{"SEARCH_1D_MATCH_TOL", MATCH_TOL}, {"SEARCH_1D_PROBE_RATIO", PROBE_RATIO}};
     static const struct {
         const char *name;
         int offset, size;

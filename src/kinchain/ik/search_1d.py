@@ -45,7 +45,8 @@ SUB = B.SEARCH_1D_SUB  # into this many
 SLOTS = 4  # partial solutions per sample (subproblems 5 and 6: up to 4)
 MATCH_TOL = B.SEARCH_1D_MATCH_TOL  # rad: a slot continues as the next sample's nearest slot
 REFINE_STEPS = B.SEARCH_1D_REFINE_STEPS  # regula falsi steps per bracket
-PROBE_SLACK = B.SEARCH_1D_PROBE_SLACK  # a minimum's parabola this near 0 (x its rise): probed
+PROBE_RATIO = B.SEARCH_1D_PROBE_RATIO  # a minimum of |e| below this x its neighbours': probed
+PROBE_STEPS = B.SEARCH_1D_PROBE_STEPS  # parabolic steps per probed minimum
 NEWTON_NEAR = 1e-2  # candidates this close to their pose (m / scale, rad) get Newton steps
 NEWTON_STEPS = 6
 CLUSTER_TOL = search.CLUSTER_TOL
@@ -129,15 +130,14 @@ def roots(problem: Problem, chain: Chain, scale: float, poses: np.ndarray) -> np
     seeds: list[tuple[np.ndarray, ...]] = []
     with np.errstate(invalid="ignore", divide="ignore"):
         for level in range(SPLITS + 1):
-            br, sd, ends, split = _scan(problem, data, rows, t)
+            br, sd, ends, split = _scan(problem, data, rows, t, level > 0)
             brackets += br
             seeds.append(sd)
             if level == SPLITS or not len(split[0]):
                 seeds.append(ends)  # the last samples before branches end: Newton seeds
                 break
-            m, k = split  # the intervals where a branch ends or two come close: subdivided
-            rows = rows[m]
-            t = t[m, k, None] + (t[m, k + 1] - t[m, k])[:, None] * np.linspace(0, 1, SUB + 1)
+            t = _subdivided(t, *split)
+            rows = rows[split[0]]
         br = [np.concatenate(x) for x in zip(*brackets)]
         t, P = _refine(problem, data, tuple(br))
         n = np.concatenate([br[0].astype(np.intp)] + [x[0] for x in seeds])
@@ -158,12 +158,25 @@ def finish(
     return _merged(len(poses), n, q[:, 0])
 
 
+def _subdivided(t: np.ndarray, m: np.ndarray, k: np.ndarray) -> np.ndarray:
+    """The samples ``(len(m), SUB + 3)`` of the intervals ``k`` of rows ``m`` of ``t`` cut in
+    ``SUB``, with the samples before and after them (else one step of the cut beyond): the
+    minima at their ends have neighbours on both sides."""
+    K = t.shape[1]
+    step = (t[m, k + 1] - t[m, k]) / SUB
+    out = t[m, k, None] + step[:, None] * np.arange(-1, SUB + 2)
+    out[:, 0] = np.where(k >= 1, t[m, np.maximum(k - 1, 0)], out[:, 0])
+    out[:, -1] = np.where(k + 2 < K, t[m, np.minimum(k + 2, K - 1)], out[:, -1])
+    return out
+
+
 def _scan(
-    problem: Problem, data: Data, rows: np.ndarray, t: np.ndarray
+    problem: Problem, data: Data, rows: np.ndarray, t: np.ndarray, padded: bool
 ) -> tuple[list[list[np.ndarray]], tuple[np.ndarray, ...], tuple[np.ndarray, ...], tuple]:
-    """One pass over the samples ``t`` ``(M, K)`` of targets ``rows`` ``(M,)``: (brackets
-    (n, lo, hi, e_lo, e_hi, P_lo, P_hi), tangency seeds (n, t, P), the seeds of the branches
-    that end (n, t, P), the intervals to subdivide (m, k))."""
+    """One pass over the samples ``t`` ``(M, K)`` of targets ``rows`` ``(M,)`` (``padded``:
+    the first and last intervals lie outside the interval subdivided, and serve only the
+    minima at its ends): (brackets (n, lo, hi, e_lo, e_hi, P_lo, P_hi), tangency seeds (n,
+    t, P), the seeds of the branches that end (n, t, P), the intervals to subdivide (m, k))."""
     E, P = problem.errors(_take(data, rows[:, None]), t)  # (M, K, S), (M, K, S, k)
     d = _gap(P[:, :-1, :, None], P[:, 1:, None, :])  # (M, K - 1, S, S)
     order = np.argsort(d, axis=-1)
@@ -177,10 +190,13 @@ def _scan(
     has_prev = np.zeros_like(finite)
     m, g, s = np.nonzero(linked)
     has_prev[m, g + 1, nxt[m, g, s]] = True
-    end, begin = finite[:, :-1] & ~linked, finite[:, 1:] & ~has_prev[:, 1:]
+    inside = np.ones(t.shape[1] - 1, dtype=bool)
+    inside[[0, -1]] = not padded
+    inside = inside[None, :, None]
+    end, begin = finite[:, :-1] & ~linked & inside, finite[:, 1:] & ~has_prev[:, 1:] & inside
     pair_e, pair_b = _pairs(end, E[:, :-1]), _pairs(begin, E[:, 1:])
     split = np.nonzero(end.any(axis=-1) | begin.any(axis=-1))
-    m, g, s = np.nonzero(linked & (np.sign(E[:, :-1]) != np.sign(e_next)))
+    m, g, s = np.nonzero(linked & inside & (np.sign(E[:, :-1]) != np.sign(e_next)))
     br = [[rows[m], t[m, g], t[m, g + 1], E[m, g, s], e_next[m, g, s], P[m, g, s],
            P_next[m, g, s]]]  # fmt: skip
     probe, touch = _minima(problem, data, rows, t, E, P, nxt, linked, e_next, P_next)
@@ -221,40 +237,69 @@ def _minima(
     e_m, e_0, e_p = E[m, g - 1, sp_], E[m, g, s], e_next[m, g, s]
     same = (np.sign(e_m) == np.sign(e_0)) & (np.sign(e_p) == np.sign(e_0))
     low = same & (np.abs(e_0) <= np.abs(e_m)) & (np.abs(e_0) <= np.abs(e_p))
-    a = 0.5 * (e_m - 2 * e_0 + e_p)  # e(g + x step) = a x^2 + b x + e_0 through the samples
-    b = 0.5 * (e_p - e_m)
-    a_ = np.where(a != 0, a, 1.0)
-    x = np.clip(-b / (2 * a_), -1.0, 1.0)
-    vertex = e_0 - b * b / (4 * a_)
-    near = (
-        low
-        & (a != 0)
-        & ((np.sign(vertex) != np.sign(e_0)) | (np.abs(vertex) <= PROBE_SLACK * np.abs(a)))
-    )
-    m, g, s, x, sp_, e_0 = m[near], g[near], s[near], x[near], sp_[near], e_0[near]
-    n = rows[m]
-    P0 = P[m, g, s]
-    Pside = np.where((x >= 0)[:, None], P_next[m, g, s], P[m, g - 1, sp_])
-    wrap = np.pi - np.mod(np.pi - (Pside - P0), 2 * np.pi)
-    t0 = t[m, g]
-    t_side = np.where(x >= 0, t[m, g + 1], t[m, g - 1])
-    tv = t0 + np.abs(x) * (t_side - t0)
-    e_v, P_v, found = _nearest(problem, _take(data, n), tv, P0 + np.abs(x)[:, None] * wrap)
-    # two zeros: one between the sample and the vertex, one between the vertex and the
-    # neighbour on the vertex's side (the neighbour has the sample's sign)
-    e_side = np.where(x >= 0, e_next[m, g, s], E[m, g - 1, sp_])
-    k = found & (np.sign(e_v) != np.sign(e_0))
-    out = [
-        np.concatenate([n[k], n[k]]),
-        np.concatenate([t0[k], tv[k]]),
-        np.concatenate([tv[k], t_side[k]]),
-        np.concatenate([e_0[k], e_v[k]]),
-        np.concatenate([e_v[k], e_side[k]]),
-        np.concatenate([P0[k], P_v[k]]),
-        np.concatenate([P_v[k], Pside[k]]),
+    near = low & (np.abs(e_0) <= PROBE_RATIO * np.maximum(np.abs(e_m), np.abs(e_p)))
+    m, g, s, sp_ = m[near], g[near], s[near], sp_[near]
+    three = (
+        t[m, g - 1], E[m, g - 1, sp_], P[m, g - 1, sp_], t[m, g], E[m, g, s], P[m, g, s],
+        t[m, g + 1], e_next[m, g, s], P_next[m, g, s],
+    )  # fmt: skip
+    return _probe(problem, data, rows[m], three)
+
+
+def _probe(
+    problem: Problem, data: Data, n: np.ndarray, three: tuple[np.ndarray, ...]
+) -> tuple[list[np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """Successive parabolic interpolation on ``e`` along each branch from three samples
+    ``(t, e, P)`` of one sign, the middle one the least ``|e|`` (up to ``PROBE_STEPS``
+    vertices): a vertex of the other sign gives two brackets (between it and the samples on
+    either side); else the least ``|e|`` found is a tangency seed (n, t, P)."""
+    tm, em, Pm, t0, e0, P0, tp, ep, Pp = (np.array(x) for x in three)
+    sign = np.sign(e0)
+    active = np.ones(len(n), dtype=bool)
+    brackets: list[list[np.ndarray]] = []
+    sub = _take(data, n)
+    split_any = np.zeros(len(n), dtype=bool)
+    for _ in range(PROBE_STEPS):
+        u, w = (t0 - tm) * (e0 - ep), (t0 - tp) * (e0 - em)
+        den = u - w
+        ok = active & (den != 0)
+        den = np.where(ok, den, 1.0)
+        tv = t0 - 0.5 * ((t0 - tm) * u - (t0 - tp) * w) / den
+        tv = np.where(ok, np.clip(tv, np.minimum(tm, tp), np.maximum(tm, tp)), t0)
+        right = tv > t0
+        t_side, P_side, e_side = np.where(right, tp, tm), np.where(right[:, None], Pp, Pm), (
+            np.where(right, ep, em)
+        )
+        span = np.where(t_side != t0, t_side - t0, 1.0)
+        frac = np.clip((tv - t0) / span, 0.0, 1.0)
+        guess = P0 + frac[:, None] * (np.pi - np.mod(np.pi - (P_side - P0), 2 * np.pi))
+        ev, Pv, found = _nearest(problem, sub, tv, guess)
+        ok &= found
+        split = ok & (np.sign(ev) != sign)
+        k = split
+        brackets.append([np.concatenate([n[k], n[k]]), np.concatenate([t0[k], tv[k]]),
+                         np.concatenate([tv[k], t_side[k]]), np.concatenate([e0[k], ev[k]]),
+                         np.concatenate([ev[k], e_side[k]]), np.concatenate([P0[k], Pv[k]]),
+                         np.concatenate([Pv[k], P_side[k]])])  # fmt: skip
+        better = ok & ~split & (np.abs(ev) < np.abs(e0))
+        worse = ok & ~split & ~better
+        # a better vertex is the new middle, the old middle its bound on the other side
+        mr, ml = better & right, better & ~right
+        tm, em, Pm = (np.where(mr, t0, tm), np.where(mr, e0, em), np.where(mr[:, None], P0, Pm))
+        tp, ep, Pp = (np.where(ml, t0, tp), np.where(ml, e0, ep), np.where(ml[:, None], P0, Pp))
+        # a worse vertex is the new bound on its side
+        wr, wl = worse & right, worse & ~right
+        tp, ep, Pp = (np.where(wr, tv, tp), np.where(wr, ev, ep), np.where(wr[:, None], Pv, Pp))
+        tm, em, Pm = (np.where(wl, tv, tm), np.where(wl, ev, em), np.where(wl[:, None], Pv, Pm))
+        t0, e0, P0 = (np.where(better, tv, t0), np.where(better, ev, e0),
+                      np.where(better[:, None], Pv, P0))  # fmt: skip
+        active = ok & ~split
+        split_any |= split
+    out = [np.concatenate(x) for x in zip(*brackets)] if brackets else [
+        np.zeros(0, np.intp), *(np.zeros(0),) * 4, *(np.zeros((0, P0.shape[-1])),) * 2
     ]
-    touch = found & ~k
-    return out, (n[touch], tv[touch], P_v[touch])
+    touch = ~split_any
+    return out, (n[touch], t0[touch], P0[touch])
 
 
 def _merged(N: int, n: np.ndarray, q: np.ndarray) -> np.ndarray:

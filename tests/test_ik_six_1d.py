@@ -1,0 +1,179 @@
+"""6R arms with only two intersecting axes (5, 6) or two parallel axes (2, 3): every branch by
+the 1-D search (kinchain.ik.search_1d, search_1d.c). Random arms of each class on random bases
+with random tools: the class detected, FK round trips, branch counts against an independent
+many-start numerical search, the kernel against its numpy reference, batch against single,
+unreachable and singular targets, the reversed chain (axes 1, 2 meeting; axes 4, 5
+parallel)."""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import kinchain
+from kinchain.ik import six_joint_1d, solve_all
+from kinchain.ik.geometry import closed_form
+
+
+def _bench():
+    path = Path(__file__).parents[1] / "benchmarks" / "search_1d_6r.py"
+    spec = importlib.util.spec_from_file_location("search_1d_6r", path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+BENCH = _bench()
+CLASSES = {
+    "intersecting": (BENCH.two_intersecting_arm, six_joint_1d.TWO_INTERSECTING),
+    "parallel": (BENCH.two_parallel_arm, six_joint_1d.TWO_PARALLEL),
+}
+CASES = [(name, seed) for name in CLASSES for seed in (1, 2, 3)]
+
+
+def _wrapped(a: np.ndarray) -> np.ndarray:
+    return np.abs(np.angle(np.exp(1j * a)))
+
+
+def _finite(q: np.ndarray) -> np.ndarray:
+    return q[np.isfinite(q).all(axis=-1)]
+
+
+def _fk_error(robot, q: np.ndarray, T: np.ndarray) -> np.ndarray:
+    ok = np.isfinite(q).all(axis=-1)
+    err = np.abs(robot.fk(np.where(ok[..., None], q, 0.0)) - T[:, None]).max(axis=(-1, -2))
+    return np.where(ok, err, 0.0)
+
+
+@pytest.mark.parametrize(("name", "seed"), CASES)
+def test_the_class_is_found_and_every_branch_round_trips(name, seed):
+    robot = CLASSES[name][0](seed)
+    Q = np.random.default_rng(seed).uniform(-np.pi, np.pi, (100, 6))
+    T = robot.fk(Q)
+    b = solve_all(robot, T)
+    assert b.geometry == CLASSES[name][1]
+    assert b.q.shape == (100, 16, 6)
+    assert (np.isfinite(b.q).all(axis=-1).sum(axis=-1) == b.count).all()
+    assert _fk_error(robot, b.q, T).max() <= 1e-10
+    near = np.nanmin(_wrapped(b.q - Q[:, None]).max(axis=-1), axis=-1)
+    assert near.max() < 1e-8  # the generating configuration is a branch
+    assert b.count.max() >= 6
+
+
+@pytest.mark.parametrize(("name", "seed"), [(n, s) for n in CLASSES for s in (4, 5, 6)])
+def test_every_branch_of_a_many_start_numerical_search_is_found(name, seed):
+    """The reference: 1,000 damped least-squares solves per pose from uniform starts, without
+    limits (an independent solver: no subproblem, no grid), their exact ends clustered."""
+    robot = CLASSES[name][0](seed)
+    T = robot.fk(np.random.default_rng(seed + 30).uniform(-np.pi, np.pi, (6, 6)))
+    b = solve_all(robot, T)
+    for k in range(len(T)):
+        found = BENCH.distinct(BENCH.numerical(robot, T[k], 1000, seed=seed), 1e-6)
+        ours = _finite(b.q[k])
+        assert len(BENCH.distinct(ours, 1e-6)) == b.count[k]  # no branch twice
+        for q in found:
+            assert _wrapped(ours - q).max(axis=-1).min() < 1e-7, (k, q)
+        assert b.count[k] >= len(found)  # any extra branch is exact (the FK test above)
+
+
+@pytest.mark.parametrize("name", list(CLASSES))
+def test_the_kernel_finds_the_branches_of_its_numpy_reference(name):
+    robot = CLASSES[name][0](7)
+    form = closed_form(robot.chain).branches.__self__  # the Search1D
+    T = robot.fk(np.random.default_rng(27).uniform(-np.pi, np.pi, (40, 6)))
+    c, ref = form.branches(T), form.reference(T)
+    assert c.shape == ref.shape == (40, 16, 6)
+    for k in range(40):
+        a, r = _finite(c[k]), _finite(ref[k])
+        assert len(a) == len(r)
+        for q in r:
+            assert _wrapped(a - q).max(axis=-1).min() < 1e-9
+
+
+@pytest.mark.parametrize("name", list(CLASSES))
+def test_batched_equals_single_and_analytic_ik_reaches(name):
+    robot = CLASSES[name][0](8)
+    T = robot.fk(np.random.default_rng(18).uniform(-np.pi, np.pi, (6, 6)))
+    batch = solve_all(robot, T)
+    for k in range(6):
+        np.testing.assert_array_equal(solve_all(robot, T[k]).q, batch.q[k])
+    res = robot.ik(T, method="analytic")
+    assert res.success.all() and np.abs(robot.fk(res.q) - T).max() <= 1e-10
+
+
+@pytest.mark.parametrize("name", list(CLASSES))
+def test_unreachable_targets_give_no_branch(name):
+    robot = CLASSES[name][0](9)
+    T = robot.fk(np.random.default_rng(19).uniform(-np.pi, np.pi, (4, 6)))
+    T[:, :3, 3] += 10.0
+    out = solve_all(robot, T)
+    assert (out.count == 0).all() and np.isnan(out.q).all()
+    assert not robot.ik(T, method="analytic").success.any()
+
+
+def _singular(robot, q: np.ndarray) -> np.ndarray:
+    """q with joint 3 moved (bisection on a sign change of det J) to where the arm loses rank."""
+
+    def det(q3: np.ndarray) -> np.ndarray:
+        Qs = np.repeat(q[None], len(q3), axis=0)
+        Qs[:, 2] = q3
+        return np.linalg.det(robot.jacobian(Qs))
+
+    grid = np.linspace(-np.pi, np.pi, 721)
+    d = det(grid)
+    i = int(np.flatnonzero(np.sign(d[1:]) != np.sign(d[:-1]))[0])
+    lo, hi = grid[i], grid[i + 1]
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        same = np.sign(det(np.array([mid]))[0]) == np.sign(det(np.array([lo]))[0])
+        lo, hi = (mid, hi) if same else (lo, mid)
+    out = q.copy()
+    out[2] = 0.5 * (lo + hi)
+    return out
+
+
+@pytest.mark.parametrize("name", list(CLASSES))
+def test_singular_targets_are_never_flagged_with_an_inexact_branch(name):
+    """At a singular configuration two branches meet (a double zero of the error): what is
+    returned is exact, and the singular configuration is found (to half the digits)."""
+    robot = CLASSES[name][0](10)
+    Q = np.array([_singular(robot, q) for q in np.random.default_rng(20).uniform(-3, 3, (6, 6))])
+    T = robot.fk(Q)
+    b = solve_all(robot, T)
+    assert (b.count >= 1).all() and _fk_error(robot, b.q, T).max() <= 1e-10
+    near = np.nanmin(_wrapped(b.q - Q[:, None]).max(axis=-1), axis=-1)
+    assert near.max() < 1e-5
+
+
+def _reversed_arm(name: str, seed: int) -> kinchain.Robot:
+    """An arm of the class seen from its tool: axes 1, 2 meeting, or axes 4, 5 parallel."""
+    from kinchain.ik.reverse import reverse
+
+    chain = reverse(CLASSES[name][0](seed).chain)
+    return kinchain.Robot(chain)
+
+
+@pytest.mark.parametrize("name", list(CLASSES))
+def test_the_reversed_classes_are_solved_from_the_tool(name):
+    robot = _reversed_arm(name, 11)
+    Q = np.random.default_rng(21).uniform(-np.pi, np.pi, (30, 6))
+    T = robot.fk(Q)
+    b = solve_all(robot, T)
+    assert b.geometry == CLASSES[name][1] + ", solved from the tool (the chain reversed)"
+    assert _fk_error(robot, b.q, T).max() <= 1e-10
+    assert np.nanmin(_wrapped(b.q - Q[:, None]).max(axis=-1), axis=-1).max() < 1e-8
+
+
+def test_auto_keeps_the_numerical_solver_on_a_searched_class():
+    """The 1-D search is not a closed form (ClosedForm.search says why): method='auto' solves
+    these arms numerically, as it does the general 6R."""
+    robot = CLASSES["intersecting"][0](12)
+    form = closed_form(robot.chain)
+    assert form.search and form.six_r is None
+    T = robot.fk(np.array([0.3, -0.5, 0.8, 0.1, 0.9, -0.4]))
+    res = robot.ik(T, method="auto")
+    assert res.success and np.abs(robot.fk(res.q) - T).max() <= 1e-6
