@@ -23,7 +23,7 @@
 #define SUB 8             /* into this many */
 #define MATCH_TOL 0.5     /* rad: a slot continues as the nearest slot of the next sample */
 #define REFINE_STEPS 10   /* regula falsi steps per bracket */
-#define PROBE_RATIO 0.5   /* a minimum of |e| below this x its neighbours' is probed */
+#define PROBE_RATIO 0.5   /* a minimum's parabola within this x |e| of 0 is probed */
 #define PROBE_STEPS 6     /* parabolic steps per probed minimum */
 #define CANDIDATES 64     /* per target, at most */
 #define SAME_TOL 1e-9     /* rad: candidates this close on every joint are one */
@@ -306,7 +306,13 @@ static void probe(Target *T, const Sample *S, int g, int s, int sp, int sn)
     const double e_m = S[g - 1].e[sp], e_0 = S[g].e[s], e_p = S[g + 1].e[sn];
     if (differ(e_m, e_0) || differ(e_p, e_0)) return;
     if (!(fabs(e_0) <= fabs(e_m) && fabs(e_0) <= fabs(e_p))) return;
-    if (!(fabs(e_0) <= PROBE_RATIO * (fabs(e_m) > fabs(e_p) ? fabs(e_m) : fabs(e_p)))) return;
+    { /* the parabola e_0 + b x + a x^2 through the samples: near 0 at its vertex? */
+        const double dm = S[g - 1].t - S[g].t, dp = S[g + 1].t - S[g].t;
+        const double sm = (e_m - e_0) / dm, sq = (e_p - e_0) / dp, a = (sm - sq) / (dm - dp);
+        const double b = sm - a * dm, vertex = e_0 - b * b / (4 * a);
+        if (!(a != 0.0 && (differ(vertex, e_0) || fabs(vertex) <= PROBE_RATIO * fabs(e_0))))
+            return;
+    }
     double tm = S[g - 1].t, em = e_m, t0 = S[g].t, e0 = e_0, tp = S[g + 1].t, ep = e_p;
     double Pm[4], P0[4], Pp[4], guess[4];
     memcpy(Pm, S[g - 1].P[sp], sizeof Pm);

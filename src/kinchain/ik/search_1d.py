@@ -45,7 +45,7 @@ SUB = B.SEARCH_1D_SUB  # into this many
 SLOTS = 4  # partial solutions per sample (subproblems 5 and 6: up to 4)
 MATCH_TOL = B.SEARCH_1D_MATCH_TOL  # rad: a slot continues as the next sample's nearest slot
 REFINE_STEPS = B.SEARCH_1D_REFINE_STEPS  # regula falsi steps per bracket
-PROBE_RATIO = B.SEARCH_1D_PROBE_RATIO  # a minimum of |e| below this x its neighbours': probed
+PROBE_RATIO = B.SEARCH_1D_PROBE_RATIO  # a minimum's parabola within this x |e| of 0: probed
 PROBE_STEPS = B.SEARCH_1D_PROBE_STEPS  # parabolic steps per probed minimum
 NEWTON_NEAR = 1e-2  # candidates this close to their pose (m / scale, rad) get Newton steps
 NEWTON_STEPS = 6
@@ -237,13 +237,26 @@ def _minima(
     e_m, e_0, e_p = E[m, g - 1, sp_], E[m, g, s], e_next[m, g, s]
     same = (np.sign(e_m) == np.sign(e_0)) & (np.sign(e_p) == np.sign(e_0))
     low = same & (np.abs(e_0) <= np.abs(e_m)) & (np.abs(e_0) <= np.abs(e_p))
-    near = low & (np.abs(e_0) <= PROBE_RATIO * np.maximum(np.abs(e_m), np.abs(e_p)))
+    near = low & _near_zero(t[m, g - 1] - t[m, g], t[m, g + 1] - t[m, g], e_m, e_0, e_p)
     m, g, s, sp_ = m[near], g[near], s[near], sp_[near]
     three = (
         t[m, g - 1], E[m, g - 1, sp_], P[m, g - 1, sp_], t[m, g], E[m, g, s], P[m, g, s],
         t[m, g + 1], e_next[m, g, s], P_next[m, g, s],
     )  # fmt: skip
     return _probe(problem, data, rows[m], three)
+
+
+def _near_zero(
+    dm: np.ndarray, dp: np.ndarray, e_m: np.ndarray, e_0: np.ndarray, e_p: np.ndarray
+) -> np.ndarray:
+    """Whether the parabola ``e_0 + b x + a x^2`` through ``(dm, e_m), (0, e_0), (dp, e_p)``
+    reaches the other sign, or comes within ``PROBE_RATIO |e_0|`` of 0, at its vertex."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        sm, sp_ = (e_m - e_0) / dm, (e_p - e_0) / dp
+        a = (sm - sp_) / (dm - dp)
+        b = sm - a * dm
+        vertex = e_0 - b * b / (4 * a)
+    return (a != 0) & ((np.sign(vertex) != np.sign(e_0)) | (np.abs(vertex) <= PROBE_RATIO * np.abs(e_0)))
 
 
 def _probe(
