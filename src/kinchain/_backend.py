@@ -89,7 +89,8 @@ Contract (sources in ``src/kinchain/_c``, arguments positional):
   left to the caller's Newton steps, FK check and merge. ``geometry``: the vector of
   :func:`kinchain.ik.six_joint_1d.find`, fields at ``SEARCH_1D_LAYOUT[name] = (offset,
   size)``; the search's constants ``SEARCH_1D_GRID``, ``_SPLITS``, ``_SUB``,
-  ``_REFINE_STEPS``, ``_PROBE_STEPS``, ``_MATCH_TOL``, ``_PROBE_RATIO`` are the numpy reference's too.
+  ``_REFINE_STEPS``, ``_PROBE_STEPS``, ``_MATCH_TOL``, ``_PROBE_RATIO`` are the numpy
+  reference's too.
 - ``threads()``, ``set_threads(n)``: threads used by large batches.
 """
 

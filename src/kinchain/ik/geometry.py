@@ -195,18 +195,19 @@ def _six_joint(
         solve = functools.partial(from_tool, form.branches)
         return ClosedForm(f"{name}, solved from the tool (the chain reversed)", solve, poses=True)
     why = f"{found}; seen from the tool, {flipped}"
-    for rev, c in ((False, chain), (True, back)):
-        line = (
-            six_joint_1d.find(c, rdirs, rpoints, scale, GEOMETRY_TOL)
-            if rev
-            else (six_joint_1d.find(c, dirs, points, scale, GEOMETRY_TOL))
-        )
-        if not isinstance(line, str):
-            name, one = line
-            solve = functools.partial(from_tool, one.branches) if rev else one.branches
-            name += ", solved from the tool (the chain reversed)" if rev else ""
-            return ClosedForm(name, solve, poses=True, search=why)
-        why += f"; {'seen from the tool, ' if rev else ''}{line}"
+    # no closed form: a 1-D search where one joint fixed leaves subproblem 5 or 6
+    views = ((chain, dirs, points, ""), (back, rdirs, rpoints, "seen from the tool, "))
+    for c, d, p, seen in views:
+        line = six_joint_1d.find(c, d, p, scale, GEOMETRY_TOL)
+        if isinstance(line, str):
+            why += f"; {seen}{line}"
+            continue
+        name, one = line
+        if not seen:
+            return ClosedForm(name, one.branches, poses=True, search=why)
+        solve = functools.partial(from_tool, one.branches)
+        name += ", solved from the tool (the chain reversed)"
+        return ClosedForm(name, solve, poses=True, search=why)
     if kinds == "RRRRRR":
         branches = functools.partial(search.branches, chain)
         return ClosedForm(f"{search.GEOMETRY} ({why})", branches, poses=True, search=why)

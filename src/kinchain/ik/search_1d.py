@@ -138,9 +138,9 @@ def roots(problem: Problem, chain: Chain, scale: float, poses: np.ndarray) -> np
                 break
             t = _subdivided(t, *split)
             rows = rows[split[0]]
-        br = [np.concatenate(x) for x in zip(*brackets)]
-        t, P = _refine(problem, data, tuple(br))
-        n = np.concatenate([br[0].astype(np.intp)] + [x[0] for x in seeds])
+        flat = tuple(np.concatenate(x) for x in zip(*brackets))
+        t, P = _refine(problem, data, flat)
+        n = np.concatenate([flat[0].astype(np.intp)] + [x[0] for x in seeds])
         t = np.concatenate([t] + [x[1] for x in seeds])
         P = np.concatenate([P] + [x[2] for x in seeds])
         q = problem.complete(_take(data, n), t, P)  # (M, 6)
@@ -256,7 +256,9 @@ def _near_zero(
         a = (sm - sp_) / (dm - dp)
         b = sm - a * dm
         vertex = e_0 - b * b / (4 * a)
-    return (a != 0) & ((np.sign(vertex) != np.sign(e_0)) | (np.abs(vertex) <= PROBE_RATIO * np.abs(e_0)))
+    return (a != 0) & (
+        (np.sign(vertex) != np.sign(e_0)) | (np.abs(vertex) <= PROBE_RATIO * np.abs(e_0))
+    )
 
 
 def _probe(
@@ -280,8 +282,10 @@ def _probe(
         tv = t0 - 0.5 * ((t0 - tm) * u - (t0 - tp) * w) / den
         tv = np.where(ok, np.clip(tv, np.minimum(tm, tp), np.maximum(tm, tp)), t0)
         right = tv > t0
-        t_side, P_side, e_side = np.where(right, tp, tm), np.where(right[:, None], Pp, Pm), (
-            np.where(right, ep, em)
+        t_side, P_side, e_side = (
+            np.where(right, tp, tm),
+            np.where(right[:, None], Pp, Pm),
+            (np.where(right, ep, em)),
         )
         span = np.where(t_side != t0, t_side - t0, 1.0)
         frac = np.clip((tv - t0) / span, 0.0, 1.0)
@@ -308,9 +312,11 @@ def _probe(
                       np.where(better[:, None], Pv, P0))  # fmt: skip
         active = ok & ~split
         split_any |= split
-    out = [np.concatenate(x) for x in zip(*brackets)] if brackets else [
-        np.zeros(0, np.intp), *(np.zeros(0),) * 4, *(np.zeros((0, P0.shape[-1])),) * 2
-    ]
+    out = (
+        [np.concatenate(x) for x in zip(*brackets)]
+        if brackets
+        else [np.zeros(0, np.intp), *(np.zeros(0),) * 4, *(np.zeros((0, P0.shape[-1])),) * 2]
+    )
     touch = ~split_any
     return out, (n[touch], t0[touch], P0[touch])
 
