@@ -14,9 +14,12 @@ base, tool or lengths (axes compared at q = 0 with the tolerance ``GEOMETRY_TOL`
 - **6R arms** (:mod:`.six_joint`): a spherical wrist after axes 1, 2 meeting or axes 2, 3
   parallel (Pieper: the Puma), or axes 2-4 parallel with axes 5, 6 meeting (the UR family):
   8 branches; a spherical wrist after general axes 1-3 (subproblem 5), or axes 2-4 parallel
-  with axes 5, 6 skew (subproblem 6): up to 8 (a quartic's 4 roots x 2); any other 6R arm:
-  up to 16 branches by the many-start search of :mod:`.search` (not a closed form;
-  ``ClosedForm.search``).
+  with axes 5, 6 skew (subproblem 6): up to 8 (a quartic's 4 roots x 2); each of these seen
+  from the tool (the chain reversed);
+- **6R arms searched, not solved in closed form** (``ClosedForm.search`` says why): with only
+  axes 5, 6 meeting or only axes 2, 3 parallel (or, reversed, axes 1, 2 meeting or axes 4,
+  5 parallel), every branch, up to 16, by the 1-D search of :mod:`.six_joint_1d`; any other
+  6R arm: up to 16 branches by the many-start search of :mod:`.search`.
 
 Branches are joint values ``q`` (offsets removed), NaN where the target is out of reach.
 """
@@ -182,7 +185,8 @@ def _six_joint(
 ) -> ClosedForm:
     """A 6-joint chain's form: its 6R class; else the class of the chain reversed (seen from
     its tool: a spherical "shoulder" is a spherical wrist there), solved at the inverse
-    targets; else, all revolute, the general search; else an InputError."""
+    targets; else a 1-D search class of the chain, then of the chain reversed; else, all
+    revolute, the general search; else an InputError."""
     found = six_joint.find(chain, dirs, points, scale, GEOMETRY_TOL)
     if not isinstance(found, str):
         name, form = found
