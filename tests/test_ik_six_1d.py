@@ -182,3 +182,16 @@ def test_auto_keeps_the_numerical_solver_on_a_searched_class():
     T = robot.fk(np.array([0.3, -0.5, 0.8, 0.1, 0.9, -0.4]))
     res = robot.ik(T, method="auto")
     assert res.success and np.abs(robot.fk(res.q) - T).max() <= 1e-6
+
+
+def test_the_kernel_and_the_reference_share_their_constants():
+    """search_1d.c exports its constants; the numpy reference reads them, and the polish's
+    tolerances are the 6R kernel's and the general search's."""
+    from kinchain import _backend as B
+    from kinchain.ik import search, search_1d
+
+    assert search_1d.GRID == B.SEARCH_1D_GRID and search_1d.SUB == B.SEARCH_1D_SUB
+    assert B.SEARCH_1D_EXACT_TOL == B.SIX_R_EXACT_TOL
+    assert B.SEARCH_1D_DAMPING == B.SIX_R_POLISH_DAMPING
+    assert B.SEARCH_1D_CLUSTER_TOL == search.CLUSTER_TOL
+    assert B.SEARCH_1D_BRANCHES == search.MAX_BRANCHES == search_1d.MAX_BRANCHES

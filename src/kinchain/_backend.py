@@ -81,16 +81,18 @@ Contract (sources in ``src/kinchain/_c``, arguments positional):
   targets use every thread. ``SP_TANGENT_TOL``, ``SP_LS_TOL``: the subproblems' tolerances
   (:mod:`kinchain.ik.subproblems`); ``SP_IMAG_TOL``, ``SP_DUP_TOL``, ``SP_FLAT_TOL``,
   ``SP_NEWTON_STEPS``: those of subproblems 5 and 6 (``six_r_quartic.h``).
-- ``search_1d_candidates(geometry (SEARCH_1D_SIZE,), poses (N, 4, 4))`` -> ``(N,
-  SEARCH_1D_CANDIDATES, 6)``: the 1-D search of a 6R arm with only axes 5, 6 meeting
-  (``code`` ``SEARCH_1D_INTERSECTING``) or only axes 2, 3 parallel (``SEARCH_1D_PARALLEL``),
-  ``search_1d.c``, the twin of :func:`kinchain.ik.search_1d.roots` before its polish: every
-  zero's joints (revolute angles not wrapped), unpolished, NaN-padded; duplicates and misses
-  left to the caller's Newton steps, FK check and merge. ``geometry``: the vector of
-  :func:`kinchain.ik.six_joint_1d.find`, fields at ``SEARCH_1D_LAYOUT[name] = (offset,
-  size)``; the search's constants ``SEARCH_1D_GRID``, ``_SPLITS``, ``_SUB``,
-  ``_REFINE_STEPS``, ``_PROBE_STEPS``, ``_MATCH_TOL``, ``_PROBE_RATIO`` are the numpy
-  reference's too.
+- ``search_1d_branches(geometry (SEARCH_1D_SIZE,), params, poses (N, 4, 4))`` -> ``(N,
+  SEARCH_1D_BRANCHES, 6)``: every branch found by the 1-D search of a 6R arm with only axes
+  5, 6 meeting (``code`` ``SEARCH_1D_INTERSECTING``) or only axes 2, 3 parallel
+  (``SEARCH_1D_PARALLEL``), ``search_1d.c``, the twin of :func:`kinchain.ik.search_1d.roots`:
+  each candidate polished by up to ``SEARCH_1D_NEWTON_STEPS`` damped Newton steps where within
+  ``SEARCH_1D_NEWTON_NEAR`` of its pose, kept where its FK then lies within
+  ``SEARCH_1D_EXACT_TOL`` (x the geometry's scale in m, and rad; the 6R kernel's), those within
+  ``SEARCH_1D_CLUSTER_TOL`` rad of an earlier one dropped; NaN-padded. ``geometry``: the vector
+  of :func:`kinchain.ik.six_joint_1d.find`, fields at ``SEARCH_1D_LAYOUT[name] = (offset,
+  size)``; ``params`` a 6-joint chain's. The search's constants ``SEARCH_1D_GRID``,
+  ``_SPLITS``, ``_SUB``, ``_REFINE_STEPS``, ``_PROBE_STEPS``, ``_MATCH_TOL``,
+  ``_PROBE_RATIO`` are the numpy reference's too.
 - ``threads()``, ``set_threads(n)``: threads used by large batches.
 """
 
@@ -122,7 +124,7 @@ ik_solve = _C.ik_solve
 ik_targets = _C.ik_targets
 six_r_branches = _C.six_r_branches
 six_r_solve = _C.six_r_solve
-search_1d_candidates = _C.search_1d_candidates
+search_1d_branches = _C.search_1d_branches
 threads = _C.threads
 set_threads = _C.set_threads
 
@@ -170,6 +172,12 @@ SEARCH_1D_PARALLEL: int = _C.SEARCH_1D_PARALLEL
 SEARCH_1D_SIZE: int = _C.SEARCH_1D_SIZE
 SEARCH_1D_LAYOUT: dict[str, tuple[int, int]] = _C.SEARCH_1D_LAYOUT
 SEARCH_1D_CANDIDATES: int = _C.SEARCH_1D_CANDIDATES
+SEARCH_1D_BRANCHES: int = _C.SEARCH_1D_BRANCHES
+SEARCH_1D_NEWTON_STEPS: int = _C.SEARCH_1D_NEWTON_STEPS
+SEARCH_1D_NEWTON_NEAR: float = _C.SEARCH_1D_NEWTON_NEAR
+SEARCH_1D_EXACT_TOL: float = _C.SEARCH_1D_EXACT_TOL
+SEARCH_1D_DAMPING: float = _C.SEARCH_1D_DAMPING
+SEARCH_1D_CLUSTER_TOL: float = _C.SEARCH_1D_CLUSTER_TOL
 SEARCH_1D_GRID: int = _C.SEARCH_1D_GRID
 SEARCH_1D_SPLITS: int = _C.SEARCH_1D_SPLITS
 SEARCH_1D_SUB: int = _C.SEARCH_1D_SUB

@@ -78,7 +78,9 @@ def ik_targets(
 def six_r_branches(
     geometry: np.ndarray, params: np.ndarray, poses: np.ndarray, /
 ) -> np.ndarray: ...
-def search_1d_candidates(geometry: np.ndarray, poses: np.ndarray, /) -> np.ndarray: ...
+def search_1d_branches(
+    geometry: np.ndarray, params: np.ndarray, poses: np.ndarray, /
+) -> np.ndarray: ...
 def six_r_solve(
     geometry: np.ndarray,
     params: np.ndarray,
@@ -144,6 +146,12 @@ SEARCH_1D_PARALLEL: int
 SEARCH_1D_SIZE: int
 SEARCH_1D_LAYOUT: dict[str, tuple[int, int]]
 SEARCH_1D_CANDIDATES: int
+SEARCH_1D_BRANCHES: int
+SEARCH_1D_NEWTON_STEPS: int
+SEARCH_1D_NEWTON_NEAR: float
+SEARCH_1D_EXACT_TOL: float
+SEARCH_1D_DAMPING: float
+SEARCH_1D_CLUSTER_TOL: float
 SEARCH_1D_GRID: int
 SEARCH_1D_SPLITS: int
 SEARCH_1D_SUB: int

@@ -99,7 +99,7 @@ PyObject *py_six_r_solve(PyObject *self, PyObject *const *args, Py_ssize_t nargs
 int six_r_constants(PyObject *m);
 
 /* search_1d.c */
-PyObject *py_search_1d_candidates(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
+PyObject *py_search_1d_branches(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
 int search_1d_constants(PyObject *m);
 
 #endif

@@ -80,10 +80,9 @@ static PyMethodDef methods[] = {
      "six_r_solve(geometry, params, poses, q0s, box, weights, tol_position, tol_rotation, "
      "only_hits, batch) -> (q "
      "(*batch, 8, 6), hits (*batch, 8), inside (*batch, 8), count (*batch), errors); see six_r.c"},
-    {"search_1d_candidates", (PyCFunction)(void (*)(void))py_search_1d_candidates,
-     METH_FASTCALL,
-     "search_1d_candidates(geometry, poses (N, 4, 4)) -> the candidates of the 1-D search "
-     "(N, SEARCH_1D_CANDIDATES, 6), unpolished, NaN-padded; see search_1d.c"},
+    {"search_1d_branches", (PyCFunction)(void (*)(void))py_search_1d_branches, METH_FASTCALL,
+     "search_1d_branches(geometry, params, poses (N, 4, 4)) -> every branch found by the 1-D "
+     "search (N, 16, 6), exact, NaN-padded; see search_1d.c"},
     {NULL, NULL, 0, NULL},
 };
 

@@ -5,9 +5,9 @@
  * subproblems 5 and 6, formulas and conventions in their docstrings; the tests hold this
  * file to them).
  *
- * Per target, one thread: the candidates (every joint of each zero found, before any
- * polish), up to S1D_CANDIDATES, NaN-padded; Python then polishes them by Newton steps on
- * the full pose, checks their FK and merges duplicates (kinchain.ik.search_1d.roots).
+ * Per target, one thread: the candidates (every joint of each zero found), up to
+ * CANDIDATES, then each polished by Newton steps on the full pose, kept if its FK lies within
+ * EXACT, merged (kinchain.ik.search_1d.finish): up to BRANCHES, NaN-padded.
  * Geometry vector g (S1D_SIZE doubles, packed by kinchain.ik.six_joint_1d.find): the L_*
  * offsets below, exported as SEARCH_1D_LAYOUT. Batches of at least S1D_PARALLEL_MIN targets
  * are shared among the cores (parallel.h), one target per task.
@@ -26,6 +26,12 @@
 #define PROBE_RATIO 0.5   /* a minimum's parabola within this x |e| of 0 is probed */
 #define PROBE_STEPS 6     /* parabolic steps per probed minimum */
 #define CANDIDATES 64     /* per target, at most */
+#define BRANCHES 16       /* a 6R arm has at most 16 answers of a pose */
+#define EXACT 1e-9        /* a branch's FK within this x scale (m) and rad (six_r.c's EXACT) */
+#define NEWTON_NEAR 1e-2  /* candidates this close (same units) get Newton steps */
+#define S1D_NEWTON_STEPS 6
+#define DAMPING 1e-12     /* of the Newton steps (six_r.c's POLISH_DAMPING) */
+#define CLUSTER_TOL 1e-7  /* rad: branches this close on every joint are one */
 #define SAME_TOL 1e-9     /* rad: candidates this close on every joint are one */
 #define S1D_PARALLEL_MIN 4 /* targets: each ~100 us of work */
 #define SLOTS 4
@@ -33,7 +39,7 @@
 enum { TWO_INTERSECTING, TWO_PARALLEL };
 enum Layout1D {
     L_CODE = 0, L_H = 1, L_P = 19, L_O = 37, L_R0 = 40, L_PT = 49, L_N = 52, L_COS56 = 55,
-    L_S3 = 56, L_L23 = 57, S1D_SIZE = 58
+    L_S3 = 56, L_L23 = 57, L_SCALE = 58, S1D_SIZE = 59
 };
 
 typedef struct { /* the errors e and partial solutions P (k joints) of the slots at t */
@@ -427,9 +433,74 @@ static void scan(Target *T, const double *ts, int K, int depth)
             if (linked[j][s] && prev[j][s] >= 0) probe(T, S, j, s, prev[j][s], nxt[j][s]);
 }
 
+/* ------------------------------------------------------------------ polish and merge */
+/* the error of pose T against the target P: max(|position| / scale, |rotation vector|), the
+ * base-frame error (position, rotation vector of R_P R_T^T) into e (six_joint._exact) */
+static double pose_err(const double *T, const double *P, double scale, double *e)
+{
+    double v[3], dp = 0.0;
+    body_rotvec(T, P, v);
+    for (int i = 0; i < 3; i++) {
+        e[i] = P[4 * i + 3] - T[4 * i + 3];
+        e[3 + i] = T[4 * i] * v[0] + T[4 * i + 1] * v[1] + T[4 * i + 2] * v[2];
+        dp += e[i] * e[i];
+    }
+    const double p = sqrt(dp) / scale, r = sqrt(dot3(v, v));
+    return p > r ? p : r;
+}
+
+/* Up to S1D_NEWTON_STEPS damped steps dq = J^T (J J^T + DAMPING I)^-1 e on q while its error lies
+ * in (EXACT / 1000, NEWTON_NEAR]; its final error (six_joint._exact) */
+static double newton(const Chain *ch, double scale, const double *P, double *q, double *axes)
+{
+    const JacOptions opt = {.link = 6, .local = 0, .point = {0.0, 0.0, 0.0}};
+    double T[16], e[6];
+    if (fk_lanes(ch, q, T, 1)) return NAN;
+    double err = pose_err(T, P, scale, e);
+    for (int step = 0; step < S1D_NEWTON_STEPS && err > EXACT / 1000 && err <= NEWTON_NEAR; step++) {
+        double J[36], A[36];
+        if (jacobian_lanes(ch, q, J, 1, &opt, axes, T)) return NAN;
+        for (int i = 0; i < 6; i++)
+            for (int j = 0; j < 6; j++) {
+                double x = 0.0;
+                for (int c = 0; c < 6; c++) x += J[6 * i + c] * J[6 * j + c];
+                A[6 * i + j] = x + (i == j ? DAMPING : 0.0);
+            }
+        solve_spd(A, 6, e, 6);
+        for (int c = 0; c < 6; c++) {
+            double x = 0.0;
+            for (int i = 0; i < 6; i++) x += J[6 * i + c] * e[i];
+            q[c] += x;
+        }
+        if (fk_lanes(ch, q, T, 1)) return NAN;
+        err = pose_err(T, P, scale, e);
+    }
+    return err;
+}
+
+/* the candidates of target T (wrapped), polished, those within EXACT kept, and of those
+ * within CLUSTER_TOL of an earlier one only the first: into out (BRANCHES x 6, NaN-padded;
+ * search_1d.finish) */
+static void branches_of(Target *T, const Chain *ch, const double *P, double *out)
+{
+    double axes[6 * LANES * 6];
+    int exact[CANDIDATES], kept = 0;
+    for (int c = 0; c < 6 * BRANCHES; c++) out[c] = NAN;
+    for (int c = 0; c < T->n; c++) {
+        double *q = T->out + 6 * c;
+        for (int j = 0; j < 6; j++) q[j] = wrap1(q[j]);
+        exact[c] = newton(ch, T->g[L_SCALE], P, q, axes) <= EXACT;
+        int first = exact[c];
+        for (int d = 0; d < c && first; d++)
+            first = !(exact[d] && gap(T->out + 6 * d, q, 6) <= CLUSTER_TOL);
+        if (first && kept < BRANCHES) memcpy(out + 6 * kept++, q, 6 * sizeof(double));
+    }
+}
+
 /* ------------------------------------------------------------------ batches */
 typedef struct {
     const double *g, *poses;
+    Chain chain;
     npy_intp N;
     double *out;
 } Job;
@@ -439,8 +510,8 @@ typedef struct {
 static void solve_target(const Job *J, npy_intp i)
 {
     const double *g = J->g, *P = J->poses + 16 * i, *R0 = g + L_R0, *pT = g + L_PT;
-    Target T = {.g = g, .k = (int)g[L_CODE] == TWO_PARALLEL ? 4 : 3,
-                .out = J->out + 6 * CANDIDATES * i, .n = 0};
+    double cand[6 * CANDIDATES];
+    Target T = {.g = g, .k = (int)g[L_CODE] == TWO_PARALLEL ? 4 : 3, .out = cand, .n = 0};
     for (int r = 0; r < 3; r++) /* R = R_t R0^T */
         for (int c = 0; c < 3; c++)
             T.R[3 * r + c] = P[4 * r] * R0[3 * c] + P[4 * r + 1] * R0[3 * c + 1] +
@@ -454,11 +525,11 @@ static void solve_target(const Job *J, npy_intp i)
     }
     mat_vec(T.R, h + 15, T.Rh6, 0);
     mat_vec(T.R, g + L_N, T.Rn6, 0);
-    for (int c = 0; c < 6 * CANDIDATES; c++) T.out[c] = NAN;
     const double step = 2 * PI_HI / GRID;
     double ts[GRID + 2];
     for (int j = 0; j < GRID + 2; j++) ts[j] = -PI_HI + step * j;
     scan(&T, ts, GRID + 2, 0);
+    branches_of(&T, &J->chain, P, J->out + 6 * BRANCHES * i);
 }
 
 static int solve_task(const void *job, ptrdiff_t task, void *scratch)
@@ -468,23 +539,24 @@ static int solve_task(const void *job, ptrdiff_t task, void *scratch)
     return 0;
 }
 
-/* search_1d_candidates(geometry (S1D_SIZE,), poses (N, 4, 4)) -> (N, S1D_CANDIDATES, 6) */
-PyObject *py_search_1d_candidates(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+/* search_1d_branches(geometry (S1D_SIZE,), params, poses (N, 4, 4)) -> (N, 16, 6) */
+PyObject *py_search_1d_branches(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
 {
     (void)self;
-    if (nargs != 2) return PyErr_Format(PyExc_TypeError, "search_1d_candidates takes 2 arguments");
+    if (nargs != 3) return PyErr_Format(PyExc_TypeError, "search_1d_branches takes 3 arguments");
     const npy_intp d_g[1] = {S1D_SIZE}, d_T[3] = {-1, 4, 4};
     Job J;
     J.g = f64_array(args[0], "search_1d: geometry", 1, d_g);
-    if (!J.g) return NULL;
-    J.poses = f64_array(args[1], "search_1d: poses", 3, d_T);
-    if (!J.poses) return NULL;
+    if (!J.g || parse_params(args[1], &J.chain)) return NULL;
     const int code = (int)J.g[L_CODE];
-    if (code != TWO_INTERSECTING && code != TWO_PARALLEL)
-        return PyErr_Format(PyExc_ValueError, "search_1d: geometry code must be %d or %d, got %g",
-                            TWO_INTERSECTING, TWO_PARALLEL, J.g[L_CODE]);
-    J.N = PyArray_DIM((PyArrayObject *)args[1], 0);
-    const npy_intp dims[3] = {J.N, CANDIDATES, 6};
+    if (J.chain.n != 6 || (code != TWO_INTERSECTING && code != TWO_PARALLEL))
+        return PyErr_Format(PyExc_ValueError, "search_1d: needs a 6-joint chain and a geometry "
+                            "code %d or %d, got %d joints and code %g", TWO_INTERSECTING,
+                            TWO_PARALLEL, J.chain.n, J.g[L_CODE]);
+    J.poses = f64_array(args[2], "search_1d: poses", 3, d_T);
+    if (!J.poses) return NULL;
+    J.N = PyArray_DIM((PyArrayObject *)args[2], 0);
+    const npy_intp dims[3] = {J.N, BRANCHES, 6};
     PyObject *out = PyArray_SimpleNew(3, dims, NPY_DOUBLE);
     if (!out) return NULL;
     J.out = PyArray_DATA((PyArrayObject *)out);
@@ -512,17 +584,20 @@ int search_1d_constants(PyObject *m)
                 {"SEARCH_1D_SIZE", S1D_SIZE}, {"SEARCH_1D_GRID", GRID},
                 {"SEARCH_1D_SPLITS", SPLITS}, {"SEARCH_1D_SUB", SUB},
                 {"SEARCH_1D_REFINE_STEPS", REFINE_STEPS},
-                {"SEARCH_1D_PROBE_STEPS", PROBE_STEPS}, {"SEARCH_1D_CANDIDATES", CANDIDATES}};
+                {"SEARCH_1D_PROBE_STEPS", PROBE_STEPS}, {"SEARCH_1D_CANDIDATES", CANDIDATES},
+                {"SEARCH_1D_BRANCHES", BRANCHES}, {"SEARCH_1D_NEWTON_STEPS", S1D_NEWTON_STEPS}};
     static const struct {
         const char *name;
         double value;
-    } reals[] = {{"SEARCH_1D_MATCH_TOL", MATCH_TOL}, {"SEARCH_1D_PROBE_RATIO", PROBE_RATIO}};
+    } reals[] = {{"SEARCH_1D_MATCH_TOL", MATCH_TOL}, {"SEARCH_1D_PROBE_RATIO", PROBE_RATIO},
+                 {"SEARCH_1D_EXACT_TOL", EXACT}, {"SEARCH_1D_NEWTON_NEAR", NEWTON_NEAR},
+                 {"SEARCH_1D_DAMPING", DAMPING}, {"SEARCH_1D_CLUSTER_TOL", CLUSTER_TOL}};
     static const struct {
         const char *name;
         int offset, size;
     } fields[] = {{"code", L_CODE, 1}, {"h", L_H, 18}, {"p", L_P, 18}, {"o", L_O, 3},
                   {"R0", L_R0, 9}, {"pT", L_PT, 3}, {"n", L_N, 3}, {"cos56", L_COS56, 1},
-                  {"s3", L_S3, 1}, {"l23", L_L23, 1}};
+                  {"s3", L_S3, 1}, {"l23", L_L23, 1}, {"scale", L_SCALE, 1}};
     for (size_t i = 0; i < sizeof ints / sizeof ints[0]; i++)
         if (PyModule_AddIntConstant(m, ints[i].name, ints[i].value)) return -1;
     for (size_t i = 0; i < sizeof reals / sizeof reals[0]; i++) {

@@ -5,27 +5,34 @@ Fixing one joint angle ``t`` leaves a problem solved by subproblem 5 or 6
 (:mod:`.six_joint_1d`): up to ``SLOTS`` partial solutions ``P_s(t)`` (the joint angles it
 fixes), each with a scalar error ``e_s(t)`` that vanishes where the partial solution extends to
 an answer of the whole pose. Every answer is a zero of one of them. Batched over targets x
-samples:
+samples (the numpy reference of ``search_1d.c``, which runs the same steps per target):
 
-1. **grid**: ``e`` and ``P`` at ``GRID`` samples of ``t`` over ``[-pi, pi)`` (periodic). The
-   slots of a subproblem hold sorted roots of a quartic, not continuous branches: slot ``s`` at
-   sample ``g`` continues as the slot ``r`` at ``g + 1`` whose ``P_r`` lies nearest ``P_s``
-   (the largest wrapped joint difference), if within ``MATCH_TOL``.
+1. **grid**: ``e`` and ``P`` at ``GRID`` samples of ``t`` over ``[-pi, pi]`` and one beyond
+   (the interval past pi repeats the first; its zeros are merged). The slots of a subproblem
+   hold sorted roots of a quartic, not continuous branches: slot ``s`` at sample ``g``
+   continues as the slot ``r`` at ``g + 1`` whose ``P_r`` lies nearest ``P_s`` (the largest
+   wrapped joint difference), if within ``MATCH_TOL`` and less than half the second nearest.
 2. **brackets**: a sign change of ``e`` along a branch between two samples, refined by
    ``REFINE_STEPS`` steps of regula falsi (Illinois' variant), each new sample's branch the
    slot nearest the bracket's interpolated ``P``.
 3. **near-zero minima**: a local minimum of ``|e|`` along a branch without a sign change (a
-   tangent zero, or two zeros between two samples, which a sign test misses): the parabola
-   through the three samples; where it reaches 0 or comes within ``PROBE_SLACK`` of its rise
-   over a grid step, ``e`` is evaluated at its vertex: a sign change there gives two brackets
-   (step 2), none a tangency seed (a double zero, to be polished).
-4. every candidate's remaining joints (``complete``), then up to ``NEWTON_STEPS`` Newton steps
+   tangent zero, or two zeros between two samples, which a sign test misses) whose parabola
+   through the three samples reaches 0, or comes within ``PROBE_RATIO |e|`` of it: up to
+   ``PROBE_STEPS`` steps of successive parabolic interpolation on ``e``; a vertex of the other
+   sign gives two brackets (step 2), else the least ``|e|`` found is a tangency seed.
+4. **branch ends**: an interval where a slot has no continuation (two roots of the quartic
+   meet: a branch ends, or one moves too fast to follow) is cut in ``SUB``, ``SPLITS`` times,
+   each cut with the samples before and after it (steps 1-3 again); at the last cut, where two
+   branches that end (or begin) together have both signs of ``e`` (a zero on the way from one
+   to the other), their samples are seeds.
+5. every candidate's remaining joints (``complete``), then up to ``NEWTON_STEPS`` Newton steps
    on the full pose (:func:`kinchain.ik.six_joint._exact`, from within ``NEWTON_NEAR``); kept
    only if its FK lies within the 6R kernel's ``EXACT_TOL``; answers within ``CLUSTER_TOL``
-   rad of each other on every joint merged.
+   rad of each other on every joint merged (:func:`finish`).
 
-A zero is missed where its branch ends (two roots of the quartic meet) between two samples and
-the zero lies between the last sample and that end; the tests measure the count against a
+Complete in practice, not by proof: a zero is missed where two lie closer together than the
+samples and the probes resolve, or on a branch that exists at one value of ``t`` only (a
+double root of the subproblem: a singular target); the tests measure the count against a
 many-start numerical search. Branches ``(N, MAX_BRANCHES, 6)``, NaN-padded.
 """
 
@@ -47,8 +54,8 @@ MATCH_TOL = B.SEARCH_1D_MATCH_TOL  # rad: a slot continues as the next sample's 
 REFINE_STEPS = B.SEARCH_1D_REFINE_STEPS  # regula falsi steps per bracket
 PROBE_RATIO = B.SEARCH_1D_PROBE_RATIO  # a minimum's parabola within this x |e| of 0: probed
 PROBE_STEPS = B.SEARCH_1D_PROBE_STEPS  # parabolic steps per probed minimum
-NEWTON_NEAR = 1e-2  # candidates this close to their pose (m / scale, rad) get Newton steps
-NEWTON_STEPS = 6
+NEWTON_NEAR = B.SEARCH_1D_NEWTON_NEAR  # candidates this close (m / scale, rad): Newton steps
+NEWTON_STEPS = B.SEARCH_1D_NEWTON_STEPS
 CLUSTER_TOL = search.CLUSTER_TOL
 MAX_BRANCHES = search.MAX_BRANCHES
 

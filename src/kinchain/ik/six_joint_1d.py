@@ -157,13 +157,9 @@ class Search1D:
 
     def branches(self, poses: np.ndarray) -> np.ndarray:
         """Every branch found ``(N, 16, 6)`` of poses ``(N, 4, 4)``, NaN-padded: the compiled
-        search's candidates (``search_1d.c``), polished, checked and merged."""
+        search (``search_1d.c``), polished, checked and merged in the same call."""
         poses = np.ascontiguousarray(poses, dtype=np.float64)
-        cand = B.search_1d_candidates(self.packed, poses)  # (N, C, 6)
-        N, C, _ = cand.shape
-        keep = np.isfinite(cand[..., 0]).reshape(-1)
-        n = np.repeat(np.arange(N), C)[keep]
-        return search_1d.finish(self.chain, self.scale, poses, n, cand.reshape(-1, 6)[keep])
+        return B.search_1d_branches(self.packed, self.chain.params, poses)
 
     def reference(self, poses: np.ndarray) -> np.ndarray:
         """The same search in numpy (:func:`kinchain.ik.search_1d.roots`): the kernel's oracle."""
@@ -196,7 +192,7 @@ def find(
         if gap <= tol * scale:
             f = TwoIntersecting(h, p, o, T0)
             g = _pack(B.SEARCH_1D_INTERSECTING, h=h, p=p, o=o, R0=f.R0, pT=f.pT, n=f.n6,
-                      cos56=f.cos56)  # fmt: skip
+                      cos56=f.cos56, scale=scale)  # fmt: skip
             return TWO_INTERSECTING, Search1D(chain, scale, f, g)
     if par(h[1], h[2]):
         offset = p[2] - p[1]
@@ -204,7 +200,7 @@ def find(
         if apart and not (par(h[0], h[1]) or par(h[2], h[3]) or par(h[4], h[5])):
             f2 = TwoParallel(h, p, T0)
             g = _pack(B.SEARCH_1D_PARALLEL, h=h, p=p, R0=f2.R0, pT=f2.pT, n=f2.n5, s3=f2.s3,
-                      l23=f2.l23)  # fmt: skip
+                      l23=f2.l23, scale=scale)  # fmt: skip
             return TWO_PARALLEL, Search1D(chain, scale, f2, g)
         return "axes 2, 3 are parallel, but so are axes 1, 2, 3, 4 or 5, 6, or 2, 3 coincide"
     return "neither do axes 5, 6 meet nor are axes 2, 3 parallel"
