@@ -28,6 +28,7 @@ SOURCES = (
     "ik",
     "six_r",
     "srs",
+    "search_1d",
 )
 HEADERS = (  # in the sdist through MANIFEST.in
     "chain",

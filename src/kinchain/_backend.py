@@ -93,6 +93,18 @@ Contract (sources in ``src/kinchain/_c``, arguments positional):
   ``params`` a 7-joint chain. ``srs_arm_angle(geometry, params, q (N, 7))`` -> ``(N,)``:
   the arm angle of finite configurations, NaN where undefined. Arrays as for ``ik_solve``,
   else a TypeError; batches of >= 128 targets use every thread.
+- ``search_1d_branches(geometry (SEARCH_1D_SIZE,), params, poses (N, 4, 4))`` -> ``(N,
+  SEARCH_1D_BRANCHES, 6)``: every branch found by the 1-D search of a 6R arm with only axes
+  5, 6 meeting (``code`` ``SEARCH_1D_INTERSECTING``) or only axes 2, 3 parallel
+  (``SEARCH_1D_PARALLEL``), ``search_1d.c``, the twin of :func:`kinchain.ik.search_1d.roots`:
+  each candidate polished by up to ``SEARCH_1D_NEWTON_STEPS`` damped Newton steps where within
+  ``SEARCH_1D_NEWTON_NEAR`` of its pose, kept where its FK then lies within
+  ``SEARCH_1D_EXACT_TOL`` (x the geometry's scale in m, and rad; the 6R kernel's), those within
+  ``SEARCH_1D_CLUSTER_TOL`` rad of an earlier one dropped; NaN-padded. ``geometry``: the vector
+  of :func:`kinchain.ik.six_joint_1d.find`, fields at ``SEARCH_1D_LAYOUT[name] = (offset,
+  size)``; ``params`` a 6-joint chain's. The search's constants ``SEARCH_1D_GRID``,
+  ``_SPLITS``, ``_SUB``, ``_REFINE_STEPS``, ``_PROBE_STEPS``, ``_MATCH_TOL``,
+  ``_PROBE_RATIO`` are the numpy reference's too.
 - ``threads()``, ``set_threads(n)``: threads used by large batches.
 """
 
@@ -126,6 +138,7 @@ six_r_branches = _C.six_r_branches
 six_r_solve = _C.six_r_solve
 srs_branches = _C.srs_branches
 srs_arm_angle = _C.srs_arm_angle
+search_1d_branches = _C.search_1d_branches
 threads = _C.threads
 set_threads = _C.set_threads
 
@@ -178,3 +191,22 @@ SRS_POLISH_DAMPING: float = _C.SRS_POLISH_DAMPING
 SRS_AXIS_TOL: float = _C.SRS_AXIS_TOL
 SRS_LINE_TOL: float = _C.SRS_LINE_TOL
 SRS_REACH_TOL: float = _C.SRS_REACH_TOL
+# the 1-D search of 6R arms with two intersecting or two parallel axes (search_1d.c)
+SEARCH_1D_INTERSECTING: int = _C.SEARCH_1D_INTERSECTING
+SEARCH_1D_PARALLEL: int = _C.SEARCH_1D_PARALLEL
+SEARCH_1D_SIZE: int = _C.SEARCH_1D_SIZE
+SEARCH_1D_LAYOUT: dict[str, tuple[int, int]] = _C.SEARCH_1D_LAYOUT
+SEARCH_1D_CANDIDATES: int = _C.SEARCH_1D_CANDIDATES
+SEARCH_1D_BRANCHES: int = _C.SEARCH_1D_BRANCHES
+SEARCH_1D_NEWTON_STEPS: int = _C.SEARCH_1D_NEWTON_STEPS
+SEARCH_1D_NEWTON_NEAR: float = _C.SEARCH_1D_NEWTON_NEAR
+SEARCH_1D_EXACT_TOL: float = _C.SEARCH_1D_EXACT_TOL
+SEARCH_1D_DAMPING: float = _C.SEARCH_1D_DAMPING
+SEARCH_1D_CLUSTER_TOL: float = _C.SEARCH_1D_CLUSTER_TOL
+SEARCH_1D_GRID: int = _C.SEARCH_1D_GRID
+SEARCH_1D_SPLITS: int = _C.SEARCH_1D_SPLITS
+SEARCH_1D_SUB: int = _C.SEARCH_1D_SUB
+SEARCH_1D_REFINE_STEPS: int = _C.SEARCH_1D_REFINE_STEPS
+SEARCH_1D_PROBE_STEPS: int = _C.SEARCH_1D_PROBE_STEPS
+SEARCH_1D_MATCH_TOL: float = _C.SEARCH_1D_MATCH_TOL
+SEARCH_1D_PROBE_RATIO: float = _C.SEARCH_1D_PROBE_RATIO

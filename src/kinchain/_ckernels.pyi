@@ -78,6 +78,9 @@ def ik_targets(
 def six_r_branches(
     geometry: np.ndarray, params: np.ndarray, poses: np.ndarray, /
 ) -> np.ndarray: ...
+def search_1d_branches(
+    geometry: np.ndarray, params: np.ndarray, poses: np.ndarray, /
+) -> np.ndarray: ...
 def six_r_solve(
     geometry: np.ndarray,
     params: np.ndarray,
@@ -152,3 +155,21 @@ SRS_POLISH_DAMPING: float
 SRS_AXIS_TOL: float
 SRS_LINE_TOL: float
 SRS_REACH_TOL: float
+SEARCH_1D_INTERSECTING: int
+SEARCH_1D_PARALLEL: int
+SEARCH_1D_SIZE: int
+SEARCH_1D_LAYOUT: dict[str, tuple[int, int]]
+SEARCH_1D_CANDIDATES: int
+SEARCH_1D_BRANCHES: int
+SEARCH_1D_NEWTON_STEPS: int
+SEARCH_1D_NEWTON_NEAR: float
+SEARCH_1D_EXACT_TOL: float
+SEARCH_1D_DAMPING: float
+SEARCH_1D_CLUSTER_TOL: float
+SEARCH_1D_GRID: int
+SEARCH_1D_SPLITS: int
+SEARCH_1D_SUB: int
+SEARCH_1D_REFINE_STEPS: int
+SEARCH_1D_PROBE_STEPS: int
+SEARCH_1D_MATCH_TOL: float
+SEARCH_1D_PROBE_RATIO: float

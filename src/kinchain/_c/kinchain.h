@@ -119,5 +119,8 @@ int six_r_constants(PyObject *m);
 PyObject *py_srs_branches(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
 PyObject *py_srs_arm_angle(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
 int srs_constants(PyObject *m);
+/* search_1d.c */
+PyObject *py_search_1d_branches(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
+int search_1d_constants(PyObject *m);
 
 #endif

@@ -125,6 +125,9 @@ static PyMethodDef methods[] = {
     {"srs_arm_angle", (PyCFunction)(void (*)(void))py_srs_arm_angle, METH_FASTCALL,
      "srs_arm_angle(geometry, params, q (N, 7)) -> the arm angle (N,), NaN where undefined; "
      "see srs.c"},
+    {"search_1d_branches", (PyCFunction)(void (*)(void))py_search_1d_branches, METH_FASTCALL,
+     "search_1d_branches(geometry, params, poses (N, 4, 4)) -> every branch found by the 1-D "
+     "search (N, 16, 6), exact, NaN-padded; see search_1d.c"},
     {NULL, NULL, 0, NULL},
 };
 
@@ -144,7 +147,8 @@ PyMODINIT_FUNC PyInit__ckernels(void)
     if (PyModule_AddIntConstant(m, "LANES", LANES) || PyModule_AddIntConstant(m, "NJ", NJ) ||
         PyModule_AddIntConstant(m, "MAX_JOINT_DIMS", MAX_JOINT_DIMS) ||
         PyModule_AddIntConstant(m, "LIMIT_ULPS", LIMIT_ULPS) || ik_constants(m) ||
-        leg_constants(m) || six_r_constants(m) || srs_constants(m)) {
+        leg_constants(m) || six_r_constants(m) || srs_constants(m) ||
+        search_1d_constants(m)) {
         Py_DECREF(m);
         return NULL;
     }

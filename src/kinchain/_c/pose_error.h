@@ -44,6 +44,18 @@ static inline void errors(const double *e, const double *wt, double *pe, double 
     *re = sqrt(a);
 }
 
+/* max(|p_t - p| / scale, rotation angle) of the pose T against the target Tt on every axis,
+ * the error vector (residual's e) into e: the stopping test of the closed forms' polish. */
+static inline double scaled_error(const double *T, const double *Tt, double scale, double *e)
+{
+    static const double every[6] = {1.0, 1.0, 1.0, 1.0, 1.0, 1.0};
+    double r[6], pe, re;
+    residual(Tt, every, T, e, r);
+    errors(e, every, &pe, &re);
+    pe /= scale;
+    return pe > re ? pe : re;
+}
+
 /* The rank of a closed-form branch in the choice of kinchain.ik.analytic: the hits within
  * the limits first (0), then the other hits (1), then the rest (2); within each, nearer q0
  * first (d: the Euclidean distance to q0; 0.5 d / (1 + d) < 0.5 keeps the groups apart). */

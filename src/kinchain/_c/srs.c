@@ -183,17 +183,6 @@ INLINE void raw_branches(const double *g, const double *P, const Circle *C, doub
         for (int j = 0; j < 7; j++) q[b][j] = t[j][b];
 }
 
-/* error of pose T against P: max(|dp| / scale, |rotation vector|), e the error vector */
-INLINE double error_of(const double *T, const double *P, double scale, double *e)
-{
-    static const double every[6] = {1.0, 1.0, 1.0, 1.0, 1.0, 1.0};
-    double r[6], pe, re;
-    residual(P, every, T, e, r);
-    errors(e, every, &pe, &re);
-    pe /= scale;
-    return pe > re ? pe : re;
-}
-
 /* Up to POLISH_STEPS steps dq = J^T (J J^T + POLISH_DAMPING I)^-1 e on branch q while its
  * error is within POLISH but above EXACT / 1000; returns the final error. */
 static double polish(const Chain *ch, double scale, const double *P, double *q, double err,
@@ -206,7 +195,7 @@ static double polish(const Chain *ch, double scale, const double *P, double *q, 
         dls_step(J, 7, POLISH_DAMPING, e, dq);
         for (int c = 0; c < 7; c++) q[c] += dq[c];
         if (fk_lanes(ch, q, T, 1)) return NAN;
-        err = error_of(T, P, scale, e);
+        err = scaled_error(T, P, scale, e);
     }
     return err;
 }
@@ -239,7 +228,7 @@ CLONES static void solve_target(const Job *J, npy_intp k, double *axes)
         fk_lanes(&J->chain, &q[0][0], &T[0][0], BRANCHES);
         double *out = J->q + 56 * ((npy_intp)J->K * k + a);
         for (int b = 0; b < BRANCHES; b++) {
-            double err = error_of(T[b], P, scale, e);
+            double err = scaled_error(T[b], P, scale, e);
             if (finite[b]) err = polish(&J->chain, scale, P, q[b], err, e, axes);
             const int ok = finite[b] && err <= EXACT;
             for (int j = 0; j < 7; j++) out[7 * b + j] = ok ? q[b][j] : NAN;

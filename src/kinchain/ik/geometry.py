@@ -14,9 +14,12 @@ base, tool or lengths (axes compared at q = 0 with the tolerance ``GEOMETRY_TOL`
 - **6R arms** (:mod:`.six_joint`): a spherical wrist after axes 1, 2 meeting or axes 2, 3
   parallel (Pieper: the Puma), or axes 2-4 parallel with axes 5, 6 meeting (the UR family):
   8 branches; a spherical wrist after general axes 1-3 (subproblem 5), or axes 2-4 parallel
-  with axes 5, 6 skew (subproblem 6): up to 8 (a quartic's 4 roots x 2); any other 6R arm:
-  up to 16 branches by the many-start search of :mod:`.search` (not a closed form;
-  ``ClosedForm.search``).
+  with axes 5, 6 skew (subproblem 6): up to 8 (a quartic's 4 roots x 2); each of these seen
+  from the tool (the chain reversed);
+- **6R arms searched, not solved in closed form** (``ClosedForm.search`` says why): with only
+  axes 5, 6 meeting or only axes 2, 3 parallel (or, reversed, axes 1, 2 meeting or axes 4,
+  5 parallel), every branch, up to 16, by the 1-D search of :mod:`.six_joint_1d`; any other
+  6R arm: up to 16 branches by the many-start search of :mod:`.search`.
 
 Branches are joint values ``q`` (offsets removed), NaN where the target is out of reach.
 """
@@ -33,7 +36,7 @@ from .. import _backend as B
 from .. import transforms as tf
 from ..chain import Chain
 from ..errors import InputError, NoSphericalWristError
-from . import search, six_joint
+from . import search, six_joint, six_joint_1d
 from .decoupled import Wrist, find_wrist, wrist_angles  # the decoupled IK's wrist geometry
 from .reverse import from_tool, reverse
 
@@ -46,6 +49,8 @@ GEOMETRIES = (
     six_joint.THREE_PARALLEL,
     six_joint.SPHERICAL_GENERAL,
     six_joint.THREE_PARALLEL_GENERAL,
+    six_joint_1d.TWO_INTERSECTING,
+    six_joint_1d.TWO_PARALLEL,
     "any other 6R arm: every branch by a many-start search (kinchain.ik.search)",
 )
 
@@ -180,7 +185,8 @@ def _six_joint(
 ) -> ClosedForm:
     """A 6-joint chain's form: its 6R class; else the class of the chain reversed (seen from
     its tool: a spherical "shoulder" is a spherical wrist there), solved at the inverse
-    targets; else, all revolute, the general search; else an InputError."""
+    targets; else a 1-D search class of the chain, then of the chain reversed; else, all
+    revolute, the general search; else an InputError."""
     found = six_joint.find(chain, dirs, points, scale, GEOMETRY_TOL)
     if not isinstance(found, str):
         name, form = found
@@ -193,6 +199,19 @@ def _six_joint(
         solve = functools.partial(from_tool, form.branches)
         return ClosedForm(f"{name}, solved from the tool (the chain reversed)", solve, poses=True)
     why = f"{found}; seen from the tool, {flipped}"
+    # no closed form: a 1-D search where one joint fixed leaves subproblem 5 or 6
+    views = ((chain, dirs, points, ""), (back, rdirs, rpoints, "seen from the tool, "))
+    for c, d, p, seen in views:
+        line = six_joint_1d.find(c, d, p, scale, GEOMETRY_TOL)
+        if isinstance(line, str):
+            why += f"; {seen}{line}"
+            continue
+        name, one = line
+        if not seen:
+            return ClosedForm(name, one.branches, poses=True, search=why)
+        solve = functools.partial(from_tool, one.branches)
+        name += ", solved from the tool (the chain reversed)"
+        return ClosedForm(name, solve, poses=True, search=why)
     if kinds == "RRRRRR":
         branches = functools.partial(search.branches, chain)
         return ClosedForm(f"{search.GEOMETRY} ({why})", branches, poses=True, search=why)

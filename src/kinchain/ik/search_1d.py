@@ -1,0 +1,344 @@
+"""Every zero of a family of scalar errors over one joint angle: the 1-D search of IK-Geo
+(Elias & Wen, 2022) for 6R arms with only two intersecting or two parallel axes.
+
+Fixing one joint angle ``t`` leaves a problem solved by subproblem 5 or 6
+(:mod:`.six_joint_1d`): up to ``SLOTS`` partial solutions ``P_s(t)`` (the joint angles it
+fixes), each with a scalar error ``e_s(t)`` that vanishes where the partial solution extends to
+an answer of the whole pose. Every answer is a zero of one of them. Batched over targets x
+samples (the numpy reference of ``search_1d.c``, which runs the same steps per target):
+
+1. **grid**: ``e`` and ``P`` at ``GRID`` samples of ``t`` over ``[-pi, pi]`` and one beyond
+   (the interval past pi repeats the first; its zeros are merged). The slots of a subproblem
+   hold sorted roots of a quartic, not continuous branches: slot ``s`` at sample ``g``
+   continues as the slot ``r`` at ``g + 1`` whose ``P_r`` lies nearest ``P_s`` (the largest
+   wrapped joint difference), if within ``MATCH_TOL`` and less than half the second nearest.
+2. **brackets**: a sign change of ``e`` along a branch between two samples, refined by
+   ``REFINE_STEPS`` steps of regula falsi (Illinois' variant), each new sample's branch the
+   slot nearest the bracket's interpolated ``P``.
+3. **near-zero minima**: a local minimum of ``|e|`` along a branch without a sign change (a
+   tangent zero, or two zeros between two samples, which a sign test misses) whose parabola
+   through the three samples reaches 0, or comes within ``PROBE_RATIO |e|`` of it: up to
+   ``PROBE_STEPS`` steps of successive parabolic interpolation on ``e``; a vertex of the other
+   sign gives two brackets (step 2), else the least ``|e|`` found is a tangency seed.
+4. **branch ends**: an interval where a slot has no continuation (two roots of the quartic
+   meet: a branch ends, or one moves too fast to follow) is cut in ``SUB``, ``SPLITS`` times,
+   each cut with the samples before and after it (steps 1-3 again); at the last cut, where two
+   branches that end (or begin) together have both signs of ``e`` (a zero on the way from one
+   to the other), their samples are seeds.
+5. every candidate's remaining joints (``complete``), then up to ``NEWTON_STEPS`` Newton steps
+   on the full pose (:func:`kinchain.ik.six_joint._exact`, from within ``NEWTON_NEAR``); kept
+   only if its FK lies within the 6R kernel's ``EXACT_TOL``; answers within ``CLUSTER_TOL``
+   rad of each other on every joint merged (:func:`finish`).
+
+Complete in practice, not by proof: a zero is missed where two lie closer together than the
+samples and the probes resolve, or on a branch that exists at one value of ``t`` only (a
+double root of the subproblem: a singular target); the tests measure the count against a
+many-start numerical search. Branches ``(N, MAX_BRANCHES, 6)``, NaN-padded.
+"""
+
+from __future__ import annotations
+
+from typing import Protocol
+
+import numpy as np
+
+from .. import _backend as B
+from ..chain import Chain
+from . import search, six_joint
+
+GRID = B.SEARCH_1D_GRID  # samples of the free joint over [-pi, pi)
+SPLITS = B.SEARCH_1D_SPLITS  # times an interval where a branch ends (or two meet): subdivided
+SUB = B.SEARCH_1D_SUB  # into this many
+SLOTS = 4  # partial solutions per sample (subproblems 5 and 6: up to 4)
+MATCH_TOL = B.SEARCH_1D_MATCH_TOL  # rad: a slot continues as the next sample's nearest slot
+REFINE_STEPS = B.SEARCH_1D_REFINE_STEPS  # regula falsi steps per bracket
+PROBE_RATIO = B.SEARCH_1D_PROBE_RATIO  # a minimum's parabola within this x |e| of 0: probed
+PROBE_STEPS = B.SEARCH_1D_PROBE_STEPS  # parabolic steps per probed minimum
+NEWTON_NEAR = B.SEARCH_1D_NEWTON_NEAR  # candidates this close (m / scale, rad): Newton steps
+NEWTON_STEPS = B.SEARCH_1D_NEWTON_STEPS
+CLUSTER_TOL = search.CLUSTER_TOL
+MAX_BRANCHES = search.MAX_BRANCHES
+
+Data = dict[str, np.ndarray]
+
+
+class Problem(Protocol):
+    """A 6R arm's 1-D family: ``targets(poses (N, 4, 4))`` the per-target data (arrays with
+    leading axis N); ``errors(data, t)``: ``(e (..., SLOTS), P (..., SLOTS, k))`` at the free
+    angles ``t`` ``(...)`` (data broadcast against them), NaN where a slot is empty;
+    ``complete(data, t, P)``: the joints ``(..., 6)`` of the partial solutions ``P``
+    ``(..., k)`` at ``t``."""
+
+    def targets(self, poses: np.ndarray) -> Data: ...
+
+    def errors(self, data: Data, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]: ...
+
+    def complete(self, data: Data, t: np.ndarray, P: np.ndarray) -> np.ndarray: ...
+
+
+def _gap(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The largest wrapped difference of two angle vectors over the last axis, inf for NaN."""
+    d = np.abs(np.pi - np.mod(np.pi - (a - b), 2 * np.pi)).max(axis=-1)
+    return np.where(np.isnan(d), np.inf, d)
+
+
+def _take(data: Data, idx: np.ndarray) -> Data:
+    return {k: v[idx] for k, v in data.items()}
+
+
+def _nearest(
+    problem: Problem, data: Data, t: np.ndarray, guess: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(e, P, found) of the slot at ``t`` ``(M,)`` nearest ``guess`` ``(M, k)``."""
+    e, P = problem.errors(data, t)  # (M, S), (M, S, k)
+    d = _gap(P, guess[:, None])
+    s = np.argmin(d, axis=-1)
+    rows = np.arange(len(t))
+    return e[rows, s], P[rows, s], d[rows, s] <= MATCH_TOL
+
+
+def _refine(
+    problem: Problem, data: Data, br: tuple[np.ndarray, ...]
+) -> tuple[np.ndarray, np.ndarray]:
+    """Regula falsi (Illinois) on the brackets ``(n, lo, hi, e_lo, e_hi, P_lo, P_hi)``:
+    ``(t, P)`` of each bracket's end with the smaller ``|e|``."""
+    n, lo, hi, e_lo, e_hi, P_lo, P_hi = (np.array(x, dtype=float) for x in br)
+    n = n.astype(np.intp)
+    sub = _take(data, n)
+    side = np.zeros(len(n))  # the end moved last: -1 lo, +1 hi
+    for _ in range(REFINE_STEPS):
+        den = e_hi - e_lo
+        w = np.where(den != 0, -e_lo / np.where(den != 0, den, 1.0), 0.5)
+        w = np.clip(w, 0.0, 1.0)
+        t = lo + w * (hi - lo)
+        guess = P_lo + w[:, None] * (np.pi - np.mod(np.pi - (P_hi - P_lo), 2 * np.pi))
+        e, P, found = _nearest(problem, sub, t, guess)
+        low = found & (np.sign(e) == np.sign(e_lo))
+        high = found & ~low
+        e_hi = np.where(low & (side < 0), 0.5 * e_hi, e_hi)  # Illinois: the stuck end halved
+        e_lo = np.where(high & (side > 0), 0.5 * e_lo, e_lo)
+        lo, e_lo = np.where(low, t, lo), np.where(low, e, e_lo)
+        hi, e_hi = np.where(high, t, hi), np.where(high, e, e_hi)
+        P_lo, P_hi = np.where(low[:, None], P, P_lo), np.where(high[:, None], P, P_hi)
+        side = np.where(low, -1.0, np.where(high, 1.0, side))
+    # the halved ends' errors are not their values: the end at the last sample is the root's
+    at_hi = side > 0
+    return np.where(at_hi, hi, lo), np.where(at_hi[:, None], P_hi, P_lo)
+
+
+def roots(problem: Problem, chain: Chain, scale: float, poses: np.ndarray) -> np.ndarray:
+    """Every answer found for ``poses`` ``(N, 4, 4)``: ``(N, MAX_BRANCHES, 6)``, NaN-padded."""
+    N = len(poses)
+    data = problem.targets(poses)
+    step = 2 * np.pi / GRID
+    rows = np.arange(N)  # the grid over [-pi, pi + step]: the minima at -pi have neighbours
+    t = np.tile(-np.pi + step * np.arange(GRID + 2), (N, 1))
+    brackets: list[list[np.ndarray]] = []
+    seeds: list[tuple[np.ndarray, ...]] = []
+    with np.errstate(invalid="ignore", divide="ignore"):
+        for level in range(SPLITS + 1):
+            br, sd, ends, split = _scan(problem, data, rows, t, level > 0)
+            brackets += br
+            seeds.append(sd)
+            if level == SPLITS or not len(split[0]):
+                seeds.append(ends)  # the last samples before branches end: Newton seeds
+                break
+            t = _subdivided(t, *split)
+            rows = rows[split[0]]
+        flat = tuple(np.concatenate(x) for x in zip(*brackets))
+        t, P = _refine(problem, data, flat)
+        n = np.concatenate([flat[0].astype(np.intp)] + [x[0] for x in seeds])
+        t = np.concatenate([t] + [x[1] for x in seeds])
+        P = np.concatenate([P] + [x[2] for x in seeds])
+        q = problem.complete(_take(data, n), t, P)  # (M, 6)
+    return finish(chain, scale, poses, n, q)
+
+
+def finish(
+    chain: Chain, scale: float, poses: np.ndarray, n: np.ndarray, q: np.ndarray
+) -> np.ndarray:
+    """The candidates ``q`` ``(M, 6)`` of targets ``n`` ``(M,)`` wrapped, polished by Newton
+    steps, FK-checked and merged: ``(N, MAX_BRANCHES, 6)``."""
+    q = np.pi - np.mod(np.pi - q, 2 * np.pi)
+    with np.errstate(invalid="ignore"):
+        q = six_joint._exact(chain, scale, poses[n], q[:, None], NEWTON_NEAR, NEWTON_STEPS)
+    return _merged(len(poses), n, q[:, 0])
+
+
+def _subdivided(t: np.ndarray, m: np.ndarray, k: np.ndarray) -> np.ndarray:
+    """The samples ``(len(m), SUB + 3)`` of the intervals ``k`` of rows ``m`` of ``t`` cut in
+    ``SUB``, with the samples before and after them (else one step of the cut beyond): the
+    minima at their ends have neighbours on both sides."""
+    K = t.shape[1]
+    step = (t[m, k + 1] - t[m, k]) / SUB
+    out = t[m, k, None] + step[:, None] * np.arange(-1, SUB + 2)
+    out[:, 0] = np.where(k >= 1, t[m, np.maximum(k - 1, 0)], out[:, 0])
+    out[:, -1] = np.where(k + 2 < K, t[m, np.minimum(k + 2, K - 1)], out[:, -1])
+    return out
+
+
+def _scan(
+    problem: Problem, data: Data, rows: np.ndarray, t: np.ndarray, padded: bool
+) -> tuple[list[list[np.ndarray]], tuple[np.ndarray, ...], tuple[np.ndarray, ...], tuple]:
+    """One pass over the samples ``t`` ``(M, K)`` of targets ``rows`` ``(M,)`` (``padded``:
+    the first and last intervals lie outside the interval subdivided, and serve only the
+    minima at its ends): (brackets (n, lo, hi, e_lo, e_hi, P_lo, P_hi), tangency seeds (n,
+    t, P), the seeds of the branches that end (n, t, P), the intervals to subdivide (m, k))."""
+    E, P = problem.errors(_take(data, rows[:, None]), t)  # (M, K, S), (M, K, S, k)
+    d = _gap(P[:, :-1, :, None], P[:, 1:, None, :])  # (M, K - 1, S, S)
+    order = np.argsort(d, axis=-1)
+    nxt = order[..., 0]
+    best = np.take_along_axis(d, nxt[..., None], -1)[..., 0]
+    second = np.take_along_axis(d, order[..., 1:2], -1)[..., 0]
+    linked = (best <= MATCH_TOL) & (second > 2 * best)  # a clear continuation
+    e_next = np.take_along_axis(E[:, 1:], nxt, -1)
+    P_next = np.take_along_axis(P[:, 1:], nxt[..., None], -2)
+    finite = np.isfinite(E)
+    has_prev = np.zeros_like(finite)
+    m, g, s = np.nonzero(linked)
+    has_prev[m, g + 1, nxt[m, g, s]] = True
+    inside = np.ones(t.shape[1] - 1, dtype=bool)
+    inside[[0, -1]] = not padded
+    inside = inside[None, :, None]
+    end, begin = finite[:, :-1] & ~linked & inside, finite[:, 1:] & ~has_prev[:, 1:] & inside
+    pair_e, pair_b = _pairs(end, E[:, :-1]), _pairs(begin, E[:, 1:])
+    split = np.nonzero(end.any(axis=-1) | begin.any(axis=-1))
+    m, g, s = np.nonzero(linked & inside & (np.sign(E[:, :-1]) != np.sign(e_next)))
+    br = [[rows[m], t[m, g], t[m, g + 1], E[m, g, s], e_next[m, g, s], P[m, g, s],
+           P_next[m, g, s]]]  # fmt: skip
+    probe, touch = _minima(problem, data, rows, t, E, P, nxt, linked, e_next, P_next)
+    m, g, s = np.nonzero(pair_e)
+    m2, g2, s2 = np.nonzero(pair_b)
+    ends = (
+        np.concatenate([rows[m], rows[m2]]),
+        np.concatenate([t[m, g], t[m2, g2 + 1]]),
+        np.concatenate([P[m, g, s], P[m2, g2 + 1, s2]]),
+    )
+    return br + [probe], touch, ends, split
+
+
+def _pairs(end: np.ndarray, E: np.ndarray) -> np.ndarray:
+    """The branches that end (or begin) at a sample ``end`` ``(M, K, S)`` where another one
+    that ends there has the other sign of ``e``: the two join between the samples, and a
+    zero lies on the way."""
+    pos = (end & (E > 0)).any(axis=-1, keepdims=True)
+    neg = (end & (E < 0)).any(axis=-1, keepdims=True)
+    return end & pos & neg
+
+
+def _minima(
+    problem: Problem, data: Data, rows: np.ndarray, t: np.ndarray, E: np.ndarray,
+    P: np.ndarray, nxt: np.ndarray, linked: np.ndarray, e_next: np.ndarray,
+    P_next: np.ndarray,
+) -> tuple[list[np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]:  # fmt: skip
+    """The near-zero minima of ``|e|`` along the branches, probed at their parabola's vertex:
+    (the brackets a sign change there gives, the tangency seeds (n, t, P))."""
+    M, K, S = E.shape
+    prev = np.full((M, K, S), -1)
+    m, g, s = np.nonzero(linked)
+    prev[m, g + 1, nxt[m, g, s]] = s
+    inner = np.zeros((M, K, S), dtype=bool)
+    inner[:, 1:-1] = linked[:, 1:]
+    m, g, s = np.nonzero(inner & (prev >= 0))
+    sp_ = prev[m, g, s]
+    e_m, e_0, e_p = E[m, g - 1, sp_], E[m, g, s], e_next[m, g, s]
+    same = (np.sign(e_m) == np.sign(e_0)) & (np.sign(e_p) == np.sign(e_0))
+    low = same & (np.abs(e_0) <= np.abs(e_m)) & (np.abs(e_0) <= np.abs(e_p))
+    near = low & _near_zero(t[m, g - 1] - t[m, g], t[m, g + 1] - t[m, g], e_m, e_0, e_p)
+    m, g, s, sp_ = m[near], g[near], s[near], sp_[near]
+    three = (
+        t[m, g - 1], E[m, g - 1, sp_], P[m, g - 1, sp_], t[m, g], E[m, g, s], P[m, g, s],
+        t[m, g + 1], e_next[m, g, s], P_next[m, g, s],
+    )  # fmt: skip
+    return _probe(problem, data, rows[m], three)
+
+
+def _near_zero(
+    dm: np.ndarray, dp: np.ndarray, e_m: np.ndarray, e_0: np.ndarray, e_p: np.ndarray
+) -> np.ndarray:
+    """Whether the parabola ``e_0 + b x + a x^2`` through ``(dm, e_m), (0, e_0), (dp, e_p)``
+    reaches the other sign, or comes within ``PROBE_RATIO |e_0|`` of 0, at its vertex."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        sm, sp_ = (e_m - e_0) / dm, (e_p - e_0) / dp
+        a = (sm - sp_) / (dm - dp)
+        b = sm - a * dm
+        vertex = e_0 - b * b / (4 * a)
+    return (a != 0) & (
+        (np.sign(vertex) != np.sign(e_0)) | (np.abs(vertex) <= PROBE_RATIO * np.abs(e_0))
+    )
+
+
+def _probe(
+    problem: Problem, data: Data, n: np.ndarray, three: tuple[np.ndarray, ...]
+) -> tuple[list[np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """Successive parabolic interpolation on ``e`` along each branch from three samples
+    ``(t, e, P)`` of one sign, the middle one the least ``|e|`` (up to ``PROBE_STEPS``
+    vertices): a vertex of the other sign gives two brackets (between it and the samples on
+    either side); else the least ``|e|`` found is a tangency seed (n, t, P)."""
+    tm, em, Pm, t0, e0, P0, tp, ep, Pp = (np.array(x) for x in three)
+    sign = np.sign(e0)
+    active = np.ones(len(n), dtype=bool)
+    brackets: list[list[np.ndarray]] = []
+    sub = _take(data, n)
+    split_any = np.zeros(len(n), dtype=bool)
+    for _ in range(PROBE_STEPS):
+        u, w = (t0 - tm) * (e0 - ep), (t0 - tp) * (e0 - em)
+        den = u - w
+        ok = active & (den != 0)
+        den = np.where(ok, den, 1.0)
+        tv = t0 - 0.5 * ((t0 - tm) * u - (t0 - tp) * w) / den
+        tv = np.where(ok, np.clip(tv, np.minimum(tm, tp), np.maximum(tm, tp)), t0)
+        right = tv > t0
+        t_side, P_side, e_side = (
+            np.where(right, tp, tm),
+            np.where(right[:, None], Pp, Pm),
+            (np.where(right, ep, em)),
+        )
+        span = np.where(t_side != t0, t_side - t0, 1.0)
+        frac = np.clip((tv - t0) / span, 0.0, 1.0)
+        guess = P0 + frac[:, None] * (np.pi - np.mod(np.pi - (P_side - P0), 2 * np.pi))
+        ev, Pv, found = _nearest(problem, sub, tv, guess)
+        ok &= found
+        split = ok & (np.sign(ev) != sign)
+        k = split
+        brackets.append([np.concatenate([n[k], n[k]]), np.concatenate([t0[k], tv[k]]),
+                         np.concatenate([tv[k], t_side[k]]), np.concatenate([e0[k], ev[k]]),
+                         np.concatenate([ev[k], e_side[k]]), np.concatenate([P0[k], Pv[k]]),
+                         np.concatenate([Pv[k], P_side[k]])])  # fmt: skip
+        better = ok & ~split & (np.abs(ev) < np.abs(e0))
+        worse = ok & ~split & ~better
+        # a better vertex is the new middle, the old middle its bound on the other side
+        mr, ml = better & right, better & ~right
+        tm, em, Pm = (np.where(mr, t0, tm), np.where(mr, e0, em), np.where(mr[:, None], P0, Pm))
+        tp, ep, Pp = (np.where(ml, t0, tp), np.where(ml, e0, ep), np.where(ml[:, None], P0, Pp))
+        # a worse vertex is the new bound on its side
+        wr, wl = worse & right, worse & ~right
+        tp, ep, Pp = (np.where(wr, tv, tp), np.where(wr, ev, ep), np.where(wr[:, None], Pv, Pp))
+        tm, em, Pm = (np.where(wl, tv, tm), np.where(wl, ev, em), np.where(wl[:, None], Pv, Pm))
+        t0, e0, P0 = (np.where(better, tv, t0), np.where(better, ev, e0),
+                      np.where(better[:, None], Pv, P0))  # fmt: skip
+        active = ok & ~split
+        split_any |= split
+    out = (
+        [np.concatenate(x) for x in zip(*brackets)]
+        if brackets
+        else [np.zeros(0, np.intp), *(np.zeros(0),) * 4, *(np.zeros((0, P0.shape[-1])),) * 2]
+    )
+    touch = ~split_any
+    return out, (n[touch], t0[touch], P0[touch])
+
+
+def _merged(N: int, n: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """The distinct exact answers ``q`` ``(M, 6)`` of targets ``n`` ``(M,)``, per target:
+    ``(N, MAX_BRANCHES, 6)``."""
+    ok = np.isfinite(q).all(axis=-1)
+    n, q = n[ok], q[ok]
+    order = np.argsort(n, kind="stable")
+    n, q = n[order], q[order]
+    counts = np.bincount(n, minlength=N)
+    width = max(1, int(counts.max(initial=0)))
+    rank = np.arange(len(n)) - (np.cumsum(counts) - counts)[n]
+    padded = np.zeros((N, width, 6))
+    filled = np.zeros((N, width), dtype=bool)
+    padded[n, rank], filled[n, rank] = q, True
+    return search._clustered(padded, filled)
