@@ -140,7 +140,8 @@ _SOLVER = register(
         "analytic",
         "the closed form of the chain's geometry (planar 2R, 3-joint leg, spherical wrist, "
         "6R with a spherical wrist or three parallel axes, 7R given redundancy=), every branch; "
-        "any other 6R arm by a many-start search",
+        "6R arms with two axes meeting or parallel by a 1-D search, any other by a many-start "
+        "search",
         AnalyticOptions,
         solve,
     )
