@@ -143,3 +143,33 @@ def test_the_compiled_check_flags_exactly_the_branches_whose_fk_reaches():
     np.testing.assert_allclose(sols[:, 2], Q, atol=1e-12)  # moved back by a turn
     assert (status == B.IK_CONVERGED).all() and pe.max() < 1e-12 and re.max() < 1e-12
     np.testing.assert_allclose(q, Q, atol=1e-12)
+
+
+def test_a_deadline_spent_by_the_closed_form_leaves_no_garbage(monkeypatch):
+    """When the closed form has used up the time budget, the numerical solver is not called:
+    the targets the closed form did not take are reported not attempted (their start,
+    infinite errors), those it tried and missed as out of time; what succeeds is true."""
+    from kinchain.ik import auto, numeric
+    from kinchain.ik.result import CONVERGED, NOT_ATTEMPTED, TIMEOUT
+
+    robot = kinchain.load("minibot7r")
+    rng = np.random.default_rng(11)
+    T = robot.fk(rng.uniform(robot.lower, robot.upper, (2000, 7)))
+    T[::7, :3, 3] += 10.0  # out of reach: the closed form misses these
+    weights = np.ones((len(T), 6))
+    weights[1::5, 5] = 0.0  # not for the closed form: the numerical solver's
+    later = type("Clock", (), {"monotonic": staticmethod(lambda: float("inf"))})
+    monkeypatch.setattr(auto, "time", later)  # the deadline passes once the closed form is done
+    monkeypatch.setattr(numeric, "run", lambda *a: pytest.fail("the solver had no time left"))
+    res = robot.ik(T, weights=weights, timeout=60.0)
+    status = np.asarray(res.status)
+    taken = np.all(weights > 0, axis=1)
+    assert (status[~taken] == NOT_ATTEMPTED).all() and np.isinf(res.position_error[~taken]).all()
+    np.testing.assert_array_equal(res.q[~taken], np.broadcast_to(robot.home, (np.sum(~taken), 7)))
+    assert (np.asarray(res.iterations) == 0).all()
+    far = np.zeros(len(T), dtype=bool)
+    far[::7] = True
+    assert (status[far & taken] == TIMEOUT).all() and not res.success[far].any()
+    assert (status[~far & taken] == CONVERGED).mean() > 0.99
+    ok = res.success
+    assert np.abs(robot.fk(res.q[ok])[:, :3, 3] - T[ok][:, :3, 3]).max() <= 1e-9

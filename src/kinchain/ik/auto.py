@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import time
 from typing import Any
 
 import numpy as np
@@ -29,7 +30,7 @@ from . import options as O
 from .geometry import ClosedForm, closed_form
 from .registry import Solver, register
 from .request import ALL_AXES, IKRequest
-from .result import CONVERGED, IKResult, make_result, no_iterations
+from .result import CONVERGED, NOT_ATTEMPTED, TIMEOUT, IKResult, make_result, no_iterations
 
 
 @dataclasses.dataclass(frozen=True)
@@ -91,7 +92,17 @@ def solve(chain: Chain, req: IKRequest) -> IKResult:
         a[rows] = r
     solved = np.zeros(n, dtype=bool)
     solved[rows[done]] = True
-    if not solved.all():
+    if not solved.all() and req.deadline and time.monotonic() >= req.deadline:
+        # no time left for the numerical solver (it would try none): a target the closed
+        # form tried and missed ran out of time (its clamped start kept); one it did not
+        # take was never tried (its start, infinite errors), as the solver would say
+        tried = np.zeros(n, dtype=bool)
+        tried[rows] = True
+        out[1][~solved & tried & (out[1] != NOT_ATTEMPTED)] = TIMEOUT
+        never = ~tried
+        out[0][never], out[1][never], out[2][never] = req.q0[never], NOT_ATTEMPTED, 0
+        out[3][never] = out[4][never] = np.inf
+    elif not solved.all():
         rest = np.flatnonzero(~solved)
         for a, r in zip(out, numeric.run(chain, request.subset(req, ~solved))[:5]):
             a[rest] = r

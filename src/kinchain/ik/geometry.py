@@ -36,7 +36,7 @@ from .. import _backend as B
 from .. import transforms as tf
 from ..chain import Chain
 from ..errors import InputError, NoSphericalWristError
-from . import search, six_joint, six_joint_1d
+from . import lines, search, six_joint, six_joint_1d
 from .decoupled import Wrist, find_wrist, wrist_angles  # the decoupled IK's wrist geometry
 from .reverse import from_tool, reverse
 
@@ -143,10 +143,6 @@ def _axes(chain: Chain) -> tuple[np.ndarray, np.ndarray]:
     return np.array(dirs), np.array(points)
 
 
-def _parallel(a: np.ndarray, b: np.ndarray) -> bool:
-    return bool(np.linalg.norm(np.cross(a, b)) <= GEOMETRY_TOL)
-
-
 @functools.lru_cache(maxsize=256)
 def closed_form(chain: Chain) -> ClosedForm:
     """The closed form of the chain's geometry, or an InputError naming the geometries that
@@ -166,11 +162,12 @@ def closed_form(chain: Chain) -> ClosedForm:
     ee = (J[-1].post @ chain.tool)[:3, 3]
     F1inv = np.linalg.inv(chain.base @ J[0].pre)
     if n == 2:
-        if not _parallel(dirs[0], dirs[1]):
+        if not lines.parallel(dirs[0], dirs[1], GEOMETRY_TOL):
             raise _none(chain, "its 2 axes are not parallel")
         pair = _planar(J[0].post @ J[1].pre, ee, (J[0].offset, J[1].offset), scale)
         return ClosedForm(GEOMETRIES[0], functools.partial(_planar_branches, F1inv, pair))
-    if _parallel(dirs[1], dirs[2]) and not _parallel(dirs[0], dirs[1]):
+    pitch_pair = lines.parallel(dirs[1], dirs[2], GEOMETRY_TOL)  # a leg's hip and knee
+    if pitch_pair and not lines.parallel(dirs[0], dirs[1], GEOMETRY_TOL):
         packed = pack_leg(*leg_parts(chain))
         return ClosedForm(GEOMETRIES[1], functools.partial(_leg_kernel, packed), leg=packed)
     try:

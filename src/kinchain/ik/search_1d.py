@@ -26,7 +26,7 @@ samples (the numpy reference of ``search_1d.c``, which runs the same steps per t
    branches that end (or begin) together have both signs of ``e`` (a zero on the way from one
    to the other), their samples are seeds.
 5. every candidate's remaining joints (``complete``), then up to ``NEWTON_STEPS`` Newton steps
-   on the full pose (:func:`kinchain.ik.six_joint._exact`, from within ``NEWTON_NEAR``); kept
+   on the full pose (:func:`kinchain.ik.six_joint.exact`, from within ``NEWTON_NEAR``); kept
    only if its FK lies within the 6R kernel's ``EXACT_TOL``; answers within ``CLUSTER_TOL``
    rad of each other on every joint merged (:func:`finish`).
 
@@ -161,7 +161,7 @@ def finish(
     steps, FK-checked and merged: ``(N, MAX_BRANCHES, 6)``."""
     q = np.pi - np.mod(np.pi - q, 2 * np.pi)
     with np.errstate(invalid="ignore"):
-        q = six_joint._exact(chain, scale, poses[n], q[:, None], NEWTON_NEAR, NEWTON_STEPS)
+        q = six_joint.exact(chain, scale, poses[n], q[:, None], NEWTON_NEAR, NEWTON_STEPS)
     return _merged(len(poses), n, q[:, 0])
 
 

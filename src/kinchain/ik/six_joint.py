@@ -48,6 +48,7 @@ from .. import _backend as B
 from ..chain import Chain
 from ..errors import NoSphericalWristError
 from ..rotations import rotvec_from_matrix
+from . import lines
 from . import subproblems as sp
 from .decoupled import Wrist, find_wrist, wrist_angles
 
@@ -98,7 +99,7 @@ class SixR:
 
     def reference(self, poses: np.ndarray) -> np.ndarray:
         """The same branches by the numpy reference (the kernel's oracle)."""
-        return _exact(self.chain, self.scale, poses, self.form.branches(poses))
+        return exact(self.chain, self.scale, poses, self.form.branches(poses))
 
 
 def _pack(code: int, scale: float, **fields: np.ndarray | float) -> np.ndarray:
@@ -112,34 +113,11 @@ def _pack(code: int, scale: float, **fields: np.ndarray | float) -> np.ndarray:
     return g
 
 
-def _normal(v: np.ndarray) -> np.ndarray:
-    """A unit vector normal to the unit ``v`` (``v x e_x``, else ``v x e_y``)."""
-    n = np.cross(v, [1.0, 0.0, 0.0])
-    if np.linalg.norm(n) < 0.5:
-        n = np.cross(v, [0.0, 1.0, 0.0])
-    return n / np.linalg.norm(n)
-
-
 def _wrist_fields(wrist: Wrist, F3: np.ndarray, c: np.ndarray) -> dict[str, np.ndarray]:
     return {
         "c": c, "center_ee": wrist.center_ee, "wrist_axes": wrist.axes, "wrist_R0": wrist.R0,
-        "wrist_offsets": wrist.offsets, "F3": F3, "wrist_normal": _normal(wrist.axes[2]),
+        "wrist_offsets": wrist.offsets, "F3": F3, "wrist_normal": lines.unit_normal(wrist.axes[2]),
     }  # fmt: skip
-
-
-def _parallel(a: np.ndarray, b: np.ndarray, tol: float) -> bool:
-    return bool(np.linalg.norm(np.cross(a, b)) <= tol)
-
-
-def _meet(
-    pa: np.ndarray, ha: np.ndarray, pb: np.ndarray, hb: np.ndarray
-) -> tuple[np.ndarray, float]:
-    """The midpoint of the closest points of two non-parallel lines, and their distance."""
-    A = np.array([[ha @ ha, -ha @ hb], [ha @ hb, -hb @ hb]])
-    r = pb - pa
-    s, t = np.linalg.solve(A, [ha @ r, hb @ r])
-    a, b = pa + s * ha, pb + t * hb
-    return (a + b) / 2, float(np.linalg.norm(a - b))
 
 
 def find(
@@ -153,13 +131,13 @@ def find(
     h, p = dirs, points
     T0 = chain.fk(np.zeros(6))
     slide = not chain.revolute[2]  # RRPRRR: the Stanford arm
-    three = not slide and _parallel(h[1], h[2], tol) and _parallel(h[2], h[3], tol)
+    three = not slide and lines.parallel(h[1], h[2], tol) and lines.parallel(h[2], h[3], tol)
     if three:
-        if _parallel(h[0], h[1], tol) or _parallel(h[4], h[1], tol):
+        if lines.parallel(h[0], h[1], tol) or lines.parallel(h[4], h[1], tol):
             return "axes 2-4 are parallel, but so are axis 1 or axis 5 to them"
-        if _parallel(h[4], h[5], tol):
+        if lines.parallel(h[4], h[5], tol):
             return "axes 2-4 are parallel, but axes 5 and 6 are parallel too"
-        o56, gap = _meet(p[4], h[4], p[5], h[5])
+        o56, gap = lines.meet(p[4], h[4], p[5], h[5])
         if gap > tol * scale:
             skew = _ThreeParallelGeneral(h, p, T0)
             g = _pack(
@@ -180,27 +158,27 @@ def find(
         return why if slide else f"its axes 2-4 are not parallel, and {why}"
     F3 = chain.frames(np.zeros(6))[3, :3, :3]
     c = T0[:3, :3] @ wrist.center_ee + T0[:3, 3]
-    if not _parallel(h[0], h[1], tol):
-        o12, gap = _meet(p[0], h[0], p[1], h[1])
+    if not lines.parallel(h[0], h[1], tol):
+        o12, gap = lines.meet(p[0], h[0], p[1], h[1])
         if gap <= tol * scale:
             meet = _SphericalMeeting(h, p, o12, c, wrist, F3, slide)
             code = B.SIX_R_SLIDE if slide else B.SIX_R_MEETING
             g = _pack(code, scale, h=h, p=p, o=o12, **_wrist_fields(wrist, F3, c))
             return SPHERICAL, SixR(chain, scale, meet, g)
-        if _parallel(h[1], h[2], tol) and not slide:
+        if lines.parallel(h[1], h[2], tol) and not slide:
             par = _SphericalParallel(h, p, c, wrist, F3)
             g = _pack(B.SIX_R_PARALLEL, scale, h=h, p=p, **_wrist_fields(wrist, F3, c))
             return SPHERICAL, SixR(chain, scale, par, g)
     if slide:
         return "it has a spherical wrist after a prismatic joint 3, but axes 1 and 2 do not meet"
-    if _parallel(h[1], h[2], tol):
+    if lines.parallel(h[1], h[2], tol):
         return "it has a spherical wrist, but axes 1, 2 and 3 are parallel"
     general = _SphericalGeneral(h, p, c, wrist, F3)
     g = _pack(B.SIX_R_SPHERICAL_GENERAL, scale, h=h, p=p, **_wrist_fields(wrist, F3, c))
     return SPHERICAL_GENERAL, SixR(chain, scale, general, g)
 
 
-def _exact(
+def exact(
     chain: Chain, scale: float, poses: np.ndarray, q: np.ndarray, near: float = POLISH_TOL,
     steps: int = POLISH_STEPS,
 ) -> np.ndarray:  # fmt: skip
@@ -313,7 +291,7 @@ class _ThreeParallel:
         self.h, self.p, self.o56 = h, p, o56
         self.R0, self.p6T = T0[:3, :3], T0[:3, 3] - o56
         self.s3, self.s4 = float(np.sign(h[2] @ h[1])), float(np.sign(h[3] @ h[1]))
-        self.v = _normal(h[5])  # a unit vector normal to axis 6
+        self.v = lines.unit_normal(h[5])  # a unit vector normal to axis 6
 
     def branches(self, poses: np.ndarray) -> np.ndarray:
         h, p, o56 = self.h, self.p, self.o56
@@ -398,7 +376,7 @@ class _ThreeParallelGeneral:
         self.h, self.p = h, p
         self.R0, self.p6T = T0[:3, :3], T0[:3, 3] - p[5]
         self.s3, self.s4 = float(np.sign(h[2] @ h[1])), float(np.sign(h[3] @ h[1]))
-        self.v = _normal(h[5])
+        self.v = lines.unit_normal(h[5])
 
     def branches(self, poses: np.ndarray) -> np.ndarray:
         h, p = self.h, self.p

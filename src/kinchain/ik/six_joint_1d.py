@@ -34,9 +34,8 @@ import numpy as np
 
 from .. import _backend as B
 from ..chain import Chain
-from . import search_1d
+from . import lines, search_1d
 from . import subproblems as sp
-from .six_joint import _meet, _normal, _parallel
 
 TWO_INTERSECTING = (
     "6R with axes 5 and 6 meeting (no spherical wrist): every branch by a 1-D search over "
@@ -63,7 +62,7 @@ class TwoIntersecting:
     def __init__(self, h: np.ndarray, p: np.ndarray, o: np.ndarray, T0: np.ndarray) -> None:
         self.h, self.p, self.o = h, p, o
         self.R0, self.pT = T0[:3, :3], T0[:3, 3] - o
-        self.n6 = _normal(h[5])
+        self.n6 = lines.unit_normal(h[5])
         self.cos56 = float(h[4] @ h[5])
 
     def targets(self, poses: np.ndarray) -> search_1d.Data:
@@ -100,7 +99,7 @@ class TwoParallel:
         self.h, self.p = h, p
         self.R0, self.pT = T0[:3, :3], T0[:3, 3] - p[5]
         self.s3 = float(np.sign(h[2] @ h[1]))
-        self.n5 = _normal(h[4])
+        self.n5 = lines.unit_normal(h[4])
         self.l23 = float(np.linalg.norm(p[2] - p[1]))
 
     def targets(self, poses: np.ndarray) -> search_1d.Data:
@@ -186,9 +185,9 @@ def find(
     if not all(chain.revolute):
         return "a 1-D search needs 6 revolute joints"
     T0 = chain.fk(np.zeros(6))
-    par = functools.partial(_parallel, tol=tol)
+    par = functools.partial(lines.parallel, tol=tol)
     if not par(h[4], h[5]) and not par(h[0], h[1]) and not par(h[1], h[2]):
-        o, gap = _meet(p[4], h[4], p[5], h[5])
+        o, gap = lines.meet(p[4], h[4], p[5], h[5])
         if gap <= tol * scale:
             f = TwoIntersecting(h, p, o, T0)
             g = _pack(B.SEARCH_1D_INTERSECTING, h=h, p=p, o=o, R0=f.R0, pT=f.pT, n=f.n6,

@@ -54,11 +54,11 @@ from .. import transforms as tf
 from ..chain import Chain
 from ..errors import InputError, NoSphericalWristError
 from ..rotations import rotvec_from_matrix
+from . import lines
 from . import subproblems as sp
 from .decoupled import Wrist, find_wrist, wrist_angles
 from .geometry import GEOMETRY_TOL, _axes
 from .reverse import reverse
-from .six_joint import _normal
 
 STRUCTURE = "axes 1-3 meet in the shoulder, 3 and 4 in the elbow, 5-7 in the wrist"
 GEOMETRY = f"7R S-R-S ({STRUCTURE})"
@@ -69,18 +69,6 @@ POLISH_DAMPING = B.SRS_POLISH_DAMPING
 AXIS_TOL = B.SRS_AXIS_TOL  # |h_1 x u| below this: the wrist centre on axis 1, no plane
 LINE_TOL = B.SRS_LINE_TOL  # rho / (1 m + span) below this: S, E, W in line (rho ~1e-8 there)
 REACH_TOL = B.SRS_REACH_TOL  # relative: |W - S| this far out of the elbow's range: its rim
-
-
-def _meet(
-    pa: np.ndarray, ha: np.ndarray, pb: np.ndarray, hb: np.ndarray
-) -> tuple[np.ndarray, float]:
-    """The midpoint of the closest points of two non-parallel lines, and their distance."""
-    n = np.cross(ha, hb)
-    r = pb - pa
-    s = np.cross(r, hb) @ n / (n @ n)
-    t = np.cross(r, ha) @ n / (n @ n)
-    a, b = pa + s * ha, pb + t * hb
-    return (a + b) / 2, float(np.linalg.norm(a - b))
 
 
 def _off_line(x: np.ndarray, p: np.ndarray, h: np.ndarray) -> float:
@@ -294,13 +282,13 @@ def find(chain: Chain) -> SRS | str:
     for i, j in ((0, 1), (1, 2), (2, 3)):
         if np.linalg.norm(np.cross(h[i], h[j])) <= tol:
             return f"its axes {i + 1} and {j + 1} are parallel"
-    S, gap = _meet(p[0], h[0], p[1], h[1])
+    S, gap = lines.meet(p[0], h[0], p[1], h[1])
     if gap > tol * scale:
         return f"its axes 1 and 2 miss each other by {gap:.3g} m (no shoulder)"
     miss = _off_line(S, p[2], h[2])
     if miss > tol * scale:
         return f"its axis 3 misses the shoulder (where axes 1 and 2 meet) by {miss:.3g} m"
-    E0, gap = _meet(p[2], h[2], p[3], h[3])
+    E0, gap = lines.meet(p[2], h[2], p[3], h[3])
     if gap > tol * scale:
         return f"its axes 3 and 4 miss each other by {gap:.3g} m (an elbow offset)"
     try:
@@ -319,7 +307,7 @@ def find(chain: Chain) -> SRS | str:
     packed = _pack(
         scale=scale, h=h[:4], S=S, E0=E0, W0=W0, center_ee=wrist.center_ee,
         wrist_axes=wrist.axes, wrist_R0=wrist.R0, wrist_offsets=wrist.offsets, F4=F4,
-        wrist_normal=_normal(wrist.axes[2]), E_link=E_link,
+        wrist_normal=lines.unit_normal(wrist.axes[2]), E_link=E_link,
     )  # fmt: skip
     return SRS(chain, h, S, E0, W0, wrist, F4, E_link, scale, packed)
 
