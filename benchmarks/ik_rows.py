@@ -16,11 +16,12 @@ SINGLE_K = 2000  # targets of the single-call rows (the issue measured 400; more
 def single_rows(name: str, robot, tg: ikp.Targets, rtb: ikp.Outcome | None, table: Table) -> None:
     """One ``robot.ik(T)`` per target against its own solve: the kernel called directly on
     that one target (the same attempts, the same restart stream; for a chain with a closed
-    form, which ``auto`` answers from, its kernel and the compiled check), one thread. The budget is
+    form, which ``auto`` answers from, its kernel and the compiled check; on an S-R-S arm
+    those at the arm angles of q0), one thread. The budget is
     1.5x the mean own solve plus 3 us. The one-thread batch's time per target is shown too
     (its targets draw other restart streams, so its mean differs by their luck)."""
     from kinchain import _backend
-    from kinchain.ik import auto, numeric, registry, request
+    from kinchain.ik import analytic, auto, numeric, registry, request, srs, srs_auto
 
     k = min(SINGLE_K, len(tg.T))
     sub = ikp.Targets(tg.Q[:k], tg.T[:k])
@@ -41,12 +42,10 @@ def single_rows(name: str, robot, tg: ikp.Targets, rtb: ikp.Outcome | None, tabl
             t0 = time.perf_counter()
             if form is None:
                 _backend.ik_solve(robot.chain.params, box, reach, *args, numeric._NEVER)
-            else:  # the closed form's kernel, then the compiled check of its branches
-                raw = form.branches(r.poses)
-                _backend.check_branches(
-                    robot.chain.params, box, raw, r.poses, r.weights, r.q0, o.tol_position,
-                    o.tol_rotation,
-                )  # fmt: skip
+            elif isinstance(form, srs.SRS):  # its kernels at q0's arm angle (then others)
+                srs_auto.solve(form, robot.chain, r, o.tol_position, o.tol_rotation)
+            else:  # the closed form's kernel and the compiled check of its branches
+                analytic.checked(robot.chain, r)
             own_t.append(time.perf_counter() - t0)
         single = ikp.kinchain_loop(robot, sub)
         batch = ikp.kinchain_batch(robot, sub, 5)
