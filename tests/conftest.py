@@ -2,13 +2,30 @@
 
 from __future__ import annotations
 
+import importlib.util
 import os
+import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 import kinchain
+
+
+def benchmark_module(name: str):
+    """``benchmarks/<name>.py`` as a module (its arms, references and peers' builders), with
+    ``benchmarks/`` on the path while it loads (for its own imports)."""
+    bench = Path(__file__).resolve().parents[1] / "benchmarks"
+    spec = importlib.util.spec_from_file_location(name, bench / f"{name}.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.path.insert(0, str(bench))
+    try:
+        spec.loader.exec_module(module)
+    finally:
+        sys.path.remove(str(bench))
+    return module
 
 
 def random_q(robot: kinchain.Robot, n: int, seed: int) -> np.ndarray:

@@ -3,27 +3,14 @@ independent search, by FK round trips, batch against single, and out-of-reach po
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
-
 import numpy as np
 import pytest
 
 import kinchain
+from conftest import benchmark_module
 from kinchain.ik import search
 
-
-def _bench():
-    """benchmarks/general_6r.py: its random general arms and its many-start reference."""
-    path = Path(__file__).parents[1] / "benchmarks" / "general_6r.py"
-    spec = importlib.util.spec_from_file_location("general_6r", path)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-BENCH = _bench()
+BENCH = benchmark_module("general_6r")
 _general_arm = BENCH.general_arm
 
 

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import kinchain
+from conftest import benchmark_module
 from kinchain import DHRow, Robot
 from kinchain.ik import Redundancy, arm_angle, solve_all, srs
 from kinchain.ik.decoupled import find_wrist
@@ -467,18 +468,7 @@ def test_locked_joint_branches_equal_ik_geos_on_the_6r_left():
     """IK-Geo's Rust solver (ik-geo), on the iiwa's 6R arm left with joint 1 locked, finds the
     same branches as kinchain's S-R-S subproblems."""
     pytest.importorskip("ik_geo")
-    import importlib.util
-    import sys
-    from pathlib import Path
-
-    bench = Path(__file__).parents[1] / "benchmarks"
-    sys.path.insert(0, str(bench))
-    try:
-        spec = importlib.util.spec_from_file_location("seven_joint_ik", bench / "seven_joint_ik.py")
-        mod = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(mod)
-    finally:
-        sys.path.remove(str(bench))
+    mod = benchmark_module("seven_joint_ik")
     robot = ARMS["iiwa14"]
     six, target = mod.locked_6r(robot)
     geo, R0 = mod.ik_geo_robot(six)

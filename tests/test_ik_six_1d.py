@@ -7,27 +7,15 @@ parallel)."""
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
-
 import numpy as np
 import pytest
 
 import kinchain
+from conftest import benchmark_module
 from kinchain.ik import six_joint_1d, solve_all
 from kinchain.ik.geometry import closed_form
 
-
-def _bench():
-    path = Path(__file__).parents[1] / "benchmarks" / "search_1d_6r.py"
-    spec = importlib.util.spec_from_file_location("search_1d_6r", path)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-BENCH = _bench()
+BENCH = benchmark_module("search_1d_6r")
 CLASSES = {
     "intersecting": (BENCH.two_intersecting_arm, six_joint_1d.TWO_INTERSECTING),
     "parallel": (BENCH.two_parallel_arm, six_joint_1d.TWO_PARALLEL),

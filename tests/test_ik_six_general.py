@@ -6,26 +6,13 @@ single."""
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
-
 import numpy as np
 import pytest
 
+from conftest import benchmark_module
 from kinchain.ik import six_joint, solve_all
 
-
-def _bench():
-    """benchmarks/six_joint_ik.py: the random arms of both classes, and ik-geo's arms."""
-    path = Path(__file__).parents[1] / "benchmarks" / "six_joint_ik.py"
-    spec = importlib.util.spec_from_file_location("six_joint_ik", path)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-BENCH = _bench()
+BENCH = benchmark_module("six_joint_ik")
 CLASSES = {
     "spherical": (BENCH.spherical_general_arm, six_joint.SPHERICAL_GENERAL),
     "three-parallel": (BENCH.three_parallel_general_arm, six_joint.THREE_PARALLEL_GENERAL),

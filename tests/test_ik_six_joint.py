@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import kinchain
+from conftest import benchmark_module
 from kinchain import DHRow, Robot
 from kinchain.ik import solve_all
 from kinchain.rotations import matrix_from_rpy
@@ -318,13 +319,7 @@ def test_six_joint_arm_without_a_closed_form_says_why_and_is_searched():
 def test_branches_equal_ik_geos(name):
     """IK-Geo's Rust solver (ik-geo), built from the same chain, finds the same branches."""
     pytest.importorskip("ik_geo")
-    import importlib.util
-    from pathlib import Path
-
-    path = Path(__file__).parents[1] / "benchmarks" / "six_joint_ik.py"
-    spec = importlib.util.spec_from_file_location("six_joint_ik", path)
-    bench = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(bench)
+    bench = benchmark_module("six_joint_ik")
     robot = ARMS[name]
     geo, R0 = bench.ik_geo_robot(robot)
     Q = np.random.default_rng(13).uniform(robot.lower, robot.upper, (50, 6))
