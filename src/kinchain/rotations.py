@@ -70,8 +70,8 @@ def _sinc(x: np.ndarray) -> np.ndarray:
     return np.where(small, 1.0 - x * x / 6.0 + x**4 / 120.0, np.sin(xs) / xs)
 
 
-def _wrap(a: np.ndarray) -> np.ndarray:
-    """Wrap angles into (-pi, pi]."""
+def wrap_angle(a: np.ndarray) -> np.ndarray:
+    """Angles wrapped into (-pi, pi] (elementwise)."""
     return np.pi - np.mod(np.pi - a, 2.0 * np.pi)
 
 
@@ -307,8 +307,8 @@ def rpy_from_matrix(R: ArrayLike) -> np.ndarray:
     up = r31 <= 0.0  # pitch >= 0
     lock = c_pitch < _SINGULAR
     pitch = np.where(lock, np.where(up, 0.5 * np.pi, -0.5 * np.pi), np.arctan2(-r31, c_pitch))
-    yaw = np.where(lock, np.where(up, _wrap(-diff), total), np.arctan2(r21, r11))
-    roll = np.where(lock, 0.0, _wrap(np.where(up, diff + yaw, total - yaw)))
+    yaw = np.where(lock, np.where(up, wrap_angle(-diff), total), np.arctan2(r21, r11))
+    roll = np.where(lock, 0.0, wrap_angle(np.where(up, diff + yaw, total - yaw)))
     return np.stack([roll, pitch, yaw], axis=-1)
 
 

@@ -18,7 +18,7 @@ import numpy as np
 from .. import transforms as tf
 from ..chain import Chain
 from ..errors import NoSphericalWristError
-from ..rotations import rotvec_from_matrix
+from ..rotations import rotvec_from_matrix, wrap_angle
 from . import numeric
 from . import options as O
 from . import subproblems as sp
@@ -183,7 +183,7 @@ def solve(chain: Chain, req: IKRequest) -> IKResult:
         R_m = chain.frames(np.ascontiguousarray(np.c_[qa, np.zeros((todo.size, 3))]))[:, m, :3, :3]
         R_rel = np.swapaxes(R_m, -1, -2) @ poses[todo, :3, :3]
         theta = wrist_angles(wrist, R_rel) - wrist.offsets
-        theta = _fit_limits(np.pi - np.mod(np.pi - theta, 2 * np.pi), lo, hi)
+        theta = _fit_limits(wrap_angle(theta), lo, hi)
         inside = np.all((theta >= lo) & (theta <= hi), axis=-1)
         dist = np.linalg.norm(theta - start[todo, None, m:], axis=-1) + np.where(inside, 0, np.inf)
         k = np.argmin(dist, axis=1)

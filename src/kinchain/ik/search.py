@@ -26,6 +26,7 @@ import numpy as np
 
 from .. import _backend as B
 from ..chain import Chain
+from ..rotations import wrap_angle
 from . import numeric
 
 STARTS = 96  # starts per pose
@@ -69,7 +70,7 @@ def branches(chain: Chain, poses: np.ndarray) -> np.ndarray:
     q, status, *_ = (
         job() if worst <= numeric.INTERRUPTIBLE_S else numeric._interruptible(job, cancel)
     )
-    q = np.pi - np.mod(np.pi - q, 2 * np.pi)  # into (-pi, pi]
+    q = wrap_angle(q)
     ok = (status == B.IK_CONVERGED).reshape(N, STARTS)
     q = q.reshape(N, STARTS, n)
     out = np.full((N, MAX_BRANCHES, n), np.nan)
@@ -84,7 +85,7 @@ def _clustered(q: np.ndarray, ok: np.ndarray) -> np.ndarray:
     S)``), first found first: ``(M, MAX_BRANCHES, n)``."""
     M, S, n = q.shape
     diff = q[:, :, None, :] - q[:, None, :, :]
-    gap = np.abs(np.pi - np.mod(np.pi - diff, 2 * np.pi)).max(axis=-1)  # (M, S, S)
+    gap = np.abs(wrap_angle(diff)).max(axis=-1)  # (M, S, S)
     earlier = np.tri(S, S, -1, dtype=bool).T  # [i, j]: i < j
     close = (gap <= CLUSTER_TOL) & earlier & ok[:, :, None]
     first = ok & ~close.any(axis=1)  # converged, and no converged earlier end is this one

@@ -44,6 +44,7 @@ import numpy as np
 
 from .. import _backend as B
 from ..chain import Chain
+from ..rotations import wrap_angle
 from . import search, six_joint
 
 GRID = B.SEARCH_1D_GRID  # samples of the free joint over [-pi, pi)
@@ -78,7 +79,7 @@ class Problem(Protocol):
 
 def _gap(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """The largest wrapped difference of two angle vectors over the last axis, inf for NaN."""
-    d = np.abs(np.pi - np.mod(np.pi - (a - b), 2 * np.pi)).max(axis=-1)
+    d = np.abs(wrap_angle(a - b)).max(axis=-1)
     return np.where(np.isnan(d), np.inf, d)
 
 
@@ -111,7 +112,7 @@ def _refine(
         w = np.where(den != 0, -e_lo / np.where(den != 0, den, 1.0), 0.5)
         w = np.clip(w, 0.0, 1.0)
         t = lo + w * (hi - lo)
-        guess = P_lo + w[:, None] * (np.pi - np.mod(np.pi - (P_hi - P_lo), 2 * np.pi))
+        guess = P_lo + w[:, None] * wrap_angle(P_hi - P_lo)
         e, P, found = _nearest(problem, sub, t, guess)
         low = found & (np.sign(e) == np.sign(e_lo))
         high = found & ~low
@@ -159,7 +160,7 @@ def finish(
 ) -> np.ndarray:
     """The candidates ``q`` ``(M, 6)`` of targets ``n`` ``(M,)`` wrapped, polished by Newton
     steps, FK-checked and merged: ``(N, MAX_BRANCHES, 6)``."""
-    q = np.pi - np.mod(np.pi - q, 2 * np.pi)
+    q = wrap_angle(q)
     with np.errstate(invalid="ignore"):
         q = six_joint.exact(chain, scale, poses[n], q[:, None], NEWTON_NEAR, NEWTON_STEPS)
     return _merged(len(poses), n, q[:, 0])
@@ -296,7 +297,7 @@ def _probe(
         )
         span = np.where(t_side != t0, t_side - t0, 1.0)
         frac = np.clip((tv - t0) / span, 0.0, 1.0)
-        guess = P0 + frac[:, None] * (np.pi - np.mod(np.pi - (P_side - P0), 2 * np.pi))
+        guess = P0 + frac[:, None] * wrap_angle(P_side - P0)
         ev, Pv, found = _nearest(problem, sub, tv, guess)
         ok &= found
         split = ok & (np.sign(ev) != sign)

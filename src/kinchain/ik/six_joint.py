@@ -47,7 +47,7 @@ import numpy as np
 from .. import _backend as B
 from ..chain import Chain
 from ..errors import NoSphericalWristError
-from ..rotations import rotvec_from_matrix
+from ..rotations import rotvec_from_matrix, wrap_angle
 from . import lines
 from . import subproblems as sp
 from .decoupled import Wrist, find_wrist, wrist_angles
@@ -212,10 +212,6 @@ def exact(
     return np.where(ok[:, None], flat, np.nan).reshape(N, nb, n)
 
 
-def _wrap(t: np.ndarray) -> np.ndarray:
-    return np.pi - np.mod(np.pi - t, 2 * np.pi)
-
-
 def _with_wrist(
     wrist: Wrist, F3: np.ndarray, h: np.ndarray, arm: np.ndarray, R_t: np.ndarray,
     slide: bool = False,
@@ -227,7 +223,7 @@ def _with_wrist(
     R3 = (R3 if slide else R3 @ sp.rotation(h[2], arm[..., 2])) @ F3
     R_rel = np.swapaxes(R3, -1, -2) @ R_t[:, None]
     w = wrist_angles(wrist, R_rel) - wrist.offsets  # (N, A, 2, 3)
-    out = np.concatenate([np.broadcast_to(arm[:, :, None], (N, A, 2, 3)), _wrap(w)], axis=-1)
+    out = np.concatenate([np.broadcast_to(arm[:, :, None], (N, A, 2, 3)), wrap_angle(w)], axis=-1)
     return out.reshape(N, 2 * A, 6)
 
 
@@ -321,7 +317,7 @@ class _ThreeParallel:
         delta = xr - (p[1] - p[0]) - sp.rotate(h[1], total, p45)  # (N, 2, 2, 3)
         q3, _ = sp.sp3(h[2], p34, -p23, np.linalg.norm(delta, axis=-1))  # (N, 2, 2, 2)
         q2, _ = sp.sp1(h[1], p23 + sp.rotate(h[2], q3, p34), delta[..., None, :])
-        q4 = _wrap(self.s4 * (total[..., None] - q2 - self.s3 * q3))
+        q4 = wrap_angle(self.s4 * (total[..., None] - q2 - self.s3 * q3))
         shape = q3.shape
         q = np.stack(
             [
@@ -410,7 +406,7 @@ class _ThreeParallelGeneral:
         delta = xr - (p[1] - p[0]) - sp.rotate(h[1], total, e)  # (N, 4, 3)
         q3, _ = sp.sp3(h[2], p34, -p23, np.linalg.norm(delta, axis=-1))  # (N, 4, 2)
         q2, _ = sp.sp1(h[1], p23 + sp.rotate(h[2], q3, p34), delta[..., None, :])
-        q4 = _wrap(self.s4 * (total[..., None] - q2 - self.s3 * q3))
+        q4 = wrap_angle(self.s4 * (total[..., None] - q2 - self.s3 * q3))
         shape = q3.shape
         q = np.stack(
             [

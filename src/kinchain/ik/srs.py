@@ -53,7 +53,7 @@ from .. import _validate as V
 from .. import transforms as tf
 from ..chain import Chain
 from ..errors import InputError, NoSphericalWristError
-from ..rotations import rotvec_from_matrix
+from ..rotations import rotvec_from_matrix, wrap_angle
 from . import lines
 from . import subproblems as sp
 from .decoupled import Wrist, find_wrist, wrist_angles
@@ -182,7 +182,7 @@ class SRS:
         t = wrist_angles(self.wrist, R_rel) - self.wrist.offsets  # (N, 2, 2, 2, 3)
         shape = (N, 2, 2, 2)
         q = np.stack([np.broadcast_to(a[..., None], shape) for a in arm], axis=-1)
-        q = np.concatenate([q, _wrap(t)], axis=-1).reshape(N, 8, 7)
+        q = np.concatenate([q, wrap_angle(t)], axis=-1).reshape(N, 8, 7)
         return self.exact(poses, q, lock)
 
     def exact(self, poses: np.ndarray, q: np.ndarray, lock: int | None = None) -> np.ndarray:
@@ -266,10 +266,6 @@ def reversed_arm(chain: Chain) -> SRS | None:
     also passes through the elbow (minibot-7R, the iiwa); None otherwise."""
     rev = find(reverse(chain))
     return rev if isinstance(rev, SRS) else None
-
-
-def _wrap(t: np.ndarray) -> np.ndarray:
-    return np.pi - np.mod(np.pi - t, 2 * np.pi)
 
 
 @functools.lru_cache(maxsize=64)

@@ -23,6 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import _backend as B
+from ..rotations import wrap_angle
 
 TANGENT_TOL = B.SP_TANGENT_TOL  # |cos| within 1 +- this of 1: the two roots are one
 EPS = float(np.finfo(np.float64).eps)
@@ -253,7 +254,7 @@ def _trig_roots(c: np.ndarray) -> np.ndarray:
             np.where(better, f_new, f),
             np.where(better, df_new, df),
         )
-    t = np.pi - np.mod(np.pi - t, 2 * np.pi)
+    t = wrap_angle(t)
     t = np.sort(t, axis=-1)  # NaN last
     for i in range(1, 4):
         near = np.abs(np.angle(np.exp(1j * (t[:, i : i + 1] - t[:, :i]))))
