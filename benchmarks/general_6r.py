@@ -24,6 +24,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 _SRC = os.path.join(os.path.dirname(HERE), "src")
 if os.path.isdir(os.path.join(_SRC, "kinchain")):
     sys.path.insert(0, _SRC)
+import branch_count as bc  # noqa: E402
 import numpy as np  # noqa: E402
 
 import kinchain  # noqa: E402
@@ -57,20 +58,12 @@ def general_arm(seed: int) -> kinchain.Robot:
     return kinchain.Robot.from_dh(rows, name=f"random 6R (seed {seed})")
 
 
-def _wrap(x: np.ndarray) -> np.ndarray:
-    return np.pi - np.mod(np.pi - x, 2 * np.pi)
-
-
 def reference(robot: kinchain.Robot, T: np.ndarray) -> list[np.ndarray]:
     """The distinct answers of REFERENCE_STARTS damped least-squares solves of T."""
     Q0 = np.random.default_rng(99).uniform(-np.pi, np.pi, (REFERENCE_STARTS, 6))
     res = robot.ik(np.broadcast_to(T, (REFERENCE_STARTS, 4, 4)), Q0, method="dls",
                    max_iter=60, tol_position=1e-11, tol_rotation=1e-11)  # fmt: skip
-    found: list[np.ndarray] = []
-    for q in _wrap(res.q[res.success]):
-        if not any(np.abs(_wrap(q - f)).max() < 1e-6 for f in found):
-            found.append(q)
-    return found
+    return bc.distinct(res.q[res.success], 1e-6)
 
 
 def ik_geo_solver(robot: kinchain.Robot):
@@ -78,21 +71,7 @@ def ik_geo_solver(robot: kinchain.Robot):
     h, p = _axes(robot.chain)
     T0 = robot.fk(np.zeros(6))
     P = np.vstack([p[0], np.diff(p, axis=0), T0[:3, 3] - p[5]])
-    geo = ik_geo.Robot.gen_six_dof(h.tolist(), P.tolist())
-    R0 = T0[:3, :3]
-
-    def solve(T: np.ndarray) -> list[np.ndarray]:  # ik-geo 1.0.3 takes R^T
-        return [np.array(q) for q, _ in geo.get_ik((T[:3, :3] @ R0.T).T, T[:3, 3])]
-
-    return solve
-
-
-def score(robot, T, truth, answers) -> tuple[int, list[float]]:
-    found = sum(
-        bool(answers) and min(np.abs(_wrap(a - t)).max() for a in answers) < 1e-3 for t in truth
-    )
-    errs = [float(np.abs(robot.fk(a) - T).max()) for a in answers]
-    return found, errs
+    return bc.ik_geo_answers(ik_geo.Robot.gen_six_dof(h.tolist(), P.tolist()), T0[:3, :3])
 
 
 def measure(seed: int, poses: int) -> list[str]:
@@ -113,16 +92,11 @@ def measure(seed: int, poses: int) -> list[str]:
             else:
                 answers = geo(T)
             times.append(time.perf_counter() - t0)
-            f, e = score(robot, T, tr, answers)
+            f, e = bc.score(robot, T, tr, answers)
             found += f
             errs += e
         total = sum(len(t) for t in truth)
-        e = np.array(errs) if errs else np.array([np.nan])
-        rows.append(
-            f"| {robot.name} | {name} | {np.median(times) * 1e3:.2f} ms | "
-            f"{found / poses:.2f} of {total / poses:.2f} ({100 * found / total:.0f}%) | "
-            f"{np.median(e):.1e} / {e.max():.1e} |"
-        )
+        rows.append(bc.row(robot.name, name, times, found, total, poses, errs))
     return rows
 
 
@@ -131,9 +105,7 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true")
     args = ap.parse_args()
     arms, poses = (1, 10) if args.quick else (3, 30)
-    print("| arm | implementation | one pose per call (median) | branches found per pose "
-          "| FK error median / worst |")  # fmt: skip
-    print("|---|---|---|---|---|")
+    print(bc.HEADER)
     for a in range(arms):
         print("\n".join(measure(100 + a, poses)), flush=True)
     print()

@@ -26,6 +26,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 _SRC = os.path.join(os.path.dirname(HERE), "src")
 if os.path.isdir(os.path.join(_SRC, "kinchain")):
     sys.path.insert(0, _SRC)
+import branch_count as bc  # noqa: E402
 import numpy as np  # noqa: E402
 
 import kinchain  # noqa: E402
@@ -89,19 +90,6 @@ def two_parallel_arm(seed: int) -> kinchain.Robot:
     return _arm(f"two-parallel-{seed}", rows, rng)
 
 
-def _wrap(x: np.ndarray) -> np.ndarray:
-    return np.pi - np.mod(np.pi - x, 2 * np.pi)
-
-
-def distinct(qs, tol: float = 1e-6) -> list[np.ndarray]:
-    found: list[np.ndarray] = []
-    for q in qs:
-        q = _wrap(np.asarray(q, dtype=float))
-        if not any(np.abs(_wrap(q - f)).max() < tol for f in found):
-            found.append(q)
-    return found
-
-
 def numerical(robot: kinchain.Robot, T: np.ndarray, starts: int, seed: int = 99) -> np.ndarray:
     """The converged ends (k, 6) of ``starts`` damped least-squares solves of pose T, from
     uniform starts, without limits, to 1e-11."""
@@ -126,12 +114,7 @@ def ik_geo_solver(robot: kinchain.Robot):
         p[4] = p[5] = p[4] + s * h[4]
         make = ik_geo.Robot.two_intersecting
     P = np.vstack([p[0], np.diff(p, axis=0), T0[:3, 3] - p[5]])
-    geo, R0 = make(h.tolist(), P.tolist()), T0[:3, :3]
-
-    def solve(T: np.ndarray) -> list[np.ndarray]:  # ik-geo 1.0.3 takes R^T
-        return [np.array(q) for q, _ in geo.get_ik((T[:3, :3] @ R0.T).T, T[:3, 3])]
-
-    return solve
+    return bc.ik_geo_answers(make(h.tolist(), P.tolist()), T0[:3, :3])
 
 
 def _exact(robot, T, qs, tol) -> list[np.ndarray]:
@@ -160,22 +143,16 @@ def measure(robot: kinchain.Robot, poses: int) -> list[str]:
         for name in impls:
             if not name.startswith("ik-geo"):
                 pool += _exact(robot, T, answers[name][k], 1e-10)
-        truth.append(distinct(pool, 1e-6))
+        truth.append(bc.distinct(pool, 1e-6))
     total = sum(len(t) for t in truth)
     rows = []
     for name in impls:
         found, errs = 0, []
         for k, T in enumerate(Ts):
-            a = answers[name][k]
-            found += sum(bool(a) and min(np.abs(_wrap(x - t)).max() for x in a) < 1e-3
-                         for t in truth[k])  # fmt: skip
-            errs += [float(np.abs(robot.fk(x) - T).max()) for x in a]
-        e = np.array(errs) if errs else np.array([np.nan])
-        rows.append(
-            f"| {robot.name} | {name} | {np.median(times[name]) * 1e3:.3f} ms | "
-            f"{found / poses:.2f} of {total / poses:.2f} ({100 * found / total:.1f}%) | "
-            f"{np.median(e):.1e} / {e.max():.1e} |"
-        )
+            f, e = bc.score(robot, T, truth[k], answers[name][k])
+            found += f
+            errs += e
+        rows.append(bc.row(robot.name, name, times[name], found, total, poses, errs))
     return rows
 
 
@@ -184,9 +161,7 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true")
     args = ap.parse_args()
     arms, poses = (1, 10) if args.quick else (3, 30)
-    print("| arm | implementation | one pose per call (median) | branches found per pose "
-          "| FK error median / worst |")  # fmt: skip
-    print("|---|---|---|---|---|")
+    print(bc.HEADER)
     for make in (two_intersecting_arm, two_parallel_arm):
         for a in range(arms):
             print("\n".join(measure(make(1 + a), poses)), flush=True)

@@ -16,6 +16,7 @@ from kinchain.ik import six_joint_1d, solve_all
 from kinchain.ik.geometry import closed_form
 
 BENCH = benchmark_module("search_1d_6r")
+SCORE = benchmark_module("branch_count")  # how the benchmark clusters answers
 CLASSES = {
     "intersecting": (BENCH.two_intersecting_arm, six_joint_1d.TWO_INTERSECTING),
     "parallel": (BENCH.two_parallel_arm, six_joint_1d.TWO_PARALLEL),
@@ -60,9 +61,9 @@ def test_every_branch_of_a_many_start_numerical_search_is_found(name, seed):
     T = robot.fk(np.random.default_rng(seed + 30).uniform(-np.pi, np.pi, (6, 6)))
     b = solve_all(robot, T)
     for k in range(len(T)):
-        found = BENCH.distinct(BENCH.numerical(robot, T[k], 1000, seed=seed), 1e-6)
+        found = SCORE.distinct(BENCH.numerical(robot, T[k], 1000, seed=seed), 1e-6)
         ours = _finite(b.q[k])
-        assert len(BENCH.distinct(ours, 1e-6)) == b.count[k]  # no branch twice
+        assert len(SCORE.distinct(ours, 1e-6)) == b.count[k]  # no branch twice
         for q in found:
             assert _wrapped(ours - q).max(axis=-1).min() < 1e-7, (k, q)
         assert b.count[k] >= len(found)  # any extra branch is exact (the FK test above)
