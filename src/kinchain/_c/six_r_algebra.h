@@ -377,6 +377,32 @@ INLINE void parallel(const double *g, const double *T, const double *Rt, double 
     store(t, q);
 }
 
+/* Joints 2-4 of an arm with axes 2-4 parallel (directions h + 3, h + 6): with xr = R_1^T x
+ * and w, the step from joint 4 to the wrist turned by total = q2 + q3 + q4 (lanes), the
+ * planar 2R of joints 2, 3 (subproblem 3 for q3, subproblem 1 for q2; p21, p23, p34 the steps
+ * between the axes' points, m23 = -p23), then q4 = s4 (total - q2 - s3 q3), wrapped. */
+INLINE void elbow_23(const double *h, const double *p21, const double *p23, const double *p34,
+                     const double *m23, double s3, double s4, const V3 *xr, const V3 *w,
+                     const double *total, double *q2, double *q3, double *q4)
+{
+    V D;
+    V3 delta, a, c;
+    for (int b = 0; b < BRANCHES; b++) {
+        delta.x[b] = (xr->x[b] - p21[0]) - w->x[b];
+        delta.y[b] = (xr->y[b] - p21[1]) - w->y[b];
+        delta.z[b] = (xr->z[b] - p21[2]) - w->z[b];
+    }
+    v3_norm(&delta, D);
+    sp3(h + 6, p34, m23, D, 1, q3);
+    v3_set(&a, p34);
+    v3_rotate(h + 6, q3, &a, &c);
+    for (int b = 0; b < BRANCHES; b++)
+        c.x[b] = p23[0] + c.x[b], c.y[b] = p23[1] + c.y[b], c.z[b] = p23[2] + c.z[b];
+    sp1(h + 3, &c, &delta, q2);
+    for (int b = 0; b < BRANCHES; b++) q4[b] = s4 * (total[b] - q2[b] - s3 * q3[b]);
+    wrap_mod(q4);
+}
+
 /* Axes 2-4 parallel, axes 5 and 6 meeting in o56: lane b takes q1's root b >> 2, q5's
  * (b >> 1) & 1, q3's b & 1. */
 INLINE void three(const double *g, const double *T, const double *Rt, double q[8][6])
@@ -403,7 +429,7 @@ INLINE void three(const double *g, const double *T, const double *Rt, double q[8
     const double d1 = h[3] * (o56[0] - p[0]) + h[4] * (o56[1] - p[1]) + h[5] * (o56[2] - p[2]);
     const double mh1[3] = {-h[0], -h[1], -h[2]};
     V q1, q2, q3, q4, q5, q6, t0, D, m, total, mid;
-    V3 H2, X, xr, y, Mv, a, c, delta, P45;
+    V3 H2, X, xr, y, Mv, a, c, P45;
     v3_set(&H2, h + 3);
     v3_set(&X, x);
     for (int b = 0; b < BRANCHES; b++) D[b] = d1;
@@ -447,20 +473,7 @@ INLINE void three(const double *g, const double *T, const double *Rt, double q[8
     sp1(h6, &a, &c, q6);
     v3_set(&P45, p45);
     v3_turn(h + 3, St, Ct, &P45, &a);
-    for (int b = 0; b < BRANCHES; b++) {
-        delta.x[b] = (xr.x[b] - p21[0]) - a.x[b];
-        delta.y[b] = (xr.y[b] - p21[1]) - a.y[b];
-        delta.z[b] = (xr.z[b] - p21[2]) - a.z[b];
-    }
-    v3_norm(&delta, D);
-    sp3(h + 6, p34, m23, D, 1, q3);
-    v3_set(&a, p34);
-    v3_rotate(h + 6, q3, &a, &c);
-    for (int b = 0; b < BRANCHES; b++)
-        c.x[b] = p23[0] + c.x[b], c.y[b] = p23[1] + c.y[b], c.z[b] = p23[2] + c.z[b];
-    sp1(h + 3, &c, &delta, q2);
-    for (int b = 0; b < BRANCHES; b++) q4[b] = s4 * (total[b] - q2[b] - s3 * q3[b]);
-    wrap_mod(q4);
+    elbow_23(h, p21, p23, p34, m23, s3, s4, &xr, &a, total, q2, q3, q4);
     double *const t[6] = {q1, q2, q3, q4, q5, q6};
     store(t, q);
 }
@@ -541,8 +554,8 @@ INLINE void three_skew(const double *g, const double *T, const double *Rt, doubl
     const double *const pp[4] = {x, p56, Rh6, h6};
     double r1[4], r5[4];
     sp6_pair(hh, kk, pp, d1, 0.0, r1, r5);
-    V q1, q2, q3, q4, q5, q6, m, S1, C1, total, t0, mid, D;
-    V3 a, c, X, xr, y, Mv, e, A, delta;
+    V q1, q2, q3, q4, q5, q6, m, S1, C1, total, t0, mid;
+    V3 a, c, X, xr, y, Mv, e, A;
     for (int b = 0; b < BRANCHES; b++) q1[b] = r1[b >> 1], q5[b] = r5[b >> 1], m[b] = -q1[b];
     sincos_lanes(m, S1, C1);
     v3_set(&X, x);
@@ -583,20 +596,7 @@ INLINE void three_skew(const double *g, const double *T, const double *Rt, doubl
     v3_set(&a, v);
     sp1(h6, &a, &c, q6);
     v3_turn(h2, St, Ct, &e, &a);
-    for (int b = 0; b < BRANCHES; b++) {
-        delta.x[b] = (xr.x[b] - p21[0]) - a.x[b];
-        delta.y[b] = (xr.y[b] - p21[1]) - a.y[b];
-        delta.z[b] = (xr.z[b] - p21[2]) - a.z[b];
-    }
-    v3_norm(&delta, D);
-    sp3(h + 6, p34, m23, D, 1, q3);
-    v3_set(&a, p34);
-    v3_rotate(h + 6, q3, &a, &c);
-    for (int b = 0; b < BRANCHES; b++)
-        c.x[b] = p23[0] + c.x[b], c.y[b] = p23[1] + c.y[b], c.z[b] = p23[2] + c.z[b];
-    sp1(h2, &c, &delta, q2);
-    for (int b = 0; b < BRANCHES; b++) q4[b] = s4 * (total[b] - q2[b] - s3 * q3[b]);
-    wrap_mod(q4);
+    elbow_23(h, p21, p23, p34, m23, s3, s4, &xr, &a, total, q2, q3, q4);
     double *const t[6] = {q1, q2, q3, q4, q5, q6};
     drop_missing(r1, t);
     store(t, q);
