@@ -280,6 +280,21 @@ class _SphericalParallel:
         return _with_wrist(self.wrist, self.F3, h, arm.reshape(-1, 4, 3), poses[:, :3, :3])
 
 
+def _elbow_23(
+    h: np.ndarray, p: np.ndarray, s3: float, s4: float, xr: np.ndarray, w: np.ndarray,
+    total: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+    """Joints 2-4 of an arm with axes 2-4 parallel: with ``xr = R_1^T x`` and ``w`` the step
+    from joint 4 to the wrist turned by ``total = q2 + q3 + q4``, the planar 2R of joints 2,
+    3 (subproblem 3 for q3, subproblem 1 for q2) and ``q4 = s4 (total - q2 - s3 q3)``,
+    wrapped: (q2, q3, q4), each of ``total``'s shape + (2,) (the elbow's two branches)."""
+    p23, p34 = p[2] - p[1], p[3] - p[2]
+    delta = xr - (p[1] - p[0]) - w
+    q3, _ = sp.sp3(h[2], p34, -p23, np.linalg.norm(delta, axis=-1))
+    q2, _ = sp.sp1(h[1], p23 + sp.rotate(h[2], q3, p34), delta[..., None, :])
+    return q2, q3, wrap_angle(s4 * (total[..., None] - q2 - s3 * q3))
+
+
 class _ThreeParallel:
     """Axes 2-4 parallel, axes 5 and 6 meeting in ``o56``: 8 branches (q1 x q5 x q3)."""
 
@@ -314,10 +329,8 @@ class _ThreeParallel:
             total = np.where(free[..., None], pick[..., :1], total)
         Mv = (M @ self.v)[:, :, None]  # (N, 2, 1, 3)
         q6, _ = sp.sp1(h[5], self.v, sp.rotate(h[4], -q5, sp.rotate(h[1], -total, Mv)))
-        delta = xr - (p[1] - p[0]) - sp.rotate(h[1], total, p45)  # (N, 2, 2, 3)
-        q3, _ = sp.sp3(h[2], p34, -p23, np.linalg.norm(delta, axis=-1))  # (N, 2, 2, 2)
-        q2, _ = sp.sp1(h[1], p23 + sp.rotate(h[2], q3, p34), delta[..., None, :])
-        q4 = wrap_angle(self.s4 * (total[..., None] - q2 - self.s3 * q3))
+        w = sp.rotate(h[1], total, p45)  # (N, 2, 2, 3)
+        q2, q3, q4 = _elbow_23(h, p, self.s3, self.s4, xr, w, total)  # (N, 2, 2, 2)
         shape = q3.shape
         q = np.stack(
             [
@@ -403,10 +416,8 @@ class _ThreeParallelGeneral:
             total = np.where(free, pick[..., 0], total)
         Mv = M @ self.v
         q6, _ = sp.sp1(h[5], self.v, sp.rotate(h[4], -q5, sp.rotate(h[1], -total, Mv)))
-        delta = xr - (p[1] - p[0]) - sp.rotate(h[1], total, e)  # (N, 4, 3)
-        q3, _ = sp.sp3(h[2], p34, -p23, np.linalg.norm(delta, axis=-1))  # (N, 4, 2)
-        q2, _ = sp.sp1(h[1], p23 + sp.rotate(h[2], q3, p34), delta[..., None, :])
-        q4 = wrap_angle(self.s4 * (total[..., None] - q2 - self.s3 * q3))
+        w = sp.rotate(h[1], total, e)  # (N, 4, 3)
+        q2, q3, q4 = _elbow_23(h, p, self.s3, self.s4, xr, w, total)  # (N, 4, 2)
         shape = q3.shape
         q = np.stack(
             [
