@@ -28,6 +28,22 @@ def benchmark_module(name: str):
     return module
 
 
+def singular_on_joint3(q: np.ndarray, det) -> np.ndarray:
+    """q with joint 3 moved to where ``det(q3 (k,)) -> (k,)`` changes sign first on a grid
+    of 721 values over [-pi, pi], found by 60 bisection steps (a rank loss of the arm)."""
+    grid = np.linspace(-np.pi, np.pi, 721)
+    d = det(grid)
+    i = int(np.flatnonzero(np.sign(d[1:]) != np.sign(d[:-1]))[0])
+    lo, hi = grid[i], grid[i + 1]
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        same = np.sign(det(np.array([mid]))[0]) == np.sign(det(np.array([lo]))[0])
+        lo, hi = (mid, hi) if same else (lo, mid)
+    out = q.copy()
+    out[2] = 0.5 * (lo + hi)
+    return out
+
+
 def random_q(robot: kinchain.Robot, n: int, seed: int) -> np.ndarray:
     """Joint vectors uniform within the robot's limits, shape (n, dof)."""
     rng = np.random.default_rng(seed)

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import kinchain
-from conftest import benchmark_module
+from conftest import benchmark_module, singular_on_joint3
 from kinchain.ik import six_joint_1d, solve_all
 from kinchain.ik.geometry import closed_form
 
@@ -112,17 +112,7 @@ def _singular(robot, q: np.ndarray) -> np.ndarray:
         Qs[:, 2] = q3
         return np.linalg.det(robot.jacobian(Qs))
 
-    grid = np.linspace(-np.pi, np.pi, 721)
-    d = det(grid)
-    i = int(np.flatnonzero(np.sign(d[1:]) != np.sign(d[:-1]))[0])
-    lo, hi = grid[i], grid[i + 1]
-    for _ in range(60):
-        mid = 0.5 * (lo + hi)
-        same = np.sign(det(np.array([mid]))[0]) == np.sign(det(np.array([lo]))[0])
-        lo, hi = (mid, hi) if same else (lo, mid)
-    out = q.copy()
-    out[2] = 0.5 * (lo + hi)
-    return out
+    return singular_on_joint3(q, det)
 
 
 @pytest.mark.parametrize("name", list(CLASSES))

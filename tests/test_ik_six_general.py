@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from conftest import benchmark_module
+from conftest import benchmark_module, singular_on_joint3
 from kinchain.ik import six_joint, solve_all
 
 BENCH = benchmark_module("six_joint_ik")
@@ -109,19 +109,7 @@ def _arm_singular(robot, name, q: np.ndarray) -> np.ndarray:
             return np.linalg.det(robot.jacobian(Qs, point=centre)[:, :3, :3])
         return np.linalg.det(robot.jacobian(Qs))
 
-    grid = np.linspace(-np.pi, np.pi, 721)
-    d = det(grid)
-    i = int(np.flatnonzero(np.sign(d[1:]) != np.sign(d[:-1]))[0])
-    lo, hi = grid[i], grid[i + 1]
-    for _ in range(60):
-        mid = 0.5 * (lo + hi)
-        if np.sign(det(np.array([mid]))[0]) == np.sign(det(np.array([lo]))[0]):
-            lo = mid
-        else:
-            hi = mid
-    out = q.copy()
-    out[2] = 0.5 * (lo + hi)
-    return out
+    return singular_on_joint3(q, det)
 
 
 @pytest.mark.parametrize("name", list(CLASSES))
