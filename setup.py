@@ -8,10 +8,15 @@ x86-64, picked at load time; without it, baseline code only). MSVC (Windows) get
 ``MSVC_FLAGS`` only: C11 with its atomics, no threads (one thread per call), no clones;
 chain.h guards its gcc attributes with macros.
 Results are the same everywhere: no fast-math and no FMA contraction.
+
+The sources of the one extension compile in parallel, one compiler process per core
+(distutils compiles an extension's sources one after another; ``KINCHAIN_BUILD_JOBS=1``
+restores that).
 """
 
 import os
 import tempfile
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy
 from setuptools import Extension, setup
@@ -63,9 +68,35 @@ def _builds(compiler, code: str, flags: list[str]) -> bool:
     return True
 
 
+def _jobs() -> int:
+    """Compiler processes at once: KINCHAIN_BUILD_JOBS, else the cores this process may use."""
+    given = os.environ.get("KINCHAIN_BUILD_JOBS", "")
+    if given.isdigit() and int(given) > 0:
+        return int(given)
+    cores = os.sched_getaffinity(0) if hasattr(os, "sched_getaffinity") else None
+    return len(cores) if cores else os.cpu_count() or 1
+
+
+def _parallel_compile(compile_one):
+    """``compiler.compile`` with each source in its own compiler process, ``_jobs()`` at once
+    (the objects come back in the order of the sources, as distutils returns them)."""
+
+    def compile_all(sources, *args, **kwargs):
+        jobs = min(_jobs(), len(sources))
+        if jobs <= 1:
+            return compile_one(sources, *args, **kwargs)
+        with ThreadPoolExecutor(jobs) as pool:
+            parts = pool.map(lambda src: compile_one([src], *args, **kwargs), sources)
+            return [obj for objs in parts for obj in objs]
+
+    return compile_all
+
+
 class BuildExt(build_ext):
     def build_extensions(self) -> None:
         kind = self.compiler.compiler_type
+        if kind == "unix":
+            self.compiler.compile = _parallel_compile(self.compiler.compile)
         clones = kind == "unix" and _builds(self.compiler, CLONES_PROBE, ["-Werror"])
         for ext in self.extensions:
             if kind == "unix":

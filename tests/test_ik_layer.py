@@ -316,21 +316,51 @@ def ctrl_c(monkeypatch):
     signal.signal(signal.SIGINT, previous)
 
 
-def test_ctrl_c_interrupts_a_long_batch_within_half_a_second_and_leaves_no_thread_computing(
+def deadline_overrun(call, timeout: float, repeats: int = 2) -> float:
+    """How far past ``timeout`` ``call(timeout)`` returns, the largest of ``repeats`` runs.
+    The kernel looks at its deadline and at its cancel flag at the same points, so this is
+    what Ctrl-C may take to stop the same work, measured on this machine now."""
+    worst = 0.0
+    for _ in range(repeats):
+        t = time.monotonic()
+        call(timeout)
+        worst = max(worst, time.monotonic() - t - timeout)
+    return worst
+
+
+def interrupt_latency(call, after: float) -> float:
+    """Seconds from a Ctrl-C ``after`` seconds into ``call()`` to its KeyboardInterrupt."""
+    fired: list[float] = []
+
+    def ctrl_c() -> None:
+        fired.append(time.monotonic())
+        _thread.interrupt_main()
+
+    timer = threading.Timer(after, ctrl_c)
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        call()
+    latency = time.monotonic() - fired[0]
+    timer.join()
+    return latency
+
+
+def test_ctrl_c_interrupts_a_long_batch_as_promptly_as_its_deadline_and_leaves_no_thread_computing(
     ctrl_c,
 ):
+    """No fixed clock bound: Ctrl-C stops the batch within twice the overrun of a deadline
+    on the same work (measured in this run) plus two polls of the waiting thread."""
     robot = kinchain.load("panda")
     T = np.tile(robot.fk(sample_q(robot, 1000)), (200, 1, 1))  # 200,000 targets
     before = {t for t in threading.enumerate() if t.is_alive()}
-    fired = []
-    timer = threading.Timer(0.5, lambda: (fired.append(time.monotonic()), _thread.interrupt_main()))
-    timer.start()
-    with pytest.raises(KeyboardInterrupt):
-        # never converges: minutes of work (the timeout only ends a test that fails)
-        robot.ik(T, tol_position=1e-300, restarts=10, timeout=30.0)
-    latency = time.monotonic() - fired[0]
-    assert latency < 0.5, f"KeyboardInterrupt {latency:.3f} s after Ctrl-C"
-    timer.join()
+
+    def call(timeout: float):  # never converges: minutes of work without a timeout
+        return robot.ik(T, tol_position=1e-300, restarts=10, timeout=timeout)
+
+    overrun = deadline_overrun(call, 0.3)
+    latency = interrupt_latency(lambda: call(30.0), 0.5)  # 30 s only ends a failing test
+    bound = 2 * overrun + 2 * numeric.POLL_S
+    assert latency < bound, f"KeyboardInterrupt {latency:.3f} s after Ctrl-C (bound {bound:.3f})"
     assert {t for t in threading.enumerate() if t.is_alive()} == before
     cpu = time.process_time()
     time.sleep(0.3)
@@ -342,22 +372,28 @@ def test_ctrl_c_interrupts_one_target_with_many_restarts(ctrl_c, monkeypatch):
     robot = kinchain.load("panda")
     T = robot.fk(robot.home)
     T[:3, 3] = [0.0, 0.0, 1.35]  # inside the reach ball, beyond the arm within its limits
-    timer = threading.Timer(0.3, _thread.interrupt_main)
-    timer.start()
-    t = time.monotonic()
-    with pytest.raises(KeyboardInterrupt):
-        robot.ik(T, restarts=10**8, timeout=30.0)  # the timeout only ends a failing test
-    assert time.monotonic() - t < 0.3 + 0.5
-    timer.join()
+
+    def call(timeout: float):
+        return robot.ik(T, restarts=10**8, timeout=timeout)
+
+    overrun = deadline_overrun(call, 0.3)
+    latency = interrupt_latency(lambda: call(30.0), 0.3)  # 30 s only ends a failing test
+    bound = 2 * overrun + 2 * numeric.POLL_S
+    assert latency < bound, f"KeyboardInterrupt {latency:.3f} s after Ctrl-C (bound {bound:.3f})"
 
 
 def test_a_timeout_holds_for_200k_targets_and_names_those_not_attempted():
+    """The budget is a quarter of what the whole batch takes in this run; the call returns
+    within half of it (no fixed clock bound: the two times are measured side by side)."""
     robot = kinchain.load("minibot7r")
     T = np.tile(robot.fk(sample_q(robot, 1000)), (200, 1, 1))
     t = time.monotonic()
-    res = robot.ik(T, timeout=0.2, seed=SOLVER)
+    robot.ik(T, seed=SOLVER)
+    whole = time.monotonic() - t
+    t = time.monotonic()
+    res = robot.ik(T, timeout=whole / 4, seed=SOLVER)
     elapsed = time.monotonic() - t
-    assert elapsed < 0.2 + 0.2, f"took {elapsed:.3f} s"
+    assert elapsed < whole / 2, f"took {elapsed:.3f} s of a budget {whole / 4:.3f} s"
     status = np.asarray(res.status)
     untried = status == NOT_ATTEMPTED
     assert untried.any() and res.success.any()

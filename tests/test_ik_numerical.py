@@ -195,15 +195,25 @@ def test_ik_rejects_bad_targets_and_options():
 
 
 def test_time_budget_is_respected_on_a_batch_of_hopeless_targets():
+    """The call may overrun its budget by a round of attempts (the kernel looks at the
+    deadline between them): the bound is half the budget plus four rounds, a round timed in
+    this run on the same targets (no fixed clock bound)."""
     import time
 
     robot = kinchain.load("panda")
     targets = robot.fk(random_q(robot, 300, seed=SAMPLER))
     targets[:, :3, 3] *= 0.05  # inside the arm: mostly beyond the joint limits
+    rounds = []
+    for _ in range(2):
+        t = time.monotonic()
+        robot.ik(targets, restarts=0, seed=SOLVER)  # one attempt of every target
+        rounds.append(time.monotonic() - t)
+    timeout = 0.3
     t = time.monotonic()
-    res = robot.ik(targets, restarts=100_000, timeout=0.3, seed=SOLVER)
+    res = robot.ik(targets, restarts=100_000, timeout=timeout, seed=SOLVER)
     elapsed = time.monotonic() - t
-    assert elapsed < 0.3 + 1.0, f"took {elapsed:.2f} s"  # one round of one chunk may overrun
+    bound = 1.5 * timeout + 4 * max(rounds)
+    assert elapsed < bound, f"took {elapsed:.2f} s, bound {bound:.2f} s"
     assert robot.within_limits(res.q).all()
     check(robot, res, targets)  # whatever it claims is true
     unsolved = ~np.asarray(res.success)

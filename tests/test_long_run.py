@@ -155,9 +155,15 @@ def test_timeout_bounds_the_wall_time():
     rng = np.random.default_rng(15)
     targets = np.tile(np.eye(4), (200, 1, 1))
     targets[:, :3, 3] = rng.uniform(-0.05, 0.05, (200, 3))  # inside the reach, not reachable
+    rounds = []  # one attempt of every target, timed in this run: no fixed clock bound
+    for _ in range(2):
+        t0 = time.perf_counter()
+        MINI.ik(targets, method="transpose", restarts=0)
+        rounds.append(time.perf_counter() - t0)
+    timeout = 0.5
     t0 = time.perf_counter()
-    res = MINI.ik(targets, method="transpose", restarts=50, timeout=0.5)
+    res = MINI.ik(targets, method="transpose", restarts=50, timeout=timeout)
     elapsed = time.perf_counter() - t0
     print(f"transpose with timeout=0.5 s: returned after {elapsed:.1f} s")
     assert not np.any(res.success)
-    assert elapsed < 0.5 + 1.0
+    assert elapsed < 1.5 * timeout + 4 * max(rounds)  # a round may overrun the deadline

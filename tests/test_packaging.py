@@ -15,6 +15,7 @@ import re
 import subprocess
 import sys
 import tarfile
+import tomllib
 import venv
 from pathlib import Path
 
@@ -82,3 +83,31 @@ def test_sdist_installs_in_a_fresh_venv_and_runs_fk(sdist: Path, tmp_path: Path)
     assert Path(where).is_relative_to(env), where  # the installed copy, not this checkout
     assert float(z) < 0  # minibot-7R hangs below its base
     assert dof == "12"  # the built-in tree's file is installed too
+
+
+def _extra_names(group: str) -> set[str]:
+    """The distribution names an optional-dependency group of pyproject.toml asks for."""
+    extras = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]
+    specs = extras["optional-dependencies"][group]
+    return {re.match(r"[A-Za-z0-9._-]+", s)[0].lower().replace("_", "-") for s in specs}
+
+
+def test_the_tools_of_the_suite_are_pinned_and_both_test_commands_use_the_pins():
+    """constraints.txt pins, with ==, every tool the test, bench and viewer extras name; the
+    README's test command and .ci/run both install with ``-c constraints.txt``; the run-time
+    requirement stays a range."""
+    pins = {}
+    for line in (REPO / "constraints.txt").read_text().splitlines():
+        if line.strip() and not line.startswith("#"):
+            name, _, version = line.partition("==")
+            assert version, f"constraints.txt: {line!r} is not a pin (name==version)"
+            pins[name.lower().replace("_", "-")] = version
+    wanted = set().union(*(_extra_names(g) for g in ("test", "bench", "viewer", "plot")))
+    assert wanted <= set(pins), f"not pinned: {sorted(wanted - set(pins))}"
+    assert "kinchain" not in pins
+    readme = (REPO / "README.md").read_text()
+    test_command = next(line for line in readme.splitlines() if "python3 -m pytest" in line)
+    assert "-c constraints.txt" in test_command and ".[test,bench,viewer]" in test_command
+    assert "-c constraints.txt" in (REPO / ".ci" / "run").read_text()
+    runtime = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]["dependencies"]
+    assert all("==" not in spec for spec in runtime)

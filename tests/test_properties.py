@@ -331,7 +331,7 @@ def urdf_trees(draw) -> tuple[str, list[dict], str | None, str | None]:
                  "rpy": text3(draw(vec3(-np.pi, np.pi))), "axis": text3(axis),
                  "lower": repr(lo), "upper": repr(hi)}  # fmt: skip
         joints.append(attrs)
-    if draw(st.sampled_from([False, False, True]), label="one attribute made invalid"):
+    if draw(st.sampled_from([False, False, True])):  # one attribute made invalid
         j = draw(st.sampled_from(joints))
         key = draw(st.sampled_from(sorted(URDF_JUNK)))
         j[key] = draw(st.sampled_from(URDF_JUNK[key]))
@@ -421,7 +421,7 @@ def toml_files(draw) -> str:
     """A robot file of 1-6 rows in random units and convention, with a random base and
     tool; often one of its values (a number, type, name or unit) replaced by junk."""
 
-    corrupt = draw(st.none() | st.integers(0, 70), label="entry made junk")
+    corrupt = draw(st.none() | st.integers(0, 70))  # the entry made junk, if any
     entries = 0
 
     def entry(key: str, valid: str) -> list[str]:

@@ -216,12 +216,15 @@ def test_pose_targets_and_other_methods_take_each_tips_solver():
 def test_timeout_bounds_the_whole_call_not_each_tip():
     quad = kinchain.load_tree("quadruped")
     feet = quad.fk(sample(quad, 3000, 9))[..., :3, 3]
-    timeout = 0.25
-    t0 = time.monotonic()  # a tolerance never met: every tip would spend the whole budget
-    res = quad.ik(
-        feet, method="auto", tol_position=1e-300, restarts=10**6, timeout=timeout, closed_form=False
-    )  # fmt: skip  (the closed form may hit 1e-300 exactly)
+    timeout = 0.25  # a tolerance never met: every tip would spend the whole budget
+    options = dict(tol_position=1e-300, restarts=10**6, timeout=timeout, closed_form=False)
+    leg, _ = quad.chain(quad.tips[0])  # one tip alone, timed in the same run: no fixed bound
+    t0 = time.monotonic()
+    leg.ik(feet[:, 0], method="auto", **options)
+    one_tip = time.monotonic() - t0
+    t0 = time.monotonic()
+    res = quad.ik(feet, method="auto", **options)  # the closed form may hit 1e-300 exactly
     elapsed = time.monotonic() - t0
-    assert elapsed < 2.5 * timeout  # four tips each with its own timeout take >= 4 x
+    assert elapsed < 2.5 * one_tip  # four tips each with its own timeout take >= 4 x one
     late = np.isin(res.status[:, -1], (TIMEOUT, NOT_ATTEMPTED))
     assert late.all()  # the last tip began after the deadline, or ran into it

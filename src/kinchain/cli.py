@@ -93,9 +93,9 @@ def cmd_show(args: Args) -> int:
         nk = zip(robot.joint_names, robot.joint_kinds)
         rows = [(i, n, k, *v) for i, ((n, k), v) in enumerate(zip(nk, lims), 1)]
     print(f"  {'#':>2} {'name':<16} {'kind':<9}" + "".join(f"{c:>11}" for c in cols))
-    for i, n, k, *v in rows:
+    for number, n, k, *v in rows:
         num = "".join(f"{'-':>11}" if x is None else f"{x:11.4f}" for x in v)
-        print(f"  {i:>2} {n:<16} {k:<9}{num}")
+        print(f"  {number:>2} {n:<16} {k:<9}{num}")
     print(f"\nhome ({_unit(deg)} / m): {_vec(_user(robot, robot.home, deg), 4)}")
     for name, T in (("base", robot.base), ("tool", robot.tool)):
         if not np.allclose(T, np.eye(4)):

@@ -28,6 +28,7 @@ from .result import CONVERGED, NOT_ATTEMPTED, TIMEOUT, UNREACHABLE, IKResult, ma
 PATIENCE = 200  # attempts in a row not lowering the best residual: "no progress" (at most
 # 1 reachable panda target in 4,000 needs more than 100 of them; the default auto has 200)
 INTERRUPTIBLE_S = 0.2  # calls whose worst case exceeds this run where Ctrl-C can stop them
+POLL_S = 0.05  # how often the waiting thread wakes to take a KeyboardInterrupt
 ITERATION_S = 1.5e-7  # an over-estimate of one iteration's time per joint, one core (s)
 
 
@@ -204,7 +205,7 @@ def _interruptible(job: Callable[[], tuple], cancel: np.ndarray) -> tuple:
     worker.start()
     try:
         while worker.is_alive():
-            worker.join(0.05)
+            worker.join(POLL_S)
     except BaseException:
         cancel[0] = 1
         worker.join()
