@@ -123,4 +123,72 @@ def test_interrupted_batch_leaves_no_partial_output(
     with pytest.raises(SystemExit) as exit_:
         main(["fk", "minibot7r", "--input", str(tmp_path / "q.npy"), "--output", str(out)])
     assert exit_.value.code == 130 and not out.exists()
-    assert "interrupted after 64 of 300 rows; removed the partial" in capsys.readouterr().err
+    assert f"interrupted after 64 of 300 rows; {out} not written" in capsys.readouterr().err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["q.npy"]  # nothing staged is left
+    out.write_text("the old contents\n")
+    with pytest.raises(SystemExit):
+        main(["fk", "minibot7r", "--input", str(tmp_path / "q.npy"), "--output", str(out)])
+    assert out.read_text() == "the old contents\n"  # an interrupted run keeps the old file
+    assert f"{out} left as it was" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("ext", ["npy", "csv"])
+@pytest.mark.parametrize("command", ["fk", "jacobian", "ik"])
+def test_an_output_onto_its_own_input_is_written_from_the_whole_input(
+    tmp_path, robot, small_chunks, command, ext, capsys
+):
+    """The output replaces the input only when whole: every row computed from the input as
+    it was (before: wrong rows from fk and jacobian, SIGBUS from ik, on a memory-mapped
+    .npy read while it was overwritten)."""
+    Q = random_q(robot, 300, 7)
+    data = robot.fk(Q) if command == "ik" else Q
+    path = tmp_path / f"in.{ext}"
+    if ext == "npy":
+        np.save(path, data)
+    else:
+        np.savetxt(path, data.reshape(len(data), -1), delimiter=",", fmt="%.17g")
+    ref = tmp_path / f"ref.{ext}"
+    main([command, "minibot7r", "--input", str(path), "--output", str(ref)])
+    main([command, "minibot7r", "--input", str(path), "--output", str(path)])
+    assert f"replaced {path}" in capsys.readouterr().out
+    if ext == "npy":
+        a, b = np.load(path), np.load(ref)
+        assert a.dtype == b.dtype and a.tobytes() == b.tobytes()
+    else:
+        assert path.read_text().splitlines()[1:] == ref.read_text().splitlines()[1:]
+
+
+def test_a_0d_npy_input_is_an_input_error(tmp_path, capsys):
+    np.save(tmp_path / "q.npy", np.float64(1.0))
+    with pytest.raises(SystemExit) as exit_:
+        main(["fk", "minibot7r", "--input", str(tmp_path / "q.npy")])
+    assert exit_.value.code == 2
+    assert "need 7 values per row, got shape ()" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("where", ["first", "later", "last, no newline"])
+def test_an_overlong_csv_line_is_refused_by_its_number_before_parsing(
+    tmp_path, monkeypatch, capsys, where
+):
+    monkeypatch.setattr(_cli_batch, "MAX_LINE", 100)
+    good = ",".join(["0.1"] * 7) + "\n"
+    bad = ",".join(["0.1"] * 40)  # 159 bytes
+    lines = {"first": bad + "\n" + good, "later": good * 3 + bad + "\n" + good}
+    lines["last, no newline"] = good * 2 + bad
+    path = tmp_path / "q.csv"
+    path.write_text(lines[where])
+    spy = []
+    monkeypatch.setattr(np, "loadtxt", lambda *a, **k: spy.append(a))
+    with pytest.raises(SystemExit) as exit_:
+        main(["fk", "minibot7r", "--input", str(path)])
+    line = {"first": 1, "later": 4, "last, no newline": 3}[where]
+    assert exit_.value.code == 2 and not spy  # refused before the parser saw it
+    assert f"q.csv: line {line} is longer than 100 bytes" in capsys.readouterr().err
+
+
+def test_csv_lines_just_under_the_limit_across_read_blocks_are_read(tmp_path, monkeypatch):
+    monkeypatch.setattr(_cli_batch, "MAX_LINE", 1 << 21)  # lines longer than a read block
+    path = tmp_path / "q.csv"
+    row = ",".join(["0.25"] * 7)
+    path.write_text((" " * (1 << 20) + row + "\n") * 3)
+    _cli_batch._check_lines(path)  # no error: each line is under the limit

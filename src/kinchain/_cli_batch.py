@@ -15,8 +15,9 @@ import argparse
 import sys
 import time
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from contextlib import ExitStack
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -29,6 +30,7 @@ from .ik.result import as_records, record_dtype
 from .robot import Robot
 
 CHUNK = 65_536  # rows: about 8 MB of poses, tens of milliseconds of FK or IK on 2 cores
+MAX_LINE = 65_536  # bytes of one .csv line: a row of 16 numbers at full precision is ~400
 FORMATS = {"csv": "one row per line", "npy": "numpy array"}
 
 
@@ -55,6 +57,7 @@ def read(path_arg: str, what: str, shapes: dict[int, tuple[int, ...]]) -> np.nda
                 except ValueError:  # an object array cannot be mapped: as_float_array says why
                     X = np.load(path)
             else:
+                _check_lines(path)
                 X = np.loadtxt(path, delimiter=",", ndmin=2)
                 if X.size and X.shape[1] in shapes:
                     X = X.reshape(len(X), *shapes[X.shape[1]])
@@ -63,10 +66,39 @@ def read(path_arg: str, what: str, shapes: dict[int, tuple[int, ...]]) -> np.nda
     need = " or ".join(f"{'x'.join(map(str, s))}" for s in shapes.values())
     if X.size == 0:
         raise InputError(f"{path}: contains no {what}; need {need} per line")
-    as_float_array(np.asarray(X[:1]), f"{path}: {what}", finite=False)  # the dtype
     if X.ndim < 2 or X.shape[1:] not in shapes.values():
         raise InputError(f"{path}: need {need} values per row, got shape {X.shape}")
+    as_float_array(np.asarray(X[:1]), f"{path}: {what}", finite=False)  # the dtype
     return X
+
+
+def _check_lines(path: Path) -> None:
+    """Refuse a ``.csv`` file with a line over MAX_LINE bytes, naming the line, before
+    parsing it (the parser holds several copies of a line: 10x a 1 GiB line in memory)."""
+    line, length = 1, 0
+    with open(path, "rb") as f:
+        while block := f.read(1 << 20):
+            start = 0
+            for end in _newlines(block):
+                if length + end - start > MAX_LINE:
+                    break
+                line, length, start = line + 1, 0, end + 1
+            else:
+                length += len(block) - start
+                if length <= MAX_LINE:
+                    continue
+            raise InputError(
+                f"{path}: line {line} is longer than {MAX_LINE:,} bytes; a row of a .csv "
+                "batch file is one configuration or target, a few hundred bytes"
+            )
+
+
+def _newlines(block: bytes) -> Iterator[int]:
+    """The offsets of the newlines of ``block``, in order."""
+    at = block.find(b"\n")
+    while at >= 0:
+        yield at
+        at = block.find(b"\n", at + 1)
 
 
 def stream(
@@ -79,8 +111,9 @@ def stream(
     label: str,
 ) -> int:
     """``compute`` on each chunk of ``X`` (checked finite, float64), into ``out`` (``.npy``
-        through a memory map, ``.csv`` or stdout line by line); returns the row count. An error
-    or a Ctrl-C (exit code 130) removes the output file that was being written."""
+    through a memory map, ``.csv`` or stdout line by line); returns the row count. The file
+    is staged (:meth:`Output.staged`): an error or a Ctrl-C (exit code 130) leaves ``out``
+    as it was, and ``out`` may be the input file."""
     n = len(X)
     first = compute(np.asarray(X[:0], dtype=np.float64))  # the result's dtype and row shape
     npy = out is not None and out.path.suffix.lower() == ".npy"
@@ -88,13 +121,14 @@ def stream(
     done = 0
     try:
         with ExitStack() as stack:
+            staged = None if out is None else stack.enter_context(out.staged())
             if npy:
-                assert out is not None
+                assert staged is not None
                 shape = (n, *first.shape[1:])
-                Y = np.lib.format.open_memmap(out.path, mode="w+", dtype=first.dtype, shape=shape)
+                Y = np.lib.format.open_memmap(staged, mode="w+", dtype=first.dtype, shape=shape)
                 stack.callback(Y.flush)
             else:
-                dest = sys.stdout if out is None else stack.enter_context(open(out.path, "w"))
+                dest = sys.stdout if staged is None else stack.enter_context(open(staged, "w"))
                 dest.write(f"# {header}\n")
             for a in range(0, n, CHUNK):
                 chunk = as_float_array(
@@ -113,14 +147,12 @@ def stream(
                 done = a + len(result)
                 if progress is not None:
                     progress(done)
-    except BaseException as exc:  # no partial file that looks like a whole one
+    except KeyboardInterrupt:
+        kept = ""
         if out is not None:
-            out.path.unlink(missing_ok=True)
-        if isinstance(exc, KeyboardInterrupt):
-            gone = f"; removed the partial {out.path}" if out is not None else ""
-            print(f"\nkinchain: interrupted after {done:,} of {n:,} rows{gone}", file=sys.stderr)
-            raise SystemExit(130) from None
-        raise
+            kept = f"; {out.path} left as it was" if out.replaces else f"; {out.path} not written"
+        print(f"\nkinchain: interrupted after {done:,} of {n:,} rows{kept}", file=sys.stderr)
+        raise SystemExit(130) from None
     return n
 
 

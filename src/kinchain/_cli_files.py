@@ -4,14 +4,19 @@ Output files (``-o``/``--output``): the suffix names the format (pictures: a for
 matplotlib writes, ``.png`` added when there is none; ``fk --output``: ``.csv`` or
 ``.npy``); the folder must exist and be writable; the path must not be a directory, a
 symbolic link (kinchain never writes through one) or anything but a regular file. An
-existing regular file is replaced, and the command says so. Input files (``--input``) must
-be regular files; a directory or a device is named as what it is.
+existing regular file is replaced, and the command says so. Batch outputs are staged
+(:meth:`Output.staged`): written beside the destination and moved onto it when whole, so
+an output may name the input file and an error leaves the old file as it was. Input files
+(``--input``) must be regular files; a directory or a device is named as what it is.
 """
 
 from __future__ import annotations
 
+import contextlib
 import os
 import stat
+import tempfile
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -56,6 +61,23 @@ class Output:
     def written(self) -> str:
         """``wrote PATH``, or ``replaced PATH`` where a file was there before."""
         return f"{'replaced' if self.replaces else 'wrote'} {self.path}"
+
+    @contextlib.contextmanager
+    def staged(self) -> Iterator[Path]:
+        """A new file in the destination's folder to write instead of ``path``: moved onto
+        ``path`` (one atomic rename, the old file's permissions kept) when the block ends
+        normally, removed when it raises. A reader of the old file, such as a memory map of
+        the input, keeps reading the old contents until it closes."""
+        fd, name = tempfile.mkstemp(prefix=f".{self.path.name}.", dir=self.path.parent)
+        os.close(fd)
+        staged = Path(name)
+        try:
+            yield staged
+            if self.replaces:
+                staged.chmod(stat.S_IMODE(self.path.stat().st_mode))
+            os.replace(staged, self.path)
+        finally:
+            staged.unlink(missing_ok=True)
 
 
 def output_file(path: str, formats: dict[str, str], default: str | None = None) -> Output:
