@@ -13,6 +13,7 @@ marker turns into a failure as soon as they are fixed, so the marker gets remove
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -913,7 +914,7 @@ def test_robot_file_that_is_not_utf8(tmp_path, data, match):
 
 def test_robot_file_paths_that_cannot_be_read(tmp_path):
     (tmp_path / "dir.toml").mkdir()
-    raises(RobotFileError, r"dir\.toml: cannot read robot file: Is a directory", kinchain.load,
+    raises(RobotFileError, r"dir\.toml: is a directory, not a robot file", kinchain.load,
            tmp_path / "dir.toml")  # fmt: skip
     other = tmp_path / "robot.json"
     other.write_text("{}")
@@ -1203,3 +1204,42 @@ def test_cli_json_output_is_valid_json(capsys, argv, code, keys):
     assert keys <= set(d) and d["robot"] in argv
     if argv[0] == "jacobian" and argv[1] == "minibot7r":  # singular home: cond = inf -> null
         assert d["condition_number"] is None and d["rank"] < 6
+
+
+# ------------------------------------------------ robot files that are not regular files
+def _load_in_a_subprocess(path: Path) -> subprocess.CompletedProcess:
+    """``kinchain show PATH`` in a child with a time limit: a read that blocks or never
+    ends fails the test instead of hanging it."""
+    return subprocess.run(
+        [sys.executable, "-m", "kinchain", "show", str(path)],
+        capture_output=True, text=True, timeout=60,
+    )  # fmt: skip
+
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="named pipes are POSIX")
+@pytest.mark.parametrize("name", ["x.toml", "x.urdf"])
+def test_a_named_pipe_called_like_a_robot_file_is_refused_without_blocking(tmp_path, name):
+    os.mkfifo(tmp_path / name)
+    done = _load_in_a_subprocess(tmp_path / name)
+    assert done.returncode == 2 and "Traceback" not in done.stderr
+    assert f"{name}: is a named pipe, not a" in done.stderr
+
+
+@pytest.mark.skipif(not Path("/dev/zero").exists(), reason="needs /dev/zero")
+@pytest.mark.parametrize("name", ["z.toml", "z.urdf"])
+def test_a_robot_file_linked_to_an_endless_device_is_refused_before_reading(tmp_path, name):
+    (tmp_path / name).symlink_to("/dev/zero")
+    done = _load_in_a_subprocess(tmp_path / name)
+    assert done.returncode == 2 and "is a character device, not a" in done.stderr
+    with pytest.raises(kinchain.RobotFileError, match="is a character device"):
+        kinchain.load(tmp_path / name)
+
+
+def test_a_robot_file_over_the_size_limit_is_refused_by_its_size(tmp_path, monkeypatch):
+    from kinchain import _files
+
+    path = tmp_path / "big.urdf"
+    path.write_text("<robot name='b'>" + " " * 5000 + "</robot>")
+    monkeypatch.setattr(_files, "MAX_ROBOT_FILE", 4096)
+    with pytest.raises(kinchain.RobotFileError, match=r"big.urdf: larger than 4,096 bytes"):
+        kinchain.load(path)

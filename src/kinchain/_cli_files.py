@@ -20,19 +20,8 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
+from ._files import kind as _kind
 from .errors import InputError
-
-KINDS = (  # stat test, what the path is
-    (stat.S_ISDIR, "a directory"),
-    (stat.S_ISCHR, "a character device"),
-    (stat.S_ISBLK, "a block device"),
-    (stat.S_ISFIFO, "a named pipe"),
-    (stat.S_ISSOCK, "a socket"),
-)
-
-
-def _kind(mode: int) -> str:
-    return next((what for test, what in KINDS if test(mode)), "not a regular file")
 
 
 def input_file(path: str, what: str) -> Path:

@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from ._files import read_bytes
 from .chain import REACH_RULE, DHRow, beyond_reach, dh_lengths
 from .errors import InputError, RobotFileError
 from .robot import Robot
@@ -324,10 +325,9 @@ def read(path: str | Path, **overrides: float) -> Robot:
 def read_text(p: Path) -> str:
     """The text of a UTF-8 robot file (a byte-order mark is allowed); a RobotFileError
     naming the file otherwise."""
+    data = read_bytes(p, "robot file")
     try:
-        return p.read_text(encoding="utf-8-sig")  # a byte-order mark is not an error
-    except OSError as exc:
-        raise RobotFileError(f"{p}: cannot read robot file: {exc.strerror}") from None
+        return data.decode("utf-8-sig")  # a byte-order mark is not an error
     except UnicodeDecodeError as exc:
         line = exc.object[: exc.start].count(b"\n") + 1
         raise RobotFileError(

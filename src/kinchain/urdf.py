@@ -27,6 +27,7 @@ from xml.parsers import expat
 
 import numpy as np
 
+from ._files import read_bytes
 from .chain import REACH_RULE, Joint, JointKind, beyond_reach
 from .errors import InputError, RobotFileError
 from .robot import Robot
@@ -325,11 +326,7 @@ def open_urdf(path: str | Path, **links: str | None) -> _Reader:
     for arg, value in links.items():
         if value is not None and not isinstance(value, str):
             raise InputError(f"{p}: {arg} must be a link name (str), got {value!r}")
-    try:
-        data = p.read_bytes()
-    except OSError as exc:
-        raise RobotFileError(f"{p}: cannot read URDF file: {exc.strerror}") from None
-    reader = _Reader(str(p), data)
+    reader = _Reader(str(p), read_bytes(p, "URDF file"))
     reader.tree()
     return reader
 
