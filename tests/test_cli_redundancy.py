@@ -97,3 +97,14 @@ def test_input_files_take_no_redundancy(capsys, tmp_path):
     np.save(path, robot.fk(Q[None]))
     assert_error(capsys, "ik", "minibot7r", "--input", path, "--arm-angle", "0",
                  match="--input takes no --arm-angle")  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    "flags",
+    [["--lock-joint", "7=0.1", "--lock-joint", "3=0.2"], ["--arm-angle", "0.1", "--arm-angle", "0.2"]],
+)
+def test_a_redundancy_option_given_twice_is_refused_naming_both_values(flags, capsys):
+    robot = kinchain.load("minibot7r")
+    pose = _pose_args(robot, np.zeros(robot.dof) + 0.1)
+    line = assert_error(capsys, "ik", "minibot7r", *pose, *flags, match=f"{flags[0]} given twice")
+    assert flags[1] in line and flags[3] in line  # the first value was dropped without a word

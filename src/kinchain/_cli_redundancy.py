@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from ._cli_util import _angles
+from ._cli_util import Once, _angles
 from .errors import InputError
 from .ik import Redundancy
 from .robot import Robot
@@ -27,8 +27,8 @@ LOCK_HELP = (
 
 def add_options(p: argparse.ArgumentParser) -> None:
     g = p.add_mutually_exclusive_group()
-    g.add_argument("--arm-angle", type=float, metavar="PSI", help=ARM_ANGLE_HELP)
-    g.add_argument("--lock-joint", metavar="K=VALUE", help=LOCK_HELP)
+    g.add_argument("--arm-angle", type=float, metavar="PSI", help=ARM_ANGLE_HELP, action=Once)
+    g.add_argument("--lock-joint", metavar="K=VALUE", help=LOCK_HELP, action=Once)
 
 
 def flags(args: Any) -> list[str]:

@@ -45,6 +45,17 @@ class _Parser(argparse.ArgumentParser):
         _fail(f"{message} (see '{self.prog} --help')")
 
 
+class Once(argparse.Action):
+    """An option that may be given once: a second value is an error naming both (argparse
+    would keep the last and drop the first without a word)."""
+
+    def __call__(self, parser: Any, namespace: Any, values: Any, option: Any = None) -> None:
+        before = getattr(namespace, self.dest, None)
+        if before is not None and before != self.default:
+            parser.error(f"{option} given twice ({before!r} and {values!r}); give it once")
+        setattr(namespace, self.dest, values)
+
+
 def _fail(message: object) -> NoReturn:
     print(f"kinchain: error: {message}", file=sys.stderr)
     raise SystemExit(2)
