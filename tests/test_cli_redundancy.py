@@ -101,7 +101,10 @@ def test_input_files_take_no_redundancy(capsys, tmp_path):
 
 @pytest.mark.parametrize(
     "flags",
-    [["--lock-joint", "7=0.1", "--lock-joint", "3=0.2"], ["--arm-angle", "0.1", "--arm-angle", "0.2"]],
+    [
+        ["--lock-joint", "7=0.1", "--lock-joint", "3=0.2"],
+        ["--arm-angle", "0.1", "--arm-angle", "0.2"],
+    ],
 )
 def test_a_redundancy_option_given_twice_is_refused_naming_both_values(flags, capsys):
     robot = kinchain.load("minibot7r")
