@@ -37,7 +37,7 @@ import timing as tm  # noqa: E402
 import tree as trees  # noqa: E402
 from report import PEER_KEYS, Table, log, throughput_cells, versus_rate, versus_time  # noqa: E402
 
-import kinchain  # noqa: E402, F401
+import kinchain  # noqa: E402
 
 VERIFY_SEED = 99
 BATCH_SEED = 7
@@ -250,6 +250,14 @@ def main(argv: list[str] | None = None) -> int:
     )
     ap.add_argument("--quiet-load", type=float, default=0.5)
     args = ap.parse_args(argv)
+    robots = [r.strip() for r in args.robots.split(",") if r.strip()]
+    unknown = [r for r in robots if r not in kinchain.builtin_names()]
+    if unknown or not robots:  # one line, no usage block: `kinchain bench` passes it on
+        known = ", ".join(kinchain.builtin_names())
+        what = ", ".join(map(repr, unknown)) or "an empty list"
+        print(f"run.py: error: --robots: {what} is not a built-in robot; built-ins: {known}",
+              file=sys.stderr)  # fmt: skip
+        return 2
     cfg = settings(args)
     source_at_import = machine.source_state()  # what this process imported and will measure
     if args.wait_quiet > 0:
@@ -263,7 +271,7 @@ def main(argv: list[str] | None = None) -> int:
     table = Table()
     notes: list[str] = [f"note: {m}" for m in missing]
     checks: list[str] = []
-    for name in [r.strip() for r in args.robots.split(",") if r.strip()]:
+    for name in robots:
         bench_robot(name, cfg, present, table, notes, checks)
     bench_analytic(cfg, table, checks)
     trees.bench(cfg, present, table, notes, checks)

@@ -490,3 +490,16 @@ def test_bench_runs_benchmarks_run_py(capsys, monkeypatch):
         assert calls[0][2:] == ["--quick"]
     else:
         assert "benchmarks live in benchmarks/" in out
+
+
+def test_bench_with_an_unknown_robot_exits_2_with_one_line():
+    if not (Path(__file__).parents[1] / "benchmarks" / "run.py").is_file():
+        pytest.skip("benchmarks/ is not in this tree")
+    r = subprocess.run([sys.executable, "-m", "kinchain", "bench", "--robots", "nope,ur5"],
+                       capture_output=True, text=True, env=_env(), timeout=300)  # fmt: skip
+    lines = [line for line in r.stderr.splitlines() if "error" in line]
+    assert r.returncode == 2 and "Traceback" not in r.stderr, r.stderr
+    assert lines == [
+        "run.py: error: --robots: 'nope' is not a built-in robot; built-ins: "
+        + ", ".join(kinchain.builtin_names())
+    ]
