@@ -300,6 +300,8 @@ def test_tree_file_with_a_local_robot_file(tmp_path):
         (("prefix = \"L_\"", "prefix = \"R_\""), r"line 15 chain #2 key 'prefix': joint "
          r"'R_hip_abduction' is also in the chain of 'right'; give the chains prefixes"),
         (("tip = \"left\"", "tip = \"right\""), r"chain #2 key 'tip': duplicate tip 'right'"),
+        (("tip = \"left\"", "tip = \"pelvis\""), r"chain #2 key 'tip': a frame of this chain is "
+         r"named 'pelvis', as the base is"),
         (("robot = \"leg.toml\"", "robot = \"nope\""), r"chain #2 key 'robot': unknown robot"),
         (("lower = [-30, -90, 0]", "lower = [-30, -90]"),
          r"line 11 chain #1 key 'lower': must be a list of 3 numbers, got \[-30, -90\]"),
@@ -421,3 +423,55 @@ def test_floating_base_broadcasts_like_numpy_and_takes_pose_targets(quad):
     res = quad.ik(W, base=bodies, weights=[1, 1, 1, 0, 0, 0])  # world poses, body per column
     assert res.q.shape == (5, 3, 12) and res.success_rate == 1.0
     assert np.allclose(quad.fk(res.q, base=bodies)[..., :3, 3], W[..., :3, 3], atol=1e-6)
+
+
+# ------------------------------------------------------- URDF trees: work bounded up front
+def spine_urdf(path: Path, depth: int, tips: int) -> Path:
+    """A chain of ``depth`` revolute joints with ``tips - 1`` one-joint leaves off its end."""
+    joint = (
+        '<joint name="{}" type="revolute"><parent link="{}"/><child link="{}"/><origin '
+        'xyz="0 0 0.001"/><axis xyz="0 0 1"/><limit lower="-1" upper="1"/></joint>'
+    )
+    links = [f'<link name="l{i}"/>' for i in range(depth + 1)]
+    joints = [joint.format(f"j{i}", f"l{i}", f"l{i + 1}") for i in range(depth)]
+    for t in range(tips - 1):
+        links.append(f'<link name="t{t}"/>')
+        joints.append(joint.format(f"tj{t}", f"l{depth - 1 - t % depth}", f"t{t}"))
+    path.write_text('<robot name="spine">' + "\n".join(links + joints) + "</robot>")
+    return path
+
+
+def test_each_urdf_joint_is_parsed_once_however_many_chains_share_it(tmp_path, monkeypatch):
+    from kinchain import urdf
+
+    made = []
+    original = urdf._Reader._joint
+
+    def spy(reader, j, R):
+        made.append(j.name)
+        return original(reader, j, R)
+
+    monkeypatch.setattr(urdf._Reader, "_joint", spy)
+    tree = kinchain.load_tree(spine_urdf(tmp_path / "s.urdf", 300, 40))
+    assert len(tree.tips) == 40 and sum(r.dof for r in tree.robots) > 40 * 280
+    assert sorted(made) == sorted(set(made)) and len(made) == 300 + 39  # each joint once
+
+
+@pytest.mark.parametrize(
+    ("depth", "tips", "match"),
+    [(3, 40_000, r"40,000 leaf links below 'l0' reached through a moving joint; a tree has at "
+      r"most 256 tips"),
+     (4_000, 256, r"the chains of the 256 tips below 'l0' hold [\d,]+ joints in all \(up to "
+      r"4,000 deep\); a tree compiles each tip's chain, at most 100,000 joints")],
+)  # fmt: skip
+def test_a_urdf_tree_too_large_to_compile_is_refused_before_any_chain_is(
+    tmp_path, monkeypatch, depth, tips, match
+):
+    from kinchain import urdf
+
+    def never(*args):
+        raise AssertionError("a chain was compiled before the refusal")
+
+    monkeypatch.setattr(urdf, "compile_chain", never)
+    with pytest.raises(RobotFileError, match=match):
+        kinchain.load_tree(spine_urdf(tmp_path / "s.urdf", depth, tips))

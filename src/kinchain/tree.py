@@ -98,12 +98,18 @@ class Tree:
         index = {name: i for i, name in enumerate(joints)}
         columns = tuple(_readonly([index[n] for n in r.joint_names], np.intp) for r in robots)
         links = [self.base_link]  # the base, then each chain's frames not listed yet
-        picks = []
-        for frames in names:
-            src = [i + 1 for i, n in enumerate(frames) if n not in links]
+        listed, picks = {self.base_link}, []
+        for tip, frames in zip(tips, names):
+            if self.base_link in frames:
+                raise InputError(
+                    f"tree {self.name!r}: the chain of {tip!r} names a frame {self.base_link!r}, "
+                    "the name of the base; frame names below the base must differ from it"
+                )
+            src = [i + 1 for i, n in enumerate(frames) if n not in listed]
             picks.append((_readonly(range(len(links), len(links) + len(src)), np.intp),
                           _readonly(src, np.intp)))  # fmt: skip
             links += [frames[i - 1] for i in src]
+            listed.update(frames)
         init = object.__setattr__
         init(self, "tips", tips)
         init(self, "robots", robots)

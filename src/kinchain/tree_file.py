@@ -61,9 +61,16 @@ class _TreeFileReader(_Reader):
         built = [self.chain(text["name"], i, c) for i, c in enumerate(chains)]
         tips = [tip for tip, _, _ in built]
         seen: dict[str, str] = {}
-        for i, (tip, robot, _) in enumerate(built):
+        for i, (tip, robot, frames) in enumerate(built):
             if tips.index(tip) != i:
                 raise self.fail("chains", i, "tip", f"duplicate tip {tip!r}; tips must be unique")
+            if text["base"] in frames:
+                key = "tip" if tip == text["base"] else "prefix"
+                raise self.fail(
+                    "chains", i, key,
+                    f"a frame of this chain is named {text['base']!r}, as the base is; the "
+                    "frames below the base need names of their own",
+                )  # fmt: skip
             for name in robot.joint_names:
                 if name in seen:
                     raise self.fail(

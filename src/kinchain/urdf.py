@@ -27,6 +27,7 @@ from xml.parsers import expat
 
 import numpy as np
 
+from ._backend import TREE_MAX_TIPS
 from ._files import read_bytes
 from .chain import REACH_RULE, Joint, JointKind, beyond_reach
 from .errors import InputError, RobotFileError
@@ -105,6 +106,8 @@ def _child_line(data: bytes, k: int) -> int:
 class _Reader:
     def __init__(self, path: str, data: bytes) -> None:
         self.path, self.data = path, data
+        self._vectors: dict[tuple[str, str, str], np.ndarray] = {}
+        self._joints: dict[str, tuple[np.ndarray, Joint | None]] = {}
         try:  # expat reads comments, CDATA and the DTD, in linear time; it resolves no
             # external entity and refuses entity expansion bombs (its amplification limit)
             self.root = ET.fromstring(data)
@@ -180,6 +183,17 @@ class _Reader:
             reaches_root.update(walk)
             reaches_root.add(link)
 
+    def depths(self, base: str) -> dict[str, int]:
+        """The number of joints from ``base`` to each link below it (``base``: 0), in one
+        walk of the tree."""
+        depth, stack = {base: 0}, [base]
+        while stack:
+            link = stack.pop()
+            for j in self.children[link]:
+                depth[j.child] = depth[link] + 1
+                stack.append(j.child)
+        return depth
+
     def leaves(self, link: str) -> list[str]:
         """The leaf links below ``link`` (itself if it has no child), depth first in the
         order of the file."""
@@ -247,11 +261,16 @@ class _Reader:
 
     # ------------------------------------------------------------------ one joint
     def vector(self, j: _UJoint, tag: str, attr: str, default: str) -> np.ndarray:
-        e = j.elem.find(tag)
-        raw = default if e is None else e.get(attr, default)
-        if len(v := _floats(raw)) != 3:
-            raise self.fail(j.elem, f'<{tag} {attr}="{raw}"> must be 3 finite numbers')
-        return np.array(v)
+        """The 3 numbers of ``<tag attr>`` of joint ``j``, parsed once per joint (the chains
+        of a tree share their joints near the base)."""
+        key = (j.name, tag, attr)
+        if (v := self._vectors.get(key)) is None:
+            e = j.elem.find(tag)
+            raw = default if e is None else e.get(attr, default)
+            if len(floats := _floats(raw)) != 3:
+                raise self.fail(j.elem, f'<{tag} {attr}="{raw}"> must be 3 finite numbers')
+            v = self._vectors[key] = np.array(floats)
+        return v
 
     def number(self, j: _UJoint, e: ET.Element, attr: str) -> float:
         raw = e.get(attr, "0")  # URDF: lower and upper default to 0
@@ -278,7 +297,13 @@ class _Reader:
             raise self.fail(j.elem, f"{what} reaches {lengths[k]:g} m; {REACH_RULE}")
 
     def joint(self, j: _UJoint, R_origin: np.ndarray) -> tuple[np.ndarray, Joint | None]:
-        """(T_origin, canonical joint or None when fixed), given the rotation of its origin."""
+        """(T_origin, canonical joint or None when fixed), given the rotation of its origin;
+        made once per joint (the chains of a tree share their joints near the base)."""
+        if (made := self._joints.get(j.name)) is None:
+            made = self._joints[j.name] = self._joint(j, R_origin)
+        return made
+
+    def _joint(self, j: _UJoint, R_origin: np.ndarray) -> tuple[np.ndarray, Joint | None]:
         T = np.eye(4)
         T[:3, :3] = R_origin
         T[:3, 3] = self.vector(j, "origin", "xyz", "0 0 0")
@@ -360,6 +385,9 @@ def compile_chain(reader: _Reader, base: str, tip: str, path_joints: list[_UJoin
     )
 
 
+MAX_TREE_JOINTS = 100_000  # joints of all the chains of a URDF tree together (seconds)
+
+
 def read_urdf_tree(
     path: str | Path, base_link: str | None = None, tips: Sequence[str] | None = None
 ) -> Tree:
@@ -378,6 +406,11 @@ def read_urdf_tree(
         chosen = [t for t in reader.leaves(base) if _moves(reader, base, t)]
         if not chosen:
             raise RobotFileError(f"{reader.path}: no moving joint below base_link {base!r}")
+        if len(chosen) > TREE_MAX_TIPS:  # before compiling any chain
+            raise RobotFileError(
+                f"{reader.path}: {len(chosen):,} leaf links below {base!r} reached through a "
+                f"moving joint; a tree has at most {TREE_MAX_TIPS} tips: pass tips=[...]"
+            )
     elif isinstance(tips, str) or not all(isinstance(t, str) for t in tips):
         raise InputError(f"{reader.path}: tips must be a list of link names, got {tips!r}")
     else:
@@ -386,6 +419,15 @@ def read_urdf_tree(
             raise InputError(
                 f"{reader.path}: tips must be a non-empty list of distinct link names, got {chosen}"
             )
+    depth = reader.depths(base)
+    total = sum(depth.get(t, 0) for t in chosen)
+    if total > MAX_TREE_JOINTS:  # before compiling: each tip's chain is a Robot of its own
+        raise RobotFileError(
+            f"{reader.path}: the chains of the {len(chosen)} tips below {base!r} hold "
+            f"{total:,} joints in all (up to {max(depth.get(t, 0) for t in chosen):,} deep); "
+            f"a tree compiles each tip's chain, at most {MAX_TREE_JOINTS:,} joints in all: "
+            "pass fewer tips or a base_link nearer to them"
+        )
     robots, names = [], []
     for tip in chosen:
         _, _, joints = reader.chain(base, tip)
