@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -479,17 +480,16 @@ def test_import_kinchain_does_not_import_matplotlib():
     assert r.stdout.strip() == "False", r.stderr
 
 
-def test_bench_runs_benchmarks_run_py(capsys, monkeypatch):
+def test_bench_runs_benchmarks_run_py(capsys, monkeypatch, tmp_path):
     calls = []
     monkeypatch.setattr(cli.subprocess, "call", lambda argv: calls.append(argv) or 0)
-    has_run = (Path(__file__).parents[1] / "benchmarks" / "run.py").is_file()
+    script = tmp_path / "benchmarks" / "run.py"
+    script.parent.mkdir()
+    script.write_text("")
+    monkeypatch.setattr(cli, "BENCH_SCRIPTS", (tmp_path / "elsewhere.py", script))
     code, out, _ = run(capsys, "bench", "--quick")
-    assert code == 0
-    if has_run:
-        assert calls and calls[0][1].endswith(str(Path("benchmarks") / "run.py"))
-        assert calls[0][2:] == ["--quick"]
-    else:
-        assert "benchmarks live in benchmarks/" in out
+    assert code == 0 and calls == [[sys.executable, str(script), "--quick"]]
+    assert f"running {sys.executable} {script}" in out
 
 
 def test_bench_with_an_unknown_robot_exits_2_with_one_line():
@@ -503,3 +503,63 @@ def test_bench_with_an_unknown_robot_exits_2_with_one_line():
         "run.py: error: --robots: 'nope' is not a built-in robot; built-ins: "
         + ", ".join(kinchain.builtin_names())
     ]
+
+
+def test_bench_without_the_benchmarks_says_so_and_exits_2(capsys, monkeypatch, tmp_path):
+    calls = []
+    monkeypatch.setattr(cli.subprocess, "call", lambda argv: calls.append(argv) or 0)
+    monkeypatch.setattr(cli, "BENCH_SCRIPTS", (tmp_path / "benchmarks" / "run.py",))
+    line = assert_error(capsys, "bench", "--quick", match="benchmarks/run.py not found")
+    assert "source checkout" in line and calls == []
+
+
+def test_bench_finds_the_benchmarks_of_this_checkout():
+    assert any(p.resolve() == SRC.parent / "benchmarks" / "run.py" for p in cli.BENCH_SCRIPTS)
+
+
+# ---------------------------------------------------------------------------- small truths
+def test_version_is_the_installed_one(capsys):
+    from importlib import metadata
+
+    code, out, _ = run(capsys, "--version")
+    assert code == 0 and out == f"kinchain {metadata.version('kinchain')}\n"
+
+
+def test_demo_without_matplotlib_prints_the_whole_tour_and_how_to_get_the_picture(
+    capsys, tmp_path, tmp_path_factory
+):
+    code = "import sys; sys.modules['matplotlib'] = None; from kinchain.cli import main; "
+    r = subprocess.run([sys.executable, "-c", code + "sys.exit(main(['demo']))"], cwd=tmp_path,
+                       capture_output=True, text=True, env=_env(), timeout=300)  # fmt: skip
+    assert r.returncode == 0 and r.stderr == ""
+    assert "rank: 5 of 6" in r.stdout and r.stdout.count(": matches") == 3
+    _, full, _ = run(capsys, "demo", "-o", tmp_path_factory.mktemp("with") / "demo.png")
+    untimed = [re.sub(r"\d+\.\d ms", "ms", line) for line in full.splitlines()[:-1]]
+    assert untimed == [re.sub(r"\d+\.\d ms", "ms", line) for line in r.stdout.splitlines()[:-1]]
+    needs = "plotting needs matplotlib: pip install 'kinchain[plot]'"
+    (note,) = [line for line in r.stdout.splitlines() if "picture" in line]
+    assert note == f"kinchain: note: no picture (demo.png): {needs}"
+    assert list(tmp_path.iterdir()) == []
+    argv = [sys.executable, "-c", code + "sys.exit(main(['demo', '-o', 'd.png']))"]
+    r = subprocess.run(argv, cwd=tmp_path, capture_output=True, text=True, env=_env(), timeout=300)
+    assert r.returncode == 2 and r.stdout == ""  # asked for a picture: refused before the tour
+    assert r.stderr == f"kinchain: error: -o d.png: {needs}\n"
+
+
+def test_picture_functions_return_the_path_they_wrote(tmp_path):
+    from kinchain import plot
+
+    robot = kinchain.load("planar2r")
+    assert plot.plot_chain(robot, robot.home, tmp_path / "pc") == tmp_path / "pc.png"
+    assert plot.plot_workspace(robot, 100, tmp_path / "ws") == tmp_path / "ws.png"
+    assert plot.plot_convergence([1.0, 0.1], tmp_path / "cv") == tmp_path / "cv.png"
+    T = robot.fk(robot.home)[:3, 3]
+    assert plot.plot_ik(robot, robot.home, T, [1.0, 0.0], tmp_path / "ik", "t") == (
+        tmp_path / "ik.png"
+    )
+    assert plot.plot_chain(robot, robot.home, tmp_path / "v.svg") == tmp_path / "v.svg"
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "cv.png", "ik.png", "pc.png", "v.svg", "ws.png"
+    ]  # fmt: skip
+    for name in ("cv.png", "ik.png", "pc.png", "ws.png"):
+        assert_png(tmp_path / name)

@@ -19,7 +19,8 @@ TREE = DATA / "tree.urdf"  # torso with a camera and two legs
 
 # ---------------------------------------------------------------------------- URDF chains
 def test_tip_link_picks_a_chain_of_a_branching_urdf(capsys):
-    assert_error(capsys, "show", TREE, match="branches at link 'torso'")
+    code, out, _ = run(capsys, "show", TREE)  # without it: the tree (test_cli_tree.py)
+    assert code == 0 and "2 tips: foot_l (2 joints), foot_r (2 joints)" in out
     code, out, _ = run(capsys, "show", TREE, "--tip-link", "foot_r")
     assert code == 0 and "hip_r_joint" in out and "knee_l_joint" not in out
     code, out, _ = run(capsys, "fk", TREE, "0", "0", "--base-link", "torso", "--tip-link", "foot_l")
@@ -154,6 +155,26 @@ def test_batch_output_replaced_and_said_so(capsys, tmp_path):
 def test_input_that_is_not_a_file_says_what_it_is(capsys, path, what):
     line = assert_error(capsys, "fk", "planar2r", "--input", path, match=what)
     assert "no such file" not in line
+
+
+@pytest.mark.parametrize("path", ["./nope.urdf", "nope.toml", "NOPE.URDF", "robots/arm"])
+def test_a_missing_robot_file_says_no_such_file(capsys, tmp_path, monkeypatch, path):
+    monkeypatch.chdir(tmp_path)
+    for command in ("show", "fk", "jacobian", "ik"):
+        line = assert_error(capsys, command, path, match=f"{path}: no such file")
+        assert "unknown robot" not in line and "built-ins are" not in line
+    with pytest.raises(kinchain.UnknownRobotError, match=f"^{path}: no such file"):
+        kinchain.load(path)
+    with pytest.raises(kinchain.UnknownRobotError, match=f"^{path}: no such file"):
+        kinchain.load_tree(path)
+
+
+def test_a_bare_unknown_name_is_an_unknown_robot(capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    line = assert_error(capsys, "show", "nope", match="unknown robot 'nope'")
+    assert "built-ins are" in line
+    with pytest.raises(kinchain.UnknownRobotError, match="unknown tree 'nope'"):
+        kinchain.load_tree("nope")
 
 
 # ---------------------------------------------------------------------------- names

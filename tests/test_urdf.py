@@ -346,6 +346,24 @@ def erd_robots_dir() -> Path:
     pytest.skip("example-robot-data is installed but its robots/ folder was not found")
 
 
+def test_builtin_ur5_is_ur5_robot_urdf_turned_180_degrees_about_z(tmp_path):
+    """ur5.toml's base frame is UR's, the URDF's `base` link: base_link is Rz(pi) from it."""
+    urdf = erd_robots_dir() / "ur_description/urdf/ur5_robot.urdf"
+    ur5 = kinchain.load("ur5")
+    Q = np.random.default_rng(21).uniform(ur5.lower, ur5.upper, (20, 6))
+    Rz_pi = np.diag([-1.0, -1.0, 1.0, 1.0])
+    erd = kinchain.load(urdf, base_link="base_link", tip_link="tool0")
+    np.testing.assert_allclose(erd.fk(Q), Rz_pi @ ur5.fk(Q), rtol=0, atol=5e-11)
+    # the file writes pi/2 as 1.57079632679; with pi in full the two agree to round-off
+    text = urdf.read_text().replace("1.57079632679", repr(np.pi / 2))
+    full = tmp_path / "ur5_full_pi.urdf"
+    full.write_text(text.replace("3.14159265359", repr(np.pi)))
+    exact = kinchain.load(full, base_link="base_link", tip_link="tool0")
+    np.testing.assert_allclose(exact.fk(Q), Rz_pi @ ur5.fk(Q), rtol=0, atol=1e-12)
+    assert not np.allclose(exact.fk(Q), ur5.fk(Q), atol=1e-3)  # they do differ
+    assert "180 deg about z" in ur5.description
+
+
 # (file, base_link, tip_link, whether they are passed or left to the defaults)
 PIN_CASES = [
     ("panda_description/urdf/panda.urdf", "panda_link0", "panda_link8", True),

@@ -136,8 +136,8 @@ def test_cli_view_serves_until_ctrl_c_and_exits_0(args):
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (["quadruped", "--tip-link", "FR_foot"], "a tree is shown with all its chains"),
-        (["planar2r", "--tips", "a"], "--tips picks the chains of a tree: use it with --tree"),
+        (["quadruped", "--tip-link", "FR_foot"], "pick its chains with --tips"),
+        (["planar2r", "--tips", "a"], "--tips picks the chains of a tree; planar2r is one"),
     ],
 )
 def test_cli_view_refuses_chain_options_on_trees_and_tree_options_on_chains(args, message):
@@ -227,6 +227,28 @@ def test_urdf_meshes_of_example_robot_data_move_with_their_links():
     # the mesh of link 4 sits around the origin of joint 4's frame (its parent link)
     p4 = next(p for p in parts if p.name == "panda_link4_visual0")
     assert np.linalg.norm(p4.vertices.mean(axis=0)) < 0.15
+
+
+def test_dae_meshes_of_example_robot_data_are_read_in_their_own_colours():
+    from kinchain.viewer.parts import LINK
+    from kinchain.viewer.urdf_visuals import MISSING
+    from test_urdf import erd_robots_dir
+
+    robots = erd_robots_dir()
+    panda = kinchain.load(robots / "panda_description/urdf/panda.urdf", tip_link="panda_hand")
+    parts, notes = urdf_parts(panda)
+    assert notes == [], "no .dae read: is pycollada (the viewer extra) installed?"
+    colors = {p.color for p in parts}
+    assert MISSING not in colors and LINK not in colors  # the URDF names no colour
+    assert {(255, 255, 255), (64, 64, 64)} <= colors  # Panda's white shells, black joints
+    link0 = [p for p in parts if p.name.startswith("panda_link0_visual0")]
+    assert len(link0) == len({p.color for p in link0}) > 1  # one part per colour
+    a1 = kinchain.load_tree(robots / "a1_description/urdf/a1.urdf", tips=["FR_foot"])
+    parts, notes = urdf_parts(a1.robots[0])
+    assert notes == []
+    trunk = next(p for p in parts if p.name == "trunk_visual0")
+    assert trunk.color == (114, 134, 171)  # trunk.dae's material, not the URDF's "silver"
+    assert len(trunk.faces) > 10_000  # the visual mesh, not its collision box
 
 
 def test_a_urdf_tree_draws_its_meshes_and_its_body_once():

@@ -12,15 +12,23 @@ from . import rotations as rot
 from ._cli_report import _ik_lines, _print_jac
 from ._cli_util import _mat, _vec
 from .cli import Args, _picture
+from .errors import KinchainError
 from .loading import load
 
 DEMO_Q_DEG = [20.0, -30.0, 40.0, 60.0, -20.0, 45.0, 10.0]
+DEFAULT_PICTURE = "demo.png"
 
 
 def cmd_demo(args: Args) -> int:
+    """The tour; its picture needs matplotlib. Without it the text tour still runs in full
+    and one line says how to get the picture; the exit code is that of the tour (0 when
+    every check of it held), as the picture is optional, unless ``-o`` asked for one."""
     from . import plot
 
-    out = _picture(args.output)
+    draw = plot.have_matplotlib()
+    if not draw and args.output is not None:
+        raise KinchainError(f"-o {args.output}: {plot.NEEDS_MATPLOTLIB}")
+    out = _picture(args.output or DEFAULT_PICTURE) if draw else None
     robot = load("minibot7r")
     T0, J0 = robot.fk(robot.home), robot.jacobian(robot.home)
     print(f"== {robot.name}: {robot.description}")
@@ -81,6 +89,9 @@ def cmd_demo(args: Args) -> int:
         f"largest deviation from the line: {line.max_deviation:.3g} m, joints within limits: "
         f"{bool(robot.within_limits(line.q).all())}"
     )
+    if out is None:
+        print(f"\nkinchain: note: no picture ({DEFAULT_PICTURE}): {plot.NEEDS_MATPLOTLIB}")
+        return 0 if ok else 1
     title = "kinchain demo: IK answer (decoupled, report IV-A) and its target"
     plot.plot_chain(robot, answer, out.path, target=target, title=title)
     print(f"\n{out.written()}: minibot7r at the decoupled IK answer, target frame dashed")

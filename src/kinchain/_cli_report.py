@@ -10,7 +10,7 @@ import numpy as np
 
 from . import measures
 from . import rotations as rot
-from ._cli_util import _clean, _joint_table, _mat, _unit, _vec
+from ._cli_util import _clean, _joint_table, _mat, _name_width, _unit, _vec
 from .robot import Robot
 
 SINGULAR_TOL = 1e-3  # smallest singular value below which a configuration is "near singular"
@@ -24,14 +24,28 @@ def _pose(T: np.ndarray, deg: bool) -> dict[str, Any]:
     return {"T": T, "position": T[:3, 3], "quaternion_wxyz": quat, "euler_zyz": zyz, "rpy": rpy}
 
 
-def _print_pose(T: np.ndarray, deg: bool) -> None:
+def _print_pose(T: np.ndarray, deg: bool, name: str = "T_base_ee") -> None:
     p, u = _pose(T, deg), _unit(deg)
-    print(f"T_base_ee =\n{_mat(T)}\nposition [m]:              {_vec(p['position'])}")
+    print(f"{name} =\n{_mat(T)}\nposition [m]:              {_vec(p['position'])}")
     print(f"quaternion (w, x, y, z):   {_vec(p['quaternion_wxyz'])}")
     print(f"ZYZ (phi, theta, psi) [{u}], R = Rz(phi) Ry(theta) Rz(psi):")
     print(f"  branch 1 (sin theta >= 0): {_vec(p['euler_zyz'][0])}")
     print(f"  branch 2 (sin theta <= 0): {_vec(p['euler_zyz'][1])}")
     print(f"RPY (roll, pitch, yaw) [{u}], R = Rz(yaw) Ry(pitch) Rx(roll): {_vec(p['rpy'])}")
+
+
+def _print_joint_rows(
+    cols: tuple[str, ...], rows: list[tuple[Any, ...]], tips: list[str] | None = None
+) -> None:
+    """The joint table of ``show``: rows ``(index, name, kind, *numbers)`` (None prints
+    ``-``) under ``#, name, kind, *cols``, the name column as wide as the longest name;
+    ``tips`` (a tree's: the tips whose chains hold each joint) last."""
+    w = _name_width([r[1] for r in rows])
+    head = f"  {'#':>2} {'name':<{w}} {'kind':<9}" + "".join(f"{c:>11}" for c in cols)
+    print(head + ("  tips" if tips is not None else ""))
+    for k, (i, n, kind, *v) in enumerate(rows):
+        num = "".join(f"{'-':>11}" if x is None else f"{x:11.4f}" for x in v)
+        print(f"  {i:>2} {n:<{w}} {kind:<9}{num}" + (f"  {tips[k]}" if tips is not None else ""))
 
 
 def _jac_report(J: np.ndarray) -> dict[str, Any]:

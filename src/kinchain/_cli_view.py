@@ -7,14 +7,9 @@ import time
 import webbrowser
 from typing import TYPE_CHECKING
 
-import numpy as np
-
-from ._cli_util import _check_limits, _joints
-from .errors import InputError
-from .loading import builtin_tree_names, load_tree
+from ._cli_util import _check_limits, _joints_or_home
 
 if TYPE_CHECKING:
-    from .tree import Tree
     from .viewer.app import Viewer
     from .viewer.tree_app import TreeViewer
 
@@ -26,10 +21,9 @@ HELP = (
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    h = "show a tree file or URDF whole, every chain from the base (built-in trees always are)"
+    h = "show a URDF whole, every chain from the base, even where it does not branch (trees"
+    h += " always are: built-in trees, tree files, URDFs that branch)"
     p.add_argument("--tree", action="store_true", help=h)
-    h = "with --tree: the tips (link names) of the chains to show (default: every leaf link)"
-    p.add_argument("--tips", nargs="+", metavar="LINK", help=h)
     h = "port to serve on (default: a free one)"
     p.add_argument("--port", type=int, metavar="N", help=h)
     p.add_argument("--open", action="store_true", help="also open the page in a web browser")
@@ -59,28 +53,16 @@ def cmd_view(args: Args) -> int:
 
 def _start(args: Args) -> Viewer | TreeViewer:
     """The viewer of the robot or tree the command line names, serving."""
+    from ._cli_tree import load as load_tree
     from .cli import _load
     from .viewer import view
 
-    if args.tree or args.robot in builtin_tree_names():
-        if args.tip_link is not None:
-            raise InputError("--tip-link picks one chain; a tree is shown with all its chains")
-        tree = load_tree(args.robot, base_link=args.base_link, tips=args.tips)
-        return view(tree, _tree_q(tree, args.q, args.deg), port=args.port)
-    if args.tips is not None:
-        raise InputError("--tips picks the chains of a tree: use it with --tree")
+    tree = load_tree(args, force=args.tree)
+    if tree is not None:
+        q = _joints_or_home(tree, args.q, args.deg)
+        _check_limits(tree, q, args.deg)
+        return view(tree, q, port=args.port)
     robot = _load(args)
-    q = robot.home if not args.q else _joints(robot, args.q, args.deg)
+    q = _joints_or_home(robot, args.q, args.deg)
     _check_limits(robot, q, args.deg)
     return view(robot, q, port=args.port)
-
-
-def _tree_q(tree: Tree, values: list[float], deg: bool) -> np.ndarray:
-    """The tree's joint values from the command line (home when none), rad and m."""
-    if not values:
-        return tree.home
-    if len(values) != tree.dof:
-        raise InputError(f"{tree.name} has {tree.dof} joints; got {len(values)} values for Q")
-    kinds = {n: k for r in tree.robots for n, k in zip(r.joint_names, r.joint_kinds)}
-    revolute = np.array([kinds[n] == "revolute" for n in tree.joint_names])
-    return np.array(values) * np.where(revolute & deg, np.pi / 180.0, 1.0)

@@ -2,7 +2,10 @@
 reachability, view, bench.
 
 Run ``kinchain COMMAND --help`` for each command. Joint values are rad (revolute) and m
-(prismatic); ``--deg`` reads and prints angles in degrees (prismatic joints stay in m).
+(prismatic); ``--deg`` reads and prints angles in degrees (prismatic joints stay in m);
+``fk``, ``jacobian``, ``plot`` and ``view`` take the robot's home when none are given.
+``show``, ``fk``, ``jacobian``, ``ik``, ``plot`` and ``view`` also take trees (a quadruped's
+legs: :mod:`kinchain._cli_tree` says which names and files are trees).
 Every error prints one line ``kinchain: error: ...`` on stderr and exits with code 2;
 ``kinchain ik`` exits with 1 when the solver did not reach the target.
 """
@@ -18,10 +21,10 @@ from typing import Any, TextIO, cast
 
 import numpy as np
 
-from . import _cli_batch, _cli_redundancy
+from . import _cli_batch, _cli_redundancy, _cli_tree
 from . import rotations as rot
 from ._cli_files import Output, output_file
-from ._cli_report import _ik_lines, _jac_report, _pose, _print_jac, _print_pose
+from ._cli_report import _ik_lines, _jac_report, _pose, _print_jac, _print_joint_rows, _print_pose
 from ._cli_util import (
     Escaping,
     _angles,
@@ -29,6 +32,7 @@ from ._cli_util import (
     _fail,
     _joint_table,
     _joints,
+    _joints_or_home,
     _mat,
     _Parser,
     _print_json,
@@ -39,7 +43,7 @@ from ._cli_util import (
 )
 from .errors import InputError, KinchainError
 from .ik import registry
-from .loading import builtin_names, load
+from .loading import builtin_names, builtin_tree_names, load
 from .robot import Robot
 
 Args = argparse.Namespace
@@ -71,6 +75,8 @@ def cmd_robots(args: Args) -> int:
 
 
 def cmd_show(args: Args) -> int:
+    if (tree := _cli_tree.load(args)) is not None:
+        return _cli_tree.show(tree, args)
     robot, deg = _load(args), args.deg
     f = 180.0 / np.pi if deg else 1.0
     kinds = "".join("R" if k == "revolute" else "P" for k in robot.joint_kinds)
@@ -92,10 +98,7 @@ def cmd_show(args: Args) -> int:
         lims = np.c_[robot.lower, robot.upper, robot.home] / _scale(robot, deg)[:, None]
         nk = zip(robot.joint_names, robot.joint_kinds)
         rows = [(i, n, k, *v) for i, ((n, k), v) in enumerate(zip(nk, lims), 1)]
-    print(f"  {'#':>2} {'name':<16} {'kind':<9}" + "".join(f"{c:>11}" for c in cols))
-    for number, n, k, *v in rows:
-        num = "".join(f"{'-':>11}" if x is None else f"{x:11.4f}" for x in v)
-        print(f"  {number:>2} {n:<16} {k:<9}{num}")
+    _print_joint_rows(cols, rows)
     print(f"\nhome ({_unit(deg)} / m): {_vec(_user(robot, robot.home, deg), 4)}")
     for name, T in (("base", robot.base), ("tool", robot.tool)):
         if not np.allclose(T, np.eye(4)):
@@ -104,12 +107,14 @@ def cmd_show(args: Args) -> int:
 
 
 def cmd_fk(args: Args) -> int:
+    if (tree := _cli_tree.load(args)) is not None:
+        return _cli_tree.fk(tree, args)
     robot, deg = _load(args), args.deg
     if args.input is not None:
         return _cli_batch.fk(robot, args)
     if args.output is not None:
         raise InputError("--output needs --input")
-    q = _joints(robot, args.q, deg)
+    q = _joints_or_home(robot, args.q, deg)
     ok = _check_limits(robot, q, deg)
     T = robot.fk(q)
     if args.json:
@@ -125,12 +130,14 @@ def cmd_fk(args: Args) -> int:
 
 
 def cmd_jacobian(args: Args) -> int:
+    if (tree := _cli_tree.load(args)) is not None:
+        return _cli_tree.jacobian(tree, args)
     robot = _load(args)
     if args.input is not None:
         return _cli_batch.jacobian(robot, args)
     if args.output is not None:
         raise InputError("--output needs --input")
-    q = _joints(robot, args.q, args.deg)
+    q = _joints_or_home(robot, args.q, args.deg)
     ok = _check_limits(robot, q, args.deg)
     J = robot.jacobian(q, frame=args.frame)
     if args.json:
@@ -146,7 +153,12 @@ def _target(args: Args) -> np.ndarray:
     """--position with an optional orientation: a (3,) position or a (4, 4) pose."""
     from ._validate import transforms, vectors
 
-    p = vectors(args.position, 3, "--position")
+    if len(args.position) > 1:
+        raise InputError(
+            f"--position given {len(args.position)} times: {args.robot} has one end effector "
+            "(a tree takes one --position per tip)"
+        )
+    p = vectors(args.position[0], 3, "--position")
     if args.quaternion is None and args.rpy is None and args.matrix is None:
         return p
     for flag in ("quaternion", "rpy", "matrix"):  # before any trigonometry on them
@@ -164,6 +176,8 @@ def _target(args: Args) -> np.ndarray:
 
 
 def cmd_ik(args: Args) -> int:
+    if (tree := _cli_tree.load(args)) is not None:
+        return _cli_tree.ik(tree, args, _seed_option(args.method, args.seed))
     robot, deg = _load(args), args.deg
     q0 = None if args.q0 is None else _joints(robot, args.q0, deg, "--q0")
     if args.input is not None:
@@ -223,6 +237,8 @@ def _picture(path: str) -> Output:
 def cmd_plot(args: Args) -> int:
     from . import plot
 
+    if (tree := _cli_tree.load(args)) is not None:
+        return _cli_tree.plot(tree, args, _picture(args.output))
     robot, deg = _load(args), args.deg
     out = _picture(args.output)
     if args.max_iter < 1:
@@ -230,7 +246,7 @@ def cmd_plot(args: Args) -> int:
     if not args.ik:
         if args.position is not None:
             raise InputError("--position is used with --ik")
-        q = _joints(robot, args.q, deg)
+        q = _joints_or_home(robot, args.q, deg)
         _check_limits(robot, q, deg)
         plot.plot_chain(robot, q, out.path)
         print(f"{out.written()}: {robot.name} at q")
@@ -270,18 +286,34 @@ def cmd_reachability(args: Args) -> int:
     return run(args, _load(args))
 
 
+# where `kinchain bench` looks for the benchmarks: the current folder, then the source
+# checkout kinchain runs from (an editable install)
+BENCH_SCRIPTS = (Path("benchmarks/run.py"), Path(__file__).parents[2] / "benchmarks" / "run.py")
+
+
 def cmd_bench(args: Args) -> int:
-    for run in (Path("benchmarks/run.py"), Path(__file__).parents[2] / "benchmarks" / "run.py"):
+    for run in BENCH_SCRIPTS:
         if run.is_file():
             print(f"running {sys.executable} {run}", flush=True)
             return subprocess.call([sys.executable, str(run), *args.extra])
-    print("benchmarks live in benchmarks/ (run `python benchmarks/run.py`); none found here")
-    return 0
+    raise KinchainError(
+        "benchmarks/run.py not found (looked in the current folder and beside the installed "
+        "package): the benchmarks come with kinchain's source checkout; run `kinchain bench` "
+        "in it"
+    )
 
 
 # ---------------------------------------------------------------------------- parser
 ROBOT_HELP = "a built-in robot name (see `kinchain robots`) or a .toml / .urdf file"
-Q_HELP = "joint values, one per joint (rad and m; degrees for revolute joints with --deg)"
+TREE_HELP = (
+    "a built-in robot (see `kinchain robots`) or tree ({trees}) name, or a .toml / .urdf file;"
+    " a tree (a built-in one, a tree file, a URDF that branches, without --tip-link) gives"
+    " every tip"
+)
+Q_HELP = (
+    "joint values, one per joint (rad and m; degrees for revolute joints with --deg); a tree:"
+    " all its joints, in the order `kinchain show TREE` lists them; default: the home"
+)
 DEG_HELP = "angles in degrees (input and output); prismatic joints stay in metres"
 PICTURE_HELP = (
     "picture file: .png (added when there is no suffix) or another format matplotlib writes;"
@@ -320,8 +352,9 @@ def _nums(p: Any, name: str, n: int | str, metavar: str, help: str, **kw: Any) -
 
 
 def _add_target(p: argparse.ArgumentParser, required: bool) -> None:
-    h = "target position of the end effector in the base frame [m]"
-    _nums(p, "--position", 3, "X Y Z", h, required=required)
+    h = "target position of the end effector in the base frame [m]; a tree: once per tip,"
+    h += " in the order of its tips"
+    _nums(p, "--position", 3, "X Y Z", h, required=required, action="append")
     g = p.add_mutually_exclusive_group()
     _nums(g, "--quaternion", 4, "W X Y Z", "target orientation, quaternion (w first; normalized)")
     _nums(g, "--rpy", 3, "R P Y", "target orientation, Rz(yaw) Ry(pitch) Rx(roll) (rad; --deg)")
@@ -329,9 +362,25 @@ def _add_target(p: argparse.ArgumentParser, required: bool) -> None:
     _nums(p, "--q0", "+", "Q", "start configuration (default: home), one value per joint")
 
 
+def _version() -> str:
+    """``kinchain X.Y.Z``, the installed distribution's version (the package's own when it
+    runs from a source tree that is not installed)."""
+    from importlib import metadata
+
+    try:
+        return f"kinchain {metadata.version('kinchain')}"
+    except metadata.PackageNotFoundError:
+        from . import __version__
+
+        return f"kinchain {__version__}"
+
+
 def build_parser() -> tuple[argparse.ArgumentParser, dict[str, argparse.ArgumentParser]]:
-    h = "kinchain: forward and inverse kinematics of serial robots (SI units; see COMMAND -h)"
+    h = "kinchain: forward and inverse kinematics of serial robots and trees of them (SI units;"
+    h += " see COMMAND -h)"
     parser = _Parser(prog="kinchain", description=h)
+    h = "print the installed version (kinchain X.Y.Z) and exit"
+    parser.add_argument("--version", action="version", version=_version(), help=h)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     subs: dict[str, argparse.ArgumentParser] = {}
 
@@ -340,10 +389,14 @@ def build_parser() -> tuple[argparse.ArgumentParser, dict[str, argparse.Argument
         p.set_defaults(func=func)
         subs[name] = p
         if "robot" in common:
-            p.add_argument("robot", help=ROBOT_HELP)
+            tree = "tree" in common
+            trees = ", ".join(builtin_tree_names())
+            p.add_argument("robot", help=TREE_HELP.format(trees=trees) if tree else ROBOT_HELP)
             for end in ("base", "tip"):
                 h = f"URDF files: the {end} link of the chain (default: the tree's {end})"
                 p.add_argument(f"--{end}-link", metavar="LINK", help=h)
+            if tree:
+                _cli_tree.add_tips(p)
         if "q" in common:
             p.add_argument("q", nargs="*", type=float, metavar="Q", help=Q_HELP)
         if "deg" in common:
@@ -353,24 +406,28 @@ def build_parser() -> tuple[argparse.ArgumentParser, dict[str, argparse.Argument
         return p
 
     add("robots", cmd_robots, "list the built-in robots: name, dof, convention, source")
-    p = add("show", cmd_show, "show a robot's DH table (or joint list), limits and home", "robot")
+    h = "show a robot's DH table (or joint list), limits and home; a tree's joints and tips"
+    p = add("show", cmd_show, h, "robot", "tree")
     _flag(p, "--deg", "print angles in degrees")
-    h = "forward kinematics: end-effector pose (matrix, position, quaternion, ZYZ, RPY)"
-    p = add("fk", cmd_fk, h, "robot", "q", "deg", "json")
+    h = "forward kinematics: end-effector pose (matrix, position, quaternion, ZYZ, RPY); a"
+    h += " tree: every tip's"
+    p = add("fk", cmd_fk, h, "robot", "tree", "q", "deg", "json")
     _flag(p, "--frames", "also print every frame 0..n")
     h = "joint values, .csv (one configuration per line, # comments) or .npy (N, dof)"
+    h += " (serial robots only)"
     _cli_batch.add_options(p, h, ".csv (16 numbers per line, row-major) or .npy (N, 4, 4)")
-    h = "geometric Jacobian, rank, condition number, manipulability"
-    p = add("jacobian", cmd_jacobian, h, "robot", "q", "deg", "json")
+    h = "geometric Jacobian, rank, condition number, manipulability; a tree: each tip's chain"
+    p = add("jacobian", cmd_jacobian, h, "robot", "tree", "q", "deg", "json")
     h = "express v and omega in the base (default) or end-effector frame"
     p.add_argument("--frame", choices=("base", "local"), default="base", help=h)
-    h = "joint values, .csv (one configuration per line) or .npy (N, dof)"
+    h = "joint values, .csv (one configuration per line) or .npy (N, dof) (serial robots only)"
     _cli_batch.add_options(p, h, ".csv (6 dof numbers per line, row-major) or .npy (N, 6, dof)")
-    h = "inverse kinematics to a position or pose (exit code 1 if not reached)"
-    p = add("ik", cmd_ik, h, "robot", "deg", "json")
+    h = "inverse kinematics to a position or pose (exit code 1 if not reached); a tree: to"
+    h += " tip positions, one --position per tip in the order of its tips"
+    p = add("ik", cmd_ik, h, "robot", "tree", "deg", "json")
     _add_target(p, required=False)  # required without --input: cmd_ik says so
     h = "targets, .csv (16 numbers of a pose, row-major, or 3 of a position, per line) or .npy"
-    h += " (N, 4, 4) or (N, 3)"
+    h += " (N, 4, 4) or (N, 3) (serial robots only; trees: the Python API, tree.ik)"
     _cli_batch.add_options(p, h, ".csv or .npy records: q, success, errors, iterations, status")
     h = "solver, one of: " + "; ".join(f"{s.name}: {s.summary}" for s in registry.solvers())
     p.add_argument("--method", default="auto", choices=registry.methods(), help=h)
@@ -381,9 +438,11 @@ def build_parser() -> tuple[argparse.ArgumentParser, dict[str, argparse.Argument
     from ._cli_demo import cmd_demo
 
     p = add("demo", cmd_demo, "minibot7r tour: home pose, Jacobian, IK round trip, picture")
-    p.add_argument("-o", "--output", default="demo.png", help=PICTURE_HELP + " (demo.png)")
-    h = "draw the chain at Q (or at an IK answer with --ik) into a PNG file"
-    p = add("plot", cmd_plot, h, "robot", "q", "deg")
+    h = PICTURE_HELP + " (default demo.png; without matplotlib, the text only)"
+    p.add_argument("-o", "--output", help=h)
+    h = "draw the chain (or every chain of a tree) at Q, or at an IK answer with --ik, into a"
+    h += " PNG file"
+    p = add("plot", cmd_plot, h, "robot", "tree", "q", "deg")
     p.add_argument("-o", "--output", required=True, help=PICTURE_HELP)
     _flag(p, "--ik", "solve IK to the target and also draw the error per iteration")
     _add_target(p, required=False)
@@ -402,7 +461,7 @@ def build_parser() -> tuple[argparse.ArgumentParser, dict[str, argparse.Argument
 
     from ._cli_view import HELP, add_arguments, cmd_view
 
-    add_arguments(add("view", cmd_view, HELP, "robot", "q", "deg"))
+    add_arguments(add("view", cmd_view, HELP, "robot", "tree", "q", "deg"))
     _add_bench(add("bench", cmd_bench, BENCH_HELP))
     return parser, subs
 

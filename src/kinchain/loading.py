@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from collections.abc import Sequence
 from importlib import resources
 from pathlib import Path
@@ -61,10 +62,19 @@ def load(name_or_path: str | Path, **parameters: Any) -> Robot:
         raise UnknownRobotError(
             f"{key}: unsupported robot file type {path.suffix!r}; kinchain reads .toml and .urdf"
         )
+    if _looks_like_a_path(key):
+        raise UnknownRobotError(f"{key}: no such file (a robot file, .toml or .urdf)")
     raise UnknownRobotError(
         f"unknown robot {key!r}: not a file, and not a built-in robot; built-ins are "
         f"{', '.join(builtin_names())}"
     )
+
+
+def _looks_like_a_path(key: str) -> bool:
+    """Whether a name that is no file was meant as one: it ends in .toml or .urdf, or holds
+    a path separator (a bare word is taken for a built-in name)."""
+    seps = [s for s in (os.sep, os.altsep, "/") if s]
+    return Path(key).suffix.lower() in (".toml", ".urdf") or any(s in key for s in seps)
 
 
 def builtin_tree_names() -> list[str]:
@@ -104,6 +114,8 @@ def load_tree(
             )
         tree = tree_file.read(path)
         return tree if tips is None else tree.select(tips)
+    if _looks_like_a_path(key) and not exists:
+        raise UnknownRobotError(f"{key}: no such file (a tree file, .toml or .urdf)")
     raise UnknownRobotError(
         f"unknown tree {key!r}: not a .toml or .urdf file, and not a built-in tree; built-in "
         f"trees are {', '.join(builtin_tree_names())} (serial robots: kinchain.load)"

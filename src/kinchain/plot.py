@@ -31,7 +31,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .errors import KinchainError
+from . import _validate as V
+from .errors import InputError, KinchainError
 from .rotations import rotation_error
 
 if TYPE_CHECKING:
@@ -39,21 +40,42 @@ if TYPE_CHECKING:
 
     from .reach import ReachabilityMap
     from .robot import Robot
+    from .tree import Tree
 
 RGB = ("tab:red", "tab:green", "tab:blue")
 
 
-def _figure(**kw: Any) -> Figure:
+NEEDS_MATPLOTLIB = "plotting needs matplotlib: pip install 'kinchain[plot]'"
+
+
+def have_matplotlib() -> bool:
+    """Whether matplotlib (the ``plot`` extra) imports: the pictures can be drawn."""
+    try:
+        _figure_class()
+    except KinchainError:
+        return False
+    return True
+
+
+def _figure_class() -> type[Figure]:
     try:
         from matplotlib.figure import Figure
         from mpl_toolkits.mplot3d import Axes3D  # noqa: F401  (registers projection="3d")
-    except ImportError:  # pragma: no cover - depends on the environment
-        raise KinchainError("plotting needs matplotlib: pip install 'kinchain[plot]'") from None
-    return Figure(**kw)
+    except ImportError:  # depends on the environment
+        raise KinchainError(NEEDS_MATPLOTLIB) from None
+    return Figure
+
+
+def _figure(**kw: Any) -> Figure:
+    return _figure_class()(**kw)
 
 
 def _save(fig: Figure, path: str | Path) -> Path:
+    """Write ``fig`` to ``path``, in the format its suffix names (``.png`` added when there
+    is none); returns the path written."""
     path = Path(path)
+    if not path.suffix:
+        path = path.with_name(path.name + ".png")
     fig.savefig(path, dpi=110, bbox_inches="tight")
     return path
 
@@ -94,7 +116,7 @@ def _equal_3d(ax: Any, pts: np.ndarray) -> None:
 
 
 def draw_chain(
-    robot: Robot,
+    robot: Robot | Tree,
     q: ArrayLike,
     ax: Any = None,
     target: ArrayLike | None = None,
@@ -103,36 +125,25 @@ def draw_chain(
     """Draw the chain at joint values ``q`` ``(dof,)`` on a 3-D axes (a new one if ``None``).
 
     ``target`` is an optional pose ``(4, 4)`` (drawn as a longer dashed triad) or position
-    ``(3,)``; ``title`` goes above the joint values. Returns the axes; the limits are a cube
-    around everything drawn (equal aspect).
+    ``(3,)``; ``title`` goes above the joint values. A :class:`~kinchain.Tree` draws every
+    tip's chain from its base at ``q`` ``(tree.dof,)``, each tip's triad labelled with its
+    name; its ``target`` is one per tip, ``(n_tips, 4, 4)`` or ``(n_tips, 3)``. Returns the
+    axes; the limits are a cube around everything drawn (equal aspect).
     """
     if ax is None:
         ax = _figure(figsize=(7, 7)).add_subplot(projection="3d")
-    q = np.asarray(q, dtype=float)
-    Ts = robot.frames(q)
-    pts, origins, axes = chain_points(robot, q)
-    size = max(float(np.linalg.norm(pts - pts[0], axis=1).max()), 0.1)
-    ax.plot(*pts.T, "-", color="0.3", lw=3, solid_capstyle="round", label="links")
-    ax.scatter(*origins.T, color="tab:orange", s=28, depthshade=False, label="joints", zorder=3)
-    ax.quiver(
-        *origins.T,
-        *(0.12 * size * axes).T,
-        color="tab:purple",
-        arrow_length_ratio=0.35,
-        lw=1.4,
-        label="joint axes (+z)",
-    )
-    drawn = [pts, origins + 0.12 * size * axes]
-    drawn.append(_triad(ax, Ts[0], 0.15 * size, label="base"))
-    drawn.append(_triad(ax, Ts[-1], 0.15 * size, label="ee"))
-    if target is not None:
-        t = np.asarray(target, dtype=float)
-        if t.shape == (4, 4):
-            drawn.append(_triad(ax, t, 0.3 * size, style="--", label="target"))
-            ax.plot([], [], "--", color="0.4", label="target frame (dashed)")
-            t = t[:3, 3]
-        ax.scatter(*t, color="k", marker="x", s=60, depthshade=False, label="target")
-        drawn.append(t[None])
+    q = V.joints(q, robot.dof)
+    if q.ndim != 1:
+        raise InputError(f"q must be one configuration ({robot.dof},), got shape {q.shape}")
+    chains = _chains(robot, q, target)
+    T0 = robot.frames(q)[0]  # the base frame (a tree's chains start at their mounts)
+    lines = [chain_points(r, qk) for r, qk, _, _ in chains]
+    lines = [(np.vstack([T0[:3, 3], pts]), o, a) for pts, o, a in lines]  # from the base
+    reach = [float(np.linalg.norm(pts - T0[:3, 3], axis=1).max()) for pts, _, _ in lines]
+    size = max(*reach, 0.1)
+    drawn = [_triad(ax, T0, 0.15 * size, label="base")]
+    for k, ((r, qk, tip, t), line) in enumerate(zip(chains, lines)):
+        drawn += _draw_one(ax, line, r.fk(qk), tip, t, size, legend=k == 0)
     for k, name in enumerate("xyz"):  # legend entries of the RGB triads
         ax.plot([], [], "-", color=RGB[k], label=f"{name} axis of a frame")
     _equal_3d(ax, np.vstack(drawn))
@@ -143,10 +154,79 @@ def draw_chain(
     return ax
 
 
+def _chains(
+    robot: Robot | Tree, q: np.ndarray, target: ArrayLike | None
+) -> list[tuple[Robot, np.ndarray, str, np.ndarray | None]]:
+    """(chain, its joint values, tip label, its target or None) of each chain drawn: the
+    robot itself ("ee"), or each tip's chain of a tree."""
+    from .tree import Tree
+
+    if not isinstance(robot, Tree):
+        return [(robot, q, "ee", None if target is None else np.asarray(target, dtype=float))]
+    n = len(robot.tips)
+    ts: list[np.ndarray | None] = [None] * n
+    if target is not None:
+        t = V.as_float_array(target, "target")
+        if t.shape not in ((n, 3), (n, 4, 4)):
+            raise InputError(
+                f"target of tree {robot.name!r}: one per tip {list(robot.tips)}, shape "
+                f"({n}, 3) or ({n}, 4, 4), got shape {t.shape}"
+            )
+        ts = list(t)
+    chains = zip(robot.robots, robot.columns, robot.tips, ts)
+    return [(r, q[cols], tip, t) for r, cols, tip, t in chains]
+
+
+def _draw_one(
+    ax: Any,
+    line: tuple[np.ndarray, np.ndarray, np.ndarray],
+    T_tip: np.ndarray,
+    tip: str,
+    target: np.ndarray | None,
+    size: float,
+    legend: bool,
+) -> list[np.ndarray]:
+    """One chain on ``ax``: its links, joints and joint axes (``line``: the polyline, joint
+    origins and axes of :func:`chain_points`), its tip's triad labelled ``tip`` and its
+    target; returns the points drawn. ``legend``: label the artists (the first chain)."""
+
+    def label(text: str) -> str:
+        return text if legend else "_nolegend_"
+
+    pts, origins, axes = line
+    ax.plot(*pts.T, "-", color="0.3", lw=3, solid_capstyle="round", label=label("links"))
+    ax.scatter(
+        *origins.T, color="tab:orange", s=28, depthshade=False, label=label("joints"), zorder=3
+    )
+    ax.quiver(
+        *origins.T,
+        *(0.12 * size * axes).T,
+        color="tab:purple",
+        arrow_length_ratio=0.35,
+        lw=1.4,
+        label=label("joint axes (+z)"),
+    )
+    drawn = [pts, origins + 0.12 * size * axes, _triad(ax, T_tip, 0.15 * size, label=tip)]
+    if target is not None:
+        t = target
+        if t.shape == (4, 4):
+            drawn.append(_triad(ax, t, 0.3 * size, style="--", label="target"))
+            ax.plot([], [], "--", color="0.4", label=label("target frame (dashed)"))
+            t = t[:3, 3]
+        ax.scatter(*t, color="k", marker="x", s=60, depthshade=False, label=label("target"))
+        drawn.append(t[None])
+    return drawn
+
+
 def plot_chain(
-    robot: Robot, q: ArrayLike, path: str | Path, target: ArrayLike | None = None, title: str = ""
+    robot: Robot | Tree,
+    q: ArrayLike,
+    path: str | Path,
+    target: ArrayLike | None = None,
+    title: str = "",
 ) -> Path:
-    """Draw the chain at ``q`` (see :func:`draw_chain`) into a PNG file; returns the path."""
+    """Draw the chain (or tree) at ``q`` (see :func:`draw_chain`) into a picture file;
+    returns the path written (``.png`` added when ``path`` has no suffix)."""
     fig = _figure(figsize=(7, 7))
     draw_chain(robot, q, fig.add_subplot(projection="3d"), target, title)
     return _save(fig, path)

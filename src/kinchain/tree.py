@@ -43,7 +43,8 @@ class Tree:
 
     ``robots[k]`` is the chain from the base to ``tips[k]``, in the base frame; ``frame_names
     [k]`` names its frames 1..n (frame n is the tip). Joints of the same name in two chains
-    are one joint of the tree.
+    are one joint of the tree. ``joint_names`` and ``joint_kinds`` ("revolute" or
+    "prismatic") list the tree's joints in the order of ``q``.
     """
 
     name: str
@@ -54,6 +55,7 @@ class Tree:
     description: str = ""
     source: str = ""
     joint_names: tuple[str, ...] = field(init=False)
+    joint_kinds: tuple[str, ...] = field(init=False)
     columns: tuple[np.ndarray, ...] = field(init=False, repr=False)
     links: tuple[str, ...] = field(init=False, repr=False)
     lower: np.ndarray = field(init=False, repr=False)
@@ -115,6 +117,7 @@ class Tree:
         init(self, "robots", robots)
         init(self, "frame_names", names)
         init(self, "joint_names", tuple(joints))
+        init(self, "joint_kinds", tuple(j.kind for j in joints.values()))
         init(self, "columns", columns)
         init(self, "links", tuple(links))
         init(self, "_frame_picks", tuple(picks))

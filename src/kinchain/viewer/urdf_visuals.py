@@ -7,11 +7,14 @@ chain joint above it (through fixed joints, and through joints off the chain, wh
 ``T_base_L`` the walk of the URDF tree from the root with every joint at 0, moved to the
 robot's base frame).
 
-Meshes (STL, OBJ, PLY, DAE where trimesh reads it) are found by their ``filename``: a
-``package://PKG/rest`` names the folder ``PKG`` found next to the URDF (in the URDF's folder
-or one above it) or in a folder of ``ROS_PACKAGE_PATH``; ``file://`` and plain paths are
-taken relative to the URDF. A visual mesh that cannot be read falls back to the link's
-collision mesh, then to a grey box (:data:`MISSING`); :func:`urdf_parts` says which.
+Meshes (STL, OBJ, PLY; COLLADA ``.dae`` through pycollada, in the ``viewer`` extra) are
+found by their ``filename``: a ``package://PKG/rest`` names the folder ``PKG`` found next to
+the URDF (in the URDF's folder or one above it) or in a folder of ``ROS_PACKAGE_PATH``;
+``file://`` and plain paths are taken relative to the URDF. A mesh that carries its own
+colours (a COLLADA file's materials) is drawn in them, one part per colour, as RViz draws
+it; other meshes and the URDF's boxes, cylinders and spheres take the ``<material>`` colour
+of the ``<visual>``. A visual mesh that cannot be read falls back to the link's collision
+mesh, then to a box, both grey (:data:`MISSING`); :func:`urdf_parts` says which.
 """
 
 from __future__ import annotations
@@ -20,7 +23,7 @@ import os
 import xml.etree.ElementTree as ET
 from collections.abc import Collection, Mapping
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
@@ -34,6 +37,7 @@ if TYPE_CHECKING:
     from ..robot import Robot
 
 MISSING = (120, 120, 120)
+Color = tuple[int, int, int]  # RGB, 0..255
 
 
 def resolve(filename: str, urdf: Path) -> Path | None:
@@ -74,28 +78,75 @@ def _color(visual: ET.Element, named: dict[str, tuple[int, int, int]]) -> tuple[
 
 
 def _mesh(geom: ET.Element, urdf: Path) -> trimesh.Trimesh | None:
-    """The mesh of a ``<geometry>`` (box, cylinder, sphere or a mesh file), or None."""
+    """The mesh of a ``<geometry>`` in one piece (its colours dropped), or None."""
+    pieces = _pieces(geom, urdf)
+    if pieces is None:
+        return None
+    return _joined([m for m, _ in pieces])
+
+
+def _pieces(geom: ET.Element, urdf: Path) -> list[tuple[trimesh.Trimesh, Color | None]] | None:
+    """The mesh of a ``<geometry>`` (box, cylinder, sphere or a mesh file) as pieces of one
+    colour each, the colour None where the mesh has none of its own; None if unreadable."""
     import trimesh
 
     if (e := geom.find("box")) is not None and len(size := _floats(e.get("size", ""))) == 3:
-        return trimesh.creation.box(extents=size)
+        return [(trimesh.creation.box(extents=size), None)]
     if (e := geom.find("cylinder")) is not None:
         r, h = _floats(e.get("radius", "")), _floats(e.get("length", ""))
-        return trimesh.creation.cylinder(radius=r[0], height=h[0]) if r and h else None
+        return [(trimesh.creation.cylinder(radius=r[0], height=h[0]), None)] if r and h else None
     if (e := geom.find("sphere")) is not None and (r := _floats(e.get("radius", ""))):
-        return trimesh.creation.icosphere(subdivisions=2, radius=r[0])
+        return [(trimesh.creation.icosphere(subdivisions=2, radius=r[0]), None)]
     if (e := geom.find("mesh")) is None or (path := resolve(e.get("filename", ""), urdf)) is None:
         return None
     try:
-        mesh = trimesh.load(path, force="mesh")
+        loaded = trimesh.load(path)
     except Exception:  # trimesh raises many kinds (a DAE without pycollada, a bad file)
         return None
-    if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
+    if isinstance(loaded, trimesh.Scene):  # each geometry placed by the scene graph
+        placed = []
+        for node in loaded.graph.nodes_geometry:
+            T, name = loaded.graph[node]
+            placed.append((loaded.geometry[name], T))
+    else:
+        placed = [(loaded, np.eye(4))]
+    by_color: dict[Color | None, list[trimesh.Trimesh]] = {}
+    for g, T in placed:
+        if isinstance(g, trimesh.Trimesh) and len(g.faces):
+            plain = trimesh.Trimesh(g.vertices, g.faces, process=False)
+            by_color.setdefault(_own_color(g), []).append(plain.apply_transform(T))
+    if not by_color:
         return None
     scale = _floats(e.get("scale", "1 1 1"))
-    if len(scale) == 3:
-        mesh.apply_scale(scale)
-    return mesh
+    pieces = []
+    for color, meshes in by_color.items():
+        mesh = _joined(meshes)
+        if len(scale) == 3:
+            mesh.apply_scale(scale)
+        pieces.append((mesh, color))
+    return pieces
+
+
+def _joined(meshes: list[trimesh.Trimesh]) -> trimesh.Trimesh:
+    """``meshes`` as one mesh (the only one, or their concatenation)."""
+    import trimesh
+
+    return (
+        meshes[0] if len(meshes) == 1 else cast("trimesh.Trimesh", trimesh.util.concatenate(meshes))
+    )
+
+
+def _own_color(mesh: trimesh.Trimesh) -> Color | None:
+    """The RGB colour a mesh file gives a mesh: its material's main colour (COLLADA), or
+    its most common face colour; None when the file gives none (STL)."""
+    visual: Any = mesh.visual
+    material = getattr(visual, "material", None)
+    rgba = getattr(material, "main_color", None)
+    if rgba is None and getattr(visual, "kind", None) in ("face", "vertex"):
+        rgba = visual.main_color
+    if rgba is None:
+        return None
+    return tuple(int(c) for c in np.asarray(rgba)[:3])  # type: ignore[return-value]
 
 
 def _walk(root: ET.Element, parent_of: Mapping[str, _UJoint]) -> dict[str, np.ndarray]:
@@ -150,15 +201,17 @@ def urdf_parts(
         C = np.linalg.solve(Ts0[k], to_base @ W[link])
         for n, visual in enumerate(e.findall("visual")):
             geom = visual.find("geometry")
-            mesh = None if geom is None else _mesh(geom, urdf)
+            pieces = None if geom is None else _pieces(geom, urdf)
             T, color = _pose(visual.find("origin")), _color(visual, named)
-            if mesh is None:
-                mesh, color = _stand_in(e, urdf, n, T)
+            if pieces is None:
+                mesh, grey = _stand_in(e, urdf, n, T)
                 what = "its collision mesh" if mesh.metadata.get("collision") else "a box"
                 notes.append(f"link {link!r}: visual {n} not read; {what} stands in")
-                T = np.eye(4)
-            mesh.apply_transform(C @ T)
-            parts.append(part(f"{link}_visual{n}", k, mesh, color))
+                pieces, T = [(mesh, grey)], np.eye(4)
+            for i, (mesh, own) in enumerate(pieces):  # one part per colour
+                mesh.apply_transform(C @ T)
+                name = f"{link}_visual{n}" + (f"_{i}" if i else "")
+                parts.append(part(name, k, mesh, color if own is None else own))
     return parts, notes
 
 
