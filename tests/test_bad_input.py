@@ -707,13 +707,21 @@ def test_move_linear_options_of_wrong_type_are_input_errors(kw):
 
 
 # ------------------------------------------------------------------ load(): names
-@pytest.mark.parametrize("name", ["nosuchbot", "PLANAR2R", " planar2r", "minibot7r.toml", "x.urdf"])
+@pytest.mark.parametrize("name", ["nosuchbot", "PLANAR2R", " planar2r"])
 def test_unknown_robot_names_list_the_builtins(name):
     msg = raises(UnknownRobotError, rf"unknown robot '{name}': not a file, and not a built-in "
                  r"robot; built-ins are ", kinchain.load, name)  # fmt: skip
     for builtin in kinchain.builtin_names():
         assert builtin in msg
     assert isinstance(UnknownRobotError("x"), KeyError) and str(UnknownRobotError("x")) == "x"
+
+
+@pytest.mark.parametrize("name", ["minibot7r.toml", "x.urdf", "robots/x"])
+def test_missing_robot_files_say_no_such_file(name):
+    msg = raises(UnknownRobotError, rf"^{name}: no such file", kinchain.load, name)
+    assert "built-ins are" not in msg
+    hint = "the built-in robot is named 'minibot7r'"
+    assert (hint in msg) == (name == "minibot7r.toml")
 
 
 @pytest.mark.parametrize("name", [None, 3, ["planar2r"]])
@@ -1022,7 +1030,8 @@ POS = ["--position", "0.3", "0", "-0.8"]
 BAD_CLI = [
     ("fk no robot", ["fk"], r"the following arguments are required: robot, Q \(see 'kinchain fk "
      r"--help'\)"),
-    ("fk too few", ["fk", "planar2r"], r"planar2r has 2 joints \(shoulder, elbow\); got 0 for Q"),
+    ("fk too few", ["fk", "planar2r", "0"], r"planar2r has 2 joints \(shoulder, elbow\); got 1 for "
+     r"Q"),  # none: the home
     ("fk overflow", ["fk", "planar2r", "1e400", "0"], r"Q must be finite numbers, got \[inf, "
      r"0.0\]"),
     ("fk hex", ["fk", "planar2r", "0x10", "0"], r"argument Q: invalid float value: '0x10'"),

@@ -63,7 +63,9 @@ def load(name_or_path: str | Path, **parameters: Any) -> Robot:
             f"{key}: unsupported robot file type {path.suffix!r}; kinchain reads .toml and .urdf"
         )
     if _looks_like_a_path(key):
-        raise UnknownRobotError(f"{key}: no such file (a robot file, .toml or .urdf)")
+        stem = Path(key).stem
+        hint = f"; the built-in robot is named {stem!r}" if stem in builtin_names() else ""
+        raise UnknownRobotError(f"{key}: no such file (a robot file, .toml or .urdf){hint}")
     raise UnknownRobotError(
         f"unknown robot {key!r}: not a file, and not a built-in robot; built-ins are "
         f"{', '.join(builtin_names())}"
