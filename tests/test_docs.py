@@ -37,11 +37,12 @@ expectations are not compared. A statement without `# -> ` that prints a markdow
 (docs/ik.md's measurement script) prints a table of its own page: the printed rows are the
 page's, in order, the cells holding a time (`1.3 ms`) aside, as those vary between runs.
 
-Not run in a page's namespace: docs/scale.md's LocalCluster block, which is a script (its
-worker processes import the main module again): `test_the_local_cluster_example_runs_as_a_
-script` saves and runs it in a fresh interpreter; its SLURM and SSH blocks, which need a
-cluster (they are parsed, and held to the print rule). docs/viewer.md runs when the viewer
-extra (viser, trimesh) is installed.
+Every page with python blocks is in PAGES (the others have none: limitations, performance,
+releasing, contributing). Not run in a page's namespace: docs/scale.md's LocalCluster block,
+a script (its worker processes import the main module again), which a test saves and runs
+in a fresh interpreter; its SLURM and SSH blocks, which need a cluster (they are parsed, and
+held to the print rule). docs/viewer.md runs when the viewer extra (viser, trimesh) is
+installed, docs/scale.md when dask.distributed is.
 """
 
 from __future__ import annotations
@@ -314,6 +315,12 @@ def test_the_local_cluster_example_runs_as_a_script(tmp_path):
     assert expected, "the script states no output"
     why = mismatch(expected, proc.stdout)
     assert why is None, f"docs/scale.md's script: {why}\nexpected:\n{expected}\n{proc.stdout}"
+
+
+def test_every_page_with_python_blocks_is_run():
+    pages = [REPO / "README.md", *sorted((REPO / "docs").glob("*.md"))]
+    ours = {p.relative_to(REPO).as_posix() for p in pages if "```python" in p.read_text()}
+    assert ours == set(PAGES), f"pages with python blocks not in PAGES: {ours - set(PAGES)}"
 
 
 def test_every_file_a_page_introduces_is_saved_before_it_is_used():
