@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import os
 import signal
+import socket
 import subprocess
 import sys
 import textwrap
@@ -21,7 +22,7 @@ import kinchain
 pytest.importorskip("viser")
 pytest.importorskip("trimesh")
 
-from kinchain.viewer import app  # noqa: E402
+from kinchain.viewer import app, tree_app  # noqa: E402
 from kinchain.viewer.urdf_visuals import resolve, urdf_parts  # noqa: E402
 
 SRC = str(Path(kinchain.__file__).parents[1])
@@ -98,14 +99,86 @@ def test_a_notebook_shows_the_page_in_a_frame(viewer):
     assert f'src="{viewer.url}"' in viewer._repr_html_()
 
 
-def test_view_checks_q_and_port():
+def test_view_checks_q():
     robot = kinchain.load("planar2r")
-    with pytest.raises(kinchain.KinchainError, match=r"got shape \(3,\)"):
+    with pytest.raises(kinchain.InputError, match=r"got shape \(3,\)"):
         kinchain.view(robot, [0.0, 0.0, 0.0])
-    with pytest.raises(kinchain.KinchainError, match=r"q must have shape \(2,\)"):
+    with pytest.raises(kinchain.InputError, match=r"q must have shape \(2,\)"):
         kinchain.view(robot, np.zeros((4, 2)))
-    with pytest.raises(kinchain.KinchainError, match="port"):
-        kinchain.view(robot, port=0)
+
+
+@pytest.mark.parametrize("port", [True, 0, -1, 65536, 8080.0, "8080"])
+def test_view_refuses_ports_that_are_not_an_int_in_1_to_65535(port):
+    with pytest.raises(kinchain.InputError, match=r"port must be an integer in \[1, 65535\]"):
+        kinchain.view(kinchain.load("planar2r"), port=port)
+
+
+@pytest.fixture
+def busy_port():
+    """A port something listens on (for as long as the test runs)."""
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        s.listen()
+        yield s.getsockname()[1]
+
+
+def test_a_busy_port_is_an_error_naming_it_not_the_next_port(busy_port, monkeypatch):
+    robot = kinchain.load("planar2r")
+    with pytest.raises(kinchain.InputError, match=f"port {busy_port} is not free"):
+        kinchain.view(robot, port=busy_port)
+    # taken between the check and the start: viser would move to the next port
+    monkeypatch.setattr(kinchain.viewer, "_check_free", lambda port: None)
+    with pytest.raises(kinchain.InputError, match=f"port {busy_port} is not free"):
+        kinchain.view(robot, port=busy_port)
+
+
+def test_cli_view_on_a_busy_port_prints_one_line_and_exits_2(busy_port):
+    out = subprocess.run(
+        [sys.executable, "-m", "kinchain", "view", "planar2r", "--port", str(busy_port)],
+        capture_output=True, text=True, timeout=60, env={**os.environ, "PYTHONPATH": SRC},
+    )  # fmt: skip
+    assert out.returncode == 2
+    (line,) = out.stderr.splitlines()
+    assert line.startswith(f"kinchain: error: port {busy_port} is not free")
+
+
+def test_a_port_asked_for_is_the_port_served():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    v = kinchain.view(kinchain.load("planar2r"), port=port)
+    try:
+        assert v.url == f"http://127.0.0.1:{port}"
+    finally:
+        v.close()
+
+
+@pytest.mark.parametrize(
+    ("name", "kind"), [("ur5", app.Viewer), ("quadruped", tree_app.TreeViewer)]
+)
+def test_view_takes_a_name_as_kinchain_view_does(name, kind):
+    v = kinchain.view(name)
+    try:
+        assert isinstance(v, kind)
+        assert (v.tree if isinstance(v, tree_app.TreeViewer) else v.robot).name == name
+    finally:
+        v.close()
+
+
+def test_view_takes_a_path(tmp_path):
+    path = urdf_with_mesh(tmp_path, "x.stl")
+    v = kinchain.view(path)
+    try:
+        assert isinstance(v, app.Viewer) and v.robot.joint_names == ("j1",)
+    finally:
+        v.close()
+
+
+def test_view_refuses_what_is_neither_a_model_nor_a_name():
+    with pytest.raises(kinchain.InputError, match="a robot or tree name or path.*got int 5"):
+        kinchain.view(5)
+    with pytest.raises(kinchain.UnknownRobotError):
+        kinchain.view("no_such_robot")
 
 
 @pytest.mark.parametrize("args", [["planar2r", "30", "45", "--deg"], ["quadruped"]])
@@ -206,6 +279,68 @@ def test_package_urls_resolve_next_to_the_urdf_and_on_ros_package_path(tmp_path,
     (p,) = parts
     assert p.frame == 1 and p.color == (255, 0, 0)
     np.testing.assert_allclose(np.ptp(p.vertices, axis=0), [0.1, 0.2, 0.3], atol=1e-6)
+
+
+def box_stl(path: Path, extents) -> Path:
+    import trimesh
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    trimesh.creation.box(extents=extents).export(path)
+    return path
+
+
+def test_mesh_names_that_leave_their_package_name_nothing(tmp_path):
+    urdf = urdf_with_mesh(tmp_path, "x.stl")  # robots/arm_description/urdf/arm.urdf
+    secret = box_stl(tmp_path / "secret.stl", [1.0, 2.0, 3.0])
+    box_stl(tmp_path / "robots" / "arm_description" / "meshes" / "arm.stl", [0.1, 0.2, 0.3])
+    for name in [
+        "package://../secret.stl",
+        "package://../../../../secret.stl",
+        "package://arm_description/../../secret.stl",
+        f"file://{secret}",
+        str(secret),
+        "../../../secret.stl",
+        "../meshes/arm.stl",  # above the URDF's folder, and no package.xml says it is a package
+    ]:
+        assert resolve(name, urdf) is None, name
+    parts, notes = urdf_parts(kinchain.load(urdf_with_mesh(tmp_path / "b", f"file://{secret}")))
+    assert notes == ["link 'arm': visual 0 not read; a box stands in"]
+    np.testing.assert_allclose(np.ptp(parts[0].vertices, axis=0), [0.04] * 3, atol=1e-6)
+
+
+def test_in_a_ros_package_names_may_go_up_within_it(tmp_path):
+    urdf = urdf_with_mesh(tmp_path, "../meshes/arm.stl")
+    package = urdf.parents[1]
+    (package / "package.xml").write_text("<package><name>arm_description</name></package>")
+    mesh = box_stl(package / "meshes" / "arm.stl", [0.1, 0.2, 0.3])
+    assert resolve("../meshes/arm.stl", urdf) == mesh
+    assert resolve(f"file://{mesh}", urdf) == mesh
+    assert resolve("../../secret.stl", urdf) is None
+    (p,) = urdf_parts(kinchain.load(urdf))[0]
+    np.testing.assert_allclose(np.ptp(p.vertices, axis=0), [0.1, 0.2, 0.3], atol=1e-6)
+
+
+def tip_first_urdf(path: Path, n: int) -> Path:
+    """A chain of ``n`` revolute joints 1 cm apart, its links and joints listed tip first,
+    a 2 cm box on the tip link."""
+    links = [f'<link name="l{i}"/>' for i in range(n)]
+    links.append(f'<link name="l{n}"><visual><geometry><box size="0.02 0.02 0.02"/>'
+                 "</geometry></visual></link>")  # fmt: skip
+    joints = [
+        f'<joint name="j{i}" type="revolute"><parent link="l{i}"/><child link="l{i + 1}"/>'
+        '<origin xyz="0 0 0.01"/><axis xyz="0 0 1"/><limit lower="-1" upper="1"/></joint>'
+        for i in range(n)
+    ]
+    path.write_text(f'<robot name="deep">{"".join(links[::-1])}{"".join(joints[::-1])}</robot>')
+    return path
+
+
+def test_a_urdf_listed_tip_first_1500_deep_is_drawn(tmp_path):
+    robot = kinchain.load(tip_first_urdf(tmp_path / "deep.urdf", 1500))
+    parts, notes = urdf_parts(robot)
+    (p,) = parts
+    assert notes == [] and p.frame == 1500
+    np.testing.assert_allclose(p.vertices.mean(axis=0), 0.0, atol=1e-6)  # on the tip's frame
 
 
 def test_a_missing_mesh_gets_a_box_and_a_note(tmp_path):

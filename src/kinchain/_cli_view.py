@@ -30,7 +30,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--tree", action="store_true", help=h)
     h = "with --tree: the tips (link names) of the chains to show (default: every leaf link)"
     p.add_argument("--tips", nargs="+", metavar="LINK", help=h)
-    h = "port to serve on (default: a free one)"
+    h = "port to serve on; a busy one is an error (default: a free one)"
     p.add_argument("--port", type=int, metavar="N", help=h)
     p.add_argument("--open", action="store_true", help="also open the page in a web browser")
 

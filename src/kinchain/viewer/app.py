@@ -18,10 +18,10 @@ from numpy.typing import ArrayLike
 from .. import _validate as V
 from ..errors import KinchainError
 from ..ik import registry
-from ..rotations import matrix_from_quat
+from .guard import from_page
 from .panel import JointSliders
 from .parts import Part, chain_parts, link_radius, robot_size
-from .scene import add_chain, add_ground, add_toggles, frame_camera, pose, pose_chain
+from .scene import add_chain, add_ground, add_toggles, frame_camera, pose, pose_chain, pose_of
 from .served import Served
 
 if TYPE_CHECKING:
@@ -66,10 +66,11 @@ class Viewer(Served):
         self.frames = self.chain.frames
         Ts = robot.frames(self.q)
         self.target = s.add_transform_controls("/target", scale=9 * r)
-        pose(self.target, Ts[-1])
+        self._target = Ts[-1]  # the gizmo's last valid pose, where a refused move puts it back
+        pose(self.target, self._target)
         self.marker = s.add_icosphere("/target/marker", radius=0.8 * r, color=REACHED)
         frame_camera(self.server, Ts[:, :3, 3], size)
-        self.target.on_update(lambda _: None if self.follow_target() else None)
+        self.target.on_update(from_page(self.follow_target, "target gizmo move"))
 
     # ------------------------------------------------------------------ panel
     def _panel(self) -> None:
@@ -114,17 +115,21 @@ class Viewer(Served):
         return self.follow_target()
 
     def target_pose(self) -> np.ndarray:
-        """The gizmo's pose ``T_base_target`` (4, 4)."""
-        T = np.eye(4)
-        T[:3, :3] = matrix_from_quat(np.asarray(self.target.wxyz, dtype=float))
-        T[:3, 3] = self.target.position
-        return T
+        """The gizmo's pose ``T_base_target`` (4, 4); :class:`~kinchain.InputError` when it
+        holds none (the page sent a zero or non-finite quaternion, or a non-finite position)."""
+        return pose_of(self.target, "the target gizmo's")
 
     def follow_target(self) -> IKResult | None:
         """Solve ``robot.ik`` to the gizmo's pose from the current ``q`` with the method of the
         dropdown; draw the answer (its best ``res.q`` when the target is not reached, the
-        marker turning red); the panel says success, errors and iterations."""
-        T = self.target_pose()
+        marker turning red); the panel says success, errors and iterations. A gizmo at no
+        pose (:meth:`target_pose` raises) is put back where it was."""
+        try:
+            T = self.target_pose()
+        except KinchainError:
+            pose(self.target, self._target)
+            raise
+        self._target = T
         goal = T[:3, 3] if self.position_only.value else T
         with self._lock:
             try:

@@ -13,7 +13,9 @@ from typing import Any
 
 import numpy as np
 
-from ..rotations import quat_from_matrix
+from .. import _validate as V
+from ..errors import InputError
+from ..rotations import matrix_from_quat, quat_from_matrix
 from .parts import Part
 
 AXIS = (140, 60, 200)
@@ -23,6 +25,22 @@ def pose(handle: Any, T: np.ndarray) -> None:
     """Put a scene node at pose ``T`` (4, 4)."""
     handle.position = T[:3, 3]
     handle.wxyz = quat_from_matrix(T[:3, :3])
+
+
+def pose_of(handle: Any, what: str) -> np.ndarray:
+    """The pose (4, 4) of a scene node, the inverse of :func:`pose`; :class:`InputError` naming
+    ``what`` when it holds none (the page sent a quaternion or position of the wrong shape,
+    not finite, or a zero quaternion)."""
+    wxyz = V.as_float_array(handle.wxyz, f"{what} quaternion")
+    position = V.as_float_array(handle.position, f"{what} position")
+    if wxyz.shape != (4,) or position.shape != (3,):
+        raise InputError(
+            f"{what} must be a quaternion (4,) and a position (3,), got shapes {wxyz.shape} "
+            f"and {position.shape}"
+        )
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = matrix_from_quat(wxyz), position
+    return T
 
 
 def add_ground(server: Any, size: float) -> None:

@@ -20,11 +20,11 @@ from numpy.typing import ArrayLike
 
 from .. import _validate as V
 from ..errors import KinchainError
-from ..rotations import matrix_from_quat
 from .app import MISSED, REACHED
+from .guard import from_page
 from .panel import JointSliders
 from .parts import BASE, Part, chain_parts, link_radius, part, robot_size
-from .scene import add_chain, add_ground, add_toggles, frame_camera, pose, pose_chain
+from .scene import add_chain, add_ground, add_toggles, frame_camera, pose, pose_chain, pose_of
 from .served import Served
 
 if TYPE_CHECKING:
@@ -81,7 +81,7 @@ class TreeViewer(Served):
         add_toggles(gui, self.chains)
         self.set_body(self.body, solve=False)
         self.set_q(q)
-        self.target.on_update(lambda _: None if self.follow_body() else None)
+        self.target.on_update(from_page(self.follow_body, "body gizmo move"))
 
     def _parts(self, k: int, robot: Robot) -> list[Part]:
         """Chain ``k``'s parts: its URDF visuals (the body's with the first chain only), else
@@ -124,12 +124,16 @@ class TreeViewer(Served):
         return None
 
     def follow_body(self) -> TreeIKResult | None:
-        """The body at its gizmo's pose; ``tree.ik`` of the feet from the current ``q``."""
-        B = np.eye(4)
-        B[:3, :3] = matrix_from_quat(np.asarray(self.target.wxyz, dtype=float))
-        B[:3, 3] = self.target.position
+        """The body at its gizmo's pose; ``tree.ik`` of the feet from the current ``q``. A
+        gizmo at no pose (a zero quaternion), or at one ``tree.ik`` refuses (a body at
+        1e308 m), raises the :class:`~kinchain.InputError` and is put back on the body."""
         with self._lock:
-            res = self.tree.ik(self.feet, self.q, base=B)
+            try:
+                B = pose_of(self.target, "the body gizmo's")
+                res = self.tree.ik(self.feet, self.q, base=B)
+            except KinchainError:
+                pose(self.target, self.body)
+                raise
             self.body, self.result = B, res
             pose(self.body_node, B)
             for marker, ok in zip(self.foot_markers, np.asarray(res.tip_success)):

@@ -12,6 +12,12 @@ Meshes (STL, OBJ, PLY, DAE where trimesh reads it) are found by their ``filename
 or one above it) or in a folder of ``ROS_PACKAGE_PATH``; ``file://`` and plain paths are
 taken relative to the URDF. A visual mesh that cannot be read falls back to the link's
 collision mesh, then to a grey box (:data:`MISSING`); :func:`urdf_parts` says which.
+
+Mesh reads stay inside package roots (their triangles go to the browser): ``rest`` inside
+the folder ``PKG`` (a plain folder name, not ``..``), any other name inside the URDF's
+package (:func:`package_root`). Names are checked as written, after ``..`` is collapsed:
+``package://PKG/../x``, ``../`` above the package and absolute paths elsewhere name
+nothing; a symbolic link inside a package is the package's own and is followed.
 """
 
 from __future__ import annotations
@@ -36,20 +42,42 @@ if TYPE_CHECKING:
 MISSING = (120, 120, 120)
 
 
+def package_root(urdf: Path) -> Path:
+    """The folder the plain and ``file://`` mesh names of ``urdf`` must stay in: the nearest
+    folder at or above the URDF's own that holds a ``package.xml`` (a ROS package), else the
+    URDF's own folder."""
+    folder = urdf.resolve().parent
+    return next((f for f in (folder, *folder.parents) if (f / "package.xml").is_file()), folder)
+
+
+def _package_folders(pkg: str, urdf: Path) -> list[Path]:
+    """The folders a ``package://PKG`` may name: an ancestor of the URDF named ``PKG`` or a
+    folder ``PKG`` in one, then in a folder of ``ROS_PACKAGE_PATH`` (or that folder itself)."""
+    if pkg in ("", ".", ".."):
+        return []
+    roots = [*urdf.resolve().parents]
+    roots += [
+        Path(os.path.abspath(p))
+        for p in os.environ.get("ROS_PACKAGE_PATH", "").split(os.pathsep)
+        if p
+    ]
+    return [f for root in roots for f in (root, root / pkg) if f.name == pkg]
+
+
 def resolve(filename: str, urdf: Path) -> Path | None:
-    """The file a URDF mesh ``filename`` names, or None when it is nowhere to be found."""
+    """The file a URDF mesh ``filename`` names inside its package root (see the module doc),
+    or None when there is none."""
     if filename.startswith("package://"):
         pkg, _, rest = filename[len("package://") :].partition("/")
-        roots = [*urdf.resolve().parents]
-        roots += [Path(p) for p in os.environ.get("ROS_PACKAGE_PATH", "").split(os.pathsep) if p]
-        for root in roots:
-            for folder in (root, root / pkg):
-                if folder.name == pkg and (folder / rest).is_file():
-                    return folder / rest
-        return None
-    path = Path(filename.removeprefix("file://"))
-    path = path if path.is_absolute() else urdf.parent / path
-    return path if path.is_file() else None
+        places = [(folder, folder) for folder in _package_folders(pkg, urdf)]
+    else:  # a plain name starts at the URDF's folder; an absolute one anywhere
+        rest = filename.removeprefix("file://")
+        places = [(package_root(urdf), urdf.resolve().parent)]
+    for root, start in places:
+        path = Path(os.path.normpath(start / rest))
+        if path.is_relative_to(root) and path.is_file():
+            return path
+    return None
 
 
 def _pose(e: ET.Element | None) -> np.ndarray:
@@ -99,17 +127,17 @@ def _mesh(geom: ET.Element, urdf: Path) -> trimesh.Trimesh | None:
 
 
 def _walk(root: ET.Element, parent_of: Mapping[str, _UJoint]) -> dict[str, np.ndarray]:
-    """Every link's pose in the root link's frame with every joint at 0."""
+    """Every link's pose in the root link's frame with every joint at 0 (a loop, not a
+    recursion: a URDF may list a chain of thousands of links tip first)."""
     W: dict[str, np.ndarray] = {}
-
-    def pose(link: str) -> np.ndarray:
-        if link not in W:
-            j = parent_of.get(link)
-            W[link] = np.eye(4) if j is None else pose(j.parent) @ _pose(j.elem.find("origin"))
-        return W[link]
-
     for e in root.findall("link"):
-        pose(e.get("name", ""))
+        up, below = e.get("name", ""), []
+        while up not in W and (j := parent_of.get(up)) is not None:
+            below.append(j)
+            up = j.parent
+        W.setdefault(up, np.eye(4))
+        for j in reversed(below):
+            W[j.child] = W[j.parent] @ _pose(j.elem.find("origin"))
     return W
 
 
