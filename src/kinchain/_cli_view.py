@@ -24,7 +24,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     h = "show a URDF whole, every chain from the base, even where it does not branch (trees"
     h += " always are: built-in trees, tree files, URDFs that branch)"
     p.add_argument("--tree", action="store_true", help=h)
-    h = "port to serve on (default: a free one)"
+    h = "port to serve on; a busy one is an error (default: a free one)"
     p.add_argument("--port", type=int, metavar="N", help=h)
     p.add_argument("--open", action="store_true", help="also open the page in a web browser")
 
