@@ -44,7 +44,8 @@ def test_the_robot_is_drawn_and_another_q_draws_another_picture(tmp_path):
         for handle in [*viewers[0].frames, viewers[0].target]:  # the empty scene
             handle.visible = False
         paths = [tmp_path / f"{name}.png" for name in ("empty", "home", "q")]
-        screenshots([v.url for v in viewers], paths, timeout=60)
+        # a limit on the wait, not a speed figure: on a busy machine Chromium takes minutes
+        screenshots([v.url for v in viewers], paths, timeout=300)
     finally:
         for v in viewers:
             v.close()
