@@ -4,7 +4,8 @@
 ball, IK of evenly spread orientations (a super-Fibonacci spiral over SO(3)) and keeps the
 fraction that is reached, each answer verified by FK. This script makes a coarse map
 (0.2 m voxels x 8 orientations, a few seconds), stops it after two chunks as a Ctrl-C would,
-resumes it from the saved file, checks that the result equals an uninterrupted map, prints
+resumes it from its checkpoint file (each finished chunk appended to it), checks that the
+result equals an uninterrupted map, prints
 the best voxels, and writes reachability_map.png (three slices through the first joint)
 into $KINCHAIN_OUT. The command line does the same with
 ``kinchain reachability minibot7r --resolution 0.2 --orientations 8 -o map.npz --plot map.png``
@@ -34,24 +35,30 @@ class Stop(Exception):
 def main() -> None:
     robot = kinchain.load("minibot7r")
     with tempfile.TemporaryDirectory() as tmp:
-        saved = Path(tmp) / "map.npz"
+        saved = Path(tmp) / "map.partial"  # the command line's is OUTPUT.partial
         chunks = []
 
-        def save_then_stop_after_two(rmap: reach.ReachabilityMap, voxels: int) -> None:
-            rmap.save(saved)  # what the command line does after every chunk
+        def stop_after_two(rmap: reach.ReachabilityMap, voxels: int) -> None:
             chunks.append(voxels)
             if len(chunks) == 2:
                 raise Stop
 
         try:
             reach.reachability_map(
-                robot, RESOLUTION, ORIENTATIONS, chunk=CHUNK, on_chunk=save_then_stop_after_two
+                robot,
+                RESOLUTION,
+                ORIENTATIONS,
+                chunk=CHUNK,
+                checkpoint=saved,
+                on_chunk=stop_after_two,
             )
         except Stop:
             pass
         part = reach.ReachabilityMap.load(saved)
         print(f"stopped: {int(part.done.sum())} of {len(part.centers)} voxels saved")
-        rmap = reach.reachability_map(robot, RESOLUTION, ORIENTATIONS, chunk=CHUNK, resume=part)
+        rmap = reach.reachability_map(
+            robot, RESOLUTION, ORIENTATIONS, chunk=CHUNK, resume=part, checkpoint=saved
+        )
     whole = reach.reachability_map(robot, RESOLUTION, ORIENTATIONS, chunk=CHUNK)
     assert np.array_equal(rmap.reachability, whole.reachability), "resume changed the map"
     print(f"resumed: {len(rmap.centers)} voxels, equal to an uninterrupted run")

@@ -78,10 +78,14 @@ def test_reachability_map_resumes_where_it_was_interrupted(robot, small_map, tmp
         reach.reachability_map(robot, 0.3, 8, chunk=40, resume=part)
 
 
-def test_reachability_map_on_a_dask_cluster_equals_the_local_one(robot, small_map, dask_client):
-    m = reach.reachability_map(robot, 0.3, 6, chunk=40, client=dask_client)
+def test_reachability_map_on_a_dask_cluster_equals_the_local_one(
+    robot, small_map, dask_client, tmp_path
+):
+    path = tmp_path / "map.partial"  # its records in the order the chunks came back
+    m = reach.reachability_map(robot, 0.3, 6, chunk=40, client=dask_client, checkpoint=path)
     assert np.array_equal(m.reachability, small_map.reachability)
     assert np.array_equal(m.manipulability, small_map.manipulability)
+    assert np.array_equal(reach.ReachabilityMap.load(path).reachability, small_map.reachability)
 
 
 def test_cli_reachability_writes_the_map_and_a_picture(tmp_path, capsys):
@@ -104,8 +108,79 @@ def test_cli_reachability_runs_on_the_scheduler_it_is_given(tmp_path, dask_clien
     args = ["reachability", "minibot7r", "--resolution", "0.3", "--orientations", "6"]
     assert main([*args, "--chunk", "40", "-o", str(out), "--scheduler", address]) == 0
     assert np.array_equal(reach.ReachabilityMap.load(out).reachability, small_map.reachability)
+    assert not (tmp_path / "map.npz.partial").exists()
 
 
 def test_cli_reachability_resume_needs_the_map(tmp_path):
     with pytest.raises(SystemExit):
         main(["reachability", "planar2r", "-o", str(tmp_path / "none.npz"), "--resume"])
+
+
+def test_orientations_refuses_a_count_beyond_the_limit_before_allocating():
+    tracemalloc = pytest.importorskip("tracemalloc")
+    tracemalloc.start()
+    try:
+        with pytest.raises(
+            kinchain.InputError, match=r"at most 1,000,000, got 1,000,000,000.*72 GB"
+        ):
+            reach.orientations(10**9)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 1_000_000  # bytes: nothing of the 72 GB was asked for
+    assert reach.orientations(reach.MAX_ORIENTATIONS // 1000).shape == (1000, 3, 3)
+
+
+@pytest.mark.parametrize("resolution", [1e-300, 5e-324, 1e-5])
+def test_voxel_centers_refuses_a_resolution_too_fine_naming_the_finest_allowed(robot, resolution):
+    """1e-300 made an int too large for a float, 5e-324 an infinite voxel count."""
+    _, radius = reach_ball(robot.chain)
+    with pytest.raises(kinchain.InputError, match="too fine .* use a resolution above") as exc:
+        reach.voxel_centers(robot, resolution)
+    finest = float(str(exc.value).split("above ")[1].split(" m")[0])
+    assert finest == pytest.approx(radius / (reach.K_MAX + 1), rel=1e-3)
+
+
+def test_the_voxel_limit_is_the_largest_lattice_cube_within_max_voxels():
+    side = 2 * reach.K_MAX + 1
+    assert side**3 <= reach.MAX_VOXELS < (side + 2) ** 3
+
+
+def test_cli_reachability_too_fine_a_resolution_exits_2_in_one_line(tmp_path, capsys):
+    out = tmp_path / "map.npz"
+    with pytest.raises(SystemExit) as exc:
+        main(["reachability", "planar2r", "--resolution", "1e-300", "-o", str(out)])
+    err = capsys.readouterr().err
+    assert exc.value.code == 2 and err.count("\n") == 1
+    assert err.startswith("kinchain: error: resolution 1e-300 m is too fine")
+    assert not out.exists() and not (tmp_path / "map.npz.partial").exists()
+
+
+@pytest.mark.parametrize("address", ["http://127.0.0.1:8786", "garbage://"])
+def test_cli_reachability_refuses_what_is_not_a_scheduler_address(tmp_path, capsys, address):
+    pytest.importorskip("distributed")
+    with pytest.raises(SystemExit) as exc:
+        main(["reachability", "planar2r", "-o", str(tmp_path / "m.npz"), "--scheduler", address])
+    err = capsys.readouterr().err
+    assert exc.value.code == 2 and err.count("\n") == 1
+    assert err.startswith(f"kinchain: error: --scheduler {address}: not a scheduler address")
+    assert "tcp://host:8786" in err
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"resume": "x"}, "resume must be None or a ReachabilityMap .* got str"),
+        ({"client": "tcp://host:8786"}, "client must be None or a dask.distributed.Client"),
+        ({"checkpoint": 3}, "checkpoint must be None or a path, got int"),
+        ({"on_chunk": "print"}, "on_chunk must be None or callable"),
+    ],
+)
+def test_reachability_map_names_an_argument_of_the_wrong_type(robot, kwargs, message):
+    with pytest.raises(kinchain.InputError, match=message):
+        reach.reachability_map(robot, 0.5, 2, **kwargs)
+
+
+def test_reachability_map_refuses_chunks_too_large_to_solve_in_one_call(robot):
+    with pytest.raises(kinchain.InputError, match=r"chunk 256 x 100,000 .* at most 1,000,000"):
+        reach.reachability_map(robot, 0.5, 100_000)

@@ -1,11 +1,14 @@
-"""``kinchain reachability``: a voxel reachability map (:mod:`kinchain.reach`) written as
-it goes, with progress on stderr, here or on a Dask cluster (``--scheduler``)."""
+"""``kinchain reachability``: a voxel reachability map (:mod:`kinchain.reach`), its chunks
+appended as they finish to the checkpoint ``OUTPUT.partial`` (read by ``--resume``), the
+``.npz`` written when it is complete; progress on stderr; here or on a Dask cluster
+(``--scheduler``)."""
 
 from __future__ import annotations
 
 import argparse
 import sys
 import time
+from pathlib import Path
 from typing import Any
 
 from ._cli_files import input_file, output_file
@@ -24,12 +27,13 @@ def add_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--resolution", type=float, default=0.05, metavar="M", help=h)
     h = "orientations tried per voxel (default 64)"
     p.add_argument("--orientations", type=int, default=64, metavar="N", help=h)
-    h = "the map, .npz (default reachability.npz); written after every chunk"
+    h = "the map, .npz (default reachability.npz), written when complete; until then the"
+    h += " chunks done are in FILE.partial"
     p.add_argument("-o", "--output", default="reachability.npz", metavar="FILE", help=h)
     p.add_argument("--plot", metavar="PICTURE", help="also draw slices through the base")
     h = "run on the Dask cluster whose scheduler is ADDRESS (e.g. tcp://host:8786)"
     p.add_argument("--scheduler", metavar="ADDRESS", help=h)
-    h = "continue the map in --output where an interrupted run stopped"
+    h = "continue the map where an interrupted run stopped (from FILE.partial, else FILE)"
     p.add_argument("--resume", action="store_true", help=h)
     h = f"IK restarts per target (default {RESTARTS})"
     p.add_argument("--restarts", type=int, default=RESTARTS, help=h)
@@ -40,19 +44,19 @@ def add_options(p: argparse.ArgumentParser) -> None:
 
 class Progress:
     """``reachability: 42.0% (2,050/4,869 voxels), 310 voxels/s, about 9 s left`` on
-    stderr, at most twice a second, rewritten in place on a terminal."""
+    stderr, at most twice a second, rewritten in place on a terminal. ``done`` counts the
+    voxels done, a resumed map's (``done`` at the start) and this run's."""
 
-    def __init__(self, out: Any, orientations: int) -> None:
-        self.out, self.m, self.start, self.last = out, orientations, time.perf_counter(), 0.0
+    def __init__(self, orientations: int, done: int) -> None:
+        self.m, self.start, self.last = orientations, time.perf_counter(), 0.0
         self.tty, self.new = bool(getattr(sys.stderr, "isatty", lambda: False)()), 0
-        self.done = 0  # voxels done and saved, this run's and a resumed map's
+        self.done = done
 
     def __call__(self, rmap: ReachabilityMap, done_now: int) -> None:
-        rmap.save(self.out)
         self.new += done_now
+        self.done += done_now
         now = time.perf_counter()
-        done, total = int(rmap.done.sum()), len(rmap.centers)
-        self.done = done
+        done, total = self.done, len(rmap.centers)
         if now - self.last < 0.5 and done < total:
             return
         self.last = now
@@ -68,6 +72,7 @@ class Progress:
 
 def cmd_reachability(args: argparse.Namespace, robot: Any) -> int:
     out = output_file(args.output, {"npz": "numpy archive"}, default="npz")
+    partial = output_file(f"{out.path}.partial", {"partial": "reachability checkpoint"})
     picture = None
     if args.plot is not None:
         from .plot import _figure
@@ -75,14 +80,16 @@ def cmd_reachability(args: argparse.Namespace, robot: Any) -> int:
         picture = output_file(args.plot, _figure().canvas.get_supported_filetypes(), "png")
     resume = None
     if args.resume:
-        resume = ReachabilityMap.load(input_file(str(out.path), "--resume: the map so far"))
+        resume = ReachabilityMap.load(_resumed(out.path, partial.path))
+    elif partial.replaces:
+        _warn(f"{partial.path} exists and is replaced (use --resume to continue it)")
     elif out.replaces:
         _warn(f"{out.path} exists and is replaced (use --resume to continue it)")
     for flag in ("orientations", "chunk"):
         if getattr(args, flag) < 1:
             raise InputError(f"--{flag} must be a positive integer, got {getattr(args, flag)}")
     client = _client(args.scheduler)
-    progress = Progress(out.path, args.orientations)
+    progress = Progress(args.orientations, 0 if resume is None else int(resume.done.sum()))
     try:
         rmap = reachability_map(
             robot,
@@ -92,21 +99,22 @@ def cmd_reachability(args: argparse.Namespace, robot: Any) -> int:
             chunk=args.chunk,
             options={"restarts": args.restarts},
             resume=resume,
+            checkpoint=partial.path,
             client=client,
             on_chunk=progress,
         )
+        rmap.save(out.path)  # a Ctrl-C while it is written: the checkpoint is still whole
+        partial.path.unlink(missing_ok=True)
     except KeyboardInterrupt:
         print(file=sys.stderr)
         print(
-            f"kinchain: interrupted: {progress.done:,} voxels done are in {out.path}; "
-            "run again with --resume to continue",
+            f"kinchain: interrupted: {_saved(progress.done, out.path, partial.path)}",
             file=sys.stderr,
         )
         return 130
     finally:
         if client is not None:
             client.close()
-    rmap.save(out.path)
     reached = rmap.reachability > 0
     print(
         f"{out.written()}: {robot.name}, {len(rmap.centers):,} voxels of {rmap.resolution:g} m "
@@ -119,6 +127,23 @@ def cmd_reachability(args: argparse.Namespace, robot: Any) -> int:
         plot_reachability(rmap, picture.path)
         print(f"{picture.written()}: slices through the base")
     return 0
+
+
+def _resumed(out: Path, partial: Path) -> Path:
+    """The map ``--resume`` continues: the checkpoint of an interrupted run, else a map
+    saved whole (complete, or partial from a kinchain before checkpoints)."""
+    if not partial.exists() and not out.exists():
+        raise InputError(f"--resume: neither {partial} nor {out} exists; run without --resume")
+    return input_file(str(partial if partial.exists() else out), "--resume: the map so far")
+
+
+def _saved(done: int, out: Path, partial: Path) -> str:
+    """What an interrupted run leaves, in words: where its done voxels are, or nothing."""
+    where = partial if partial.exists() else out
+    if done == 0 or not where.exists():
+        partial.unlink(missing_ok=True)  # a checkpoint of no voxel is of no use
+        return "before the first chunk was done; nothing was saved"
+    return f"{done:,} voxels done are in {where}; run again with --resume to continue"
 
 
 def _client(address: str | None) -> Any:
@@ -134,3 +159,7 @@ def _client(address: str | None) -> Any:
         return Client(address, timeout="10s")
     except (OSError, TimeoutError) as exc:
         raise InputError(f"--scheduler {address}: cannot connect ({exc})") from None
+    except ValueError as exc:  # not an address: http://..., garbage://
+        raise InputError(
+            f"--scheduler {address}: not a scheduler address ({exc}); e.g. tcp://host:8786"
+        ) from None

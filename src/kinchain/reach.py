@@ -10,8 +10,8 @@ unreachable by construction and left out. The orientations are a super-Fibonacci
 orientation ``k`` make target ``T = [R_k, c_v; 0, 1]``; it counts as reached when
 ``robot.ik(T, seed=seed)`` succeeds and the FK of its answer, evaluated again here, is
 within the tolerances. The work goes in chunks of voxels, each one ``robot.ik`` call,
-in order or on a Dask cluster, and each finished chunk can be saved at once, so an
-interrupted map resumes where it stopped.
+in order or on a Dask cluster, and each finished chunk can be appended to a checkpoint file
+at once (:mod:`kinchain._reach_checkpoint`), so an interrupted map resumes where it stopped.
 """
 
 from __future__ import annotations
@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from . import _reach_checkpoint as checkpoints
 from . import _validate as V
 from . import rotations as rot
 from .errors import InputError
@@ -36,14 +37,23 @@ from .robot import Robot
 PHI, PSI = math.sqrt(2.0), 1.533751168755204288118041  # Alexa's constants (eq. 8)
 RESTARTS = 20  # per target: a map is mostly unreachable poses; 200 found no more (docs/scale.md)
 TOL = 1e-6  # m and rad, the IK default
+MAX_ORIENTATIONS = 1_000_000  # 72 MB of rotation matrices, about 2.5 degrees apart
+MAX_VOXELS = 50_000_000  # of the cube around the reach ball (52% of them in the ball)
+K_MAX = (int(MAX_VOXELS ** (1 / 3)) - 1) // 2  # the largest k with (2 k + 1)^3 <= MAX_VOXELS
+MAX_TARGETS = 1_000_000  # IK targets of one chunk (voxels x orientations), ~1 GB to solve
 
 
 def orientations(n: int) -> np.ndarray:
     """``n`` rotation matrices ``(n, 3, 3)`` of the super-Fibonacci spiral (Alexa 2022,
     Algorithm 1): for s = i + 1/2, r = sqrt(s/n), R = sqrt(1 - s/n), alpha = 2 pi s / phi,
     beta = 2 pi s / psi, the quaternion (r sin alpha, r cos alpha, R sin beta, R cos beta)
-    taken as (w, x, y, z)."""
+    taken as (w, x, y, z). At most MAX_ORIENTATIONS, refused before any allocation."""
     n = V.integer(n, "orientations", 1)
+    if n > MAX_ORIENTATIONS:
+        raise InputError(
+            f"orientations must be at most {MAX_ORIENTATIONS:,}, got {n:,} (their rotation "
+            f"matrices alone would take {n * 72 / 1e9:,.3g} GB)"
+        )
     s = np.arange(n) + 0.5
     r, R = np.sqrt(s / n), np.sqrt(1.0 - s / n)
     a, b = 2 * np.pi * s / PHI, 2 * np.pi * s / PSI
@@ -52,7 +62,9 @@ def orientations(n: int) -> np.ndarray:
 
 
 def voxel_centers(robot: Robot, resolution: float) -> np.ndarray:
-    """Centres ``(V, 3)`` (m, base frame) of the lattice voxels within the reach ball."""
+    """Centres ``(V, 3)`` (m, base frame) of the lattice voxels within the reach ball; the
+    cube of ``(2 k + 1)^3`` lattice points around it, k = floor(reach / resolution), holds
+    at most MAX_VOXELS (checked before any allocation)."""
     res = V.real(resolution, "resolution", nonnegative=True)
     center, radius = reach(robot.chain)
     if not (res > 0 and math.isfinite(radius)):
@@ -60,12 +72,13 @@ def voxel_centers(robot: Robot, resolution: float) -> np.ndarray:
             f"need resolution > 0 and a finite reach; got resolution {res:g} m, "
             f"reach {radius:g} m (an unlimited prismatic joint has no finite reach)"
         )
-    k = math.floor(radius / res)
-    if (2 * k + 1) ** 3 > 50_000_000:
+    ratio = radius / res  # a float (inf where res is tiny), compared before any int or array
+    if not ratio < K_MAX + 1:
         raise InputError(
-            f"resolution {res:g} m makes about {(2 * k + 1) ** 3:.3g} voxels in a reach of "
-            f"{radius:g} m; choose a coarser one"
+            f"resolution {res:g} m is too fine for a reach of {radius:g} m: more than "
+            f"{MAX_VOXELS:,} voxels; use a resolution above {radius / (K_MAX + 1):.4g} m"
         )
+    k = math.floor(ratio)
     axis = np.arange(-k, k + 1) * res
     grid = np.stack(np.meshgrid(axis, axis, axis, indexing="ij"), axis=-1).reshape(-1, 3)
     return center + grid[np.linalg.norm(grid, axis=1) <= radius]
@@ -100,37 +113,35 @@ class ReachabilityMap:
         """Write an ``.npz`` atomically (a temporary file renamed over ``path``)."""
         path = Path(path)
         tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-        with open(tmp, "wb") as f:
-            np.savez(
-                f,
-                robot=self.robot,
-                centers=self.centers,
-                reachability=self.reachability,
-                manipulability=self.manipulability,
-                resolution=self.resolution,
-                orientations=self.orientations,
-                seed=self.seed,
-                chunk=self.chunk,
-            )
-        os.replace(tmp, path)
+        try:
+            with open(tmp, "wb") as f:
+                np.savez(f, **{k: getattr(self, k) for k in (*FIELDS, "centers", *ARRAYS)})
+            os.replace(tmp, path)
+        except BaseException:  # an error or a Ctrl-C: no temporary file is left behind
+            tmp.unlink(missing_ok=True)
+            raise
 
     @classmethod
     def load(cls, path: str | Path) -> ReachabilityMap:
-        """A map written by :meth:`save` (complete or not)."""
+        """A map written by :meth:`save` (``.npz``, complete or not) or the checkpoint file
+        of :func:`reachability_map` (its whole chunks; a torn last one is left out)."""
         try:
+            if checkpoints.is_checkpoint(path):
+                meta, centers, reachability, manipulability = checkpoints.read(path)
+                return cls._of(meta, centers, reachability, manipulability)
             with np.load(path) as z:
-                return cls(
-                    str(z["robot"]),
-                    z["centers"],
-                    z["reachability"],
-                    z["manipulability"],
-                    float(z["resolution"]),
-                    int(z["orientations"]),
-                    int(z["seed"]),
-                    int(z["chunk"]),
-                )
+                return cls._of(z, z["centers"], z["reachability"], z["manipulability"])
         except (OSError, KeyError, ValueError, EOFError) as exc:
             raise InputError(f"{path}: not a kinchain reachability map ({exc})") from None
+
+    @classmethod
+    def _of(cls, meta: Any, centers: np.ndarray, r: np.ndarray, w: np.ndarray) -> ReachabilityMap:
+        robot, res, m, seed, chunk = (meta[k] for k in FIELDS)
+        return cls(str(robot), centers, r, w, float(res), int(m), int(seed), int(chunk))
+
+
+FIELDS = ("robot", "resolution", "orientations", "seed", "chunk")  # the scalars of a map
+ARRAYS = ("reachability", "manipulability")
 
 
 def solve_voxels(
@@ -172,23 +183,36 @@ def reachability_map(
     chunk: int = 256,
     options: dict[str, Any] | None = None,
     resume: ReachabilityMap | None = None,
+    checkpoint: str | os.PathLike[str] | None = None,
     client: Any = None,
     on_chunk: Callable[[ReachabilityMap, int], None] | None = None,
 ) -> ReachabilityMap:
     """The reachability map of ``robot`` (see the module docstring), ``chunk`` voxels per
-    ``robot.ik`` call with ``options`` (``restarts`` default 20, tolerances, ``method``).
+    ``robot.ik`` call with ``options`` (``restarts`` default 20, tolerances, ``method``);
+    ``chunk`` x ``orientations_per_voxel`` is at most MAX_TARGETS.
 
-    ``resume``: a partial map of the same robot and parameters; its done voxels are kept.
+    ``resume``: a partial map of the same robot and parameters (:meth:`ReachabilityMap.load`);
+    its done voxels are kept. ``checkpoint``: a file written at the start with the map so far
+    and then appended to after every chunk with that chunk alone, so an interrupted or
+    crashed run loses no finished chunk; resume from it with
+    ``resume=ReachabilityMap.load(checkpoint)`` (the same path may be given again).
     ``client``: a ``dask.distributed.Client``; the chunks run on its workers (the robot
     scattered to each once), else here, in order. ``on_chunk(map, voxels_just_done)`` is
-    called after every chunk with the map so far (e.g. to save it and show progress); a
-    KeyboardInterrupt between chunks leaves the map of the chunks done with it.
+    called after every chunk (after its checkpoint record) with the map so far and the count
+    of its voxels that were not done before, e.g. to show progress; a KeyboardInterrupt
+    between chunks leaves the map of the chunks done with it.
     """
+    _check_types(robot, resume, checkpoint, client, on_chunk)
     seed = V.integer(seed, "seed", 0)
     chunk = V.integer(chunk, "chunk", 1)
     opts = dict(options or {})
     robot.ik(robot.fk(robot.home), **ik_options(seed, opts))  # a bad option fails here, at once
     rotations = orientations(orientations_per_voxel)
+    if chunk * len(rotations) > MAX_TARGETS:
+        raise InputError(
+            f"chunk {chunk:,} x {len(rotations):,} orientations make {chunk * len(rotations):,}"
+            f" IK targets a call; at most {MAX_TARGETS:,}: use a smaller chunk"
+        )
     centers = voxel_centers(robot, resolution)
     nan = np.full(len(centers), np.nan)
     state = ReachabilityMap(
@@ -202,22 +226,67 @@ def reachability_map(
             reachability=resume.reachability.copy(),
             manipulability=resume.manipulability.copy(),
         )
-    todo = [i for i in range(0, len(centers), chunk) if not state.done[i : i + chunk].all()]
-    for start, (r, w) in _run(robot, centers, rotations, seed, opts, chunk, todo, client):
-        state.reachability[start : start + len(r)] = r
-        state.manipulability[start : start + len(r)] = w
-        if on_chunk is not None:
-            on_chunk(state, len(r))
+    todo = _todo(state.done, chunk)
+    store = None if checkpoint is None else _start_checkpoint(checkpoint, state)
+    try:
+        for start, (r, w) in _run(robot, centers, rotations, seed, opts, chunk, todo, client):
+            part = slice(start, start + len(r))
+            new = int(np.isnan(state.reachability[part]).sum())  # a resumed chunk may be part-done
+            state.reachability[part], state.manipulability[part] = r, w
+            if store is not None:
+                store.append(start, r, w)
+            if on_chunk is not None:
+                on_chunk(state, new)
+    finally:
+        if store is not None:
+            store.close()
     for a in (state.centers, state.reachability, state.manipulability):
         a.setflags(write=False)
     return state
 
 
+def _check_types(robot: Any, resume: Any, checkpoint: Any, client: Any, on_chunk: Any) -> None:
+    if not isinstance(robot, Robot):
+        raise InputError(f"robot must be a kinchain Robot, got {type(robot).__name__}")
+    if resume is not None and not isinstance(resume, ReachabilityMap):
+        raise InputError(
+            f"resume must be None or a ReachabilityMap (ReachabilityMap.load(path) reads "
+            f"one), got {type(resume).__name__}"
+        )
+    if checkpoint is not None and not isinstance(checkpoint, (str, os.PathLike)):
+        raise InputError(f"checkpoint must be None or a path, got {type(checkpoint).__name__}")
+    if client is not None and not callable(getattr(client, "submit", None)):
+        raise InputError(
+            f"client must be None or a dask.distributed.Client, got {type(client).__name__}"
+        )
+    if on_chunk is not None and not callable(on_chunk):
+        raise InputError(f"on_chunk must be None or callable, got {type(on_chunk).__name__}")
+
+
+def _todo(done: np.ndarray, chunk: int) -> list[int]:
+    """The starts of the chunks with a voxel not done: one pass over ``done``."""
+    pad = np.ones(-len(done) % chunk, bool)
+    whole = np.concatenate([done, pad]).reshape(-1, chunk).all(axis=1)
+    return [int(i) * chunk for i in np.flatnonzero(~whole)]
+
+
+def _start_checkpoint(
+    path: str | os.PathLike[str], state: ReachabilityMap
+) -> checkpoints.Checkpoint:
+    """The checkpoint file at ``path`` written with ``state``, open for its chunks."""
+    meta = {k: getattr(state, k) for k in FIELDS}
+    try:
+        return checkpoints.create(
+            path, meta, state.centers, state.reachability, state.manipulability
+        )
+    except OSError as exc:
+        raise InputError(f"checkpoint {path}: cannot write it ({exc.strerror})") from None
+
+
 def _check_resume(new: ReachabilityMap, old: ReachabilityMap) -> None:
-    keys = ("robot", "resolution", "orientations", "seed", "chunk")
     diff = [
         f"{k} {getattr(old, k)!r} (now {getattr(new, k)!r})"
-        for k in keys
+        for k in FIELDS
         if getattr(old, k) != getattr(new, k)
     ]
     if not diff and not np.array_equal(old.centers, new.centers):
