@@ -1,11 +1,15 @@
 """Reading a file whole, safely: only a regular file (a named pipe would block, a device such
-as /dev/zero never end), and no more than a stated size, checked before and while reading."""
+as /dev/zero never end), and no more than a stated size, checked before and while reading;
+and writing one whole or not at all (:func:`write_atomically`)."""
 
 from __future__ import annotations
 
+import contextlib
 import os
 import stat
+from collections.abc import Iterator
 from pathlib import Path
+from typing import BinaryIO
 
 from .errors import RobotFileError
 
@@ -51,3 +55,21 @@ def read_bytes(path: Path, what: str, limit: int | None = None) -> bytes:
     if len(data) > limit:
         raise RobotFileError(f"{path}: larger than {limit:,} bytes; not a {what}")
     return data
+
+
+@contextlib.contextmanager
+def write_atomically(path: str | os.PathLike[str]) -> Iterator[BinaryIO]:
+    """A binary file to write ``path``'s new contents into: a temporary file beside it,
+    flushed to the disk and renamed over ``path`` when the block ends normally, so a reader
+    or a crash sees the old file or the new one whole; removed when the block raises (an
+    error or a Ctrl-C), the old file left as it was."""
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        with open(tmp, "wb") as f:
+            yield f
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)

@@ -7,8 +7,8 @@ base (``centers``, ``reachability``, ``manipulability`` as float64, NaN where no
 then one record a chunk: ``RECORD`` (start, count), the chunk's values, ``TAIL`` (the
 CRC-32 of the record's bytes before it).
 
-The base is written to a temporary file, flushed to the disk and renamed over the path, so
-the file is whole or the old one. A record is one ``write`` of its bytes, so a crash or a
+The base is written atomically (:func:`kinchain._files.write_atomically`): the file is whole
+or the old one. A record is one ``write`` of its bytes, so a crash or a
 kill can tear only the last record: :func:`read` keeps the records up to the first one that
 is short or fails its CRC, and the chunk it held is solved again.
 """
@@ -19,10 +19,11 @@ import json
 import os
 import struct
 import zlib
-from pathlib import Path
 from typing import Any, BinaryIO
 
 import numpy as np
+
+from ._files import write_atomically
 
 MAGIC = b"KCRMAP\x00\x01"
 HEAD = struct.Struct("<8sQ")  # magic, header length
@@ -56,12 +57,6 @@ class Checkpoint:
     def close(self) -> None:
         self._f.close()
 
-    def __enter__(self) -> Checkpoint:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
-
 
 def create(
     path: str | os.PathLike[str],
@@ -72,21 +67,12 @@ def create(
 ) -> Checkpoint:
     """Write the header and the base of a map atomically over ``path`` and return the file
     open for :meth:`Checkpoint.append`. ``meta`` holds ``KEYS`` but ``voxels``."""
-    path = Path(path)
     header = json.dumps({**{k: meta[k] for k in KEYS[:-1]}, "voxels": len(centers)}).encode()
     header += b" " * (-len(header) % 8)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        with open(tmp, "wb") as f:
-            f.write(HEAD.pack(MAGIC, len(header)) + header)
-            for a in (centers, reachability, manipulability):
-                f.write(np.ascontiguousarray(a, F8).data)  # the array's own bytes, no copy
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:  # an error or a Ctrl-C: no temporary file is left behind
-        tmp.unlink(missing_ok=True)
-        raise
+    with write_atomically(path) as f:
+        f.write(HEAD.pack(MAGIC, len(header)) + header)
+        for a in (centers, reachability, manipulability):
+            f.write(np.ascontiguousarray(a, F8).data)  # the array's own bytes, no copy
     return Checkpoint(open(path, "ab"), len(centers))  # noqa: SIM115 (closed by the caller)
 
 

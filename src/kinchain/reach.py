@@ -29,6 +29,7 @@ import numpy as np
 from . import _reach_checkpoint as checkpoints
 from . import _validate as V
 from . import rotations as rot
+from ._files import write_atomically
 from .errors import InputError
 from .ik import registry
 from .ik.numeric import reach
@@ -111,15 +112,8 @@ class ReachabilityMap:
 
     def save(self, path: str | Path) -> None:
         """Write an ``.npz`` atomically (a temporary file renamed over ``path``)."""
-        path = Path(path)
-        tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-        try:
-            with open(tmp, "wb") as f:
-                np.savez(f, **{k: getattr(self, k) for k in (*FIELDS, "centers", *ARRAYS)})
-            os.replace(tmp, path)
-        except BaseException:  # an error or a Ctrl-C: no temporary file is left behind
-            tmp.unlink(missing_ok=True)
-            raise
+        with write_atomically(path) as f:
+            np.savez(f, **{k: getattr(self, k) for k in (*FIELDS, "centers", *ARRAYS)})
 
     @classmethod
     def load(cls, path: str | Path) -> ReachabilityMap:
