@@ -41,7 +41,7 @@ def single_rows(name: str, robot, tg: ikp.Targets, rtb: ikp.Outcome | None, tabl
             args = (r.poses, r.weights, r.q0, o.kernel_opts, none, seed, 0, o.restarts, 0.0)
             t0 = time.perf_counter()
             if form is None:
-                _backend.ik_solve(robot.chain.params, box, reach, *args, numeric._NEVER)
+                _backend.ik_solve(robot.chain.params, box, reach, *args, numeric._NEVER, None)
             elif isinstance(form, srs.SRS):  # its kernels at q0's arm angle (then others)
                 srs_auto.solve(form, robot.chain, r, o.tol_position, o.tol_rotation)
             else:  # the closed form's kernel and the compiled check of its branches

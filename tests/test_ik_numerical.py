@@ -231,3 +231,18 @@ def test_time_budget_leaves_easy_targets_solved():
     assert check(robot, res, targets).mean() >= 0.995
     with pytest.raises(kinchain.InputError, match="timeout must be a positive number"):
         robot.ik(targets[0], timeout=0)
+
+
+def test_a_timeout_that_is_not_reached_changes_no_answer():
+    """With a timeout, the restarts of the targets attempt 0 missed run as a second batch;
+    each is seeded by its row in the whole batch, so the answers are those of a call without
+    one (before: 40 of 200 panda targets and 19 of 50 hard ones came out different)."""
+    robot = kinchain.load("panda")
+    targets = robot.fk(random_q(robot, 200, seed=SAMPLER))
+    targets[:50, :3, 3] = np.random.default_rng(SAMPLER + 1).uniform(-1.2, 1.2, (50, 3))
+    plain = robot.ik(targets, seed=SOLVER, restarts=20)
+    timed = robot.ik(targets, seed=SOLVER, restarts=20, timeout=600.0)
+    assert (np.asarray(plain.iterations) > 30).sum() > 20  # restarts were needed
+    assert np.array_equal(plain.q, timed.q)
+    assert np.array_equal(plain.iterations, timed.iterations)
+    assert np.array_equal(plain.status, timed.status)

@@ -43,13 +43,15 @@ Contract (sources in ``src/kinchain/_c``, arguments positional):
   in-limit one nearest q0 chosen, else the start clamped; status ``IK_CONVERGED``,
   ``IK_AT_LIMIT`` or ``IK_UNREACHABLE``).
 - ``ik_solve(params, box (4, n), reach (5,), targets (N, 4, 4), weights (N, 6), q0s (N, n),
-  opts (IK_N_OPTS,), posture (n,), seed, first, last, deadline, cancel (1,) int64)`` ->
+  opts (IK_N_OPTS,), posture (n,), seed, first, last, deadline, cancel (1,) int64, streams
+  (N,) int64 or None)`` ->
   ``(q (N, n), status (N,) int64, iterations (N,) int64, position error (N,), rotation error
   (N,), E (N,))``. ``box`` = [lower, upper, sampling low, sampling high]; ``reach`` =
   [position scale, centre (3), radius]; ``opts`` = [method code, eta, tol_p, tol_r,
   max_iter, posture gain, use posture (0/1), patience]; attempts ``first..last`` of each
   target; ``deadline`` in ``time.monotonic()`` seconds (0: none); ``cancel[0] != 0`` set by
-  another thread stops the call. Status codes are the ``IK_*`` constants, never mirrored:
+  another thread stops the call; target k's restarts are seeded by (seed, ``streams[k]``),
+  ``streams`` None meaning k. Status codes are the ``IK_*`` constants, never mirrored:
   :mod:`kinchain.ik.result` reads them here.
 - ``ik_targets(T (..., 4, 4), tol, max_abs)`` -> ``((N, 4, 4), batch)``: a copy with the
   last row exactly [0, 0, 0, 1] and T's batch shape ``(...)``, or ``None`` unless T is

@@ -70,6 +70,7 @@ def ik_solve(
     last: int,
     deadline: float,
     cancel: np.ndarray,
+    streams: np.ndarray | None,
     /,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]: ...
 def ik_targets(

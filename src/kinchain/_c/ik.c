@@ -65,6 +65,7 @@ typedef struct { /* the problem, shared by all targets */
     long first, last; /* attempts made by this call */
     Options opt;
     uint64_t seed;
+    const int64_t *streams; /* (N,): the stream number of each target's restarts; NULL: k */
     double deadline; /* seconds on the monotonic clock (Python's time.monotonic); 0: none */
     const int64_t *cancel; /* non-zero: stop now (read atomically, written by another thread) */
     const double *targets, *weights, *q0s;   /* (N, 4, 4), (N, 6), (N, n) */
@@ -368,7 +369,8 @@ static void solve_one(const Problem *P, const double *Tt, const double *wt_user,
                       int64_t *iters_out, double *pe_out, double *re_out, double *E_out)
 {
     const int n = P->chain.n;
-    const uint64_t base = P->seed * 0xD1B54A32D192ED03ull + (uint64_t)k;
+    const uint64_t stream = P->streams ? (uint64_t)P->streams[k] : (uint64_t)k;
+    const uint64_t base = P->seed * 0xD1B54A32D192ED03ull + stream;
     double *q = w->q;
     double wt[6]; /* the residual's weights: the user's, position rows times scale */
     for (int i = 0; i < 6; i++) wt[i] = wt_user[i] * (i < 3 ? P->scale : 1.0);
@@ -468,17 +470,20 @@ static int parse_options(const double *o, Options *opt)
 }
 
 /* ik_solve(params, box (4, n), reach (5,), targets (N, 4, 4), weights (N, 6), q0s (N, n),
- *          opts (N_OPTS,), posture (n,), seed, first, last, deadline, cancel (1,) int64)
+ *          opts (N_OPTS,), posture (n,), seed, first, last, deadline, cancel (1,) int64,
+ *          streams (N,) int64 or None)
  * box = [lower, upper, sampling low, sampling high]; reach = [scale, centre (3), radius];
  * attempts first..last (0 <= first <= last <= 1e9) of each target; deadline in seconds of
  * the monotonic clock, 0 for none; cancel[0] != 0, set by another thread while the call
- * runs, stops it as the deadline does. Returns (q (N, n), status (N,) int64, iterations (N,)
- * int64, position error (N,), rotation error (N,), E (N,)). */
+ * runs, stops it as the deadline does; streams[k] numbers target k's restart stream (None:
+ * k, its row; a subset of a batch passes its rows' numbers in the whole). Returns (q (N, n),
+ * status (N,) int64, iterations (N,) int64, position error (N,), rotation error (N,),
+ * E (N,)). */
 PyObject *py_ik_solve(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
 {
     (void)self;
     Problem P;
-    if (nargs != 13) return PyErr_Format(PyExc_TypeError, "ik_solve takes 13 arguments");
+    if (nargs != 14) return PyErr_Format(PyExc_TypeError, "ik_solve takes 14 arguments");
     if (parse_params(args[0], &P.chain)) return NULL;
     const int n = P.chain.n;
     if (!PyArray_Check(args[3]) || PyArray_NDIM((PyArrayObject *)args[3]) != 3)
@@ -512,6 +517,16 @@ PyObject *py_ik_solve(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
         return PyErr_Format(PyExc_TypeError, "ik_solve: cancel must be a writable int64 array "
                             "of one element");
     P.cancel = (const int64_t *)PyArray_DATA(cancel);
+    P.streams = NULL;
+    if (args[13] != Py_None) {
+        PyArrayObject *streams = (PyArrayObject *)args[13];
+        if (!PyArray_Check(args[13]) || PyArray_TYPE(streams) != NPY_INT64 ||
+            PyArray_NDIM(streams) != 1 || PyArray_DIM(streams, 0) != N ||
+            !PyArray_IS_C_CONTIGUOUS(streams))
+            return PyErr_Format(PyExc_TypeError, "ik_solve: streams must be None or a "
+                                "C-contiguous int64 array of shape (N,)");
+        P.streams = (const int64_t *)PyArray_DATA(streams);
+    }
     P.lower = box, P.upper = box + n, P.slo = box + 2 * n, P.shi = box + 3 * n;
     P.scale = reach[0];
     memcpy(P.reach, reach + 1, sizeof P.reach);

@@ -168,9 +168,9 @@ def run(chain: Chain, req: IKRequest) -> tuple[np.ndarray, ...]:
     # a timeout: attempt 0 of every target first, then the restarts of those unsolved
     out = [np.array(a) for a in _attempts(chain, req, 0, 0)]
     todo = np.flatnonzero(~np.isin(out[1], (CONVERGED, NOT_ATTEMPTED, UNREACHABLE)))
-    if todo.size:
+    if todo.size:  # their restarts seeded by their rows in the whole batch, as without timeout
         sub = request.subset(req, todo)
-        later = _attempts(chain, sub, 1, o.restarts)
+        later = _attempts(chain, sub, 1, o.restarts, streams=todo.astype(np.int64))
         take = (later[1] == CONVERGED) | (later[5] < out[5][todo])
         iterations = out[2][todo] + later[2]
         for a, b in zip(out, later):
@@ -181,9 +181,12 @@ def run(chain: Chain, req: IKRequest) -> tuple[np.ndarray, ...]:
     return tuple(out)
 
 
-def _attempts(chain: Chain, req: IKRequest, first: int, last: int) -> tuple[np.ndarray, ...]:
-    """One kernel call: attempts ``first..last`` of every target of ``req``; where Ctrl-C
-    can stop it when its worst case exceeds INTERRUPTIBLE_S."""
+def _attempts(
+    chain: Chain, req: IKRequest, first: int, last: int, streams: np.ndarray | None = None
+) -> tuple[np.ndarray, ...]:
+    """One kernel call: attempts ``first..last`` of every target of ``req``, the restarts of
+    target k seeded by ``streams[k]`` (None: k); where Ctrl-C can stop it when its worst
+    case exceeds INTERRUPTIBLE_S."""
     o: Any = req.options
     box, rch = kernel_bounds(chain)
     posture = _no_posture(chain.dof) if o.posture is None else o.posture
@@ -191,9 +194,10 @@ def _attempts(chain: Chain, req: IKRequest, first: int, last: int) -> tuple[np.n
     args = (chain.params, box, rch, *targets, o.kernel_opts, posture, o.seed, first, last)
     worst = len(req.poses) * (last + 1 - first) * o.worst_attempt * chain.dof
     if worst <= INTERRUPTIBLE_S:
-        return B.ik_solve(*args, req.deadline, _NEVER)
+        return B.ik_solve(*args, req.deadline, _NEVER, streams)
     cancel = np.zeros(1, dtype=np.int64)
-    return _interruptible(functools.partial(B.ik_solve, *args, req.deadline, cancel), cancel)
+    job = functools.partial(B.ik_solve, *args, req.deadline, cancel, streams)
+    return _interruptible(job, cancel)
 
 
 def _interruptible(job: Callable[[], tuple], cancel: np.ndarray) -> tuple:

@@ -64,7 +64,7 @@ def branches(chain: Chain, poses: np.ndarray) -> np.ndarray:
     cancel = np.zeros(1, dtype=np.int64)
     job = functools.partial(
         B.ik_solve, chain.params, box, reach, targets, weights, q0, opts, posture, 0, 0, 0,
-        0.0, cancel,
+        0.0, cancel, None,
     )  # fmt: skip
     worst = N * STARTS * MAX_ITER * numeric.ITERATION_S * n
     q, status, *_ = (
