@@ -174,3 +174,26 @@ def test_the_kernel_and_the_reference_share_their_constants():
     assert B.SEARCH_1D_DAMPING == B.SIX_R_POLISH_DAMPING
     assert B.SEARCH_1D_CLUSTER_TOL == search.CLUSTER_TOL
     assert B.SEARCH_1D_BRANCHES == search.MAX_BRANCHES == search_1d.MAX_BRANCHES
+
+
+# Poses (index into 400 uniform joint vectors, seed 0) whose generating branch the search
+# missed: two zeros between two samples on a curve no parabola fits (the middle sample's |e|
+# above the vertex test), a near-zero minimum at a sample next to a branch end, and islands
+# where the subproblem has solutions between two samples only (arm 4: 0.04 rad wide, arm 6:
+# 0.018 rad); none singular (sigma_min / sigma_max 1e-4 to 0.04).
+MISSED = [
+    ("parallel", 1, 303), ("parallel", 2, 231), ("parallel", 3, 210), ("parallel", 3, 388),
+    ("parallel", 4, 138), ("parallel", 6, 222), ("parallel", 6, 280), ("parallel", 7, 238),
+    ("parallel", 9, 282), ("parallel", 10, 81), ("intersecting", 5, 347),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize(("name", "seed", "index"), MISSED)
+def test_the_generating_branch_is_found_where_zeros_lie_close_or_on_an_island(name, seed, index):
+    robot = CLASSES[name][0](seed)
+    q = np.random.default_rng(0).uniform(-np.pi, np.pi, (400, 6))[index]
+    T = robot.fk(q)[None]
+    form = closed_form(robot.chain).branches.__self__
+    for out in (solve_all(robot, T).q, form.reference(T)):  # the kernel and its reference
+        assert _fk_error(robot, out, T).max() <= 1e-10
+        assert np.nanmin(_wrapped(out[0] - q).max(axis=-1)) < 1e-8

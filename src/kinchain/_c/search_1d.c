@@ -26,6 +26,10 @@
 #define REFINE_STEPS 10   /* regula falsi steps per bracket */
 #define PROBE_RATIO 0.5   /* a minimum's parabola within this x |e| of 0 is probed */
 #define PROBE_STEPS 6     /* parabolic steps per probed minimum */
+#define PROBE_SWING 2.0   /* or a minimum's |e| within this x its larger change to a neighbour */
+#define ISLAND_RATIO 2.0  /* a minimum of near^2 within this x its larger change: followed */
+#define ISLAND_STEPS 6    /* samples per followed minimum of near^2 */
+#define ISLAND_REACH 2.0  /* each twice as far as an arm of the minimum meets 0 */
 #define CANDIDATES 64     /* per target, at most */
 #define BRANCHES 16       /* a 6R arm has at most 16 answers of a pose */
 #define EXACT 1e-9        /* a branch's FK within this x scale (m) and rad (six_r.c's EXACT) */
@@ -43,8 +47,9 @@ enum Layout1D {
     L_S3 = 56, L_L23 = 57, L_SCALE = 58, S1D_SIZE = 59
 };
 
-typedef struct { /* the errors e and partial solutions P (k joints) of the slots at t */
-    double t, e[SLOTS], P[SLOTS][4];
+typedef struct { /* the errors e and partial solutions P (k joints) of the slots at t, and
+                   how near the subproblem is to more (trig_roots) */
+    double t, e[SLOTS], P[SLOTS][4], near;
 } Sample;
 
 typedef struct { /* a target's data */
@@ -122,7 +127,7 @@ static void errors_meeting(const Target *T, double t, Sample *S)
     const double *const hh[4] = {k2, mk2, hp0, mp2}, *const kk[4] = {k1, k3, k1, k3};
     const double *const pp[4] = {W, p3, W, p3};
     double r1[4], r3[4], h5[3];
-    sp6_pair(hh, kk, pp, d1, d2, r1, r3);
+    sp6_pair(hh, kk, pp, d1, d2, r1, r3, &S->near);
     rot_cs(h + 9, ct, st, h + 12, h5); /* R_4 h_5 */
     S->t = t;
     for (int s = 0; s < SLOTS; s++) {
@@ -171,7 +176,7 @@ static void errors_parallel(const Target *T, double t, Sample *S)
     const double *const hh[4] = {a, h2, a, h2}, *const kk[4] = {m6, h4, m6, h4};
     const double *const pp[4] = {p56, p45, h5, mh5};
     double r6[4], r4[4];
-    sp6_pair(hh, kk, pp, d1, 0.0, r6, r4);
+    sp6_pair(hh, kk, pp, d1, 0.0, r6, r4, &S->near);
     S->t = t;
     for (int s = 0; s < SLOTS; s++) {
         double c[3], u[3], arm[3], v[3], p23[3];
@@ -318,7 +323,10 @@ static void probe(Target *T, const Sample *S, int g, int s, int sp, int sn)
         const double dm = S[g - 1].t - S[g].t, dp = S[g + 1].t - S[g].t;
         const double sm = (e_m - e_0) / dm, sq = (e_p - e_0) / dp, a = (sm - sq) / (dm - dp);
         const double b = sm - a * dm, vertex = e_0 - b * b / (4 * a);
-        if (!(a != 0.0 && (differ(vertex, e_0) || fabs(vertex) <= PROBE_RATIO * fabs(e_0))))
+        const double dm_e = fabs(e_m - e_0), dp_e = fabs(e_p - e_0);
+        const double swing = dm_e > dp_e ? dm_e : dp_e;
+        if (!(a != 0.0 && (differ(vertex, e_0) || fabs(vertex) <= PROBE_RATIO * fabs(e_0) ||
+                           fabs(e_0) <= PROBE_SWING * swing)))
             return;
     }
     double tm = S[g - 1].t, em = e_m, t0 = S[g].t, e0 = e_0, tp = S[g + 1].t, ep = e_p;
@@ -372,10 +380,84 @@ INLINE int joined(const int *end, const double *e)
     return pos && neg;
 }
 
-/* one pass over the K samples ts (search_1d._scan): brackets
- * refined, minima probed, intervals where a branch ends subdivided (at depth SPLITS: the
- * ends' samples are candidates); below the top, the first and last intervals lie outside the
- * interval subdivided and serve only the minima at its ends */
+static void scan(Target *T, const double *ts, int K, int depth);
+
+/* the samples (SUB + 5) of the interval [a, b] cut in SUB, one cut beyond each end and two
+ * (search_1d._subdivided); the outermost replaced by before and after where given (else NAN) */
+static void cut(double a, double b, double before, double after, double *sub)
+{
+    const double step = (b - a) / SUB;
+    for (int i = 0; i < SUB + 5; i++) sub[i] = a + step * (i - 2);
+    if (!isnan(before)) sub[0] = before;
+    if (!isnan(after)) sub[SUB + 4] = after;
+}
+
+INLINE int slots(const Sample *S)
+{
+    int c = 0;
+    for (int s = 0; s < SLOTS; s++) c += !isnan(S->e[s]);
+    return c;
+}
+
+/* a local minimum of g = near^2 at sample j, the count of slots the same at j and both
+ * neighbours, followed by up to ISLAND_STEPS samples past where an arm of its "V" meets 0,
+ * bracketing the minimum, until one has another count of slots: then the bracket cut in
+ * SUB, the sample nearest the one found replaced by it, scanned one level deeper
+ * (search_1d._islands) */
+static void island(Target *T, const Sample *S, int j, int depth)
+{
+    const int c0 = slots(&S[j]);
+    if (slots(&S[j - 1]) != c0 || slots(&S[j + 1]) != c0) return;
+    double tm = S[j - 1].t, t0 = S[j].t, tp = S[j + 1].t;
+    double gm = S[j - 1].near * S[j - 1].near, g0 = S[j].near * S[j].near;
+    double gp = S[j + 1].near * S[j + 1].near;
+    if (!isfinite(gm + g0 + gp) || !(g0 <= gm && g0 <= gp)) return;
+    const double swing = gm - g0 > gp - g0 ? gm - g0 : gp - g0;
+    if (!(g0 <= ISLAND_RATIO * swing)) return;
+    for (int it = 0; it < ISLAND_STEPS; it++) {
+        double x;
+        if (gp < gm) { /* the minimum lies on the side of the lower neighbour */
+            x = t0 + ISLAND_REACH * (t0 - tm) * g0 / (gm - g0); /* past the left arm's zero */
+            x = isnan(x) || x > tp ? tp : x;
+            const double lo = t0 + 0.05 * (tp - t0), hi = tp - 0.05 * (tp - t0);
+            x = x < lo ? lo : x > hi ? hi : x;
+        } else {
+            x = t0 - ISLAND_REACH * (tp - t0) * g0 / (gp - g0); /* past the right arm's zero */
+            x = isnan(x) || x < tm ? tm : x;
+            const double lo = tm + 0.05 * (t0 - tm), hi = t0 - 0.05 * (t0 - tm);
+            x = x < lo ? lo : x > hi ? hi : x;
+        }
+        Sample X;
+        sample_errors(T, x, &X);
+        if (slots(&X) != c0) {
+            double sub[SUB + 5];
+            cut(tm, tp, NAN, NAN, sub);
+            const double step = (tp - tm) / SUB;
+            int i = (int)nearbyint((x - tm) / step);
+            i = i < 1 ? 1 : i > SUB - 1 ? SUB - 1 : i;
+            sub[i + 2] = x;
+            scan(T, sub, SUB + 5, depth + 1);
+            return;
+        }
+        const double gx = X.near * X.near;
+        const int up = x > t0;
+        if (gx < g0) { /* the new middle, the old one its bound on that side */
+            if (up) tm = t0, gm = g0;
+            else tp = t0, gp = g0;
+            t0 = x, g0 = gx;
+        } else if (up) {
+            tp = x, gp = gx;
+        } else {
+            tm = x, gm = gx;
+        }
+    }
+}
+
+/* one pass over the K samples ts (search_1d._scan): brackets refined, minima probed,
+ * intervals where a branch ends subdivided (at depth SPLITS: the ends' samples are
+ * candidates), islands of new branches followed; below the top, the first and last two
+ * intervals lie outside the interval subdivided: their sign changes count, but their
+ * branch ends are another interval's */
 static void scan(Target *T, const double *ts, int K, int depth)
 {
     const int k = T->k;
@@ -398,29 +480,26 @@ static void scan(Target *T, const double *ts, int K, int depth)
             if (linked[j][s]) prev[j + 1][r1] = s;
         }
     }
-    const int pad = depth > 0; /* the first and last intervals: only the minima's neighbours */
-    for (int j = pad; j + 1 + pad < K; j++) {
+    const int pad = depth > 0 ? 2 : 0; /* intervals each side whose ends are another's */
+    for (int j = 0; j + 1 < K; j++) {
+        for (int s = 0; s < SLOTS; s++) {
+            const int r = nxt[j][s];
+            if (linked[j][s] && differ(S[j].e[s], S[j + 1].e[r]))
+                refine(T, S[j].t, S[j + 1].t, S[j].e[s], S[j + 1].e[r], S[j].P[s], S[j + 1].P[r]);
+        }
+        if (j < pad || j + 1 + pad >= K) continue;
         int end[SLOTS], begin[SLOTS], broken = 0;
         for (int s = 0; s < SLOTS; s++) {
             end[s] = !isnan(S[j].e[s]) && !linked[j][s];
             begin[s] = !isnan(S[j + 1].e[s]) && prev[j + 1][s] < 0;
             broken |= end[s] || begin[s];
         }
-        for (int s = 0; s < SLOTS; s++) {
-            const int r = nxt[j][s];
-            if (linked[j][s] && differ(S[j].e[s], S[j + 1].e[r]))
-                refine(T, S[j].t, S[j + 1].t, S[j].e[s], S[j + 1].e[r], S[j].P[s], S[j + 1].P[r]);
-        }
         if (!broken) continue;
         if (depth < SPLITS) {
-            /* the interval cut in SUB, with the samples before and after it (else one step
-             * of the cut beyond): the minima at its ends have neighbours (search_1d._subdivided) */
-            double sub[SUB + 3];
-            const double step = (S[j + 1].t - S[j].t) / SUB;
-            for (int i = 0; i < SUB + 3; i++) sub[i] = S[j].t + step * (i - 1);
-            if (j >= 1) sub[0] = S[j - 1].t;
-            if (j + 2 < K) sub[SUB + 2] = S[j + 2].t;
-            scan(T, sub, SUB + 3, depth + 1);
+            double sub[SUB + 5];
+            cut(S[j].t, S[j + 1].t, j >= 1 ? S[j - 1].t : NAN, j + 2 < K ? S[j + 2].t : NAN,
+                sub);
+            scan(T, sub, SUB + 5, depth + 1);
             continue;
         }
         if (joined(end, S[j].e))
@@ -433,6 +512,8 @@ static void scan(Target *T, const double *ts, int K, int depth)
     for (int j = 1; j + 1 < K; j++)
         for (int s = 0; s < SLOTS; s++)
             if (linked[j][s] && prev[j][s] >= 0) probe(T, S, j, s, prev[j][s], nxt[j][s]);
+    if (depth < SPLITS)
+        for (int j = 1; j + 1 < K; j++) island(T, S, j, depth);
 }
 
 /* ------------------------------------------------------------------ polish and merge */
@@ -559,9 +640,12 @@ int search_1d_constants(PyObject *m)
         {"SEARCH_1D_SIZE", S1D_SIZE}, {"SEARCH_1D_GRID", GRID}, {"SEARCH_1D_SPLITS", SPLITS},
         {"SEARCH_1D_SUB", SUB}, {"SEARCH_1D_REFINE_STEPS", REFINE_STEPS},
         {"SEARCH_1D_PROBE_STEPS", PROBE_STEPS}, {"SEARCH_1D_CANDIDATES", CANDIDATES},
+        {"SEARCH_1D_ISLAND_STEPS", ISLAND_STEPS},
         {"SEARCH_1D_BRANCHES", BRANCHES}, {"SEARCH_1D_NEWTON_STEPS", S1D_NEWTON_STEPS}};
     static const RealConst reals[] = {
         {"SEARCH_1D_MATCH_TOL", MATCH_TOL}, {"SEARCH_1D_PROBE_RATIO", PROBE_RATIO},
+        {"SEARCH_1D_PROBE_SWING", PROBE_SWING}, {"SEARCH_1D_ISLAND_RATIO", ISLAND_RATIO},
+        {"SEARCH_1D_ISLAND_REACH", ISLAND_REACH},
         {"SEARCH_1D_EXACT_TOL", EXACT}, {"SEARCH_1D_NEWTON_NEAR", NEWTON_NEAR},
         {"SEARCH_1D_DAMPING", DAMPING}, {"SEARCH_1D_CLUSTER_TOL", CLUSTER_TOL}};
     static const LayoutField fields[] = {

@@ -505,7 +505,8 @@ INLINE void spherical_general(const double *g, const double *T, const double *Rt
     const double *const hh[4] = {k2, mk2, hp0, mp2}, *const kk[4] = {k1, k3, k1, k3};
     const double *const pp[4] = {W, p3, W, p3};
     double r1[4], r3[4];
-    sp6_pair(hh, kk, pp, d1, d2, r1, r3);
+    double near;
+    sp6_pair(hh, kk, pp, d1, d2, r1, r3, &near);
     V q1, q2, q3, q4, q5, q6;
     V3 a, x, y;
     for (int b = 0; b < BRANCHES; b++) q1[b] = r1[b >> 1], q3[b] = r3[b >> 1];
@@ -553,7 +554,8 @@ INLINE void three_skew(const double *g, const double *T, const double *Rt, doubl
     const double *const hh[4] = {h2, mh2, h2, mh2}, *const kk[4] = {mh1, h5, mh1, h5};
     const double *const pp[4] = {x, p56, Rh6, h6};
     double r1[4], r5[4];
-    sp6_pair(hh, kk, pp, d1, 0.0, r1, r5);
+    double near;
+    sp6_pair(hh, kk, pp, d1, 0.0, r1, r5, &near);
     V q1, q2, q3, q4, q5, q6, m, S1, C1, total, t0, mid;
     V3 a, c, X, xr, y, Mv, e, A;
     for (int b = 0; b < BRANCHES; b++) q1[b] = r1[b >> 1], q5[b] = r5[b >> 1], m[b] = -q1[b];

@@ -128,12 +128,14 @@ INLINE double angle_gap(double a, double b) { return fabs(atan2(sin(a - b), cos(
 
 /* The real roots t (4, NaN-padded, ascending) of F(t) = 0 (trig_f; c (5)): t = b + 2 atan x,
  * b = a + pi, a the angle of the largest of 8 samples of |F|, x the real roots of (1 + x^2)^2 F
- * (subproblems._trig_roots). */
-static void trig_roots(const double *c, double *t)
+ * (subproblems._trig_roots); *near: the least |Im x| / (1 + |x|) of the roots not taken as
+ * real (INFINITY where none), how near the quartic is to more real roots. */
+static void trig_roots(const double *c, double *t, double *near)
 {
     const double size = fabs(c[0]) + fabs(c[1]) + fabs(c[2]) + fabs(c[3]) + fabs(c[4]);
     const int flat = fabs(c[1]) + fabs(c[2]) + fabs(c[3]) + fabs(c[4]) <= FLAT_TOL * size;
     t[0] = t[1] = t[2] = t[3] = NAN;
+    *near = INFINITY;
     if (flat) {
         if (fabs(c[0]) <= FLAT_TOL * size) t[0] = 0.0; /* every angle: one stands for them */
         return;
@@ -153,8 +155,11 @@ static void trig_roots(const double *c, double *t)
     Cx z[4];
     quartic_roots(m, z);
     for (int k = 0; k < 4; k++) {
-        const double mod = hypot(z[k].re, z[k].im);
-        if (!(fabs(z[k].im) <= IMAG_TOL * (1.0 + mod))) continue;
+        const double mod = hypot(z[k].re, z[k].im), off = fabs(z[k].im) / (1.0 + mod);
+        if (!(fabs(z[k].im) <= IMAG_TOL * (1.0 + mod))) {
+            *near = off < *near ? off : *near;
+            continue;
+        }
         double x = b + 2 * atan(z[k].re), d, f = trig_f(c, x, &d);
         for (int s = 0; s < NEWTON_STEPS; s++) { /* a step only where it lowers |F| */
             double step = d != 0.0 ? f / d : 0.0, dn;
@@ -172,9 +177,9 @@ static void trig_roots(const double *c, double *t)
 }
 
 /* (t1, t2) (4 each, NaN-padded) with A [cos t1, sin t1, cos t2, sin t2] = d, A (2 x 4,
- * row-major): the better-conditioned 2 x 2 block is solved for, the other angle is free
- * (subproblems.two_angles) */
-static void two_angles(const double *A, const double *d, double *t1, double *t2)
+ * row-major): the better-conditioned 2 x 2 block is solved for, the other angle is free;
+ * *near as trig_roots (subproblems.two_angles_near) */
+static void two_angles(const double *A, const double *d, double *t1, double *t2, double *near)
 {
     const double *a1 = A, *a2 = A + 2; /* the blocks: rows at A[0..3], A[4..7] */
     double cond[2];
@@ -197,7 +202,7 @@ static void two_angles(const double *A, const double *d, double *t1, double *t2)
                             2 * (G[0] * g[0] + G[2] * g[1]), 2 * (G[1] * g[0] + G[3] * g[1]),
                             0.5 * (S00 - S11), S01};
     double tf[4], ts[4];
-    trig_roots(coef, tf);
+    trig_roots(coef, tf, near);
     const double sg = det > 0.0 ? 1.0 : det < 0.0 ? -1.0 : 0.0;
     for (int k = 0; k < 4; k++) {
         const double u0 = cos(tf[k]), u1 = sin(tf[k]);
@@ -208,15 +213,15 @@ static void two_angles(const double *A, const double *d, double *t1, double *t2)
 }
 
 /* Subproblem 6 on one pair of angles: h_i . R(k_i, t) p_i, i = 0..3, the first and third of
- * t1, the second and fourth of t2; sums d1, d2 (subproblems.sp6) */
+ * t1, the second and fourth of t2; sums d1, d2; *near as trig_roots (subproblems.sp6_near) */
 static void sp6_pair(const double *const h[4], const double *const k[4], const double *const p[4],
-                     double d1, double d2, double *t1, double *t2)
+                     double d1, double d2, double *t1, double *t2, double *near)
 {
     double H[4][3];
     for (int i = 0; i < 4; i++) harmonic(k[i], p[i], h[i], H[i]);
     const double A[8] = {H[0][1], H[0][2], H[1][1], H[1][2], H[2][1], H[2][2], H[3][1], H[3][2]};
     const double d[2] = {d1 - H[0][0] - H[1][0], d2 - H[2][0] - H[3][0]};
-    two_angles(A, d, t1, t2);
+    two_angles(A, d, t1, t2, near);
 }
 
 #endif

@@ -17,15 +17,24 @@ samples (the numpy reference of ``search_1d.c``, which runs the same steps per t
    slot nearest the bracket's interpolated ``P``.
 3. **near-zero minima**: a local minimum of ``|e|`` along a branch without a sign change (a
    tangent zero, or two zeros between two samples, which a sign test misses) whose parabola
-   through the three samples reaches 0, or comes within ``PROBE_RATIO |e|`` of it: up to
+   through the three samples reaches 0, or comes within ``PROBE_RATIO |e|`` of it, or whose
+   ``|e|`` is within ``PROBE_SWING`` times its larger change to a neighbour (near a
+   singular target two zeros lie close, on a curve no parabola fits): up to
    ``PROBE_STEPS`` steps of successive parabolic interpolation on ``e``; a vertex of the other
    sign gives two brackets (step 2), else the least ``|e|`` found is a tangency seed.
 4. **branch ends**: an interval where a slot has no continuation (two roots of the quartic
    meet: a branch ends, or one moves too fast to follow) is cut in ``SUB``, ``SPLITS`` times,
-   each cut with the samples before and after it (steps 1-3 again); at the last cut, where two
-   branches that end (or begin) together have both signs of ``e`` (a zero on the way from one
-   to the other), their samples are seeds.
-5. every candidate's remaining joints (``complete``), then up to ``NEWTON_STEPS`` Newton steps
+   each cut with one step of the cut beyond each end and the samples before and after it
+   (steps 1-5 again; a minimum at an end has a near and a far neighbour, and sign changes
+   count out there too); at the last cut, where two branches that end (or begin) together
+   have both signs of ``e`` (a zero on the way from one to the other), their samples are
+   seeds.
+5. **islands**: where the quartic has a complex pair near the real axis (``near``, the
+   least ``|Im x| / (1 + |x|)`` of its other roots, :func:`kinchain.ik.subproblems.sp6_near`),
+   two new branches may exist between two samples only; a local minimum of ``near^2`` that
+   could reach 0 there is followed (:func:`_islands`), and a sample with other slots found
+   between them is scanned one level deeper, as in step 4.
+6. every candidate's remaining joints (``complete``), then up to ``NEWTON_STEPS`` Newton steps
    on the full pose (:func:`kinchain.ik.six_joint.exact`, from within ``NEWTON_NEAR``); kept
    only if its FK lies within the 6R kernel's ``EXACT_TOL``; answers within ``CLUSTER_TOL``
    rad of each other on every joint merged (:func:`finish`).
@@ -60,7 +69,13 @@ NEWTON_STEPS = B.SEARCH_1D_NEWTON_STEPS
 CLUSTER_TOL = search.CLUSTER_TOL
 MAX_BRANCHES = search.MAX_BRANCHES
 
+PROBE_SWING = B.SEARCH_1D_PROBE_SWING  # or a minimum's |e| within this x its larger change
+ISLAND_RATIO = B.SEARCH_1D_ISLAND_RATIO  # a minimum of near^2 within this x its change: followed
+ISLAND_STEPS = B.SEARCH_1D_ISLAND_STEPS  # samples per followed minimum of near^2
+ISLAND_REACH = B.SEARCH_1D_ISLAND_REACH  # each this many times as far as an arm meets 0
+
 Data = dict[str, np.ndarray]
+Errors = tuple[np.ndarray, np.ndarray, np.ndarray]  # e (..., S), P (..., S, k), near (...)
 
 
 class Problem(Protocol):
@@ -72,7 +87,7 @@ class Problem(Protocol):
 
     def targets(self, poses: np.ndarray) -> Data: ...
 
-    def errors(self, data: Data, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]: ...
+    def errors(self, data: Data, t: np.ndarray) -> Errors: ...
 
     def complete(self, data: Data, t: np.ndarray, P: np.ndarray) -> np.ndarray: ...
 
@@ -91,7 +106,7 @@ def _nearest(
     problem: Problem, data: Data, t: np.ndarray, guess: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(e, P, found) of the slot at ``t`` ``(M,)`` nearest ``guess`` ``(M, k)``."""
-    e, P = problem.errors(data, t)  # (M, S), (M, S, k)
+    e, P, _ = problem.errors(data, t)  # (M, S), (M, S, k)
     d = _gap(P, guess[:, None])
     s = np.argmin(d, axis=-1)
     rows = np.arange(len(t))
@@ -138,14 +153,14 @@ def roots(problem: Problem, chain: Chain, scale: float, poses: np.ndarray) -> np
     seeds: list[tuple[np.ndarray, ...]] = []
     with np.errstate(invalid="ignore", divide="ignore"):
         for level in range(SPLITS + 1):
-            br, sd, ends, split = _scan(problem, data, rows, t, level > 0)
+            br, sd, ends, split, islands = _scan(problem, data, rows, t, level > 0, level < SPLITS)
             brackets += br
             seeds.append(sd)
-            if level == SPLITS or not len(split[0]):
+            if level == SPLITS or not (len(split[0]) or len(islands[0])):
                 seeds.append(ends)  # the last samples before branches end: Newton seeds
                 break
-            t = _subdivided(t, *split)
-            rows = rows[split[0]]
+            t = np.concatenate([_subdivided(t, *split), islands[1]])
+            rows = np.concatenate([rows[split[0]], rows[islands[0]]])
         flat = tuple(np.concatenate(x) for x in zip(*brackets))
         t, P = _refine(problem, data, flat)
         n = np.concatenate([flat[0].astype(np.intp)] + [x[0] for x in seeds])
@@ -167,25 +182,29 @@ def finish(
 
 
 def _subdivided(t: np.ndarray, m: np.ndarray, k: np.ndarray) -> np.ndarray:
-    """The samples ``(len(m), SUB + 3)`` of the intervals ``k`` of rows ``m`` of ``t`` cut in
-    ``SUB``, with the samples before and after them (else one step of the cut beyond): the
-    minima at their ends have neighbours on both sides."""
+    """The samples ``(len(m), SUB + 5)`` of the intervals ``k`` of rows ``m`` of ``t`` cut in
+    ``SUB``, with one step of the cut beyond each end and the samples before and after
+    them (else two steps of the cut beyond): a minimum at either end has neighbours on both
+    sides, the near one and the far one."""
     K = t.shape[1]
     step = (t[m, k + 1] - t[m, k]) / SUB
-    out = t[m, k, None] + step[:, None] * np.arange(-1, SUB + 2)
+    out = t[m, k, None] + step[:, None] * np.arange(-2, SUB + 3)
     out[:, 0] = np.where(k >= 1, t[m, np.maximum(k - 1, 0)], out[:, 0])
     out[:, -1] = np.where(k + 2 < K, t[m, np.minimum(k + 2, K - 1)], out[:, -1])
     return out
 
 
 def _scan(
-    problem: Problem, data: Data, rows: np.ndarray, t: np.ndarray, padded: bool
-) -> tuple[list[list[np.ndarray]], tuple[np.ndarray, ...], tuple[np.ndarray, ...], tuple]:
+    problem: Problem, data: Data, rows: np.ndarray, t: np.ndarray, padded: bool, follow: bool
+) -> tuple[list[list[np.ndarray]], tuple[np.ndarray, ...], tuple[np.ndarray, ...], tuple,
+           tuple[np.ndarray, np.ndarray]]:  # fmt: skip
     """One pass over the samples ``t`` ``(M, K)`` of targets ``rows`` ``(M,)`` (``padded``:
-    the first and last intervals lie outside the interval subdivided, and serve only the
-    minima at its ends): (brackets (n, lo, hi, e_lo, e_hi, P_lo, P_hi), tangency seeds (n,
-    t, P), the seeds of the branches that end (n, t, P), the intervals to subdivide (m, k))."""
-    E, P = problem.errors(_take(data, rows[:, None]), t)  # (M, K, S), (M, K, S, k)
+    the first and last two intervals lie outside the interval subdivided: their sign
+    changes count, but their branch ends are another interval's): (brackets (n, lo, hi,
+    e_lo, e_hi, P_lo, P_hi), tangency seeds (n, t, P), the seeds of the branches that end
+    (n, t, P), the intervals to subdivide (m, k), the islands found where ``follow`` (m,
+    samples (len(m), SUB + 5)))."""
+    E, P, near = problem.errors(_take(data, rows[:, None]), t)  # (M, K, S), (M, K, S, k)
     d = _gap(P[:, :-1, :, None], P[:, 1:, None, :])  # (M, K - 1, S, S)
     order = np.argsort(d, axis=-1)
     nxt = order[..., 0]
@@ -199,12 +218,12 @@ def _scan(
     m, g, s = np.nonzero(linked)
     has_prev[m, g + 1, nxt[m, g, s]] = True
     inside = np.ones(t.shape[1] - 1, dtype=bool)
-    inside[[0, -1]] = not padded
+    inside[[0, 1, -2, -1]] = not padded
     inside = inside[None, :, None]
     end, begin = finite[:, :-1] & ~linked & inside, finite[:, 1:] & ~has_prev[:, 1:] & inside
     pair_e, pair_b = _pairs(end, E[:, :-1]), _pairs(begin, E[:, 1:])
     split = np.nonzero(end.any(axis=-1) | begin.any(axis=-1))
-    m, g, s = np.nonzero(linked & inside & (np.sign(E[:, :-1]) != np.sign(e_next)))
+    m, g, s = np.nonzero(linked & (np.sign(E[:, :-1]) != np.sign(e_next)))
     br = [[rows[m], t[m, g], t[m, g + 1], E[m, g, s], e_next[m, g, s], P[m, g, s],
            P_next[m, g, s]]]  # fmt: skip
     probe, touch = _minima(problem, data, rows, t, E, P, nxt, linked, e_next, P_next)
@@ -215,7 +234,75 @@ def _scan(
         np.concatenate([t[m, g], t[m2, g2 + 1]]),
         np.concatenate([P[m, g, s], P[m2, g2 + 1, s2]]),
     )
-    return br + [probe], touch, ends, split
+    islands = (
+        _islands(problem, data, rows, t, finite.sum(axis=-1), near)
+        if follow
+        else (np.zeros(0, np.intp), np.zeros((0, SUB + 5)))
+    )
+    return br + [probe], touch, ends, split, islands
+
+
+def _islands(
+    problem: Problem, data: Data, rows: np.ndarray, t: np.ndarray, count: np.ndarray,
+    near: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """Where new branches may appear between samples: a local minimum of ``g = near^2``
+    (``count`` ``(M, K)`` slots the same there and at both neighbours) within
+    ``ISLAND_RATIO`` times its larger change to a neighbour of 0. ``near`` goes to 0 like
+    the square root of the distance to where a complex pair of the quartic turns real, so
+    ``g`` falls about linearly there, a "V" whose tip may hold an island of new branches
+    narrower than the samples; up to ``ISLAND_STEPS`` samples, each ``ISLAND_REACH`` times
+    as far from the least sample as the arm on the far side meets 0 (5 % inside the
+    bracket at most), bracketing the minimum, until one has another count of slots.
+    Returns (the index into ``rows`` of each found, its samples
+    (n, SUB + 5): the bracket cut in ``SUB``, the sample nearest the one found replaced by
+    it, with two more each side, as :func:`_subdivided` lays them out)."""
+    g = near * near
+    c, gm, g0, gp = count[:, 1:-1], g[:, :-2], g[:, 1:-1], g[:, 2:]
+    with np.errstate(invalid="ignore"):
+        swing = np.maximum(gm - g0, gp - g0)
+        low = (count[:, :-2] == c) & (count[:, 2:] == c) & np.isfinite(gm + g0 + gp)
+        low &= (g0 <= gm) & (g0 <= gp) & (g0 <= ISLAND_RATIO * swing)
+    m, j = np.nonzero(low)
+    j = j + 1
+    tm, t0, tp = t[m, j - 1], t[m, j], t[m, j + 1]
+    gm, g0, gp, c0 = g[m, j - 1], g[m, j], g[m, j + 1], count[m, j]
+    sub = _take(data, rows[m])
+    found = np.zeros(len(m), dtype=bool)
+    at = t0.copy()
+    active = np.ones(len(m), dtype=bool)
+    for _ in range(ISLAND_STEPS):
+        if not active.any():
+            break
+        right = gp < gm  # the minimum lies on the side of the lower neighbour
+        with np.errstate(divide="ignore", invalid="ignore"):
+            xr = t0 + ISLAND_REACH * (t0 - tm) * g0 / (gm - g0)  # past the left arm's zero
+            xl = t0 - ISLAND_REACH * (tp - t0) * g0 / (gp - g0)  # past the right arm's zero
+        xr = np.clip(np.where(np.isnan(xr) | (xr > tp), tp, xr), t0 + 0.05 * (tp - t0),
+                     tp - 0.05 * (tp - t0))  # fmt: skip
+        xl = np.clip(np.where(np.isnan(xl) | (xl < tm), tm, xl), tm + 0.05 * (t0 - tm),
+                     t0 - 0.05 * (t0 - tm))  # fmt: skip
+        x = np.where(right, xr, xl)
+        e, _, nx = problem.errors(sub, x)
+        cx, gx = np.isfinite(e).sum(axis=-1), nx * nx
+        hit = active & (cx != c0)
+        found |= hit
+        at = np.where(hit, x, at)
+        active &= ~hit
+        better = active & (gx < g0)
+        worse = active & ~better
+        up = x > t0
+        tm, gm = np.where(better & up, t0, tm), np.where(better & up, g0, gm)
+        tp, gp = np.where(better & ~up, t0, tp), np.where(better & ~up, g0, gp)
+        t0, g0 = np.where(better, x, t0), np.where(better, gx, g0)
+        tp, gp = np.where(worse & up, x, tp), np.where(worse & up, gx, gp)
+        tm, gm = np.where(worse & ~up, x, tm), np.where(worse & ~up, gx, gm)
+    m, tm, tp, at = m[found], tm[found], tp[found], at[found]
+    step = (tp - tm) / SUB
+    out = tm[:, None] + step[:, None] * np.arange(-2, SUB + 3)
+    i = np.clip(np.rint((at - tm) / step), 1, SUB - 1).astype(np.intp) + 2
+    out[np.arange(len(m)), i] = at
+    return m, out
 
 
 def _pairs(end: np.ndarray, E: np.ndarray) -> np.ndarray:
@@ -264,8 +351,11 @@ def _near_zero(
         a = (sm - sp_) / (dm - dp)
         b = sm - a * dm
         vertex = e_0 - b * b / (4 * a)
+    swing = np.maximum(np.abs(e_m - e_0), np.abs(e_p - e_0))
     return (a != 0) & (
-        (np.sign(vertex) != np.sign(e_0)) | (np.abs(vertex) <= PROBE_RATIO * np.abs(e_0))
+        (np.sign(vertex) != np.sign(e_0))
+        | (np.abs(vertex) <= PROBE_RATIO * np.abs(e_0))
+        | (np.abs(e_0) <= PROBE_SWING * swing)
     )
 
 

@@ -70,15 +70,15 @@ class TwoIntersecting:
         w = poses[:, :3, 3] - _apply(R, self.pT) - self.p[0]
         return {"w": w, "Rh6": R @ self.h[5], "Rn6": R @ self.n6}
 
-    def errors(self, data: search_1d.Data, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def errors(self, data: search_1d.Data, t: np.ndarray) -> search_1d.Errors:
         h, p = self.h, self.p
         p3 = (p[3] - p[2]) + _rot(h[3], t, self.o - p[3])  # (..., 3)
         w = np.broadcast_to(data["w"], p3.shape)
-        q1, q2, q3 = sp.sp5(p[0] - p[1], -h[0], w, h[1], p[2] - p[1], h[2], p3)  # (..., 4)
+        q1, q2, q3, near = sp.sp5_near(p[0] - p[1], -h[0], w, h[1], p[2] - p[1], h[2], p3)
         a = _rot(h[1], q2, _rot(h[2], q3, _rot(h[3], t, h[4])[..., None, :]))
         a = _rot(h[0], q1, a)  # R_04 h_5: (..., 4, 3)
         e = np.einsum("...si,...i->...s", a, data["Rh6"]) - self.cos56
-        return e, np.stack([q1, q2, q3], axis=-1)
+        return e, np.stack([q1, q2, q3], axis=-1), near
 
     def complete(self, data: search_1d.Data, t: np.ndarray, P: np.ndarray) -> np.ndarray:
         h = self.h
@@ -112,13 +112,13 @@ class TwoParallel:
         Rv = _apply(R[..., None, :, :], _rot(-self.h[5], q6, v))
         return _rot(self.h[0], -q1, Rv)
 
-    def errors(self, data: search_1d.Data, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def errors(self, data: search_1d.Data, t: np.ndarray) -> search_1d.Errors:
         h, p = self.h, self.p
         R = np.broadcast_to(data["R"], t.shape + (3, 3))
         a = _apply(R, _rot(h[0], t, h[1]), transpose=True)  # R^T R_1 h_2: (..., 3)
         xr = _rot(h[0], -t, np.broadcast_to(data["x"], t.shape + (3,)))  # R_1^T x
         d1 = (xr - (p[3] - p[0])) @ h[1]
-        q6, q4 = sp.sp6(
+        q6, q4, near = sp.sp6_near(
             (a, h[1], a, h[1]),
             (-h[5], h[3], -h[5], h[3]),
             (p[5] - p[4], p[4] - p[3], h[4], -h[4]),
@@ -132,7 +132,7 @@ class TwoParallel:
         v = v - self._rest(R, q1, q6, p[5] - p[4])
         e = np.sqrt(np.sum(v * v, axis=-1)) - self.l23
         q2, _ = sp.sp1(h[1], p[2] - p[1], v)
-        return e, np.stack([q2, th, q4, q6], axis=-1)
+        return e, np.stack([q2, th, q4, q6], axis=-1), near
 
     def complete(self, data: search_1d.Data, t: np.ndarray, P: np.ndarray) -> np.ndarray:
         h = self.h

@@ -205,9 +205,11 @@ def _trig(c: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return f, df
 
 
-def _trig_roots(c: np.ndarray) -> np.ndarray:
+def _trig_roots(c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The real roots ``(..., 4)`` (NaN-padded) of ``F(t) = 0`` (:func:`_trig`, ``c``
-    ``(..., 5)``; ``t = 0`` where ``F`` vanishes for every ``t``).
+    ``(..., 5)``; ``t = 0`` where ``F`` vanishes for every ``t``), and how near the quartic
+    is to more real roots ``(...)``: the least ``|Im x| / (1 + |x|)`` of its roots not taken
+    as real (inf where there are none; see below).
 
     With ``a`` the angle of the largest of 8 samples of ``|F|``, ``b = a + pi`` and ``t = b +
     2 atan(x)`` (``x`` infinite at ``t = a``): ``(1 + x^2)^2 F`` is the quartic ``sum e_i x^i`` with
@@ -218,7 +220,10 @@ def _trig_roots(c: np.ndarray) -> np.ndarray:
     root splits into a complex pair about 1e-8 off it), each polished by up to
     ``NEWTON_STEPS`` Newton steps on ``F``, each taken only where it lowers ``|F|`` (near a
     double root, where ``F'`` vanishes too, a full step would leave it), and roots within
-    ``DUP_TOL`` of each other merged."""
+    ``DUP_TOL`` of each other merged. A complex pair's ``|Im x|`` goes to 0 as the pair
+    becomes two real roots, like the square root of the distance to where it does: the
+    1-D search (:mod:`.search_1d`) follows it between samples to find where new real roots
+    appear."""
     c = np.asarray(c, dtype=np.float64)
     shape = c.shape[:-1]
     c = c.reshape(-1, 5)
@@ -241,7 +246,9 @@ def _trig_roots(c: np.ndarray) -> np.ndarray:
     comp[:, 0, :] = -e[:, 3::-1] / lead[:, None]
     comp[:, 1, 0] = comp[:, 2, 1] = comp[:, 3, 2] = 1.0
     x = np.linalg.eigvals(comp)
-    real = np.abs(x.imag) <= IMAG_TOL * (1.0 + np.abs(x))
+    size_x = 1.0 + np.abs(x)
+    real = np.abs(x.imag) <= IMAG_TOL * size_x
+    closest = np.where(real | flat[:, None], np.inf, np.abs(x.imag) / size_x).min(axis=-1)
     t = np.where(real, b[:, None] + 2 * np.arctan(x.real), np.nan)
     f, df = _trig(c, t)
     for _ in range(NEWTON_STEPS):  # a step is taken only where it makes |F| smaller
@@ -263,13 +270,19 @@ def _trig_roots(c: np.ndarray) -> np.ndarray:
     none = flat & ~free
     t[free] = [0.0, np.nan, np.nan, np.nan]
     t[none] = np.nan
-    return np.sort(t, axis=-1).reshape(shape + (4,))
+    return np.sort(t, axis=-1).reshape(shape + (4,)), closest.reshape(shape)
 
 
 def two_angles(A: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``(t1, t2)`` ``(..., 4)`` each with ``A [cos t1, sin t1, cos t2, sin t2] = d``, ``A``
-    ``(..., 2, 4)``, ``d`` ``(..., 2)``: two lines in the plane of ``u = (cos, sin)`` of each
-    angle, up to 4 solutions (two conics meet in 4 points), NaN-padded.
+    """:func:`two_angles_near` without ``near``."""
+    t1, t2, _ = two_angles_near(A, d)
+    return t1, t2
+
+
+def two_angles_near(A: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(t1, t2, near)``: ``t1``, ``t2`` ``(..., 4)`` each with ``A [cos t1, sin t1, cos t2,
+    sin t2] = d``, ``A`` ``(..., 2, 4)``, ``d`` ``(..., 2)``: two lines in the plane of ``u =
+    (cos, sin)`` of each angle, up to 4 solutions (two conics meet in 4 points), NaN-padded.
 
     With ``A = [M1 M2]``, the angle of the block with the larger ``|det| / |M|_F^2`` is
     solved for, the other is free: for ``M2``, ``u2 = adj(M2) (d - M1 u1) / det M2`` and
@@ -277,7 +290,8 @@ def two_angles(A: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     -adj(M2) M1``), a trigonometric polynomial of degree 2 (:func:`_trig_roots`); then
     ``t2`` is the angle of ``sign(det) (g + G u1)``. Where both blocks are singular (the
     lines of one angle parallel in both equations) the roots lose accuracy; the callers
-    check their answers."""
+    check their answers. ``near`` ``(...)``: how near the quartic is to more real roots
+    (:func:`_trig_roots`)."""
     A = np.asarray(A, dtype=np.float64)
     shape = A.shape[:-2]
     A, d = A.reshape(-1, 2, 4), np.broadcast_to(d, shape + (2,)).reshape(-1, 2)
@@ -300,24 +314,34 @@ def two_angles(A: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
          lin[:, 1], 0.5 * (S[:, 0, 0] - S[:, 1, 1]), S[:, 0, 1]],
         axis=-1,
     )  # fmt: skip
-    tf = _trig_roots(coef)  # (n, 4)
+    tf, near = _trig_roots(coef)  # (n, 4), (n,)
     u = np.stack([np.cos(tf), np.sin(tf)], axis=-1)  # (n, 4, 2)
     v = g[:, None] + u @ np.swapaxes(G, -1, -2)
     ts = np.arctan2(np.sign(det)[:, None] * v[..., 1], np.sign(det)[:, None] * v[..., 0])
     ts = np.where(np.isfinite(tf), ts, np.nan)
     t1 = np.where(swap[:, None], ts, tf).reshape(shape + (4,))
     t2 = np.where(swap[:, None], tf, ts).reshape(shape + (4,))
-    return t1, t2
+    return t1, t2, near.reshape(shape)
 
 
 def sp6(
     h: tuple[np.ndarray, ...], k: tuple[np.ndarray, ...], p: tuple[np.ndarray, ...],
     d1: np.ndarray, d2: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
-    """Subproblem 6: ``(t1, t2)`` ``(..., 4)`` with ``h1 . R(k1, t1) p1 + h2 . R(k2, t2) p2 =
-    d1`` and ``h3 . R(k3, t1) p3 + h4 . R(k4, t2) p4 = d2`` (``h``, ``k``, ``p``: the four
-    vectors of each, ``(3,)`` or ``(..., 3)``); each term is ``c0 + cc cos t + cs sin t``
-    (:func:`_harmonic`), so the pair is :func:`two_angles`' linear system. Up to 4."""
+    """:func:`sp6_near` without ``near``."""
+    t1, t2, _ = sp6_near(h, k, p, d1, d2)
+    return t1, t2
+
+
+def sp6_near(
+    h: tuple[np.ndarray, ...], k: tuple[np.ndarray, ...], p: tuple[np.ndarray, ...],
+    d1: np.ndarray, d2: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+    """Subproblem 6: ``(t1, t2, near)``, ``t1``, ``t2`` ``(..., 4)`` with ``h1 . R(k1, t1) p1 +
+    h2 . R(k2, t2) p2 = d1`` and ``h3 . R(k3, t1) p3 + h4 . R(k4, t2) p4 = d2`` (``h``, ``k``,
+    ``p``: the four vectors of each, ``(3,)`` or ``(..., 3)``); each term is ``c0 + cc cos t +
+    cs sin t`` (:func:`_harmonic`), so the pair is :func:`two_angles_near`' linear system. Up to
+    4; ``near`` ``(...)``: how near it is to more (:func:`_trig_roots`)."""
     H = [_harmonic(k[i], p[i], h[i]) for i in range(4)]
     shape = np.broadcast_shapes(*(x.shape[:-1] for x in H), np.shape(d1), np.shape(d2))
     A = np.empty(shape + (2, 4))
@@ -325,29 +349,39 @@ def sp6(
     A[..., 1, :2], A[..., 1, 2:] = H[2][..., 1:], H[3][..., 1:]
     rhs = np.stack(np.broadcast_arrays(d1 - H[0][..., 0] - H[1][..., 0],
                                        d2 - H[2][..., 0] - H[3][..., 0]), -1)  # fmt: skip
-    return two_angles(A, rhs)
+    return two_angles_near(A, rhs)
 
 
 def sp5(
     p0: np.ndarray, k1: np.ndarray, p1: np.ndarray, k2: np.ndarray, p2: np.ndarray,
     k3: np.ndarray, p3: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
-    """Subproblem 5: ``(t1, t2, t3)`` ``(..., 4)`` each with ``p0 + R(k1, t1) p1 = R(k2, t2)
-    (p2 + R(k3, t3) p3)``, up to 4 solutions; the axes ``k`` are ``(3,)``, the points ``(3,)``
-    or ``(..., 3)``.
+    """:func:`sp5_near` without ``near``."""
+    t1, t2, t3, _ = sp5_near(p0, k1, p1, k2, p2, k3, p3)
+    return t1, t2, t3
+
+
+def sp5_near(
+    p0: np.ndarray, k1: np.ndarray, p1: np.ndarray, k2: np.ndarray, p2: np.ndarray,
+    k3: np.ndarray, p3: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+    """Subproblem 5: ``(t1, t2, t3, near)``, ``t1``-``t3`` ``(..., 4)`` each with ``p0 + R(k1,
+    t1) p1 = R(k2, t2) (p2 + R(k3, t3) p3)``, up to 4 solutions; the axes ``k`` are ``(3,)``,
+    the points ``(3,)`` or ``(..., 3)``.
 
     ``R(k2, t2) y = x`` has a solution ``t2`` iff ``k2 . x = k2 . y`` and ``|x| = |y|``; with
     ``x = p0 + R(k1, t1) p1`` and ``y = p2 + R(k3, t3) p3`` these are ``k2 . R(k1, t1) p1 -
     k2 . R(k3, t3) p3 = k2 . (p2 - p0)`` and ``2 p0 . R(k1, t1) p1 - 2 p2 . R(k3, t3) p3 =
     |p2|^2 + |p3|^2 - |p0|^2 - |p1|^2``, subproblem 6 in ``(t1, t3)``; then ``t2`` by
-    subproblem 1 on ``y``, ``x``."""
+    subproblem 1 on ``y``, ``x``; ``near`` ``(...)``: how near the subproblem 6 is to more
+    solutions (:func:`_trig_roots`)."""
     rhs1 = _dot(k2, p2) - _dot(k2, p0)
     rhs2 = _dot(p2, p2) + _dot(p3, p3) - _dot(p0, p0) - _dot(p1, p1)
     m2p2, m2k2 = -2.0 * np.asarray(p2), -np.asarray(k2)
-    t1, t3 = sp6((k2, m2k2, 2.0 * np.asarray(p0), m2p2), (k1, k3, k1, k3), (p1, p3, p1, p3),
-                 rhs1, rhs2)  # fmt: skip
+    t1, t3, near = sp6_near((k2, m2k2, 2.0 * np.asarray(p0), m2p2), (k1, k3, k1, k3),
+                            (p1, p3, p1, p3), rhs1, rhs2)  # fmt: skip
     x = np.asarray(p0)[..., None, :] + rotate(k1, t1, np.asarray(p1)[..., None, :])
     y = np.asarray(p2)[..., None, :] + rotate(k3, t3, np.asarray(p3)[..., None, :])
     t2, _ = sp1(k2, y, x)
     t2 = np.where(np.isfinite(t1), t2, np.nan)
-    return t1, t2, t3
+    return t1, t2, t3, near
