@@ -13,7 +13,7 @@ import pytest
 import kinchain
 from conftest import benchmark_module, singular_on_joint3
 from kinchain.ik import six_joint_1d, solve_all
-from kinchain.ik.geometry import closed_form
+from kinchain.ik.geometry import GEOMETRY_TOL, _axes, closed_form
 
 BENCH = benchmark_module("search_1d_6r")
 SCORE = benchmark_module("branch_count")  # how the benchmark clusters answers
@@ -22,6 +22,14 @@ CLASSES = {
     "parallel": (BENCH.two_parallel_arm, six_joint_1d.TWO_PARALLEL),
 }
 CASES = [(name, seed) for name in CLASSES for seed in (1, 2, 3)]
+
+
+def _search_1d(robot: kinchain.Robot) -> six_joint_1d.Search1D:
+    """The arm's 1-D search as detected (the kernel and its numpy reference)."""
+    found = six_joint_1d.find(robot.chain, *_axes(robot.chain), 1.0 + robot.chain.link_length(),
+                              GEOMETRY_TOL)  # fmt: skip
+    assert not isinstance(found, str), found
+    return found[1]
 
 
 def _wrapped(a: np.ndarray) -> np.ndarray:
@@ -72,7 +80,7 @@ def test_every_branch_of_a_many_start_numerical_search_is_found(name, seed):
 @pytest.mark.parametrize("name", list(CLASSES))
 def test_the_kernel_finds_the_branches_of_its_numpy_reference(name):
     robot = CLASSES[name][0](7)
-    form = closed_form(robot.chain).branches.__self__  # the Search1D
+    form = _search_1d(robot)
     T = robot.fk(np.random.default_rng(27).uniform(-np.pi, np.pi, (40, 6)))
     c, ref = form.branches(T), form.reference(T)
     assert c.shape == ref.shape == (40, 16, 6)
@@ -193,7 +201,7 @@ def test_the_generating_branch_is_found_where_zeros_lie_close_or_on_an_island(na
     robot = CLASSES[name][0](seed)
     q = np.random.default_rng(0).uniform(-np.pi, np.pi, (400, 6))[index]
     T = robot.fk(q)[None]
-    form = closed_form(robot.chain).branches.__self__
+    form = _search_1d(robot)
     for out in (solve_all(robot, T).q, form.reference(T)):  # the kernel and its reference
         assert _fk_error(robot, out, T).max() <= 1e-10
         assert np.nanmin(_wrapped(out[0] - q).max(axis=-1)) < 1e-8

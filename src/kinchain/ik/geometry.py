@@ -36,7 +36,7 @@ from .. import _backend as B
 from .. import transforms as tf
 from ..chain import Chain
 from ..errors import InputError, NoSphericalWristError
-from . import lines, search, six_joint, six_joint_1d
+from . import lines, near_class, search, six_joint, six_joint_1d
 from .decoupled import Wrist, find_wrist, wrist_angles  # the decoupled IK's wrist geometry
 from .reverse import from_tool, reverse
 
@@ -196,6 +196,10 @@ def _six_joint(
         solve = functools.partial(from_tool, form.branches)
         return ClosedForm(f"{name}, solved from the tool (the chain reversed)", solve, poses=True)
     why = f"{found}; seen from the tool, {flipped}"
+    if kinds == "RRRRRR":  # near a class (the 1-D searches degenerate there): polished
+        near = near_class.find(chain, back, (dirs, points), (rdirs, rpoints), scale)
+        if near is not None:
+            return ClosedForm(near[0], near[1].branches, poses=True, search=why)
     # no closed form: a 1-D search where one joint fixed leaves subproblem 5 or 6
     views = ((chain, dirs, points, ""), (back, rdirs, rpoints, "seen from the tool, "))
     for c, d, p, seen in views:
@@ -204,11 +208,12 @@ def _six_joint(
             why += f"; {seen}{line}"
             continue
         name, one = line
-        if not seen:
-            return ClosedForm(name, one.branches, poses=True, search=why)
-        solve = functools.partial(from_tool, one.branches)
-        name += ", solved from the tool (the chain reversed)"
-        return ClosedForm(name, solve, poses=True, search=why)
+        solve: Callable[[np.ndarray], np.ndarray] = one.branches
+        if seen:
+            solve = functools.partial(from_tool, one.branches)
+            name += ", solved from the tool (the chain reversed)"
+        safe = functools.partial(search.completed, solve, chain)  # or the general search
+        return ClosedForm(name, safe, poses=True, search=why)
     if kinds == "RRRRRR":
         branches = functools.partial(search.branches, chain)
         return ClosedForm(f"{search.GEOMETRY} ({why})", branches, poses=True, search=why)

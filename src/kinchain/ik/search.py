@@ -21,6 +21,7 @@ Branches are ``(N, MAX_BRANCHES, 6)``, NaN-padded, in the order they were found.
 from __future__ import annotations
 
 import functools
+from collections.abc import Callable
 
 import numpy as np
 
@@ -73,8 +74,38 @@ def branches(chain: Chain, poses: np.ndarray) -> np.ndarray:
     q = wrap_angle(q)
     ok = (status == B.IK_CONVERGED).reshape(N, STARTS)
     q = q.reshape(N, STARTS, n)
+    return _clustered_chunks(q, ok)
+
+
+def completed(
+    first: Callable[[np.ndarray], np.ndarray], chain: Chain, poses: np.ndarray
+) -> np.ndarray:
+    """``first(poses)`` (another search's branches, ``(N, B, 6)``), with this search's merged
+    in where it found none or an odd number (``(N, MAX_BRANCHES, 6)``): a 6R arm has an even
+    number of answers of a pose that is not singular (the real roots of a real polynomial),
+    so one is missing, or the pose is singular or out of reach (at ~3 ms more per pose)."""
+    out = first(poses)
+    found = np.isfinite(out).all(axis=-1).sum(axis=-1)
+    redo = np.flatnonzero((found == 0) | (found % 2 == 1))
+    out = merged(out)  # the (N, MAX_BRANCHES, 6) layout
+    if len(redo):
+        out[redo] = merged(out[redo], branches(chain, poses[redo]))
+    return out
+
+
+def merged(*sets: np.ndarray) -> np.ndarray:
+    """The distinct branches ``(N, MAX_BRANCHES, n)`` of branch sets ``(N, B_i, n)`` of the
+    same poses (NaN where none), in order: of branches within ``CLUSTER_TOL`` rad of each
+    other on every joint, the first."""
+    q = np.concatenate(sets, axis=1)
+    return _clustered_chunks(q, np.isfinite(q).all(axis=-1))
+
+
+def _clustered_chunks(q: np.ndarray, ok: np.ndarray) -> np.ndarray:
+    """:func:`_clustered` of ``q`` ``(N, S, n)`` in chunks of ``CLUSTER_BYTES``."""
+    N, S, n = q.shape
     out = np.full((N, MAX_BRANCHES, n), np.nan)
-    step = max(1, CLUSTER_BYTES // (8 * n * STARTS * STARTS))
+    step = max(1, CLUSTER_BYTES // (8 * n * S * S))
     for lo in range(0, N, step):
         out[lo : lo + step] = _clustered(q[lo : lo + step], ok[lo : lo + step])
     return out
