@@ -208,11 +208,11 @@ def _six_joint(
             why += f"; {seen}{line}"
             continue
         name, one = line
-        solve: Callable[[np.ndarray], np.ndarray] = one.branches
+        searched: Callable[[np.ndarray], np.ndarray] = one.branches
         if seen:
-            solve = functools.partial(from_tool, one.branches)
+            searched = functools.partial(from_tool, one.branches)
             name += ", solved from the tool (the chain reversed)"
-        safe = functools.partial(search.completed, solve, chain)  # or the general search
+        safe = functools.partial(search.completed, searched, chain)  # or the general search
         return ClosedForm(name, safe, poses=True, search=why)
     if kinds == "RRRRRR":
         branches = functools.partial(search.branches, chain)
