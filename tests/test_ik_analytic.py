@@ -170,3 +170,32 @@ def test_solve_all_lists_the_reaching_branches_of_every_closed_form():
     assert np.abs(leg.fk(b.q)[..., :3, 3] - P[..., None, :]).max() < 1e-12
     with pytest.raises(kinchain.InputError, match="no closed-form IK"):
         kinchain.ik.solve_all(kinchain.load("panda"), np.eye(4))
+
+
+def _at_limits(robot: kinchain.Robot, n: int, seed: int, k: int) -> np.ndarray:
+    """Configurations within the limits with k random joints each exactly at a limit."""
+    rng = np.random.default_rng(seed)
+    Q = rng.uniform(robot.lower, robot.upper, (n, robot.dof))
+    for q in Q:
+        j = rng.choice(robot.dof, k, replace=False)
+        q[j] = np.where(rng.uniform(size=k) < 0.5, robot.lower[j], robot.upper[j])
+    return Q
+
+
+@pytest.mark.parametrize(
+    ("robot", "k", "n"),
+    [
+        (kinchain.load("puma560"), 1, 3000),  # 3 "stalled at a joint limit" before
+        (kinchain.load("puma560"), 2, 3000),  # 8 before
+        (kinchain.load("quadruped_leg", L1=0.01, L2=0.5, L3=0.1), 1, 1300),  # 40 before
+    ],
+    ids=["puma-1", "puma-2", "lecture-leg"],
+)
+def test_targets_of_configurations_at_the_limits_are_reached_within_them(robot, k, n):
+    """A closed form computes a branch at a limit a rounding beyond it (the lecture leg's
+    folded knee 12 ulp): moved onto the limit, it still reaches, so it is the answer."""
+    Q = _at_limits(robot, n, seed=k, k=k)
+    T = robot.fk(Q)
+    res = robot.ik(T if robot.dof == 6 else T[:, :3, 3], method="analytic")
+    assert res.success.all(), set(res.message[~res.success])
+    assert ((res.q >= robot.lower) & (res.q <= robot.upper)).all()

@@ -11,6 +11,7 @@ from conftest import random_q
 from kinchain import _backend as B
 from kinchain import _reference as ref
 from kinchain.ik.numeric import kernel_bounds
+from kinchain.rotations import rotvec_from_matrix
 
 CLOSED = [("ur5", True), ("puma560", True), ("planar2r", False), ("quadruped_leg", False)]
 
@@ -106,9 +107,18 @@ def _limits_case(rng, n, N, nb):
     q0 = rng.uniform(np.maximum(lower, -5), np.minimum(upper, 5), (N, n))
     raw = rng.uniform(-np.pi, np.pi, (N, nb, n))
     raw[0, 0, 2] = np.nextafter(lower[2] - 4 * np.spacing(max(abs(lower[2]), 1.0)), 0)
-    raw[0, 1, 2] = upper[2] + 20 * np.spacing(max(abs(upper[2]), 1.0))  # beyond the slack
+    raw[0, 1, 2] = upper[2] + 20 * np.spacing(max(abs(upper[2]), 1.0))
     raw[1, 2] = np.nan  # a branch that does not exist
     return lower, upper, q0, raw
+
+
+def _reaching(robot, T, lower, upper, raw):
+    """Branches of target 2 that reach it (raw[2, :3] = its configuration), with joint 3
+    put 1e-9, 5e-7 and 1e-5 beyond its upper limit: the first two within CLAMP_REACH."""
+    Q = np.clip(robot.ik(T[2]).q, lower, upper)
+    T[2] = robot.fk(Q)
+    raw[2, :3] = Q
+    raw[2, :3, 3] = upper[3] + np.array([1e-9, 5e-7, 1e-5])
 
 
 def test_the_compiled_fit_into_the_limits_equals_the_numpy_reference():
@@ -120,13 +130,24 @@ def test_the_compiled_fit_into_the_limits_equals_the_numpy_reference():
     chain = limited.chain
     box, _ = kernel_bounds(chain)
     T = robot.fk(random_q(robot, N, seed=37))
+    _reaching(limited, T, lower, upper, raw)
     W = np.ones((N, 6))
     sols, hits, inside, *_ = B.check_branches(chain.params, box, raw, T, W, q0, 1e-6, 1e-6)
-    want, want_inside = ref.fit_limits(raw, q0, lower, upper, chain.revolute)
+
+    def reaches(q):
+        ok = np.isfinite(q).all(axis=-1)
+        F = robot.fk(np.where(ok[..., None], q, 0.0))
+        pe = np.linalg.norm(F[..., :3, 3] - T[:, None, :3, 3], axis=-1)
+        R = np.swapaxes(F[..., :3, :3], -1, -2) @ T[:, None, :3, :3]
+        return ok & (pe <= 1e-6) & (np.linalg.norm(rotvec_from_matrix(R), axis=-1) <= 1e-6)
+
+    want, want_inside = ref.fit_checked(raw, q0, lower, upper, chain.revolute, reaches)
     finite = np.isfinite(raw).all(axis=-1)
     np.testing.assert_array_equal(sols, want)  # NaN where raw is NaN, as numpy
     np.testing.assert_array_equal(inside, want_inside & finite)
     assert not hits[1, 2] and not inside[1, 2]
+    assert inside[2, :3].tolist() == [True, True, False] and hits[2, :2].all()
+    assert (sols[2, :2, 3] == upper[3]).all() and not inside[0, :2].any()  # random: no reach
 
 
 def test_the_compiled_check_flags_exactly_the_branches_whose_fk_reaches():

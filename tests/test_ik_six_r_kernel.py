@@ -1,6 +1,6 @@
 """The compiled 6R closed forms (six_r.c) against their numpy reference (ik/six_joint.py) and
 against FK: the same branches, every returned branch round-trips to 1e-10, singular and
-unreachable targets flag no garbage, the limits fit equals ``fit_limits``, batches equal
+unreachable targets flag no garbage, the limits fit equals ``fit_checked``, batches equal
 single targets (bit for bit, also when split over threads)."""
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ import pytest
 import kinchain
 import test_ik_six_general
 from kinchain import _backend as B
-from kinchain._reference import fit_limits
+from kinchain._reference import fit_checked
 from kinchain.ik import request, solve_all
 from kinchain.ik.analytic import _SOLVER
 from kinchain.ik.geometry import closed_form
@@ -177,18 +177,30 @@ def test_batched_equals_single_bit_for_bit(name):
     assert not b.q.flags.writeable
 
 
-def _numpy_flags(robot, raw, req, tol_p, tol_r):
-    """The reference of the kernel's fit and flags: fit_limits, FK, the errors of the
+def _weighted_errors(robot, q, req):
+    """The position and rotation errors ``(N, B)`` of branches ``q`` ``(N, B, 6)`` on the
     weighted axes (rotation components in the base frame, as the numerical solver's)."""
-    chain = robot.chain
-    sols, inside = fit_limits(raw, req.q0, chain.lower, chain.upper, chain.revolute)
-    ok = np.isfinite(sols).all(axis=-1)
-    T = robot.fk(np.where(ok[..., None], sols, 0.0))
-    W = np.broadcast_to(req.weights, (raw.shape[0], 6))
+    ok = np.isfinite(q).all(axis=-1)
+    T = robot.fk(np.where(ok[..., None], q, 0.0))
+    W = np.broadcast_to(req.weights, (q.shape[0], 6))
     pe = np.linalg.norm((T[..., :3, 3] - req.poses[:, None, :3, 3]) * (W[:, None, :3] > 0), axis=-1)
     R = np.swapaxes(T[..., :3, :3], -1, -2) @ req.poses[:, None, :3, :3]
     v = (T[..., :3, :3] @ rotvec_from_matrix(R)[..., None])[..., 0]  # in the base frame
-    re = np.linalg.norm(v * (W[:, None, 3:] > 0), axis=-1)
+    return pe, np.linalg.norm(v * (W[:, None, 3:] > 0), axis=-1)
+
+
+def _numpy_flags(robot, raw, req, tol_p, tol_r):
+    """The reference of the kernel's fit and flags: fit_checked, FK, the errors of the
+    weighted axes."""
+    chain = robot.chain
+
+    def reaches(q):
+        pe, re = _weighted_errors(robot, q, req)
+        return (pe <= tol_p) & (re <= tol_r)
+
+    sols, inside = fit_checked(raw, req.q0, chain.lower, chain.upper, chain.revolute, reaches)
+    ok = np.isfinite(sols).all(axis=-1)
+    pe, re = _weighted_errors(robot, sols, req)
     errors = np.where(ok[..., None], np.stack([pe, re], axis=-1), np.nan)
     return sols, ok & (pe <= tol_p) & (re <= tol_r), inside & ok, errors
 
@@ -223,19 +235,20 @@ def test_kernel_fit_and_flags_equal_fit_limits(name):
         np.testing.assert_allclose(errors, want_errors, rtol=0, atol=1e-15)
 
 
-def test_a_branch_a_few_ulp_beyond_a_limit_is_taken_onto_it():
+def test_a_branch_beyond_a_limit_is_taken_onto_it_where_it_still_reaches():
+    """The rule rests on the residual: a value within CLAMP_REACH beyond a limit is moved onto
+    it when the branch there still reaches the target within the tolerances."""
     base = ARMS["puma560"]
     q = np.array([0.3, -0.4, 0.5, 0.2, 0.6, -0.1])
-    upper = base.upper.copy()
-    upper[0] = q[0] - 4 * np.spacing(q[0])  # the generating branch is 4 ulp beyond
-    robot = base.with_limits(base.lower, upper)
-    b = solve_all(robot, robot.fk(q))
-    k = np.nanargmin(_wrapped(b.q - q).max(axis=-1))
-    assert b.q[k, 0] == upper[0] and b.within_limits[k]
-    upper[0] = q[0] - 1e-9  # far beyond the slack: not within the limits
-    b = solve_all(base.with_limits(base.lower, upper), robot.fk(q))
-    k = np.nanargmin(_wrapped(b.q - q).max(axis=-1))
-    assert abs(b.q[k, 0] - q[0]) < 1e-12 and not b.within_limits[k]
+    for beyond, tol, taken in ((4 * np.spacing(q[0]), 1e-6, True), (1e-9, 1e-6, True),
+                               (5e-7, 1e-9, False), (1e-3, 1e-2, False)):  # fmt: skip
+        upper = base.upper.copy()
+        upper[0] = q[0] - beyond  # the generating branch lies that far beyond
+        robot = base.with_limits(base.lower, upper)
+        b = solve_all(robot, robot.fk(q), tol_position=tol, tol_rotation=tol)
+        k = np.nanargmin(_wrapped(b.q - q).max(axis=-1))
+        assert b.within_limits[k] == taken, beyond
+        assert b.q[k, 0] == upper[0] if taken else abs(b.q[k, 0] - q[0]) < 1e-12
 
 
 def test_closed_form_of_a_chain_built_on_the_fly():

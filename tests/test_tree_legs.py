@@ -225,3 +225,17 @@ def test_timeout_bounds_the_whole_call_not_each_tip():
     assert elapsed < 2.5 * timeout  # four tips each with its own timeout take >= 4 x
     late = np.isin(res.status[:, -1], (TIMEOUT, NOT_ATTEMPTED))
     assert late.all()  # the last tip began after the deadline, or ran into it
+
+
+def test_stances_with_knees_at_their_limits_are_solved_within_them():
+    """16 of 40,000 stances (half the knees at a limit) were "stalled at a joint limit"."""
+    tree = kinchain.load_tree("quadruped")
+    rng = np.random.default_rng(5)
+    Q = rng.uniform(tree.lower, tree.upper, (40000, tree.dof))
+    knees = np.array([i for i, n in enumerate(tree.joint_names) if n.endswith("knee")])
+    at = rng.uniform(size=(40000, len(knees))) < 0.5
+    Q[:, knees] = np.where(at, np.where(rng.uniform(size=at.shape) < 0.5, tree.lower[knees],
+                                        tree.upper[knees]), Q[:, knees])  # fmt: skip
+    res = tree.ik(tree.fk(Q)[..., :3, 3], method="analytic")
+    assert (np.asarray(res.status) == CONVERGED).all()
+    assert ((res.q >= tree.lower) & (res.q <= tree.upper)).all()

@@ -27,7 +27,7 @@ Contract (sources in ``src/kinchain/_c``, arguments positional):
   ``(N, B)`` bool, within the limits ``(N, B)`` bool, q ``(N, n)``, status ``(N,)`` int64,
   position and rotation errors of q ``(N,)``): a closed form's branches checked by FK
   against the targets and the chosen one (``branches.c``; the fit's numpy version is
-  :func:`kinchain._reference.fit_limits`).
+  :func:`kinchain._reference.fit_checked`).
 - ``leg_branches(leg (LEG_NC,), p (N, 3))`` -> ``(N, 4, 3)``: the 4 branches of a 3-joint
   leg (``leg``: :func:`kinchain.ik.geometry.pack_leg`) for foot targets ``p`` in the base
   frame, NaN out of reach; ``CLOSED_FORM_SLACK``: the relative slack on the boundaries.
@@ -71,8 +71,9 @@ Contract (sources in ``src/kinchain/_c``, arguments positional):
   ``method="analytic"``'s choice, as ``check_branches``'s; ``batch`` a
   tuple of sizes whose product is N, a row of one (q0s, weights) shared by all targets: the
   same branches, each revolute angle moved by the multiple of 2 pi nearest q0 that lies
-  within the limits (``LIMIT_ULPS`` ulp beyond a limit onto it: the semantics of
-  :func:`kinchain._reference.fit_limits`), ``box`` = [lower, upper, revolute (1/0)];
+  within the limits (a value within ``CLAMP_REACH`` beyond a limit onto it where the branch
+  then still reaches: the semantics of :func:`kinchain._reference.fit_checked`), ``box`` =
+  [lower, upper, revolute (1/0)];
   ``hits``: the FK of the fitted branch within tol_position (m) and tol_rotation (rad) on
   the axes whose weight is > 0; ``inside``: finite and within the limits; ``count``: hits per
   target; ``errors``: [position (m), rotation (rad)] errors on those axes, NaN where no
@@ -115,7 +116,7 @@ from . import _ckernels as _C
 LANES: int = _C.LANES
 NJ: int = _C.NJ
 MAX_JOINT_DIMS: int = _C.MAX_JOINT_DIMS  # of joint values q (..., n)
-LIMIT_ULPS: int = _C.LIMIT_ULPS  # a closed-form branch this many ulp beyond a limit: onto it
+CLAMP_REACH: float = _C.CLAMP_REACH  # a branch's value this far beyond a limit: tried on it
 
 fk = _C.fk
 frames = _C.frames
@@ -157,6 +158,7 @@ IK_UNREACHABLE: int = _C.IK_UNREACHABLE
 IK_TIMEOUT: int = _C.IK_TIMEOUT
 IK_NOT_ATTEMPTED: int = _C.IK_NOT_ATTEMPTED
 IK_NO_PROGRESS: int = _C.IK_NO_PROGRESS
+IK_NO_BRANCH: int = _C.IK_NO_BRANCH
 
 # 6R closed forms (six_r.c)
 SIX_R_MEETING: int = _C.SIX_R_MEETING

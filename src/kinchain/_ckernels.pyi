@@ -110,7 +110,7 @@ def srs_branches(
 def srs_arm_angle(geometry: np.ndarray, params: np.ndarray, q: np.ndarray, /) -> np.ndarray: ...
 
 NJ: int
-LIMIT_ULPS: int
+CLAMP_REACH: float
 IK_DLS: int
 IK_PINV: int
 IK_TRANSPOSE: int
@@ -125,6 +125,7 @@ IK_UNREACHABLE: int
 IK_TIMEOUT: int
 IK_NOT_ATTEMPTED: int
 IK_NO_PROGRESS: int
+IK_NO_BRANCH: int
 SIX_R_MEETING: int
 SIX_R_SLIDE: int
 SIX_R_PARALLEL: int

@@ -10,12 +10,14 @@ joints, numpy over the batch.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 NJ = 26  # numbers per joint in the packed chain: pre (12), post (12), kind, offset
 KIND_PRISMATIC = 1.0
 LAMBDA_FLOOR, LAMBDA_MIN = 0.1, 1e-12  # the DLS damping lambda = 0.1 (E + 1e-12) (ik.c)
-LIMIT_ULPS = 8  # a branch this many ulp beyond a limit is taken onto it (branches.c)
+CLAMP_REACH = 1e-6  # a branch's value this far beyond a limit is tried on it (limits.h)
 
 
 def _h(rows12: np.ndarray) -> np.ndarray:
@@ -127,24 +129,49 @@ def dls_step(
 
 def fit_limits(
     q: np.ndarray, ref: np.ndarray, lower: np.ndarray, upper: np.ndarray, revolute: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Branches ``q`` ``(N, B, n)`` moved into the limits where they can be: revolute angles
-    by the multiple of 2 pi nearest ``ref`` ``(N, n)`` that lies within them, and values
-    within LIMIT_ULPS ulp of a limit onto it. Returns (q, within limits (N, B))."""
+    by the multiple of 2 pi nearest ``ref`` ``(N, n)`` that lies within them. Returns (q,
+    within limits (N, B), onto (N, B, n)): ``onto`` is q where a value fits, else the limit
+    that a turn of it lies within ``CLAMP_REACH`` beyond (the nearest ``ref``), NaN if none
+    (``_c/limits.h``)."""
     r = ref[:, None, :]
     k0 = np.round((r - q) / (2 * np.pi))
     best = np.full_like(q, np.nan)
     gap = np.full(q.shape, np.inf)
-    slack_lo = LIMIT_ULPS * np.spacing(np.maximum(np.abs(lower), 1.0))
-    slack_hi = LIMIT_ULPS * np.spacing(np.maximum(np.abs(upper), 1.0))
+    onto = np.full_like(q, np.nan)
+    ogap = np.full(q.shape, np.inf)
     for dk in (0.0, -1.0, 1.0):
         c = np.where(revolute, q + 2 * np.pi * (k0 + dk), q)
-        c = np.where((c < lower) & (c >= lower - slack_lo), lower, c)
-        c = np.where((c > upper) & (c <= upper + slack_hi), upper, c)
         ok = (c >= lower) & (c <= upper)
         d = np.where(ok, np.abs(c - r), np.inf)
         better = d < gap
         best = np.where(better, c, best)
         gap = np.where(better, d, gap)
-    inside = np.all(np.isfinite(gap), axis=-1)
-    return np.where(np.isnan(best), q, best), inside
+        lim = np.where(c < lower, lower, upper)
+        near = ((c < lower) & (c >= lower - CLAMP_REACH)) | (
+            (c > upper) & (c <= upper + CLAMP_REACH)
+        )
+        e = np.where(near, np.abs(lim - r), np.inf)
+        nearer = e < ogap
+        onto = np.where(nearer, lim, onto)
+        ogap = np.where(nearer, e, ogap)
+    fits = np.isfinite(gap)
+    inside = np.all(fits, axis=-1)
+    return np.where(fits, best, q), inside, np.where(fits, best, onto)
+
+
+def fit_checked(
+    q: np.ndarray, ref: np.ndarray, lower: np.ndarray, upper: np.ndarray, revolute: np.ndarray,
+    reaches: Callable[[np.ndarray], np.ndarray],
+) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """:func:`fit_limits`, then each branch out of the limits whose every value has an
+    ``onto`` moved there where ``reaches(branches (N, B, n)) -> (N, B)`` says it still reaches
+    its target (the closed-form kernels' rule). Returns (q, within limits (N, B))."""
+    fitted, inside, onto = fit_limits(q, ref, lower, upper, revolute)
+    tried = ~inside & np.isfinite(onto).all(axis=-1)
+    if tried.any():
+        kept = tried & reaches(np.where(tried[..., None], onto, fitted))
+        fitted = np.where(kept[..., None], onto, fitted)
+        inside = inside | kept
+    return fitted, inside

@@ -5,7 +5,9 @@
  * branch does not exist):
  *   - fit: each revolute angle moves by the multiple of 2 pi that puts it within its limits
  *     nearest q0 (limits.h); a branch some of whose values fit nowhere keeps
- *     them and is not `inside` (each finite value is fitted, in a branch with NaN too);
+ *     them and is not `inside` (each finite value is fitted, in a branch with NaN too),
+ *     unless each of those lies within CLAMP_REACH beyond a limit and the branch moved onto
+ *     its limits still hits: then it is inside, there;
  *   - hit: the FK of the fitted branch is within tol_p (m) and tol_r (rad) of Tt on the
  *     axes whose weight is not 0 (the errors of pose_error.h, unweighted);
  *   - choice: the nearest to q0 (Euclidean) of the hits within the limits; else of the
@@ -30,13 +32,20 @@ typedef struct {
     int B;
     const double *raw, *poses, *weights, *q0, *lower, *upper; /* (N,B,n) (N,4,4) (N,6) (N,n) */
     double tol_p, tol_r;
-    double slack_lo[MAX_JOINTS], slack_hi[MAX_JOINTS]; /* limit_slack of each limit */
     int revolute[MAX_JOINTS];
     double *sols;            /* (N, B, n) */
     npy_bool *hits, *inside; /* (N, B) */
     double *q, *pe, *re;     /* (N, n), (N,), (N,) */
     int64_t *status;         /* (N,) */
 } Job;
+
+/* |q - q0| (n joints) */
+static double distance(const double *q, const double *q0, int n)
+{
+    double d2 = 0.0;
+    for (int i = 0; i < n; i++) d2 += (q[i] - q0[i]) * (q[i] - q0[i]);
+    return sqrt(d2);
+}
 
 /* the errors of the pose T against target k */
 static void errors_of(const Job *J, npy_intp k, const double *T, double *pe, double *re)
@@ -54,22 +63,23 @@ static int target_task(const void *arg, ptrdiff_t k, void *unused)
     const double *q0 = J->q0 + (npy_intp)n * k;
     double *S = J->sols + (npy_intp)n * B * k;
     double Q[MAX_BRANCHES * MAX_JOINTS], T[MAX_BRANCHES * 16], d[MAX_BRANCHES];
-    int finite[MAX_BRANCHES], in[MAX_BRANCHES];
+    double onto[MAX_BRANCHES * MAX_JOINTS];
+    int finite[MAX_BRANCHES], in[MAX_BRANCHES], tried[MAX_BRANCHES];
     for (int b = 0; b < B; b++) { /* the fit, and the branches' FK inputs (0 for NaN) */
         const double *raw = J->raw + (npy_intp)n * (B * k + b);
-        double *s = S + n * b, d2 = 0.0;
-        finite[b] = in[b] = 1;
+        double *s = S + n * b, *on = onto + n * b;
+        finite[b] = in[b] = tried[b] = 1;
         for (int i = 0; i < n; i++) {
             int ok = 0;
             finite[b] &= isfinite(raw[i]) != 0;
-            s[i] = isfinite(raw[i])
-                       ? fit_value(raw[i], q0[i], J->lower[i], J->upper[i], J->slack_lo[i],
-                                   J->slack_hi[i], J->revolute[i], &ok)
-                       : raw[i];
+            s[i] = isfinite(raw[i]) ? fit_value(raw[i], q0[i], J->lower[i], J->upper[i],
+                                                J->revolute[i], &ok, &on[i])
+                                    : raw[i];
             in[b] &= ok;
-            d2 += (s[i] - q0[i]) * (s[i] - q0[i]);
+            tried[b] &= isfinite(raw[i]) && !isnan(on[i]);
         }
-        d[b] = sqrt(d2);
+        d[b] = distance(s, q0, n);
+        tried[b] &= finite[b] && !in[b];
         for (int i = 0; i < n; i++) Q[n * b + i] = finite[b] ? s[i] : 0.0;
     }
     for (int b = 0; b < B; b += LANES) {
@@ -82,7 +92,18 @@ static int target_task(const void *arg, ptrdiff_t k, void *unused)
     for (int b = 0; b < B; b++) {
         double pe = INFINITY, re = INFINITY;
         if (finite[b]) errors_of(J, k, T + 16 * b, &pe, &re);
-        const int hit = finite[b] && pe <= J->tol_p && re <= J->tol_r;
+        int hit = finite[b] && pe <= J->tol_p && re <= J->tol_r;
+        if (tried[b]) { /* moved onto its limits: kept there where it still reaches */
+            double Tc[16], pc, rc;
+            if (!fk_lanes(&J->chain, onto + n * b, Tc, 1)) {
+                errors_of(J, k, Tc, &pc, &rc);
+                if (pc <= J->tol_p && rc <= J->tol_r) {
+                    memcpy(S + n * b, onto + n * b, sizeof(double) * n);
+                    in[b] = hit = 1, pe = pc, re = rc;
+                    d[b] = distance(S + n * b, q0, n);
+                }
+            }
+        }
         J->hits[(npy_intp)B * k + b] = (npy_bool)hit;
         J->inside[(npy_intp)B * k + b] = (npy_bool)(finite[b] && in[b]);
         if (!finite[b]) continue;
@@ -149,11 +170,7 @@ PyObject *py_check_branches(PyObject *self, PyObject *const *args, Py_ssize_t na
     J.B = (int)B;
     J.lower = box;
     J.upper = box + n;
-    for (int i = 0; i < n; i++) {
-        J.slack_lo[i] = limit_slack(J.lower[i]);
-        J.slack_hi[i] = limit_slack(J.upper[i]);
-        J.revolute[i] = J.chain.p[12 + NJ * i + 24] == 0.0;
-    }
+    for (int i = 0; i < n; i++) J.revolute[i] = J.chain.p[12 + NJ * i + 24] == 0.0;
     const npy_intp sol_dims[3] = {N, B, n}, nb_dims[2] = {N, B}, one[1] = {N};
     PyObject *sols = PyArray_SimpleNew(3, sol_dims, NPY_DOUBLE);
     PyObject *hits = PyArray_SimpleNew(2, nb_dims, NPY_BOOL);

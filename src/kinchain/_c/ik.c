@@ -570,6 +570,7 @@ int ik_constants(PyObject *m)
              {"IK_TIMEOUT", TIMEOUT},
              {"IK_NOT_ATTEMPTED", NOT_ATTEMPTED},
              {"IK_NO_PROGRESS", NO_PROGRESS},
+             {"IK_NO_BRANCH", NO_BRANCH},
              {"IK_N_STATUS", N_STATUS},
              {"IK_N_OPTS", N_OPTS},
              {"IK_MAX_BUDGET", (int)MAX_BUDGET}};

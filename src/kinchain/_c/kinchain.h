@@ -15,11 +15,11 @@
 
 /* Why an IK solve stopped (ik.c, leg.c, branches.c); exported to Python by ik.c's ik_constants. */
 enum Status { CONVERGED, BUDGET, STALLED, AT_LIMIT, UNREACHABLE, TIMEOUT, NOT_ATTEMPTED,
-              NO_PROGRESS, N_STATUS };
+              NO_PROGRESS, NO_BRANCH, N_STATUS };
 
-/* A closed-form branch this many ulp beyond a joint limit is taken onto it (branches.c,
- * leg.c through its caller); exported to Python as LIMIT_ULPS. */
-#define LIMIT_ULPS 8
+/* rad or m: a closed-form branch's value this far beyond a joint limit is tried on it, and
+ * kept there where the branch still reaches its target (limits.h); exported as CLAMP_REACH */
+#define CLAMP_REACH 1e-6
 
 /* Joint values q (..., n) have at most this many dimensions: the outputs add up to two,
  * frames (..., n + 1, 4, 4), and numpy arrays have at most NPY_MAXDIMS. */

@@ -172,13 +172,12 @@ INLINE int legs_lanes(const LegsJob *job, int k, npy_intp s, int W)
     const double *L = job->legs + LEG_NC * k, *cols = t->cols[k];
     double P[3][LANES], q0[3][LANES], raw[BRANCHES][3][LANES], sol[BRANCHES][3][LANES];
     double qb[3 * LANES], pe[BRANCHES][LANES], fin[BRANCHES][LANES], ins[BRANCHES][LANES];
-    double lo[3], hi[3], slo[3], shi[3];
+    double onto[3][LANES], tried[LANES], pc[LANES];
+    double lo[3], hi[3];
     for (int j = 0; j < 3; j++) {
         const int c = (int)cols[j];
         lo[j] = job->lower[c];
         hi[j] = job->upper[c];
-        slo[j] = limit_slack(lo[j]);
-        shi[j] = limit_slack(hi[j]);
         for (int b = 0; b < W; b++) {
             P[j][b] = job->targets[3 * (K * (s + b) + k) + j];
             q0[j][b] = job->q0[job->q0_stride * (s + b) + c];
@@ -186,25 +185,42 @@ INLINE int legs_lanes(const LegsJob *job, int k, npy_intp s, int W)
     }
     leg_lanes(L, P, W, raw);
     for (int r = 0; r < BRANCHES; r++) {
-        for (int b = 0; b < W; b++) fin[r][b] = ins[r][b] = 1.0;
+        for (int b = 0; b < W; b++) fin[r][b] = ins[r][b] = tried[b] = 1.0;
         for (int j = 0; j < 3; j++) {
-            const double l = lo[j], h = hi[j], sl = slo[j], sh = shi[j];
-            for (int b = 0; b < W; b++) { /* analytic.fit_limits: k0 + 0, -1, +1 turns */
+            const double l = lo[j], h = hi[j];
+            for (int b = 0; b < W; b++) { /* _reference.fit_limits: k0 + 0, -1, +1 turns */
                 const double q = raw[r][j][b], ref = q0[j][b];
                 const double k0 = nearbyint((ref - q) / TWO_PI);
-                double best = NAN, gap = INFINITY;
-                fit_candidate(q + TWO_PI * k0, ref, l, h, sl, sh, &best, &gap);
-                fit_candidate(q + TWO_PI * (k0 - 1.0), ref, l, h, sl, sh, &best, &gap);
-                fit_candidate(q + TWO_PI * (k0 + 1.0), ref, l, h, sl, sh, &best, &gap);
+                double best = NAN, gap = INFINITY, on = NAN, ogap = INFINITY;
+                fit_candidate(q + TWO_PI * k0, ref, l, h, &best, &gap, &on, &ogap);
+                fit_candidate(q + TWO_PI * (k0 - 1.0), ref, l, h, &best, &gap, &on, &ogap);
+                fit_candidate(q + TWO_PI * (k0 + 1.0), ref, l, h, &best, &gap, &on, &ogap);
                 const double v = best != best ? q : best;
                 sol[r][j][b] = v;
+                onto[j][b] = gap < INFINITY ? v : on;
                 fin[r][b] = fabs(v) <= DBL_MAX ? fin[r][b] : 0.0;
                 ins[r][b] = gap < INFINITY ? ins[r][b] : 0.0;
+                tried[b] = on == on || gap < INFINITY ? tried[b] : 0.0;
             }
         }
         for (int j = 0; j < 3; j++)
             for (int b = 0; b < W; b++) qb[3 * b + j] = fin[r][b] != 0.0 ? sol[r][j][b] : 0.0;
         reach_error(&t->chain[k], qb, P, W, pe[r]); /* finite joints: never fails */
+        int any = 0; /* out of the limits by a rounding: tried on them, kept where it reaches */
+        for (int b = 0; b < W; b++) {
+            tried[b] = fin[r][b] != 0.0 && ins[r][b] == 0.0 ? tried[b] : 0.0;
+            any |= tried[b] != 0.0;
+        }
+        if (!any) continue;
+        for (int j = 0; j < 3; j++)
+            for (int b = 0; b < W; b++) qb[3 * b + j] = tried[b] != 0.0 ? onto[j][b] : 0.0;
+        reach_error(&t->chain[k], qb, P, W, pc);
+        for (int b = 0; b < W; b++) {
+            const int keep = tried[b] != 0.0 && pc[b] <= job->tol;
+            for (int j = 0; j < 3; j++) sol[r][j][b] = keep ? onto[j][b] : sol[r][j][b];
+            ins[r][b] = keep ? 1.0 : ins[r][b];
+            pe[r][b] = keep ? pc[b] : pe[r][b];
+        }
     }
     double pick[3][LANES], best[LANES], err[LANES], good[LANES], any[LANES];
     for (int b = 0; b < W; b++) {

@@ -146,7 +146,8 @@ PyMODINIT_FUNC PyInit__ckernels(void)
     if (!m) return NULL;
     if (PyModule_AddIntConstant(m, "LANES", LANES) || PyModule_AddIntConstant(m, "NJ", NJ) ||
         PyModule_AddIntConstant(m, "MAX_JOINT_DIMS", MAX_JOINT_DIMS) ||
-        PyModule_AddIntConstant(m, "LIMIT_ULPS", LIMIT_ULPS) || ik_constants(m) ||
+        PyModule_AddObject(m, "CLAMP_REACH", PyFloat_FromDouble(CLAMP_REACH)) ||
+        ik_constants(m) ||
         leg_constants(m) || six_r_constants(m) || srs_constants(m) ||
         search_1d_constants(m)) {
         Py_DECREF(m);

@@ -126,7 +126,7 @@ typedef struct { /* one call, shared by all targets */
     Chain chain;
     const double *g, *poses, *q0s, *lower, *upper, *revolute, *weights;
     npy_intp N, q0_step, w_step; /* rows of q0s and weights: 6 per target, or 0 (shared) */
-    double tol_p, tol_r, slack_lo[6], slack_hi[6]; /* limit_slack of each limit */
+    double tol_p, tol_r;
     Gaps gaps;
     double gap_r; /* rot_gap of tol_r */
     int fit, only_hits;
@@ -156,27 +156,52 @@ INLINE void errors_lanes(double T[8][16], const double *P, double *ep, double *e
     for (int b = 0; b < BRANCHES; b++) pose_gap(T[b], P, &ep[b], &er[b]);
 }
 
-/* branch q (6,) fitted into the limits nearest q0 (limits.h); returns whether it lies within */
-INLINE int fit(const Job *J, const double *q0, double *q)
+/* branch q (6,) fitted into the limits nearest q0 (limits.h), onto (6,) its values moved
+ * onto the limits they lie within CLAMP_REACH beyond (NaN where none); returns whether it
+ * lies within */
+INLINE int fit(const Job *J, const double *q0, double *q, double *onto)
 {
     int inside = 1;
     for (int j = 0; j < 6; j++) {
         int ok;
-        q[j] = fit_value(q[j], q0[j], J->lower[j], J->upper[j], J->slack_lo[j], J->slack_hi[j],
-                         J->revolute[j] != 0.0, &ok);
+        q[j] = fit_value(q[j], q0[j], J->lower[j], J->upper[j], J->revolute[j] != 0.0, &ok,
+                         &onto[j]);
         inside &= ok;
     }
     return inside;
 }
 
+/* The errors of the pose T against P on the axes of the weights w: with every axis weighted
+ * (every), the position error (m) and the rot_gap; else the norms of the weighted components
+ * of the position and of the base-frame rotation vector. */
+INLINE void weighted_errors(const double *T, const double *P, const double *w, int every,
+                            double *pe, double *re)
+{
+    if (every) {
+        pose_gap(T, P, pe, re);
+        return;
+    }
+    double v[3], p = 0.0, a2 = 0.0;
+    body_rotvec(T, P, v);
+    for (int a = 0; a < 3; a++) {
+        const double d = T[4 * a + 3] - P[4 * a + 3];
+        const double r = T[4 * a] * v[0] + T[4 * a + 1] * v[1] + T[4 * a + 2] * v[2];
+        p += w[a] > 0.0 ? d * d : 0.0;
+        a2 += w[3 + a] > 0.0 ? r * r : 0.0;
+    }
+    *pe = sqrt(p);
+    *re = sqrt(a2);
+}
+
 /* The branches of target P into q (NaN where none): raw, then (when q0 is not NULL) fitted
- * into the limits nearest q0, with inside (8,) saying which lie within, then polished and
- * kept where exact. Their poses into T (the FK of the values returned), their position
+ * into the limits nearest q0, with inside (8,) saying which lie within and onto their values
+ * moved onto the limits (fit), then polished and kept where exact. Their poses into T (the FK of the values returned), their position
  * errors (m) into ep and rot_gaps into er. Fitting before the FK check checks the values
  * returned in one FK pass; a polished branch is fitted again (and its FK redone if that moved
  * it: a polish step that crossed a limit by more than its slack). */
 INLINE void exact_branches(const Job *J, const double *P, const double *q0, double q[8][6],
-                           int *inside, double T[8][16], double *axes, double *ep, double *er)
+                           int *inside, double onto[8][6], double T[8][16], double *axes,
+                           double *ep, double *er)
 {
     const double *g = J->g;
     double Rt[9];
@@ -191,7 +216,7 @@ INLINE void exact_branches(const Job *J, const double *P, const double *q0, doub
     for (int b = 0; b < BRANCHES; b++) {
         finite[b] = 1;
         for (int j = 0; j < 6; j++) finite[b] &= isfinite(q[b][j]) != 0;
-        if (q0) inside[b] = finite[b] && fit(J, q0, q[b]);
+        if (q0) inside[b] = finite[b] && fit(J, q0, q[b], onto[b]);
         for (int j = 0; j < 6; j++) q[b][j] = finite[b] ? q[b][j] : 0.0;
     }
     fk_lanes(&J->chain, &q[0][0], &T[0][0], BRANCHES);
@@ -202,7 +227,7 @@ INLINE void exact_branches(const Job *J, const double *P, const double *q0, doub
             err = polish(&J->chain, g[G_SCALE], P, q[b], err, T[b], axes, &J->gaps);
             double before[6];
             memcpy(before, q[b], sizeof before);
-            if (q0) inside[b] = fit(J, q0, q[b]);
+            if (q0) inside[b] = fit(J, q0, q[b], onto[b]);
             if (q0 && memcmp(before, q[b], sizeof before) != 0) {
                 if (fk_lanes(&J->chain, q[b], T[b], 1)) err = (Err){NAN, NAN};
                 else err = error_of(T[b], P, g[G_SCALE]);
@@ -218,10 +243,10 @@ INLINE void exact_branches(const Job *J, const double *P, const double *q0, doub
 CLONES static void solve_target(const Job *J, npy_intp k, double *axes)
 {
     const double *P = J->poses + 16 * k;
-    double q[8][6], T[8][16], pe[BRANCHES], re[BRANCHES];
+    double q[8][6], T[8][16], pe[BRANCHES], re[BRANCHES], onto[8][6];
     int inside[BRANCHES];
     const double *q0 = J->fit ? J->q0s + J->q0_step * k : NULL;
-    exact_branches(J, P, q0, q, inside, T, axes, pe, re);
+    exact_branches(J, P, q0, q, inside, onto, T, axes, pe, re);
     double *out = J->q + 48 * k;
     if (!J->fit) {
         memcpy(out, q, sizeof q);
@@ -230,19 +255,17 @@ CLONES static void solve_target(const Job *J, npy_intp k, double *axes)
     const double *w = J->weights + J->w_step * k;
     const int every = w[0] > 0.0 && w[1] > 0.0 && w[2] > 0.0 && w[3] > 0.0 && w[4] > 0.0 &&
                       w[5] > 0.0;
-    if (!every) { /* some axes free: the norms of the constrained components (base frame) */
-        for (int b = 0; b < BRANCHES; b++) {
-            double v[3], p = 0.0, a2 = 0.0;
-            body_rotvec(T[b], P, v);
-            for (int a = 0; a < 3; a++) {
-                const double d = T[b][4 * a + 3] - P[4 * a + 3];
-                const double r = T[b][4 * a] * v[0] + T[b][4 * a + 1] * v[1] +
-                                 T[b][4 * a + 2] * v[2];
-                p += w[a] > 0.0 ? d * d : 0.0;
-                a2 += w[3 + a] > 0.0 ? r * r : 0.0;
-            }
-            pe[b] = sqrt(p);
-            re[b] = sqrt(a2);
+    if (!every) /* some axes free: the norms of the constrained components (base frame) */
+        for (int b = 0; b < BRANCHES; b++) weighted_errors(T[b], P, w, 0, &pe[b], &re[b]);
+    for (int b = 0; b < BRANCHES; b++) { /* out of the limits by a rounding: tried on them */
+        int tried = !inside[b] && isfinite(q[b][0]);
+        for (int j = 0; j < 6; j++) tried &= !isnan(onto[b][j]);
+        double Tc[16], pc, rc;
+        if (!tried || fk_lanes(&J->chain, onto[b], Tc, 1)) continue;
+        weighted_errors(Tc, P, w, every, &pc, &rc);
+        if (pc <= J->tol_p && (every ? rc <= J->gap_r : rc <= J->tol_r)) {
+            memcpy(q[b], onto[b], sizeof q[b]);
+            inside[b] = 1, pe[b] = pc, re[b] = rc;
         }
     }
     int64_t count = 0;
@@ -433,10 +456,6 @@ PyObject *py_six_r_solve(PyObject *self, PyObject *const *args, Py_ssize_t nargs
     J.lower = box, J.upper = box + 6, J.revolute = box + 12;
     J.gap_r = gap_of(J.tol_r);
     J.fit = 1, J.only_hits = only_hits;
-    for (int j = 0; j < 6; j++) {
-        J.slack_lo[j] = limit_slack(J.lower[j]);
-        J.slack_hi[j] = limit_slack(J.upper[j]);
-    }
     PyObject *q = PyArray_SimpleNew(nq, dq, NPY_DOUBLE);
     if (only_hits) Py_INCREF(Py_None);
     PyObject *hits = only_hits ? Py_None : PyArray_SimpleNew(nq - 1, d8, NPY_BOOL);

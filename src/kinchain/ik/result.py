@@ -11,7 +11,7 @@ from .. import _backend as B
 # Why a solve stopped, by the status codes of the kernels (the backend's IK_* constants)
 CONVERGED, BUDGET, STALLED, AT_LIMIT = B.IK_CONVERGED, B.IK_BUDGET, B.IK_STALLED, B.IK_AT_LIMIT
 UNREACHABLE, TIMEOUT, NOT_ATTEMPTED = B.IK_UNREACHABLE, B.IK_TIMEOUT, B.IK_NOT_ATTEMPTED
-NO_PROGRESS = B.IK_NO_PROGRESS
+NO_PROGRESS, NO_BRANCH = B.IK_NO_PROGRESS, B.IK_NO_BRANCH
 _TEXT = {
     CONVERGED: "converged",
     BUDGET: "iteration budget exhausted",
@@ -22,6 +22,8 @@ _TEXT = {
     NOT_ATTEMPTED: "not attempted: the time budget ran out before this target was tried",
     NO_PROGRESS: "restarts made no progress: the target is likely out of reach of the chain "
     "within its joint limits",
+    NO_BRANCH: "no branch found: the chain's IK is a search, not a closed form, and the target "
+    "lies within its reach, so it may be reachable (method='auto' iterates)",
 }
 named = tuple.__new__  # named(Cls, fields): a NamedTuple of its fields in order, in half the time
 MESSAGES = tuple(_TEXT[code] for code in range(B.IK_N_STATUS))  # index: status code
