@@ -1203,3 +1203,34 @@ def test_cli_json_output_is_valid_json(capsys, argv, code, keys):
     assert keys <= set(d) and d["robot"] in argv
     if argv[0] == "jacobian" and argv[1] == "minibot7r":  # singular home: cond = inf -> null
         assert d["condition_number"] is None and d["rank"] < 6
+
+
+@pytest.mark.parametrize(
+    ("call", "where"),
+    [(lambda: kik.solve_all(None, np.eye(4)), "solve_all"),
+     (lambda: kik.solve_all("ur5", np.eye(4)), "solve_all"),
+     (lambda: kik.arm_angle(None, np.zeros(7)), "arm_angle")],
+)  # fmt: skip
+def test_a_robot_that_is_not_one_is_an_input_error(call, where):
+    with pytest.raises(InputError, match=rf"{where}: robot must be a kinchain.Robot"):
+        call()
+
+
+def test_redundancy_values_that_broadcast_to_too_many_targets_are_refused_first():
+    """(100000, 1) arm angles against 1,000 poses: 1e8 targets (11.9 GiB before), refused
+    before anything that size is allocated, naming the size."""
+    import tracemalloc
+
+    iiwa = kinchain.load("iiwa14")
+    T = iiwa.fk(np.random.default_rng(0).uniform(-1, 1, (1000, 7)))
+    psi = kik.Redundancy.arm_angle(np.zeros((100000, 1)))
+    tracemalloc.start()
+    try:
+        for call in (lambda: kik.solve_all(iiwa, T, redundancy=psi),
+                     lambda: iiwa.ik(T, method="analytic", redundancy=psi)):  # fmt: skip
+            with pytest.raises(InputError, match=r"\(100000, 1000\): 100,000,000 targets, about"):
+                call()
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 64 * 2**20

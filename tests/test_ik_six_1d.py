@@ -205,3 +205,22 @@ def test_the_generating_branch_is_found_where_zeros_lie_close_or_on_an_island(na
     for out in (solve_all(robot, T).q, form.reference(T)):  # the kernel and its reference
         assert _fk_error(robot, out, T).max() <= 1e-10
         assert np.nanmin(_wrapped(out[0] - q).max(axis=-1)) < 1e-8
+
+
+@pytest.mark.parametrize("robot", [CLASSES["parallel"][0](3), kinchain.load("ur5")],
+                         ids=["searched", "closed form"])  # fmt: skip
+def test_unreachable_is_said_only_where_it_is_proven(robot):
+    """A search finding no branch proves nothing within the chain's reach ball: "no branch
+    found"; beyond the ball, or where a closed form (a complete formulation) has no real
+    root, "unreachable"."""
+    from kinchain.ik.numeric import kernel_bounds
+    from kinchain.ik.result import NO_BRANCH, UNREACHABLE
+
+    _, reach = kernel_bounds(robot.chain)
+    T = np.repeat(np.eye(4)[None], 2, axis=0)
+    T[:, :3, 3] = reach[1:4]  # at the first joint: within the ball, no branch reaches it
+    T[1, 0, 3] += 2 * reach[4]
+    res = robot.ik(T, method="analytic")
+    searched = bool(closed_form(robot.chain).search)
+    assert res.status.tolist() == [NO_BRANCH if searched else UNREACHABLE, UNREACHABLE]
+    assert res.message[0].startswith("no branch found" if searched else "target unreachable")

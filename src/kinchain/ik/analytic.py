@@ -24,7 +24,7 @@ from .geometry import ClosedForm
 from .numeric import kernel_bounds
 from .registry import Solver, register
 from .request import IKRequest
-from .result import IKResult, make_result, named, no_iterations
+from .result import NO_BRANCH, UNREACHABLE, IKResult, make_result, named, no_iterations
 
 
 @dataclasses.dataclass(frozen=True)
@@ -45,7 +45,9 @@ def checked(chain: Chain, req: IKRequest) -> tuple[ClosedForm, tuple[np.ndarray,
     (N, B, n) fitted into the limits nearest q0, hits (N, B), within the limits (N, B), the
     chosen q (N, n), status (N,), position and rotation errors of q (N,))); see
     ``src/kinchain/_c/branches.c`` (``six_r.c`` for a 6R form: its kernel checks and
-    chooses in the same call)."""
+    chooses in the same call). A search (``form.search``: no branch found is no proof)
+    says ``NO_BRANCH`` where no branch reaches a target within the chain's reach ball, and
+    ``UNREACHABLE`` beyond it only."""
     o = req.options  # analytic's, or another method's tolerances (auto's): no redundancy
     assert isinstance(o, O.Tolerances)
     form = R.form(chain, getattr(o, "redundancy", None), req)
@@ -59,9 +61,14 @@ def checked(chain: Chain, req: IKRequest) -> tuple[ClosedForm, tuple[np.ndarray,
         return form, out[:3] + out[5:]
     with np.errstate(invalid="ignore"):  # NaN marks the branches out of reach
         raw = np.ascontiguousarray(form.branches(req.poses), dtype=np.float64)  # (N, B, n)
-    box, _ = kernel_bounds(chain)
+    box, reach = kernel_bounds(chain)
     args = (req.poses, req.weights, req.q0, o.tol_position, o.tol_rotation)
-    return form, B.check_branches(chain.params, box, raw, *args)
+    out = B.check_branches(chain.params, box, raw, *args)
+    if form.search:  # not a complete formulation: "unreachable" only beyond the reach ball
+        status = out[4]
+        far = np.linalg.norm(req.poses[:, :3, 3] - reach[1:4], axis=-1) > reach[4] + o.tol_position
+        status[(status == UNREACHABLE) & ~far] = NO_BRANCH
+    return form, out
 
 
 def _solve(chain: Chain, req: IKRequest) -> IKResult:
@@ -117,8 +124,9 @@ def solve_all(
     ``robot.ik(target, method="analytic")``, and for a 7R arm ``redundancy``, a
     :class:`kinchain.ik.Redundancy` (an arm angle or a locked joint, whose values broadcast
     against the targets' batch shape). A chain without a closed form raises InputError
-    naming the geometries that have one."""
-    chain = robot.chain
+    naming the geometries that have one; a ``robot`` that is not a Robot, an InputError
+    saying what it got."""
+    chain = request.chain_of(robot, "solve_all")
     req = request.make(chain, _SOLVER, target, q0, options)
     red = req.options.redundancy  # type: ignore[attr-defined]
     if red is not None:  # its values broadcast against the targets

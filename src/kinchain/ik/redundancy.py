@@ -33,6 +33,8 @@ from .geometry import ClosedForm, closed_form
 from .locked_joint import locked
 from .request import IKRequest
 
+EXPAND_BYTES = 1 << 31  # at most this much memory for targets broadcast against the values
+TARGET_BYTES = 1024  # about what one target takes: its pose, weights, start, branches twice
 USAGE = (
     "kinchain.ik.Redundancy.arm_angle(psi) (S-R-S arms) or "
     "kinchain.ik.Redundancy.joint(k, value) (joint k, 0-based, held at value)"
@@ -100,6 +102,15 @@ def expand(req: IKRequest) -> IKRequest:
         ) from None
     if batch == req.batch:
         return req
+    n = int(np.prod(batch, dtype=np.float64))
+    if n * TARGET_BYTES > EXPAND_BYTES:
+        raise InputError(
+            f"the redundancy values of shape {red.value.shape} broadcast with the targets' "
+            f"batch shape {req.batch} to {batch}: {n:,} targets, about "
+            f"{n * TARGET_BYTES / 2**30:.1f} GiB; at most {EXPAND_BYTES // TARGET_BYTES:,} "
+            f"targets ({EXPAND_BYTES / 2**30:g} GiB) in one call: split it (a loop over the "
+            "values or the targets)"
+        )
 
     def grow(a: np.ndarray, tail: tuple[int, ...]) -> np.ndarray:
         full = np.broadcast_to(a.reshape(req.batch + tail), batch + tail)

@@ -32,6 +32,18 @@ def _constant(rows: list[float]) -> np.ndarray:
     return arr
 
 
+def chain_of(robot: Any, where: str) -> Chain:
+    """The chain of ``robot`` (a :class:`kinchain.Robot`: the ik package never imports
+    robot.py), or an InputError naming ``where`` and what it got."""
+    chain = getattr(robot, "chain", None)
+    if not isinstance(chain, Chain):
+        raise InputError(
+            f"{where}: robot must be a kinchain.Robot (kinchain.load(...)), got "
+            f"{V._describe(robot)}"
+        )
+    return chain
+
+
 ALL_AXES = _constant([1.0] * 6)  # (1, 6) weights of a pose target
 POSITION_AXES = _constant([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])  # of a position target
 

@@ -58,6 +58,7 @@ from . import lines
 from . import subproblems as sp
 from .decoupled import Wrist, find_wrist, wrist_angles
 from .geometry import GEOMETRY_TOL, _axes
+from .request import chain_of
 from .reverse import reverse
 
 STRUCTURE = "axes 1-3 meet in the shoulder, 3 and 4 in the elbow, 5-7 in the wrist"
@@ -235,7 +236,7 @@ def arm_angle(robot: Any, q: ArrayLike) -> np.ndarray:
     ``solve_all(robot, robot.fk(q), redundancy=Redundancy.arm_angle(psi))`` has ``q``
     among its branches. NaN where it is undefined (the wrist centre on axis 1, or the
     shoulder, elbow and wrist centre in line); InputError on a chain that is not S-R-S."""
-    chain = robot.chain
+    chain = chain_of(robot, "arm_angle")
     arm = find(chain)
     if isinstance(arm, str):
         raise InputError(f"robot {chain.name!r} has no arm angle: it is not an S-R-S arm "
