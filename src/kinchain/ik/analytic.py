@@ -148,8 +148,8 @@ _SOLVER = register(
         "analytic",
         "the closed form of the chain's geometry (planar 2R, 3-joint leg, spherical wrist, "
         "6R with a spherical wrist or three parallel axes, 7R given redundancy=), every branch; "
-        "6R arms with two axes meeting or parallel by a 1-D search, any other by a many-start "
-        "search",
+        "6R arms with two axes meeting or parallel by a 1-D search, near a class by its "
+        "branches polished, any other by a many-start search",
         AnalyticOptions,
         solve,
     )

@@ -16,10 +16,13 @@ base, tool or lengths (axes compared at q = 0 with the tolerance ``GEOMETRY_TOL`
   8 branches; a spherical wrist after general axes 1-3 (subproblem 5), or axes 2-4 parallel
   with axes 5, 6 skew (subproblem 6): up to 8 (a quartic's 4 roots x 2); each of these seen
   from the tool (the chain reversed);
-- **6R arms searched, not solved in closed form** (``ClosedForm.search`` says why): with only
-  axes 5, 6 meeting or only axes 2, 3 parallel (or, reversed, axes 1, 2 meeting or axes 4,
-  5 parallel), every branch, up to 16, by the 1-D search of :mod:`.six_joint_1d`; any other
-  6R arm: up to 16 branches by the many-start search of :mod:`.search`.
+- **6R arms searched, not solved in closed form** (``ClosedForm.search`` says why): within
+  ``near_class.NEAR_TOL`` of a class above but not in it, that class's branches polished
+  onto the arm (:mod:`.near_class`); with only axes 5, 6 meeting or only axes 2, 3 parallel
+  (or, reversed, axes 1, 2 meeting or axes 4, 5 parallel), every branch, up to 16, by the
+  1-D search of :mod:`.six_joint_1d` (the many-start search merged in where it finds none or
+  an odd number); any other 6R arm: up to 16 branches by the many-start search of
+  :mod:`.search`.
 
 Branches are joint values ``q`` (offsets removed), NaN where the target is out of reach.
 """

@@ -47,12 +47,14 @@ class Near:
     margin: float
 
     def polished(self, poses: np.ndarray) -> np.ndarray:
-        """The seeds of poses ``(N, 4, 4)`` polished onto the arm ``(N, 8, 6)``, NaN where a
-        seed did not reach an exact branch."""
+        """The seeds of poses ``(N, 4, 4)`` polished onto the arm, the distinct exact
+        branches they reach ``(N, MAX_BRANCHES, 6)``, NaN-padded."""
         with np.errstate(invalid="ignore"):
             raw = self.seeds(poses)
             near = search_1d.NEWTON_NEAR
-            return six_joint.exact(self.chain, self.scale, poses, raw, near, NEAR_STEPS)
+            return search.merged(
+                six_joint.exact(self.chain, self.scale, poses, raw, near, NEAR_STEPS)
+            )
 
     def branches(self, poses: np.ndarray) -> np.ndarray:
         """Every exact branch found ``(N, 16, 6)`` of poses ``(N, 4, 4)``, NaN-padded: the

@@ -80,15 +80,15 @@ def branches(chain: Chain, poses: np.ndarray) -> np.ndarray:
 def completed(
     first: Callable[[np.ndarray], np.ndarray], chain: Chain, poses: np.ndarray
 ) -> np.ndarray:
-    """``first(poses)`` (another search's branches, ``(N, B, 6)``), with this search's merged
-    in where it found none or an odd number (``(N, MAX_BRANCHES, 6)``): a 6R arm has an even
+    """``first(poses)`` (another search's distinct branches, ``(N, MAX_BRANCHES, 6)``), with
+    this search's merged in where it found none or an odd number: a 6R arm has an even
     number of answers of a pose that is not singular (the real roots of a real polynomial),
     so one is missing, or the pose is singular or out of reach (at ~3 ms more per pose)."""
     out = first(poses)
     found = np.isfinite(out).all(axis=-1).sum(axis=-1)
     redo = np.flatnonzero((found == 0) | (found % 2 == 1))
-    out = merged(out)  # the (N, MAX_BRANCHES, 6) layout
     if len(redo):
+        out = out.copy()
         out[redo] = merged(out[redo], branches(chain, poses[redo]))
     return out
 
