@@ -224,3 +224,30 @@ def test_unreachable_is_said_only_where_it_is_proven(robot):
     searched = bool(closed_form(robot.chain).search)
     assert res.status.tolist() == [NO_BRANCH if searched else UNREACHABLE, UNREACHABLE]
     assert res.message[0].startswith("no branch found" if searched else "target unreachable")
+
+
+@pytest.mark.parametrize("name", list(CLASSES))
+def test_poses_near_a_singular_configuration_get_branches(name):
+    """Poses 1e-4 to 1e-3 rad (random directions) from configurations where det J = 0, 25 on
+    each of 4 arms: every one gets a branch (16 and 11 of the 300 got none before), and the
+    configuration that generated it is found on most (91 %; 75 and 72 % before; the misses:
+    mostly one of two branches within about 1e-4 rad of each other, its twin found)."""
+    got, found = [], []
+    for seed in (1, 2, 3, 4):
+        robot = CLASSES[name][0](seed)
+        rng = np.random.default_rng(seed + 100)
+        Qs = []
+        for q in rng.uniform(-3, 3, (40, 6)):
+            try:
+                Qs.append(_singular(robot, q))
+            except IndexError:  # det J keeps its sign over joint 3
+                continue
+        Qs = np.array(Qs[:25])
+        for dist in (1e-4, 3e-4, 1e-3):
+            d = rng.normal(size=Qs.shape)
+            Q = Qs + d * (dist / np.linalg.norm(d, axis=1, keepdims=True))
+            b = solve_all(robot, robot.fk(Q))
+            got.append(b.count)
+            found.append(np.nanmin(_wrapped(b.q - Q[:, None]).max(axis=-1), axis=-1) < 1e-6)
+    assert (np.concatenate(got) >= 1).all()
+    assert np.concatenate(found).mean() >= 0.85  # measured: 0.910 and 0.913
