@@ -13,7 +13,7 @@ import pytest
 import kinchain
 from conftest import benchmark_module, singular_on_joint3
 from kinchain.ik import six_joint_1d, solve_all
-from kinchain.ik.geometry import closed_form
+from kinchain.ik.geometry import GEOMETRY_TOL, _axes, closed_form
 
 BENCH = benchmark_module("search_1d_6r")
 SCORE = benchmark_module("branch_count")  # how the benchmark clusters answers
@@ -22,6 +22,14 @@ CLASSES = {
     "parallel": (BENCH.two_parallel_arm, six_joint_1d.TWO_PARALLEL),
 }
 CASES = [(name, seed) for name in CLASSES for seed in (1, 2, 3)]
+
+
+def _search_1d(robot: kinchain.Robot) -> six_joint_1d.Search1D:
+    """The arm's 1-D search as detected (the kernel and its numpy reference)."""
+    found = six_joint_1d.find(robot.chain, *_axes(robot.chain), 1.0 + robot.chain.link_length(),
+                              GEOMETRY_TOL)  # fmt: skip
+    assert not isinstance(found, str), found
+    return found[1]
 
 
 def _wrapped(a: np.ndarray) -> np.ndarray:
@@ -72,7 +80,7 @@ def test_every_branch_of_a_many_start_numerical_search_is_found(name, seed):
 @pytest.mark.parametrize("name", list(CLASSES))
 def test_the_kernel_finds_the_branches_of_its_numpy_reference(name):
     robot = CLASSES[name][0](7)
-    form = closed_form(robot.chain).branches.__self__  # the Search1D
+    form = _search_1d(robot)
     T = robot.fk(np.random.default_rng(27).uniform(-np.pi, np.pi, (40, 6)))
     c, ref = form.branches(T), form.reference(T)
     assert c.shape == ref.shape == (40, 16, 6)
@@ -174,3 +182,72 @@ def test_the_kernel_and_the_reference_share_their_constants():
     assert B.SEARCH_1D_DAMPING == B.SIX_R_POLISH_DAMPING
     assert B.SEARCH_1D_CLUSTER_TOL == search.CLUSTER_TOL
     assert B.SEARCH_1D_BRANCHES == search.MAX_BRANCHES == search_1d.MAX_BRANCHES
+
+
+# Poses (index into 400 uniform joint vectors, seed 0) whose generating branch the search
+# missed: two zeros between two samples on a curve no parabola fits (the middle sample's |e|
+# above the vertex test), a near-zero minimum at a sample next to a branch end, and islands
+# where the subproblem has solutions between two samples only (arm 4: 0.04 rad wide, arm 6:
+# 0.018 rad); none singular (sigma_min / sigma_max 1e-4 to 0.04).
+MISSED = [
+    ("parallel", 1, 303), ("parallel", 2, 231), ("parallel", 3, 210), ("parallel", 3, 388),
+    ("parallel", 4, 138), ("parallel", 6, 222), ("parallel", 6, 280), ("parallel", 7, 238),
+    ("parallel", 9, 282), ("parallel", 10, 81), ("intersecting", 5, 347),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize(("name", "seed", "index"), MISSED)
+def test_the_generating_branch_is_found_where_zeros_lie_close_or_on_an_island(name, seed, index):
+    robot = CLASSES[name][0](seed)
+    q = np.random.default_rng(0).uniform(-np.pi, np.pi, (400, 6))[index]
+    T = robot.fk(q)[None]
+    form = _search_1d(robot)
+    for out in (solve_all(robot, T).q, form.reference(T)):  # the kernel and its reference
+        assert _fk_error(robot, out, T).max() <= 1e-10
+        assert np.nanmin(_wrapped(out[0] - q).max(axis=-1)) < 1e-8
+
+
+@pytest.mark.parametrize("robot", [CLASSES["parallel"][0](3), kinchain.load("ur5")],
+                         ids=["searched", "closed form"])  # fmt: skip
+def test_unreachable_is_said_only_where_it_is_proven(robot):
+    """A search finding no branch proves nothing within the chain's reach ball: "no branch
+    found"; beyond the ball, or where a closed form (a complete formulation) has no real
+    root, "unreachable"."""
+    from kinchain.ik.numeric import kernel_bounds
+    from kinchain.ik.result import NO_BRANCH, UNREACHABLE
+
+    _, reach = kernel_bounds(robot.chain)
+    T = np.repeat(np.eye(4)[None], 2, axis=0)
+    T[:, :3, 3] = reach[1:4]  # at the first joint: within the ball, no branch reaches it
+    T[1, 0, 3] += 2 * reach[4]
+    res = robot.ik(T, method="analytic")
+    searched = bool(closed_form(robot.chain).search)
+    assert res.status.tolist() == [NO_BRANCH if searched else UNREACHABLE, UNREACHABLE]
+    assert res.message[0].startswith("no branch found" if searched else "target unreachable")
+
+
+@pytest.mark.parametrize("name", list(CLASSES))
+def test_poses_near_a_singular_configuration_get_branches(name):
+    """Poses 1e-4 to 1e-3 rad (random directions) from configurations where det J = 0, 25 on
+    each of 4 arms: every one gets a branch (16 and 11 of the 300 got none before), and the
+    configuration that generated it is found on most (91 %; 75 and 72 % before; the misses:
+    mostly one of two branches within about 1e-4 rad of each other, its twin found)."""
+    got, found = [], []
+    for seed in (1, 2, 3, 4):
+        robot = CLASSES[name][0](seed)
+        rng = np.random.default_rng(seed + 100)
+        Qs = []
+        for q in rng.uniform(-3, 3, (40, 6)):
+            try:
+                Qs.append(_singular(robot, q))
+            except IndexError:  # det J keeps its sign over joint 3
+                continue
+        Qs = np.array(Qs[:25])
+        for dist in (1e-4, 3e-4, 1e-3):
+            d = rng.normal(size=Qs.shape)
+            Q = Qs + d * (dist / np.linalg.norm(d, axis=1, keepdims=True))
+            b = solve_all(robot, robot.fk(Q))
+            got.append(b.count)
+            found.append(np.nanmin(_wrapped(b.q - Q[:, None]).max(axis=-1), axis=-1) < 1e-6)
+    assert (np.concatenate(got) >= 1).all()
+    assert np.concatenate(found).mean() >= 0.85  # measured: 0.910 and 0.913

@@ -111,7 +111,7 @@ def srs_branches(
 def srs_arm_angle(geometry: np.ndarray, params: np.ndarray, q: np.ndarray, /) -> np.ndarray: ...
 
 NJ: int
-LIMIT_ULPS: int
+CLAMP_REACH: float
 IK_DLS: int
 IK_PINV: int
 IK_TRANSPOSE: int
@@ -126,6 +126,7 @@ IK_UNREACHABLE: int
 IK_TIMEOUT: int
 IK_NOT_ATTEMPTED: int
 IK_NO_PROGRESS: int
+IK_NO_BRANCH: int
 SIX_R_MEETING: int
 SIX_R_SLIDE: int
 SIX_R_PARALLEL: int
@@ -174,3 +175,7 @@ SEARCH_1D_REFINE_STEPS: int
 SEARCH_1D_PROBE_STEPS: int
 SEARCH_1D_MATCH_TOL: float
 SEARCH_1D_PROBE_RATIO: float
+SEARCH_1D_PROBE_SWING: float
+SEARCH_1D_ISLAND_RATIO: float
+SEARCH_1D_ISLAND_REACH: float
+SEARCH_1D_ISLAND_STEPS: int

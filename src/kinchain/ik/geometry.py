@@ -16,10 +16,13 @@ base, tool or lengths (axes compared at q = 0 with the tolerance ``GEOMETRY_TOL`
   8 branches; a spherical wrist after general axes 1-3 (subproblem 5), or axes 2-4 parallel
   with axes 5, 6 skew (subproblem 6): up to 8 (a quartic's 4 roots x 2); each of these seen
   from the tool (the chain reversed);
-- **6R arms searched, not solved in closed form** (``ClosedForm.search`` says why): with only
-  axes 5, 6 meeting or only axes 2, 3 parallel (or, reversed, axes 1, 2 meeting or axes 4,
-  5 parallel), every branch, up to 16, by the 1-D search of :mod:`.six_joint_1d`; any other
-  6R arm: up to 16 branches by the many-start search of :mod:`.search`.
+- **6R arms searched, not solved in closed form** (``ClosedForm.search`` says why): within
+  ``near_class.NEAR_TOL`` of a class above but not in it, that class's branches polished
+  onto the arm (:mod:`.near_class`); with only axes 5, 6 meeting or only axes 2, 3 parallel
+  (or, reversed, axes 1, 2 meeting or axes 4, 5 parallel), every branch, up to 16, by the
+  1-D search of :mod:`.six_joint_1d` (the many-start search merged in where it finds none or
+  an odd number); any other 6R arm: up to 16 branches by the many-start search of
+  :mod:`.search`.
 
 Branches are joint values ``q`` (offsets removed), NaN where the target is out of reach.
 """
@@ -36,7 +39,7 @@ from .. import _backend as B
 from .. import transforms as tf
 from ..chain import Chain
 from ..errors import InputError, NoSphericalWristError
-from . import lines, search, six_joint, six_joint_1d
+from . import lines, near_class, search, six_joint, six_joint_1d
 from .decoupled import Wrist, find_wrist, wrist_angles  # the decoupled IK's wrist geometry
 from .reverse import from_tool, reverse
 
@@ -196,6 +199,10 @@ def _six_joint(
         solve = functools.partial(from_tool, form.branches)
         return ClosedForm(f"{name}, solved from the tool (the chain reversed)", solve, poses=True)
     why = f"{found}; seen from the tool, {flipped}"
+    if kinds == "RRRRRR":  # near a class (the 1-D searches degenerate there): polished
+        near = near_class.find(chain, back, (dirs, points), (rdirs, rpoints), scale)
+        if near is not None:
+            return ClosedForm(near[0], near[1].branches, poses=True, search=why)
     # no closed form: a 1-D search where one joint fixed leaves subproblem 5 or 6
     views = ((chain, dirs, points, ""), (back, rdirs, rpoints, "seen from the tool, "))
     for c, d, p, seen in views:
@@ -204,11 +211,12 @@ def _six_joint(
             why += f"; {seen}{line}"
             continue
         name, one = line
-        if not seen:
-            return ClosedForm(name, one.branches, poses=True, search=why)
-        solve = functools.partial(from_tool, one.branches)
-        name += ", solved from the tool (the chain reversed)"
-        return ClosedForm(name, solve, poses=True, search=why)
+        searched: Callable[[np.ndarray], np.ndarray] = one.branches
+        if seen:
+            searched = functools.partial(from_tool, one.branches)
+            name += ", solved from the tool (the chain reversed)"
+        safe = functools.partial(search.completed, searched, chain)  # or the general search
+        return ClosedForm(name, safe, poses=True, search=why)
     if kinds == "RRRRRR":
         branches = functools.partial(search.branches, chain)
         return ClosedForm(f"{search.GEOMETRY} ({why})", branches, poses=True, search=why)
