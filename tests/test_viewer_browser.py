@@ -9,6 +9,8 @@ between the two configurations."""
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
 
@@ -20,9 +22,14 @@ Image = pytest.importorskip("PIL.Image")
 
 from kinchain.viewer.screenshot import chromium, screenshots  # noqa: E402
 
-pytestmark = pytest.mark.skipif(
-    chromium() is None, reason="no chromium on PATH (.ci/run installs it)"
-)
+pytestmark = [
+    pytest.mark.skipif(chromium() is None, reason="no chromium on PATH (.ci/run installs it)"),
+    pytest.mark.skipif(
+        "libasan" in os.environ.get("LD_PRELOAD", ""),
+        reason="under tools/asan.sh the sanitizer runtime is preloaded into Chromium too "
+        "(minutes a page); the page runs none of kinchain's C",
+    ),
+]
 
 AREA = (slice(160, 600), slice(0, 455))  # rows, columns of the 3-D view at 800 x 600
 THRESHOLD, MIN_PIXELS = 40, 400
