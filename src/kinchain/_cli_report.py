@@ -10,7 +10,7 @@ import numpy as np
 
 from . import measures
 from . import rotations as rot
-from ._cli_util import _clean, _joint_table, _mat, _name_width, _unit, _vec
+from ._cli_util import Joints, _clean, _joint_table, _mat, _name_width, _scale, _unit, _vec
 from .robot import Robot
 
 SINGULAR_TOL = 1e-3  # smallest singular value below which a configuration is "near singular"
@@ -32,6 +32,14 @@ def _print_pose(T: np.ndarray, deg: bool, name: str = "T_base_ee") -> None:
     print(f"  branch 1 (sin theta >= 0): {_vec(p['euler_zyz'][0])}")
     print(f"  branch 2 (sin theta <= 0): {_vec(p['euler_zyz'][1])}")
     print(f"RPY (roll, pitch, yaw) [{u}], R = Rz(yaw) Ry(pitch) Rx(roll): {_vec(p['rpy'])}")
+
+
+def _limit_rows(joints: Joints, deg: bool) -> list[tuple[Any, ...]]:
+    """The rows ``(number from 1, name, kind, lower, upper, home)`` of a robot's or a tree's
+    joints, in the user's units (``--deg``), for :func:`_print_joint_rows`."""
+    lims = np.c_[joints.lower, joints.upper, joints.home] / _scale(joints, deg)[:, None]
+    nk = zip(joints.joint_names, joints.joint_kinds)
+    return [(i, n, k, *v) for i, ((n, k), v) in enumerate(zip(nk, lims), 1)]
 
 
 def _print_joint_rows(

@@ -23,7 +23,14 @@ import numpy as np
 
 from . import _cli_redundancy
 from ._cli_files import Output
-from ._cli_report import _jac_report, _pose, _print_jac, _print_joint_rows, _print_pose
+from ._cli_report import (
+    _jac_report,
+    _limit_rows,
+    _pose,
+    _print_jac,
+    _print_joint_rows,
+    _print_pose,
+)
 from ._cli_util import (
     _check_limits,
     _joint_table,
@@ -31,7 +38,6 @@ from ._cli_util import (
     _joints_or_home,
     _mat,
     _print_json,
-    _scale,
     _unit,
     _user,
     _vec,
@@ -126,9 +132,7 @@ def show(tree: Tree, args: Args) -> int:
     print(f"{tree.dof} joints ({kinds}), base link {tree.base_link}")
     print(f"{len(tree.tips)} tips: {chains}\n")
     print(f"joints (limits and home in {_unit(deg)} or m; tips: the chains through the joint):")
-    lims = np.c_[tree.lower, tree.upper, tree.home] / _scale(tree, deg)[:, None]
-    nk = zip(tree.joint_names, tree.joint_kinds)
-    rows = [(i, n, k, *v) for i, ((n, k), v) in enumerate(zip(nk, lims), 1)]
+    rows = _limit_rows(tree, deg)
     through = list(zip(tree.tips, tree.columns))
     tips = [", ".join(t for t, c in through if i in c) for i in range(tree.dof)]
     _print_joint_rows(("lower", "upper", "home"), rows, tips)

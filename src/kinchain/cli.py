@@ -24,7 +24,15 @@ import numpy as np
 from . import _cli_batch, _cli_redundancy, _cli_tree
 from . import rotations as rot
 from ._cli_files import Output, output_file
-from ._cli_report import _ik_lines, _jac_report, _pose, _print_jac, _print_joint_rows, _print_pose
+from ._cli_report import (
+    _ik_lines,
+    _jac_report,
+    _limit_rows,
+    _pose,
+    _print_jac,
+    _print_joint_rows,
+    _print_pose,
+)
 from ._cli_util import (
     Escaping,
     _angles,
@@ -36,7 +44,6 @@ from ._cli_util import (
     _mat,
     _Parser,
     _print_json,
-    _scale,
     _unit,
     _user,
     _vec,
@@ -95,9 +102,7 @@ def cmd_show(args: Args) -> int:
             rows.append((idx, r.name, r.kind, r.a, r.alpha * f, r.d, r.theta * f, *lim))
     else:
         print(f"joints (limits and home in {_unit(deg)} or m):")
-        lims = np.c_[robot.lower, robot.upper, robot.home] / _scale(robot, deg)[:, None]
-        nk = zip(robot.joint_names, robot.joint_kinds)
-        rows = [(i, n, k, *v) for i, ((n, k), v) in enumerate(zip(nk, lims), 1)]
+        rows = _limit_rows(robot, deg)
     _print_joint_rows(cols, rows)
     print(f"\nhome ({_unit(deg)} / m): {_vec(_user(robot, robot.home, deg), 4)}")
     for name, T in (("base", robot.base), ("tool", robot.tool)):
