@@ -15,12 +15,11 @@ from __future__ import annotations
 import contextlib
 import os
 import stat
-import tempfile
-from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
 from ._files import kind as _kind
+from ._files import replacing
 from .errors import InputError
 
 
@@ -51,22 +50,10 @@ class Output:
         """``wrote PATH``, or ``replaced PATH`` where a file was there before."""
         return f"{'replaced' if self.replaces else 'wrote'} {self.path}"
 
-    @contextlib.contextmanager
-    def staged(self) -> Iterator[Path]:
-        """A new file in the destination's folder to write instead of ``path``: moved onto
-        ``path`` (one atomic rename, the old file's permissions kept) when the block ends
-        normally, removed when it raises. A reader of the old file, such as a memory map of
-        the input, keeps reading the old contents until it closes."""
-        fd, name = tempfile.mkstemp(prefix=f".{self.path.name}.", dir=self.path.parent)
-        os.close(fd)
-        staged = Path(name)
-        try:
-            yield staged
-            if self.replaces:
-                staged.chmod(stat.S_IMODE(self.path.stat().st_mode))
-            os.replace(staged, self.path)
-        finally:
-            staged.unlink(missing_ok=True)
+    def staged(self) -> contextlib.AbstractContextManager[Path]:
+        """A new file beside ``path`` to write instead of it, renamed onto ``path`` when
+        the block ends normally and removed when it raises (:func:`kinchain._files.replacing`)."""
+        return replacing(self.path)
 
 
 def output_file(path: str, formats: dict[str, str], default: str | None = None) -> Output:

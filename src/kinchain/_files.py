@@ -58,18 +58,29 @@ def read_bytes(path: Path, what: str, limit: int | None = None) -> bytes:
 
 
 @contextlib.contextmanager
-def write_atomically(path: str | os.PathLike[str]) -> Iterator[BinaryIO]:
-    """A binary file to write ``path``'s new contents into: a temporary file beside it,
-    flushed to the disk and renamed over ``path`` when the block ends normally, so a reader
-    or a crash sees the old file or the new one whole; removed when the block raises (an
-    error or a Ctrl-C), the old file left as it was."""
+def replacing(path: str | os.PathLike[str]) -> Iterator[Path]:
+    """A new file beside ``path`` to write its new contents into, under another name: renamed
+    over ``path`` (one atomic step, an existing file's permissions kept, a new one's from the
+    umask) when the block ends normally, so that a reader or a crash sees the old file or the
+    new one whole; removed when the block raises (an error or a Ctrl-C), the old file left as
+    it was. A reader of the old file, such as a memory map of it, keeps its old contents."""
     path = Path(path)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o666))
     try:
-        with open(tmp, "wb") as f:
-            yield f
-            f.flush()
-            os.fsync(f.fileno())
+        yield tmp
+        with contextlib.suppress(FileNotFoundError):
+            tmp.chmod(stat.S_IMODE(path.stat().st_mode))
         os.replace(tmp, path)
     finally:
         tmp.unlink(missing_ok=True)
+
+
+@contextlib.contextmanager
+def write_atomically(path: str | os.PathLike[str]) -> Iterator[BinaryIO]:
+    """A binary file to write ``path``'s new contents into (:func:`replacing`), flushed to the
+    disk before it is renamed over ``path``."""
+    with replacing(path) as tmp, open(tmp, "wb") as f:
+        yield f
+        f.flush()
+        os.fsync(f.fileno())
