@@ -26,7 +26,7 @@ from conftest import independent_fk
 from kinchain import DHRow, InputError, Robot, RobotFileError, UnknownRobotError, diffkin
 from kinchain import ik as kik
 from kinchain.cli import main as cli_main
-from kinchain.urdf import read_urdf
+from kinchain.io.urdf import read_urdf
 
 MINI = kinchain.load("minibot7r")
 P2R = kinchain.load("planar2r")
@@ -1149,7 +1149,7 @@ def test_cli_bad_arguments_print_one_error_line(capsys, cli_files, label, argv, 
 
 
 def test_cli_internal_errors_are_one_line_too(capsys, monkeypatch):
-    from kinchain import cli
+    from kinchain.cli import app as cli
 
     def boom(args):
         raise ZeroDivisionError("a bug")
@@ -1245,7 +1245,7 @@ def test_a_robot_file_linked_to_an_endless_device_is_refused_before_reading(tmp_
 
 
 def test_a_robot_file_over_the_size_limit_is_refused_by_its_size(tmp_path, monkeypatch):
-    from kinchain import _files
+    from kinchain.io import files as _files
 
     path = tmp_path / "big.urdf"
     path.write_text("<robot name='b'>" + " " * 5000 + "</robot>")

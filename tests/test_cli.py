@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import kinchain
-from kinchain import cli
+from kinchain.cli import app as cli
 from kinchain.rotations import euler_zyz_from_matrix, quat_from_matrix, rpy_from_matrix
 
 matplotlib.use("Agg")

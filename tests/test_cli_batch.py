@@ -7,7 +7,7 @@ import pytest
 
 import kinchain
 from conftest import random_q
-from kinchain import _cli_batch
+from kinchain.cli import batch as _cli_batch
 from kinchain.cli import main
 
 

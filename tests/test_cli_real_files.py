@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import kinchain
-from kinchain import cli
+from kinchain.cli import app as cli
 from test_cli import Q7_DEG, assert_error, assert_png, run
 
 DATA = Path(__file__).parent / "data"

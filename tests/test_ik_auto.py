@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 import kinchain
+import reference as ref
 from conftest import random_q
 from kinchain import _backend as B
-from kinchain import _reference as ref
 from kinchain.ik.numeric import kernel_bounds
 from kinchain.rotations import rotvec_from_matrix
 

@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 
 import kinchain
+import reference as ref
 from kinchain import _backend as B
-from kinchain import _reference as ref
 from kinchain import transforms as tf
 from kinchain.cli import main as cli_main
 from kinchain.ik import numeric, registry, request

@@ -11,11 +11,11 @@ import pytest
 import kinchain
 import test_ik_six_general
 from kinchain import _backend as B
-from kinchain._reference import fit_checked
 from kinchain.ik import request, solve_all
 from kinchain.ik.analytic import _SOLVER
 from kinchain.ik.geometry import closed_form
 from kinchain.rotations import rotvec_from_matrix
+from reference import fit_checked
 from test_ik_six_joint import ARMS, SPHERICAL, _wrapped
 
 PI = np.pi

@@ -25,8 +25,8 @@ from hypothesis.extra import numpy as hnp
 import kinchain
 from conftest import independent_fk, numeric_jacobian, pose_errors, rodrigues, rpy_matrix, transform
 from kinchain import DHRow, Robot
+from kinchain.io.urdf import read_urdf
 from kinchain.rotations import matrix_from_rotvec
-from kinchain.urdf import read_urdf
 
 PROFILE = settings(
     max_examples=40,

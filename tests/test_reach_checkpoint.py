@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 import kinchain
-from kinchain import _reach_checkpoint as checkpoints
 from kinchain import reach
 from kinchain.cli import main
+from kinchain.io import checkpoint as checkpoints
 
 CLI = ["reachability", "minibot7r", "--resolution", "0.3", "--orientations", "6", "--chunk", "40"]
 

@@ -282,7 +282,9 @@ prefix = "L_"
 
 
 def test_tree_file_with_a_local_robot_file(tmp_path):
-    (tmp_path / "leg.toml").write_text(kinchain.loading.builtin_path("quadruped_leg").read_text())
+    (tmp_path / "leg.toml").write_text(
+        kinchain.io.loading.builtin_path("quadruped_leg").read_text()
+    )
     (tmp_path / "biped.toml").write_text(LEG_TREE)
     tree = kinchain.load_tree(tmp_path / "biped.toml")
     assert tree.tips == ("right", "left") and tree.base_link == "pelvis"
@@ -313,7 +315,9 @@ def test_tree_file_with_a_local_robot_file(tmp_path):
     ],
 )  # fmt: skip
 def test_tree_file_errors_name_the_line_chain_and_key(tmp_path, edit, match):
-    (tmp_path / "leg.toml").write_text(kinchain.loading.builtin_path("quadruped_leg").read_text())
+    (tmp_path / "leg.toml").write_text(
+        kinchain.io.loading.builtin_path("quadruped_leg").read_text()
+    )
     (tmp_path / "biped.toml").write_text(LEG_TREE.replace(*edit))
     with pytest.raises(RobotFileError, match=match):
         kinchain.load_tree(tmp_path / "biped.toml")
@@ -442,7 +446,7 @@ def spine_urdf(path: Path, depth: int, tips: int) -> Path:
 
 
 def test_each_urdf_joint_is_parsed_once_however_many_chains_share_it(tmp_path, monkeypatch):
-    from kinchain import urdf
+    from kinchain.io import urdf
 
     made = []
     original = urdf._Reader._joint
@@ -467,7 +471,7 @@ def test_each_urdf_joint_is_parsed_once_however_many_chains_share_it(tmp_path, m
 def test_a_urdf_tree_too_large_to_compile_is_refused_before_any_chain_is(
     tmp_path, monkeypatch, depth, tips, match
 ):
-    from kinchain import urdf
+    from kinchain.io import urdf
 
     def never(*args):
         raise AssertionError("a chain was compiled before the refusal")

@@ -13,7 +13,7 @@ import kinchain
 from kinchain import _backend as B
 from kinchain.ik import geometry as G
 from kinchain.ik.result import AT_LIMIT, CONVERGED, NOT_ATTEMPTED, TIMEOUT, UNREACHABLE
-from kinchain.tree_legs import packed_legs
+from kinchain.ik.tree_legs import packed_legs
 from test_tree import QUADRUPEDS, sample, urdf_tree
 
 TREES = ["quadruped", *QUADRUPEDS]

@@ -12,7 +12,7 @@ import pytest
 
 import kinchain
 from conftest import numeric_jacobian, rodrigues, rpy_matrix, transform
-from kinchain.urdf import read_urdf
+from kinchain.io.urdf import read_urdf
 
 DATA = Path(__file__).parent / "data"
 ARM = DATA / "arm.urdf"

@@ -26,13 +26,13 @@ from .errors import NoSphericalWristError as NoSphericalWristError
 from .errors import RobotFileError as RobotFileError
 from .errors import UnknownRobotError as UnknownRobotError
 from .errors import UnreachableError as UnreachableError
-from .loading import builtin_names as builtin_names
-from .loading import builtin_tree_names as builtin_tree_names
-from .loading import load as load
-from .loading import load_tree as load_tree
+from .ik.tree import TreeIKResult as TreeIKResult
+from .io.loading import builtin_names as builtin_names
+from .io.loading import builtin_tree_names as builtin_tree_names
+from .io.loading import load as load
+from .io.loading import load_tree as load_tree
 from .robot import Robot as Robot
 from .tree import Tree as Tree
-from .tree_ik import TreeIKResult as TreeIKResult
 from .viewer import view as view
 
 __version__ = "0.1.0"

@@ -11,7 +11,7 @@ orientation ``k`` make target ``T = [R_k, c_v; 0, 1]``; it counts as reached whe
 ``robot.ik(T, seed=seed)`` succeeds and the FK of its answer, evaluated again here, is
 within the tolerances. The work goes in chunks of voxels, each one ``robot.ik`` call,
 in order or on a Dask cluster, and each finished chunk can be appended to a checkpoint file
-at once (:mod:`kinchain._reach_checkpoint`), so an interrupted map resumes where it stopped.
+at once (:mod:`kinchain.io.checkpoint`), so an interrupted map resumes where it stopped.
 """
 
 from __future__ import annotations
@@ -26,13 +26,13 @@ from typing import Any
 
 import numpy as np
 
-from . import _reach_checkpoint as checkpoints
 from . import _validate as V
 from . import rotations as rot
-from ._files import write_atomically
 from .errors import InputError
 from .ik import registry
 from .ik.numeric import reach
+from .io import checkpoint as checkpoints
+from .io.files import write_atomically
 from .robot import Robot
 
 PHI, PSI = math.sqrt(2.0), 1.533751168755204288118041  # Alexa's constants (eq. 8)

@@ -27,7 +27,7 @@ from .errors import InputError
 from .robot import Robot
 
 if TYPE_CHECKING:
-    from .tree_ik import TreeIKResult
+    from .ik.tree import TreeIKResult
 
 
 def _readonly(a: ArrayLike, dtype: Any = np.float64) -> np.ndarray:
@@ -245,12 +245,12 @@ class Tree:
         ``options`` are those of :meth:`Robot.ik` and apply to every tip (a ``timeout``
         bounds the whole call); each tip is solved in one batched call, and when every tip
         is a 3-joint leg, ``method="analytic"`` on positions solves all legs in one
-        compiled call (:mod:`kinchain.tree_legs`). Chains that share
+        compiled call (:mod:`kinchain.ik.tree_legs`). Chains that share
         joints are solved together by a stacked damped least squares
-        (:mod:`kinchain.tree_stacked`; ``method`` "auto" or "dls", options
+        (:mod:`kinchain.ik.tree_stacked`; ``method`` "auto" or "dls", options
         ``tol_position``, ``tol_rotation``, ``max_iter``, ``restarts``, ``seed``).
         """
-        from .tree_ik import solve
+        from .ik.tree import solve
 
         return solve(self, targets, q0, method, base, options)
 

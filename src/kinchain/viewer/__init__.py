@@ -88,7 +88,7 @@ def view(
 
 def _model(robot: Any) -> Robot | Tree:
     """``robot`` itself, or the robot or tree its name or path names."""
-    from ..loading import builtin_tree_names, load, load_tree
+    from ..io.loading import builtin_tree_names, load, load_tree
     from ..robot import Robot
     from ..tree import Tree
 

@@ -30,9 +30,9 @@ from .served import Served
 if TYPE_CHECKING:
     import viser
 
+    from ..ik.tree import TreeIKResult
     from ..robot import Robot
     from ..tree import Tree
-    from ..tree_ik import TreeIKResult
 
 
 class TreeViewer(Served):

@@ -33,8 +33,8 @@ from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
+from ..io.urdf import _floats, _UJoint, open_urdf
 from ..rotations import matrix_from_rpy
-from ..urdf import _floats, _UJoint, open_urdf
 from .parts import LINK, Part, part
 
 if TYPE_CHECKING:

@@ -8,11 +8,11 @@ from importlib import resources
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from .errors import InputError, UnknownRobotError
-from .robot import Robot
+from ..errors import InputError, UnknownRobotError
+from ..robot import Robot
 
 if TYPE_CHECKING:
-    from .tree import Tree
+    from ..tree import Tree
 
 
 def builtin_names() -> list[str]:
@@ -30,7 +30,7 @@ def load(name_or_path: str | Path, **parameters: Any) -> Robot:
 
     For TOML files ``parameters`` override the file's ``[parameters]`` (lengths in metres),
     e.g. ``load("quadruped_leg", L1=0.06)``; for URDF files they may only be ``base_link``
-    and ``tip_link`` (see :func:`kinchain.urdf.read_urdf`).
+    and ``tip_link`` (see :func:`kinchain.io.urdf.read_urdf`).
     """
     from . import robot_file
 

@@ -21,9 +21,13 @@ from typing import Any
 
 import numpy as np
 
-from . import _cli_redundancy
-from ._cli_files import Output
-from ._cli_report import (
+from .._validate import vectors
+from ..errors import InputError, KinchainError, RobotFileError
+from ..io.loading import builtin_tree_names, load_tree
+from ..tree import Tree
+from . import redundancy as _cli_redundancy
+from .files import Output
+from .report import (
     _jac_report,
     _limit_rows,
     _pose,
@@ -31,7 +35,7 @@ from ._cli_report import (
     _print_joint_rows,
     _print_pose,
 )
-from ._cli_util import (
+from .util import (
     _check_limits,
     _joint_table,
     _joints,
@@ -42,10 +46,6 @@ from ._cli_util import (
     _user,
     _vec,
 )
-from ._validate import vectors
-from .errors import InputError, KinchainError, RobotFileError
-from .loading import builtin_tree_names, load_tree
-from .tree import Tree
 
 Args = argparse.Namespace
 TIPS_HELP = (
@@ -67,7 +67,7 @@ def load(args: Args, force: bool = False) -> Tree | None:
     suffix = path.suffix.lower()
     tree = key in builtin_tree_names() or force or (tips is not None and suffix == ".urdf")
     if not tree and suffix == ".toml" and _is_file(path):
-        from .robot_file import _Reader, read_text
+        from ..io.robot_file import _Reader, read_text
 
         tree = "chains" in _Reader(str(path), read_text(path), {}).data
     elif not tree and suffix == ".urdf" and args.tip_link is None and _is_file(path):
@@ -105,7 +105,7 @@ def _is_file(path: Path) -> bool:
 def _branches(path: Path, base_link: str | None) -> bool:
     """Whether the URDF has several leaf links below ``base_link`` (the root by default);
     False for a file it cannot read (the serial reader then says what is wrong)."""
-    from .urdf import open_urdf
+    from ..io.urdf import open_urdf
 
     try:
         reader = open_urdf(path, base_link=base_link)
@@ -238,7 +238,7 @@ def ik(tree: Tree, args: Args, options: dict[str, Any]) -> int:
 
 
 def plot(tree: Tree, args: Args, out: Output) -> int:
-    from . import plot as drawing
+    from .. import plot as drawing
 
     if args.ik:
         raise InputError(

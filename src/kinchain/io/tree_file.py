@@ -16,12 +16,12 @@ from typing import Any
 
 import numpy as np
 
-from .chain import DHRow
-from .errors import InputError, KinchainError, RobotFileError
-from .robot import Robot
+from ..chain import DHRow
+from ..errors import InputError, KinchainError, RobotFileError
+from ..robot import Robot
+from ..rotations import matrix_from_rpy
+from ..tree import Tree
 from .robot_file import ANGLE, DEFAULT_UNITS, LENGTH, _Reader, read_text
-from .rotations import matrix_from_rpy
-from .tree import Tree
 
 TOP_KEYS = {"name", "description", "source", "base", "units", "chains"}
 CHAIN_KEYS = {"tip", "robot", "prefix", "mount", "lower", "upper", "home"}

@@ -16,15 +16,15 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from . import _backend as B
-from .errors import InputError
-from .ik.analytic import AnalyticOptions
-from .ik.geometry import closed_form
-from .ik.result import CONVERGED, IKResult, make_result
+from .. import _backend as B
+from ..errors import InputError
+from .analytic import AnalyticOptions
+from .geometry import closed_form
+from .result import CONVERGED, IKResult, make_result
 
 if TYPE_CHECKING:
-    from .tree import Tree
-    from .tree_ik import TreeIKResult
+    from ..tree import Tree
+    from .tree import TreeIKResult
 
 
 @functools.lru_cache(maxsize=64)
@@ -55,7 +55,7 @@ def solve(
 ) -> TreeIKResult:
     """The IK of foot positions ``targets`` ``batch + (K, 3)`` (finite, base frame) from
     the starts ``q0`` ``(1, dof)`` or ``(N, dof)`` (C-contiguous, finite)."""
-    from .tree_ik import TreeIKResult
+    from .tree import TreeIKResult
 
     K = len(tree.tips)
     T = np.ascontiguousarray(targets, dtype=np.float64).reshape(-1, K, 3)

@@ -7,7 +7,7 @@ base (``centers``, ``reachability``, ``manipulability`` as float64, NaN where no
 then one record a chunk: ``RECORD`` (start, count), the chunk's values, ``TAIL`` (the
 CRC-32 of the record's bytes before it).
 
-The base is written atomically (:func:`kinchain._files.write_atomically`): the file is whole
+The base is written atomically (:func:`kinchain.io.files.write_atomically`): the file is whole
 or the old one. A record is one ``write`` of its bytes, so a crash or a
 kill can tear only the last record: :func:`read` keeps the records up to the first one that
 is short or fails its CRC, and the chunk it held is solved again.
@@ -23,7 +23,7 @@ from typing import Any, BinaryIO
 
 import numpy as np
 
-from ._files import write_atomically
+from .files import write_atomically
 
 MAGIC = b"KCRMAP\x00\x01"
 HEAD = struct.Struct("<8sQ")  # magic, header length

@@ -5,7 +5,7 @@ Run ``kinchain COMMAND --help`` for each command. Joint values are rad (revolute
 (prismatic); ``--deg`` reads and prints angles in degrees (prismatic joints stay in m);
 ``fk``, ``jacobian``, ``plot`` and ``view`` take the robot's home when none are given.
 ``show``, ``fk``, ``jacobian``, ``ik``, ``plot`` and ``view`` also take trees (a quadruped's
-legs: :mod:`kinchain._cli_tree` says which names and files are trees).
+legs: :mod:`kinchain.cli.tree` says which names and files are trees).
 Every error prints one line ``kinchain: error: ...`` on stderr and exits with code 2;
 ``kinchain ik`` exits with 1 when the solver did not reach the target.
 """
@@ -21,10 +21,16 @@ from typing import Any, TextIO, cast
 
 import numpy as np
 
-from . import _cli_batch, _cli_redundancy, _cli_tree
-from . import rotations as rot
-from ._cli_files import Output, output_file
-from ._cli_report import (
+from .. import rotations as rot
+from ..errors import InputError, KinchainError
+from ..ik import registry
+from ..io.loading import builtin_names, builtin_tree_names, load
+from ..robot import Robot
+from . import batch as _cli_batch
+from . import redundancy as _cli_redundancy
+from . import tree as _cli_tree
+from .files import Output, output_file
+from .report import (
     _ik_lines,
     _jac_report,
     _limit_rows,
@@ -33,7 +39,7 @@ from ._cli_report import (
     _print_joint_rows,
     _print_pose,
 )
-from ._cli_util import (
+from .util import (
     Escaping,
     _angles,
     _check_limits,
@@ -48,10 +54,6 @@ from ._cli_util import (
     _user,
     _vec,
 )
-from .errors import InputError, KinchainError
-from .ik import registry
-from .loading import builtin_names, builtin_tree_names, load
-from .robot import Robot
 
 Args = argparse.Namespace
 
@@ -156,7 +158,7 @@ def cmd_jacobian(args: Args) -> int:
 
 def _target(args: Args) -> np.ndarray:
     """--position with an optional orientation: a (3,) position or a (4, 4) pose."""
-    from ._validate import transforms, vectors
+    from .._validate import transforms, vectors
 
     if len(args.position) > 1:
         raise InputError(
@@ -234,13 +236,13 @@ def cmd_ik(args: Args) -> int:
 def _picture(path: str) -> Output:
     """The picture file to write, checked before any work: a format matplotlib writes
     (``.png`` added when the name has no suffix), a writable regular file."""
-    from .plot import _figure
+    from ..plot import _figure
 
     return output_file(path, _figure().canvas.get_supported_filetypes(), default="png")
 
 
 def cmd_plot(args: Args) -> int:
-    from . import plot
+    from .. import plot
 
     if (tree := _cli_tree.load(args)) is not None:
         return _cli_tree.plot(tree, args, _picture(args.output))
@@ -271,7 +273,7 @@ def cmd_plot(args: Args) -> int:
 
 
 def cmd_workspace(args: Args) -> int:
-    from . import plot
+    from .. import plot
 
     robot = _load(args)
     if args.seed < 0:
@@ -286,7 +288,7 @@ def cmd_workspace(args: Args) -> int:
 
 
 def cmd_reachability(args: Args) -> int:
-    from ._cli_reach import cmd_reachability as run
+    from .reach import cmd_reachability as run
 
     return run(args, _load(args))
 
@@ -375,7 +377,7 @@ def _version() -> str:
     try:
         return f"kinchain {metadata.version('kinchain')}"
     except metadata.PackageNotFoundError:
-        from . import __version__
+        from .. import __version__
 
         return f"kinchain {__version__}"
 
@@ -440,7 +442,7 @@ def build_parser() -> tuple[argparse.ArgumentParser, dict[str, argparse.Argument
     h = "print every closed-form branch (2R arms, legs, 6R arms; implies --method analytic)"
     _flag(p, "--all", h)
     _cli_redundancy.add_options(p)
-    from ._cli_demo import cmd_demo
+    from .demo import cmd_demo
 
     p = add("demo", cmd_demo, "minibot7r tour: home pose, Jacobian, IK round trip, picture")
     h = PICTURE_HELP + " (default demo.png; without matplotlib, the text only)"
@@ -459,12 +461,12 @@ def build_parser() -> tuple[argparse.ArgumentParser, dict[str, argparse.Argument
     p.add_argument("-o", "--output", required=True, help=PICTURE_HELP)
     p.add_argument("--samples", type=int, default=20000, help="number of samples (20000)")
     p.add_argument("--seed", type=int, default=0, help="seed of the sampling (default 0)")
-    from . import _cli_reach
+    from . import reach as _cli_reach
 
     p = add("reachability", cmd_reachability, _cli_reach.HELP, "robot")
     _cli_reach.add_options(p)
 
-    from ._cli_view import HELP, add_arguments, cmd_view
+    from .view import HELP, add_arguments, cmd_view
 
     add_arguments(add("view", cmd_view, HELP, "robot", "tree", "q", "deg"))
     _add_bench(add("bench", cmd_bench, BENCH_HELP))

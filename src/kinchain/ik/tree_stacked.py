@@ -22,12 +22,12 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .ik import options as O
-from .ik.result import BUDGET, CONVERGED, IKResult, make_result
-from .rotations import rotvec_from_matrix
+from ..rotations import rotvec_from_matrix
+from . import options as O
+from .result import BUDGET, CONVERGED, IKResult, make_result
 
 if TYPE_CHECKING:
-    from .tree import Tree
+    from ..tree import Tree
 
 
 @dataclasses.dataclass(frozen=True)

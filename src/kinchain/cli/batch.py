@@ -22,12 +22,12 @@ from typing import Any
 
 import numpy as np
 
-from ._cli_files import Output, input_file, output_file
-from ._cli_util import _scale, _warn
-from ._validate import as_float_array
-from .errors import InputError
-from .ik.result import as_records, record_dtype
-from .robot import Robot
+from .._validate import as_float_array
+from ..errors import InputError
+from ..ik.result import as_records, record_dtype
+from ..robot import Robot
+from .files import Output, input_file, output_file
+from .util import _scale, _warn
 
 CHUNK = 65_536  # rows: about 8 MB of poses, tens of milliseconds of FK or IK on 2 cores
 MAX_LINE = 65_536  # bytes of one .csv line: a row of 16 numbers at full precision is ~400

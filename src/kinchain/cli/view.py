@@ -7,11 +7,11 @@ import time
 import webbrowser
 from typing import TYPE_CHECKING
 
-from ._cli_util import _check_limits, _joints_or_home
+from .util import _check_limits, _joints_or_home
 
 if TYPE_CHECKING:
-    from .viewer.app import Viewer
-    from .viewer.tree_app import TreeViewer
+    from ..viewer.app import Viewer
+    from ..viewer.tree_app import TreeViewer
 
 Args = argparse.Namespace
 HELP = (
@@ -30,7 +30,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def cmd_view(args: Args) -> int:
-    from .viewer.tree_app import TreeViewer
+    from ..viewer.tree_app import TreeViewer
 
     viewer = None
     try:  # Ctrl-C while it starts stops it as quietly as Ctrl-C later
@@ -53,9 +53,9 @@ def cmd_view(args: Args) -> int:
 
 def _start(args: Args) -> Viewer | TreeViewer:
     """The viewer of the robot or tree the command line names, serving."""
-    from ._cli_tree import load as load_tree
-    from .cli import _load
-    from .viewer import view
+    from ..viewer import view
+    from .app import _load
+    from .tree import load as load_tree
 
     tree = load_tree(args, force=args.tree)
     if tree is not None:

@@ -11,10 +11,10 @@ import time
 from pathlib import Path
 from typing import Any
 
-from ._cli_files import input_file, output_file
-from ._cli_util import _warn
-from .errors import InputError, KinchainError
-from .reach import RESTARTS, ReachabilityMap, reachability_map
+from ..errors import InputError, KinchainError
+from ..reach import RESTARTS, ReachabilityMap, reachability_map
+from .files import input_file, output_file
+from .util import _warn
 
 HELP = (
     "voxel reachability map: for each voxel within the reach ball, the fraction of evenly"
@@ -75,7 +75,7 @@ def cmd_reachability(args: argparse.Namespace, robot: Any) -> int:
     partial = output_file(f"{out.path}.partial", {"partial": "reachability checkpoint"})
     picture = None
     if args.plot is not None:
-        from .plot import _figure
+        from ..plot import _figure
 
         picture = output_file(args.plot, _figure().canvas.get_supported_filetypes(), "png")
     resume = None
@@ -122,7 +122,7 @@ def cmd_reachability(args: argparse.Namespace, robot: Any) -> int:
         f"reachability {rmap.reachability.mean():.3f}"
     )
     if picture is not None:
-        from .plot import plot_reachability
+        from ..plot import plot_reachability
 
         plot_reachability(rmap, picture.path)
         print(f"{picture.written()}: slices through the base")

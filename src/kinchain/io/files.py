@@ -11,7 +11,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import BinaryIO
 
-from .errors import RobotFileError
+from ..errors import RobotFileError
 
 MAX_ROBOT_FILE = 256 * 2**20  # bytes: the largest URDF in example-robot-data is ~2 MB
 

@@ -8,10 +8,10 @@ from typing import Any
 
 import numpy as np
 
-from . import measures
-from . import rotations as rot
-from ._cli_util import Joints, _clean, _joint_table, _mat, _name_width, _scale, _unit, _vec
-from .robot import Robot
+from .. import measures
+from .. import rotations as rot
+from ..robot import Robot
+from .util import Joints, _clean, _joint_table, _mat, _name_width, _scale, _unit, _vec
 
 SINGULAR_TOL = 1e-3  # smallest singular value below which a configuration is "near singular"
 RANK_TOL = 1e-9  # tolerance of numpy's matrix_rank

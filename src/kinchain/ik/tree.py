@@ -4,7 +4,7 @@ The targets are checked here once for their shape (one per tip) and moved from t
 into the base frame when a floating base is given. Tips whose chains share no joint are
 independent problems: each tip's :meth:`kinchain.Robot.ik` checks and solves its slice,
 batched over all configurations. Chains that share joints (a torso under two arms) are
-solved together, by the stacked damped least squares of :mod:`kinchain.tree_stacked`.
+solved together, by the stacked damped least squares of :mod:`kinchain.ik.tree_stacked`.
 """
 
 from __future__ import annotations
@@ -15,17 +15,16 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from . import _validate as V
-from . import tree_legs
+from .. import _validate as V
+from ..errors import InputError
+from . import registry, request, tree_legs
 from . import tree_stacked as stacked
-from .errors import InputError
-from .ik import registry, request
-from .ik.analytic import AnalyticOptions
-from .ik.result import IKResult, make_result
+from .analytic import AnalyticOptions
+from .result import IKResult, make_result
 from .tree_stacked import STACKED_METHODS, StackedOptions
 
 if TYPE_CHECKING:
-    from .tree import Tree
+    from ..tree import Tree
 
 
 @dataclass(frozen=True)
@@ -87,7 +86,7 @@ def solve(
     tree: Tree, targets: Any, q0: Any, method: str, base: Any, options: dict[str, Any]
 ) -> TreeIKResult:
     """:meth:`kinchain.tree.Tree.ik`."""
-    from .tree import world_base
+    from ..tree import world_base
 
     shared = shared_joints(tree)
     if shared is not None and method not in STACKED_METHODS:
@@ -146,7 +145,7 @@ def _legs_at_once(
     method: str,
     options: dict[str, Any],
 ) -> TreeIKResult | None:
-    """The solve of :mod:`kinchain.tree_legs` (every tip a 3-joint leg, position targets,
+    """The solve of :mod:`kinchain.ik.tree_legs` (every tip a 3-joint leg, position targets,
     ``method="analytic"``), or None where it does not apply: then each tip's own solve
     runs, and explains bad input."""
     if method != "analytic" or poses or "weights" in options or not arr.size:
@@ -204,7 +203,7 @@ def _stacked(
     method: str,
     options: dict[str, Any],
 ) -> tuple[np.ndarray, list[IKResult]]:
-    """The stacked solve of :mod:`kinchain.tree_stacked`: (q batch + (dof,), per tip)."""
+    """The stacked solve of :mod:`kinchain.ik.tree_stacked`: (q batch + (dof,), per tip)."""
     given = dict(options)
     if method == "dls":  # one start, as the per-chain "dls"
         given.setdefault("restarts", 0)

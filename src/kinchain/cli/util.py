@@ -12,8 +12,8 @@ from typing import Any, NoReturn, Protocol, TextIO
 
 import numpy as np
 
-from ._display import escaped
-from .errors import InputError
+from .._display import escaped
+from ..errors import InputError
 
 NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|nan|infinity)$", re.I)
 TWO_PI = 2.0 * np.pi

@@ -18,9 +18,9 @@ import stat
 from dataclasses import dataclass
 from pathlib import Path
 
-from ._files import kind as _kind
-from ._files import replacing
-from .errors import InputError
+from ..errors import InputError
+from ..io.files import kind as _kind
+from ..io.files import replacing
 
 
 def input_file(path: str, what: str) -> Path:
@@ -52,7 +52,7 @@ class Output:
 
     def staged(self) -> contextlib.AbstractContextManager[Path]:
         """A new file beside ``path`` to write instead of it, renamed onto ``path`` when
-        the block ends normally and removed when it raises (:func:`kinchain._files.replacing`)."""
+        the block ends normally and removed when it raises (:func:`kinchain.io.files.replacing`)."""
         return replacing(self.path)
 
 

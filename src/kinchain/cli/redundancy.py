@@ -9,10 +9,10 @@ from typing import Any
 
 import numpy as np
 
-from ._cli_util import Once, _angles
-from .errors import InputError
-from .ik import Redundancy
-from .robot import Robot
+from ..errors import InputError
+from ..ik import Redundancy
+from ..robot import Robot
+from .util import Once, _angles
 
 ARM_ANGLE_HELP = (
     "7R S-R-S arms (minibot7r, iiwa14): solve in closed form at this arm angle (rad; --deg), "

@@ -22,11 +22,11 @@ from typing import Any
 
 import numpy as np
 
-from ._files import read_bytes
-from .chain import REACH_RULE, DHRow, beyond_reach, dh_lengths
-from .errors import InputError, RobotFileError
-from .robot import Robot
-from .rotations import matrix_from_rpy
+from ..chain import REACH_RULE, DHRow, beyond_reach, dh_lengths
+from ..errors import InputError, RobotFileError
+from ..robot import Robot
+from ..rotations import matrix_from_rpy
+from .files import read_bytes
 
 LENGTH = {"m": 1.0, "mm": 1e-3}
 ANGLE = {"rad": 1.0, "deg": math.pi / 180.0}

@@ -27,15 +27,15 @@ from xml.parsers import expat
 
 import numpy as np
 
-from ._backend import TREE_MAX_TIPS
-from ._files import read_bytes
-from .chain import REACH_RULE, Joint, JointKind, beyond_reach
-from .errors import InputError, RobotFileError
-from .robot import Robot
-from .rotations import matrix_from_rpy
+from .._backend import TREE_MAX_TIPS
+from ..chain import REACH_RULE, Joint, JointKind, beyond_reach
+from ..errors import InputError, RobotFileError
+from ..robot import Robot
+from ..rotations import matrix_from_rpy
+from .files import read_bytes
 
 if TYPE_CHECKING:
-    from .tree import Tree
+    from ..tree import Tree
 
 MOVING = ("revolute", "continuous", "prismatic")
 UNSUPPORTED = ("floating", "planar")
@@ -398,7 +398,7 @@ def read_urdf_tree(
     :func:`read_urdf` compiles one; frame i of a chain is named after its URDF link (the
     parent link of moving joint i + 1, the tip for the last).
     """
-    from .tree import Tree
+    from ..tree import Tree
 
     reader = open_urdf(path, base_link=base_link)
     base = reader.base(base_link)
