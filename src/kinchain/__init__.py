@@ -26,7 +26,7 @@ from .errors import NoSphericalWristError as NoSphericalWristError
 from .errors import RobotFileError as RobotFileError
 from .errors import UnknownRobotError as UnknownRobotError
 from .errors import UnreachableError as UnreachableError
-from .ik.tree import TreeIKResult as TreeIKResult
+from .ik.result import TreeIKResult as TreeIKResult
 from .io.loading import builtin_names as builtin_names
 from .io.loading import builtin_tree_names as builtin_tree_names
 from .io.loading import load as load

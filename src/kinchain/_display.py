@@ -10,17 +10,44 @@ from __future__ import annotations
 
 import html
 import re
-from typing import TYPE_CHECKING
+from collections.abc import Sequence
+from typing import Protocol
 
 import numpy as np
 
-if TYPE_CHECKING:
-    from .robot import Robot
+from .chain import DHRow
 
 # C0 and C1 control characters but newline and tab, and the Unicode bidirectional overrides
 CONTROL = re.compile("[\x00-\x08\x0b-\x1f\x7f-\x9f\u200e\u200f\u202a-\u202e\u2066-\u2069]")
 Row = tuple[str, ...]
 I4 = np.eye(4)
+
+
+class Shown(Protocol):
+    """What a table reads of a :class:`kinchain.Robot` (which has these members)."""
+
+    @property
+    def name(self) -> str: ...
+    @property
+    def dof(self) -> int: ...
+    @property
+    def convention(self) -> str | None: ...
+    @property
+    def dh(self) -> Sequence[DHRow] | None: ...
+    @property
+    def joint_names(self) -> tuple[str, ...]: ...
+    @property
+    def joint_kinds(self) -> tuple[str, ...]: ...
+    @property
+    def base(self) -> np.ndarray: ...
+    @property
+    def tool(self) -> np.ndarray: ...
+    @property
+    def lower(self) -> np.ndarray: ...
+    @property
+    def upper(self) -> np.ndarray: ...
+    @property
+    def home(self) -> np.ndarray: ...
 
 
 def escaped(text: str) -> str:
@@ -38,7 +65,7 @@ def _num(x: float | None) -> str:
     return "0" if s == "-0" else s
 
 
-def summary(robot: Robot) -> str:
+def summary(robot: Shown) -> str:
     """One line: name, dof and joint kinds, convention, units."""
     kinds = "".join("R" if k == "revolute" else "P" for k in robot.joint_kinds)
     conv = f", {robot.convention} DH" if robot.convention else ""
@@ -47,7 +74,7 @@ def summary(robot: Robot) -> str:
     return f"Robot {robot.name!r}: {robot.dof} joints ({kinds}){conv}{more}; lengths m, angles rad"
 
 
-def table(robot: Robot) -> tuple[Row, list[Row]]:
+def table(robot: Shown) -> tuple[Row, list[Row]]:
     """(header, rows) of the robot's DH table or joint list, with limits and home."""
     limits = ("lower", "upper", "home")
     if robot.dh is None:
@@ -69,7 +96,7 @@ def table(robot: Robot) -> tuple[Row, list[Row]]:
     return ("#", "name", "kind", "a", "alpha", "d", "theta", *limits), rows
 
 
-def text(robot: Robot) -> str:
+def text(robot: Shown) -> str:
     """``repr(robot)``: the summary line and the table, aligned in columns."""
     head, rows = table(robot)
     cells = [head, *[tuple(escaped(c) for c in r) for r in rows]]
@@ -84,7 +111,7 @@ def text(robot: Robot) -> str:
     return "\n".join([escaped(summary(robot)), *("  " + ln.rstrip() for ln in lines)])
 
 
-def html_table(robot: Robot) -> str:
+def html_table(robot: Shown) -> str:
     """``robot._repr_html_()``: the summary line and the table as HTML (for notebooks)."""
     head, rows = table(robot)
     th = "".join(f"<th>{html.escape(c)}</th>" for c in head)

@@ -177,3 +177,16 @@ def choice(v: Any, what: str, options: Collection[str]) -> str:
     if not isinstance(v, str) or v not in options:
         raise InputError(f"{what} must be one of {list(options)}, got {_describe(v)}")
     return v
+
+
+def base_pose(base: ArrayLike, batch: tuple[int, ...]) -> tuple[np.ndarray, tuple[int, ...]]:
+    """The floating base ``T_world_base`` ``(4, 4)`` or ``(..., 4, 4)``, rigid, and the
+    batch shape it broadcasts to with ``batch`` (numpy's rules)."""
+    B = transforms(base, "base")
+    try:
+        return B, np.broadcast_shapes(B.shape[:-2], batch)
+    except ValueError:
+        raise InputError(
+            f"base must be a pose T_world_base (4, 4) or a batch (..., 4, 4) that broadcasts "
+            f"with the batch shape {batch}, got shape {B.shape}"
+        ) from None

@@ -33,3 +33,7 @@ class UnreachableError(KinchainError, ValueError):
 
 class NoSphericalWristError(KinchainError, ValueError):
     """The decoupled IK was asked of a chain whose last three axes do not intersect."""
+
+
+class ViewerUnavailableError(KinchainError, ImportError):
+    """viser or trimesh, which the viewer needs, is not installed (the ``viewer`` extra)."""

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -24,10 +24,9 @@ from . import _backend as B
 from . import _validate as V
 from ._backend import MAX_JOINT_DIMS
 from .errors import InputError
+from .ik import tree as tree_ik
+from .ik.result import TreeIKResult
 from .robot import Robot
-
-if TYPE_CHECKING:
-    from .ik.tree import TreeIKResult
 
 
 def _readonly(a: ArrayLike, dtype: Any = np.float64) -> np.ndarray:
@@ -250,9 +249,7 @@ class Tree:
         (:mod:`kinchain.ik.tree_stacked`; ``method`` "auto" or "dls", options
         ``tol_position``, ``tol_rotation``, ``max_iter``, ``restarts``, ``seed``).
         """
-        from .ik.tree import solve
-
-        return solve(self, targets, q0, method, base, options)
+        return tree_ik.solve(self, targets, q0, method, base, options)
 
 
 def pack(dof: int, columns: Sequence[np.ndarray], robots: Sequence[Robot]) -> np.ndarray:
@@ -292,18 +289,5 @@ def _as_slice(cols: np.ndarray) -> slice | np.ndarray:
 
 def _in_world(base: ArrayLike, Ts: np.ndarray, batch: tuple[int, ...]) -> np.ndarray:
     """``base[..., None, :, :] @ Ts`` for ``Ts`` ``batch + (m, 4, 4)``, ``base`` checked."""
-    B, _ = world_base(base, batch)
+    B, _ = V.base_pose(base, batch)
     return np.matmul(B[..., None, :, :], Ts)
-
-
-def world_base(base: ArrayLike, batch: tuple[int, ...]) -> tuple[np.ndarray, tuple[int, ...]]:
-    """The floating base ``T_world_base`` ``(4, 4)`` or ``(..., 4, 4)``, rigid, and the
-    batch shape it broadcasts to with ``batch`` (numpy's rules)."""
-    B = V.transforms(base, "base")
-    try:
-        return B, np.broadcast_shapes(B.shape[:-2], batch)
-    except ValueError:
-        raise InputError(
-            f"base must be a pose T_world_base (4, 4) or a batch (..., 4, 4) that broadcasts "
-            f"with the batch shape {batch}, got shape {B.shape}"
-        ) from None

@@ -24,4 +24,5 @@ from .closed_forms import spherical_wrist_zyz as spherical_wrist_zyz
 from .redundancy import Redundancy as Redundancy
 from .registry import methods as methods
 from .result import IKResult as IKResult
+from .result import TreeIKResult as TreeIKResult
 from .srs import arm_angle as arm_angle

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import functools
 import time
-from typing import TYPE_CHECKING, Any, NamedTuple
+from typing import Any, NamedTuple, Protocol
 
 import numpy as np
 
@@ -17,13 +17,25 @@ from .. import _backend as B
 from .. import _validate as V
 from ..chain import Chain
 from ..errors import InputError
+from .options import Options
 from .result import named
 
-if TYPE_CHECKING:
-    from .options import Options
-    from .registry import Solver
-
 MAX_MAGNITUDE = 1e100  # target coordinates (m) and weights: r.r / 2 stays far from overflow
+
+
+class Method(Protocol):
+    """What a request reads of its IK method (a :class:`kinchain.ik.registry.Solver`):
+    its name, its options type, and whether it takes weights and position-only targets."""
+
+    @property
+    def name(self) -> str: ...
+    @property
+    def options(self) -> type[Options]: ...
+    @property
+    def weights(self) -> bool: ...
+    @property
+    def positions(self) -> bool: ...
+    def __hash__(self) -> int: ...  # the defaults are cached per method
 
 
 def _constant(rows: list[float]) -> np.ndarray:
@@ -66,7 +78,7 @@ class IKRequest(NamedTuple):
     deadline: float = 0.0
 
 
-def make(chain: Chain, solver: Solver, target: Any, q0: Any, given: dict[str, Any]) -> IKRequest:
+def make(chain: Chain, solver: Method, target: Any, q0: Any, given: dict[str, Any]) -> IKRequest:
     """Check ``target``, ``q0`` and the options ``given`` for ``solver`` on ``chain``."""
     if given:
         weights = given.pop("weights", None) if solver.weights else None
@@ -136,7 +148,7 @@ def _targets(target: Any) -> tuple[np.ndarray, tuple[int, ...], bool]:
 
 
 @functools.cache
-def _defaults(solver: Solver) -> Options:
+def _defaults(solver: Method) -> Options:
     """The solver's options when the caller gives none (checked by ``parse`` once)."""
     return solver.options.parse({}, 0)
 

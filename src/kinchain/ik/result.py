@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
@@ -142,3 +143,47 @@ def make_result(
         status.reshape(batch),
         None if solutions is None else solutions.reshape(batch + solutions.shape[1:]),
     )
+
+
+@dataclass(frozen=True)
+class TreeIKResult:
+    """The joint values of a tree's IK and, per tip, how its chain's solve went.
+
+    For targets of batch shape ``(...)``: ``q`` ``(..., dof)`` (each tip's answer in its
+    columns, always within the limits), ``success`` ``(...)`` (every tip reached; a bool
+    for one configuration), ``tip_success``, ``position_error`` (m), ``rotation_error``
+    (rad, full angle) and ``status`` ``(..., n_tips)`` in the order of ``tips``, and
+    ``per_tip``: each tip's :class:`kinchain.ik.result.IKResult` (its ``solutions`` hold
+    every closed-form branch with ``method="analytic"``).
+    """
+
+    q: np.ndarray
+    success: np.ndarray | bool
+    tip_success: np.ndarray
+    position_error: np.ndarray
+    rotation_error: np.ndarray
+    status: np.ndarray
+    tips: tuple[str, ...]
+    per_tip: tuple[IKResult, ...]
+
+    @property
+    def message(self) -> np.ndarray:
+        """Why each tip's solve stopped ``(..., n_tips)``, e.g. "converged"."""
+        return np.stack([np.asarray(r.message, dtype=object) for r in self.per_tip], axis=-1)
+
+    @property
+    def solutions(self) -> tuple[np.ndarray | None, ...]:
+        """Every closed-form branch per tip, ``(..., B, chain dof)`` each (``None`` for a
+        numerical method)."""
+        return tuple(r.solutions for r in self.per_tip)
+
+    @property
+    def success_rate(self) -> float:
+        """Fraction of configurations whose tips all reached their targets."""
+        return float(np.mean(self.success))
+
+    def __repr__(self) -> str:
+        if np.ndim(self.success) == 0:
+            hits = ", ".join(f"{t}: {bool(s)}" for t, s in zip(self.tips, self.tip_success))
+            return f"TreeIKResult(success={bool(self.success)}, {hits})"
+        return f"TreeIKResult(batch {np.shape(self.success)}, success rate {self.success_rate:.4f})"

@@ -10,69 +10,23 @@ solved together, by the stacked damped least squares of :mod:`kinchain.ik.tree_s
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
 from .. import _validate as V
+from .. import transforms as tf
 from ..errors import InputError
 from . import registry, request, tree_legs
 from . import tree_stacked as stacked
 from .analytic import AnalyticOptions
-from .result import IKResult, make_result
+from .result import IKResult, TreeIKResult, make_result
+from .tree_model import TreeModel
 from .tree_stacked import STACKED_METHODS, StackedOptions
-
-if TYPE_CHECKING:
-    from ..tree import Tree
-
-
-@dataclass(frozen=True)
-class TreeIKResult:
-    """The joint values of a tree's IK and, per tip, how its chain's solve went.
-
-    For targets of batch shape ``(...)``: ``q`` ``(..., dof)`` (each tip's answer in its
-    columns, always within the limits), ``success`` ``(...)`` (every tip reached; a bool
-    for one configuration), ``tip_success``, ``position_error`` (m), ``rotation_error``
-    (rad, full angle) and ``status`` ``(..., n_tips)`` in the order of ``tips``, and
-    ``per_tip``: each tip's :class:`kinchain.ik.result.IKResult` (its ``solutions`` hold
-    every closed-form branch with ``method="analytic"``).
-    """
-
-    q: np.ndarray
-    success: np.ndarray | bool
-    tip_success: np.ndarray
-    position_error: np.ndarray
-    rotation_error: np.ndarray
-    status: np.ndarray
-    tips: tuple[str, ...]
-    per_tip: tuple[IKResult, ...]
-
-    @property
-    def message(self) -> np.ndarray:
-        """Why each tip's solve stopped ``(..., n_tips)``, e.g. "converged"."""
-        return np.stack([np.asarray(r.message, dtype=object) for r in self.per_tip], axis=-1)
-
-    @property
-    def solutions(self) -> tuple[np.ndarray | None, ...]:
-        """Every closed-form branch per tip, ``(..., B, chain dof)`` each (``None`` for a
-        numerical method)."""
-        return tuple(r.solutions for r in self.per_tip)
-
-    @property
-    def success_rate(self) -> float:
-        """Fraction of configurations whose tips all reached their targets."""
-        return float(np.mean(self.success))
-
-    def __repr__(self) -> str:
-        if np.ndim(self.success) == 0:
-            hits = ", ".join(f"{t}: {bool(s)}" for t, s in zip(self.tips, self.tip_success))
-            return f"TreeIKResult(success={bool(self.success)}, {hits})"
-        return f"TreeIKResult(batch {np.shape(self.success)}, success rate {self.success_rate:.4f})"
 
 
 @functools.lru_cache(maxsize=64)
-def shared_joints(tree: Tree) -> tuple[str, str, list[str]] | None:
+def shared_joints(tree: TreeModel) -> tuple[str, str, list[str]] | None:
     """The first two tips whose chains share joints, and those joints; None if none do."""
     for a in range(len(tree.tips)):
         for b in range(a + 1, len(tree.tips)):
@@ -83,11 +37,9 @@ def shared_joints(tree: Tree) -> tuple[str, str, list[str]] | None:
 
 
 def solve(
-    tree: Tree, targets: Any, q0: Any, method: str, base: Any, options: dict[str, Any]
+    tree: TreeModel, targets: Any, q0: Any, method: str, base: Any, options: dict[str, Any]
 ) -> TreeIKResult:
     """:meth:`kinchain.tree.Tree.ik`."""
-    from ..tree import world_base
-
     shared = shared_joints(tree)
     if shared is not None and method not in STACKED_METHODS:
         a, b, names = shared
@@ -107,8 +59,8 @@ def solve(
             f"{list(tree.tips)}, got shape {arr.shape}"
         )
     if base is not None:
-        B, batch = world_base(base, batch)
-        Binv = _inverse(B)[..., None, :, :]  # T_base_world
+        B, batch = V.base_pose(base, batch)
+        Binv = tf.inverse(B)[..., None, :, :]  # T_base_world
         if poses:
             arr = np.matmul(Binv, arr)
         else:
@@ -137,7 +89,7 @@ def solve(
 
 
 def _legs_at_once(
-    tree: Tree,
+    tree: TreeModel,
     arr: np.ndarray,
     poses: bool,
     batch: tuple[int, ...],
@@ -169,7 +121,7 @@ def _legs_at_once(
 
 
 def _per_tip(
-    tree: Tree,
+    tree: TreeModel,
     arr: np.ndarray,
     poses: bool,
     Q0: np.ndarray | None,
@@ -195,7 +147,7 @@ def _per_tip(
 
 
 def _stacked(
-    tree: Tree,
+    tree: TreeModel,
     arr: np.ndarray,
     poses: bool,
     batch: tuple[int, ...],
@@ -243,13 +195,3 @@ def _reshaped(r: IKResult, batch: tuple[int, ...]) -> IKResult:
         np.asarray(r.rotation_error).reshape(-1),
         batch,
     )
-
-
-def _inverse(T: np.ndarray) -> np.ndarray:
-    """Inverse of rigid transforms ``(..., 4, 4)``: ``[R^T, -R^T p; 0, 1]``."""
-    out = np.zeros_like(T)
-    Rt = np.swapaxes(T[..., :3, :3], -1, -2)
-    out[..., :3, :3] = Rt
-    out[..., :3, 3] = -np.einsum("...ij,...j->...i", Rt, T[..., :3, 3])
-    out[..., 3, 3] = 1.0
-    return out

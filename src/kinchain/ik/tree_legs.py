@@ -12,7 +12,6 @@ in-limit one nearest ``q0`` chosen, as ``method="analytic"`` does for one chain
 from __future__ import annotations
 
 import functools
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -20,15 +19,12 @@ from .. import _backend as B
 from ..errors import InputError
 from .analytic import AnalyticOptions
 from .geometry import closed_form
-from .result import CONVERGED, IKResult, make_result
-
-if TYPE_CHECKING:
-    from ..tree import Tree
-    from .tree import TreeIKResult
+from .result import CONVERGED, IKResult, TreeIKResult, make_result
+from .tree_model import TreeModel
 
 
 @functools.lru_cache(maxsize=64)
-def packed_legs(tree: Tree) -> np.ndarray | None:
+def packed_legs(tree: TreeModel) -> np.ndarray | None:
     """The tips' leg constants ``(K, LEG_NC)`` (read-only) when every tip's chain is a
     3-joint leg, else None."""
     packs = []
@@ -46,7 +42,7 @@ def packed_legs(tree: Tree) -> np.ndarray | None:
 
 
 def solve(
-    tree: Tree,
+    tree: TreeModel,
     legs: np.ndarray,
     targets: np.ndarray,
     batch: tuple[int, ...],
@@ -55,8 +51,6 @@ def solve(
 ) -> TreeIKResult:
     """The IK of foot positions ``targets`` ``batch + (K, 3)`` (finite, base frame) from
     the starts ``q0`` ``(1, dof)`` or ``(N, dof)`` (C-contiguous, finite)."""
-    from .tree import TreeIKResult
-
     K = len(tree.tips)
     T = np.ascontiguousarray(targets, dtype=np.float64).reshape(-1, K, 3)
     q, sols, status, pe = B.tree_legs(

@@ -18,16 +18,13 @@ unsolved restart from random joint values within the limits (seeded by ``seed``)
 from __future__ import annotations
 
 import dataclasses
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..rotations import rotvec_from_matrix
 from . import options as O
 from .result import BUDGET, CONVERGED, IKResult, make_result
-
-if TYPE_CHECKING:
-    from ..tree import Tree
+from .tree_model import TreeModel
 
 
 @dataclasses.dataclass(frozen=True)
@@ -42,7 +39,7 @@ STACKED_METHODS = ("auto", "dls")  # the methods a stacked solve stands in for
 
 
 def solve(
-    tree: Tree, poses: np.ndarray, axes: np.ndarray, q0: np.ndarray, o: StackedOptions
+    tree: TreeModel, poses: np.ndarray, axes: np.ndarray, q0: np.ndarray, o: StackedOptions
 ) -> tuple[np.ndarray, tuple[IKResult, ...]]:
     """(q (N, dof), each tip's IKResult) for targets ``poses`` (N, K, 4, 4) in the base frame,
     ``axes`` (6,) the constrained axes (1 or 0: a position target frees the rotation), starts
@@ -80,7 +77,7 @@ def solve(
 
 
 def _dls(
-    tree: Tree, q: np.ndarray, poses: np.ndarray, axes: np.ndarray, o: StackedOptions
+    tree: TreeModel, q: np.ndarray, poses: np.ndarray, axes: np.ndarray, o: StackedOptions
 ) -> tuple[np.ndarray, np.ndarray]:
     """One attempt of the damped iteration from ``q`` (n, dof): (q, iterations (n,))."""
     n, K = poses.shape[:2]
@@ -120,7 +117,7 @@ def _step(J: np.ndarray, r: np.ndarray, lam: np.ndarray) -> np.ndarray:
 
 
 def _residual(
-    tree: Tree, q: np.ndarray, poses: np.ndarray, axes: np.ndarray
+    tree: TreeModel, q: np.ndarray, poses: np.ndarray, axes: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(stacked residual (n, 6K), position errors (n, K), rotation errors (n, K)) at ``q``."""
     T = tree.fk(q)
@@ -138,7 +135,7 @@ def _residual(
 
 
 def _errors(
-    tree: Tree, q: np.ndarray, poses: np.ndarray, axes: np.ndarray
+    tree: TreeModel, q: np.ndarray, poses: np.ndarray, axes: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(E (n,), position errors (n, K), rotation errors (n, K)) at ``q``."""
     r, pe, re = _residual(tree, q, poses, axes)

@@ -114,7 +114,7 @@ def load_tree(
             raise InputError(
                 f"{key}: base_link chooses the base of a URDF tree; a tree file has one base"
             )
-        tree = tree_file.read(path)
+        tree = tree_file.read(path, load)
         return tree if tips is None else tree.select(tips)
     if _looks_like_a_path(key) and not exists:
         raise UnknownRobotError(f"{key}: no such file (a tree file, .toml or .urdf)")

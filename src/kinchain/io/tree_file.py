@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -29,7 +30,12 @@ MOUNT_KEYS = {"xyz", "rpy"}
 
 
 class _TreeFileReader(_Reader):
-    """The TOML parsing, line lookup and unit checks of robot files, for tree files."""
+    """The TOML parsing, line lookup and unit checks of robot files, for tree files;
+    ``load`` reads each chain's robot (a built-in name or a file)."""
+
+    def __init__(self, path: str, text: str, load: Callable[[str | Path], Robot]) -> None:
+        super().__init__(path, text, {})
+        self.load = load
 
     def fail(self, table: str, index: int, key: str | None, msg: str) -> RobotFileError:
         if table != "chains":
@@ -96,11 +102,9 @@ class _TreeFileReader(_Reader):
         for key, v in (("tip", tip), ("robot", source), ("prefix", prefix)):
             if not isinstance(v, str) or (key != "prefix" and not v.strip()):
                 raise self.fail("chains", i, key, f"must be a non-empty string, got {v!r}")
-        from .loading import load
-
         here = Path(self.path).parent / source
         try:
-            robot = load(here if here.suffix and here.exists() else source)
+            robot = self.load(here if here.suffix and here.exists() else source)
         except KinchainError as exc:
             raise self.fail("chains", i, "robot", str(exc)) from None
         s = np.where([k == "revolute" for k in robot.joint_kinds], self.au, self.lu)
@@ -165,7 +169,8 @@ def _row(r: DHRow, prefix: str, joints: list[Any]) -> DHRow:
     return dataclasses.replace(r, name=j.name, lower=j.lower, upper=j.upper, home=j.home)
 
 
-def read(path: str | Path) -> Tree:
-    """Read a TOML tree file."""
+def read(path: str | Path, load: Callable[[str | Path], Robot]) -> Tree:
+    """Read a TOML tree file; ``load`` reads the robot each chain names
+    (:func:`kinchain.load`, relative paths from the file's folder)."""
     p = Path(path)
-    return _TreeFileReader(str(p), read_text(p), {}).tree()
+    return _TreeFileReader(str(p), read_text(p), load).tree()

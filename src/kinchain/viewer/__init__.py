@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .. import _validate as V
-from ..errors import InputError, KinchainError
+from ..errors import InputError, ViewerUnavailableError
 
 if TYPE_CHECKING:
     from ..robot import Robot
@@ -29,10 +29,6 @@ if TYPE_CHECKING:
 
 EXTRA = "pip install 'kinchain[viewer]'"
 HOST = "127.0.0.1"
-
-
-class ViewerUnavailableError(KinchainError, ImportError):
-    """viser or trimesh, which the viewer needs, is not installed."""
 
 
 def view(

@@ -23,7 +23,7 @@ import logging
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
-from ..errors import KinchainError
+from ..errors import KinchainError, ViewerUnavailableError
 
 if TYPE_CHECKING:
     import viser
@@ -47,8 +47,6 @@ def guard_origin(server: viser.ViserServer) -> None:
     raises :class:`~kinchain.viewer.ViewerUnavailableError` rather than serve unguarded."""
     import viser
     import websockets.exceptions
-
-    from . import ViewerUnavailableError
 
     ws = getattr(server, "_websock_server", None)
     live = getattr(ws, "_live_connections", None)

@@ -30,7 +30,7 @@ from .served import Served
 if TYPE_CHECKING:
     import viser
 
-    from ..ik.tree import TreeIKResult
+    from ..ik.result import TreeIKResult
     from ..robot import Robot
     from ..tree import Tree
 
