@@ -145,7 +145,7 @@ def leg_versus_tree(
 ) -> None:
     """``tree.fk`` of one stance against one leg's ``Robot.fk`` of one configuration (the
     row), and per stance in a batch against the leg's kernel on the 4N leg configurations."""
-    leg, cols = tree.chain(tree.tips[0])
+    leg, cols = tree.robot_and_columns(tree.tips[0])
     q = np.ascontiguousarray(rng.uniform(tree.lower, tree.upper, tree.dof))
     q_leg = np.ascontiguousarray(q[cols])
     st = tm.time_group(

@@ -142,7 +142,7 @@ def draw_side(ax, tree: kinchain.Tree, q: np.ndarray, body: np.ndarray) -> None:
     left legs dashed (they are behind the right ones)."""
     hips = []
     for k, tip in enumerate(tree.tips):
-        robot, cols = tree.chain(tip)
+        robot, cols = tree.robot_and_columns(tip)
         pts = chain_points(robot, q[cols])[0] @ body[:3, :3].T + body[:3, 3]
         ax.plot(pts[:, 0], pts[:, 2], STYLES[k], marker="o", color=COLOURS[k], lw=2, ms=3)
         hips.append(pts[0])

@@ -125,12 +125,12 @@ def test_jacobian_tree_gives_each_tips_chain_as_the_api(capsys, quad):
     d = run_json(capsys, "jacobian", "quadruped", *values(q))
     J = quad.jacobian(q)
     for k, tip in enumerate(FEET):
-        robot, cols = quad.chain(tip)
+        robot, cols = quad.robot_and_columns(tip)
         t = d["tips"][tip]
         assert t["joint_names"] == list(robot.joint_names) and t["rank"] == 3
         np.testing.assert_allclose(t["J"], J[k][:, cols], atol=1e-12)
     d = run_json(capsys, "jacobian", "quadruped", *values(q), "--frame", "local")
-    robot, cols = quad.chain("FL_foot")
+    robot, cols = quad.robot_and_columns("FL_foot")
     np.testing.assert_allclose(
         d["tips"]["FL_foot"]["J"], robot.jacobian(q[cols], frame="local"), atol=1e-12
     )

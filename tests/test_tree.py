@@ -65,7 +65,7 @@ def test_quadruped_has_four_legs_with_a1_names_and_read_only_arrays(quad):
 
 def test_right_front_leg_is_the_lecture_leg_mounted_at_its_hip(quad):
     leg = kinchain.load("quadruped_leg")
-    fr, cols = quad.chain("FR_foot")
+    fr, cols = quad.robot_and_columns("FR_foot")
     assert cols.tolist() == [0, 1, 2]
     assert np.allclose(fr.base, pose(np.deg2rad([90, 0, -90]), [0.1805, -0.047, 0]))
     Q = np.random.default_rng(1).uniform(-1, 1, (20, 3))
@@ -128,7 +128,7 @@ def test_fk_is_each_chain_on_its_columns_batch_equals_single(quad):
     T = quad.fk(Q)
     assert T.shape == (7, 1, 4, 4, 4)
     for k, tip in enumerate(quad.tips):
-        robot, cols = quad.chain(tip)
+        robot, cols = quad.robot_and_columns(tip)
         assert np.array_equal(T[..., k, :, :], robot.fk(Q[..., cols]))
     assert np.array_equal(quad.fk(Q[3, 0]), T[3, 0])
 
@@ -140,7 +140,7 @@ def test_frames_list_the_base_then_each_chains_frames_ending_at_the_tips(quad):
     assert np.array_equal(F[:, 0], np.broadcast_to(np.eye(4), (5, 4, 4)))
     for k, tip in enumerate(quad.tips):
         assert np.array_equal(F[:, quad.links.index(tip)], T[:, k])
-        robot, cols = quad.chain(tip)
+        robot, cols = quad.robot_and_columns(tip)
         knee = quad.links.index(f"{tip[:2]}_knee")
         assert np.allclose(F[:, knee], robot.frames(Q[:, cols])[:, 2])
 
@@ -150,7 +150,7 @@ def test_jacobian_has_zeros_off_each_chain_and_matches_finite_differences(quad):
     J = quad.jacobian(q)
     assert J.shape == (4, 6, 12)
     for k, tip in enumerate(quad.tips):
-        _, cols = quad.chain(tip)
+        _, cols = quad.robot_and_columns(tip)
         off = np.setdiff1d(np.arange(12), cols)
         assert np.all(J[k][:, off] == 0)
         Jn = numeric_jacobian(lambda x, k=k: quad.fk(x)[k], q)
@@ -191,7 +191,7 @@ def test_ik_returns_every_knee_branch_and_per_tip_results(quad):
     assert res.message.shape == (40, 4) and res.status.shape == (40, 4)
     assert np.array_equal(res.success, res.tip_success.all(axis=-1))
     for k, tip in enumerate(quad.tips):
-        robot, cols = quad.chain(tip)
+        robot, cols = quad.robot_and_columns(tip)
         alone = robot.ik(quad.fk(Q)[:, k, :3, 3], method="analytic")
         assert np.array_equal(res.q[:, cols], alone.q)
         hits = np.isfinite(res.solutions[k]).all(axis=-1)
@@ -223,7 +223,7 @@ def test_ik_unreachable_foot_fails_that_tip_only(quad):
         (lambda t: t.fk(np.zeros(12), base=np.ones((4, 4))), r"base must have an orthonormal"),
         (lambda t: t.fk(np.zeros((3, 12)), base=np.tile(np.eye(4), (2, 1, 1))),
          r"base must be a pose T_world_base \(4, 4\) or a batch .* with the batch shape \(3,\)"),
-        (lambda t: t.chain("FR"), r"unknown tip 'FR' of tree 'quadruped'; tips are \['FR_foot'"),
+        (lambda t: t.robot_and_columns("FR"), r"unknown tip 'FR' of tree 'quadruped'; tips are \['FR_foot'"),
         (lambda t: t.ik(np.zeros((3, 3))), r"targets must be poses \(\.\.\., 4, 4, 4\) or "
          r"positions \(\.\.\., 4, 3\), one per tip \['FR_foot', .*got shape \(3, 3\)"),
         (lambda t: t.ik(np.full((4, 3), np.nan)), r"targets must be finite"),
@@ -288,11 +288,11 @@ def test_tree_file_with_a_local_robot_file(tmp_path):
     (tmp_path / "biped.toml").write_text(LEG_TREE)
     tree = kinchain.load_tree(tmp_path / "biped.toml")
     assert tree.tips == ("right", "left") and tree.base_link == "pelvis"
-    right, _ = tree.chain("right")
+    right, _ = tree.robot_and_columns("right")
     assert np.allclose(np.rad2deg(right.lower), [-30, -90, 0])
     assert np.isclose(np.rad2deg(right.home[1]), 45) and right.name == "biped:right"
     assert right.dh[0].name == "R_hip_abduction" and np.allclose(right.base[:3, 3], [0, -0.1, 0])
-    left, cols = tree.chain("left")
+    left, cols = tree.robot_and_columns("left")
     assert np.array_equal(left.base, np.eye(4)) and cols.tolist() == [3, 4, 5]
 
 

@@ -218,7 +218,9 @@ def test_timeout_bounds_the_whole_call_not_each_tip():
     feet = quad.fk(sample(quad, 3000, 9))[..., :3, 3]
     timeout = 0.25  # a tolerance never met: every tip would spend the whole budget
     options = dict(tol_position=1e-300, restarts=10**6, timeout=timeout, closed_form=False)
-    leg, _ = quad.chain(quad.tips[0])  # one tip alone, timed in the same run: no fixed bound
+    leg, _ = quad.robot_and_columns(
+        quad.tips[0]
+    )  # one tip alone, timed in the same run: no fixed bound
     t0 = time.monotonic()
     leg.ik(feet[:, 0], method="auto", **options)
     one_tip = time.monotonic() - t0

@@ -15,8 +15,10 @@ SI units (m, rad) throughout; quaternions are (w, x, y, z).
 
 from __future__ import annotations
 
+from . import _moved
 from . import diffkin as diffkin
 from . import ik as ik
+from . import io as io
 from . import rotations as rotations
 from . import transforms as transforms
 from .chain import DHRow as DHRow
@@ -26,6 +28,8 @@ from .errors import NoSphericalWristError as NoSphericalWristError
 from .errors import RobotFileError as RobotFileError
 from .errors import UnknownRobotError as UnknownRobotError
 from .errors import UnreachableError as UnreachableError
+from .errors import ViewerUnavailableError as ViewerUnavailableError
+from .ik.result import IKResult as IKResult
 from .ik.result import TreeIKResult as TreeIKResult
 from .io.loading import builtin_names as builtin_names
 from .io.loading import builtin_tree_names as builtin_tree_names
@@ -36,3 +40,33 @@ from .tree import Tree as Tree
 from .viewer import view as view
 
 __version__ = "0.1.0"
+
+# The public surface (docs/api.md lists it; a test holds the two equal). The extras'
+# modules kinchain.dask, kinchain.plot, kinchain.reach and kinchain.viewer are imported
+# by name, so that ``import kinchain`` never loads dask or matplotlib.
+__all__ = [
+    "DHRow",
+    "IKResult",
+    "InputError",
+    "KinchainError",
+    "NoSphericalWristError",
+    "Robot",
+    "RobotFileError",
+    "Tree",
+    "TreeIKResult",
+    "UnknownRobotError",
+    "UnreachableError",
+    "ViewerUnavailableError",
+    "builtin_names",
+    "builtin_tree_names",
+    "diffkin",
+    "ik",
+    "io",
+    "load",
+    "load_tree",
+    "rotations",
+    "transforms",
+    "view",
+]
+
+_moved.install(__name__)

@@ -190,3 +190,11 @@ def base_pose(base: ArrayLike, batch: tuple[int, ...]) -> tuple[np.ndarray, tupl
             f"base must be a pose T_world_base (4, 4) or a batch (..., 4, 4) that broadcasts "
             f"with the batch shape {batch}, got shape {B.shape}"
         ) from None
+
+
+def within_limits(q: ArrayLike, lower: np.ndarray, upper: np.ndarray, tol: float) -> np.ndarray:
+    """Boolean ``(...)``: every joint of ``q`` ``(..., dof)`` within [lower - tol, upper +
+    tol] (``q`` and ``tol`` >= 0 checked here): ``Robot.within_limits``, ``Tree.within_limits``."""
+    Q = joints(q, len(lower))
+    tol = real(tol, "tol", nonnegative=True)
+    return np.all((Q >= lower - tol) & (Q <= upper + tol), axis=-1)

@@ -16,12 +16,14 @@ from typing import Literal
 
 import numpy as np
 
-from . import _backend as B
+from . import _backend
 from . import transforms as tf
+
+__all__ = ["Chain", "DHRow", "Joint", "joints_from_dh", "pack"]
 
 JointKind = Literal["revolute", "prismatic"]
 KIND_CODE = {"revolute": 0.0, "prismatic": 1.0}
-NJ = B.NJ  # numbers per joint in the packed chain (see pack), as the kernels read it
+NJ = _backend.NJ  # numbers per joint in the packed chain (see pack), as the kernels read it
 MAX_REACH = 1e100  # m: bound of the sum of a chain's lengths (see beyond_reach)
 REACH_RULE = (
     f"the lengths of a chain (translations, DH a and d, prismatic travel) must add up to at "
@@ -220,12 +222,12 @@ class Chain:
     def fk(self, q: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
         """``T_base_ee`` ``(..., 4, 4)`` of finite C-contiguous float64 joints ``(..., n)``,
         written into ``out`` when given (C-contiguous float64 of that shape)."""
-        T = B.fk(self.params, q) if out is None else B.fk(self.params, q, out)
+        T = _backend.fk(self.params, q) if out is None else _backend.fk(self.params, q, out)
         assert T is not None, "Chain.fk takes finite C-contiguous float64 joints"
         return T
 
     def frames(self, q: np.ndarray) -> np.ndarray:
         """Frames ``(..., n + 1, 4, 4)`` of finite C-contiguous float64 joints ``(..., n)``."""
-        out = B.frames(self.params, q)
+        out = _backend.frames(self.params, q)
         assert out is not None, "Chain.frames takes finite C-contiguous float64 joints"
         return out

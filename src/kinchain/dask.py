@@ -31,6 +31,8 @@ from .robot import Robot
 if TYPE_CHECKING:
     import dask.array as da
 
+__all__ = ["DaskIKResult", "fk", "ik", "jacobian"]
+
 EXTRA = "kinchain.dask needs dask.distributed: pip install 'kinchain[dask]'"
 
 

@@ -14,12 +14,14 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike
 
-from . import _validate as V
+from . import _validate
 from .errors import InputError
 from .rotations import rotvec_from_matrix
 
 if TYPE_CHECKING:
     from .robot import Robot
+
+__all__ = ["LinearMotion", "joint_rates", "move_linear"]
 
 
 def joint_rates(
@@ -35,7 +37,7 @@ def joint_rates(
     if not (np.isfinite(damping) and damping >= 0):
         raise InputError(f"damping must be a finite number >= 0, got {damping!r}")
     J = robot.jacobian(q)
-    xi = V.vectors(twist, 6, "twist")
+    xi = _validate.vectors(twist, 6, "twist")
     try:
         batch = np.broadcast_shapes(J.shape[:-2], xi.shape[:-1])
     except ValueError:
@@ -81,19 +83,19 @@ def move_linear(
     joint, and clamps the joints to the limits. ``settle`` extra steps at the goal remove
     the remaining error. A goal out of reach ends with ``reached=False``.
     """
-    q = V.joints(q0, robot.dof, "q0").copy()
+    q = _validate.joints(q0, robot.dof, "q0").copy()
     if q.ndim != 1:
         raise InputError(f"q0 must be one configuration of shape ({robot.dof},), got {q.shape}")
-    p_goal = V.vectors(goal, 3, "goal")
+    p_goal = _validate.vectors(goal, 3, "goal")
     if p_goal.shape != (3,):
         raise InputError(f"goal must be one position of shape (3,), got {p_goal.shape}")
     if isinstance(steps, (int, np.integer)) and not isinstance(steps, bool) and steps < 1:
         raise InputError(f"steps must be >= 1, got {steps}")
-    steps = V.integer(steps, "steps", 1, 1_000_000)
-    settle = V.integer(settle, "settle", 0, 1_000_000)
-    gain = V.real(gain, "gain", positive=True)
-    tol = V.real(tol, "tol", positive=True)
-    max_step = V.real(max_step, "max_step", positive=True)
+    steps = _validate.integer(steps, "steps", 1, 1_000_000)
+    settle = _validate.integer(settle, "settle", 0, 1_000_000)
+    gain = _validate.real(gain, "gain", positive=True)
+    tol = _validate.real(tol, "tol", positive=True)
+    max_step = _validate.real(max_step, "max_step", positive=True)
     T0 = robot.fk(q)
     p0, R0 = T0[:3, 3].copy(), T0[:3, :3].copy()
     qs, ps = [q.copy()], [p0]

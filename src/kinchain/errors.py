@@ -7,6 +7,16 @@ so generic handlers keep working.
 
 from __future__ import annotations
 
+__all__ = [
+    "InputError",
+    "KinchainError",
+    "NoSphericalWristError",
+    "RobotFileError",
+    "UnknownRobotError",
+    "UnreachableError",
+    "ViewerUnavailableError",
+]
+
 
 class KinchainError(Exception):
     """Base class of every error raised on purpose by kinchain."""

@@ -11,12 +11,14 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-from . import _validate as V
+from . import _validate
 from .errors import InputError
+
+__all__ = ["condition", "manipulability"]
 
 
 def _singular_values(J: ArrayLike) -> np.ndarray:
-    J = V.as_float_array(J, "J")
+    J = _validate.as_float_array(J, "J")
     if J.ndim < 2 or J.shape[-2] != 6:
         raise InputError(f"J must have shape (..., 6, n) (rows [v; omega]), got {J.shape}")
     return np.linalg.svd(J, compute_uv=False)

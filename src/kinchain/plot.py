@@ -31,7 +31,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from . import _validate as V
+from . import _validate
 from .errors import InputError, KinchainError
 from .rotations import rotation_error
 
@@ -41,6 +41,20 @@ if TYPE_CHECKING:
     from .reach import ReachabilityMap
     from .robot import Robot
     from .tree import Tree
+
+__all__ = [
+    "chain_points",
+    "draw_chain",
+    "draw_convergence",
+    "have_matplotlib",
+    "ik_trace",
+    "plot_chain",
+    "plot_convergence",
+    "plot_ik",
+    "plot_reachability",
+    "plot_workspace",
+    "sample_joints",
+]
 
 RGB = ("tab:red", "tab:green", "tab:blue")
 
@@ -132,7 +146,7 @@ def draw_chain(
     """
     if ax is None:
         ax = _figure(figsize=(7, 7)).add_subplot(projection="3d")
-    q = V.joints(q, robot.dof)
+    q = _validate.joints(q, robot.dof)
     if q.ndim != 1:
         raise InputError(f"q must be one configuration ({robot.dof},), got shape {q.shape}")
     chains = _chains(robot, q, target)
@@ -166,7 +180,7 @@ def _chains(
     n = len(robot.tips)
     ts: list[np.ndarray | None] = [None] * n
     if target is not None:
-        t = V.as_float_array(target, "target")
+        t = _validate.as_float_array(target, "target")
         if t.shape not in ((n, 3), (n, 4, 4)):
             raise InputError(
                 f"target of tree {robot.name!r}: one per tip {list(robot.tips)}, shape "

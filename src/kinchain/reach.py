@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from . import _validate as V
+from . import _validate
 from . import rotations as rot
 from .errors import InputError
 from .ik import registry
@@ -34,6 +34,15 @@ from .ik.numeric import reach
 from .io import checkpoint as checkpoints
 from .io.files import write_atomically
 from .robot import Robot
+
+__all__ = [
+    "ReachabilityMap",
+    "ik_options",
+    "orientations",
+    "reachability_map",
+    "solve_voxels",
+    "voxel_centers",
+]
 
 PHI, PSI = math.sqrt(2.0), 1.533751168755204288118041  # Alexa's constants (eq. 8)
 RESTARTS = 20  # per target: a map is mostly unreachable poses; 200 found no more (docs/scale.md)
@@ -49,7 +58,7 @@ def orientations(n: int) -> np.ndarray:
     Algorithm 1): for s = i + 1/2, r = sqrt(s/n), R = sqrt(1 - s/n), alpha = 2 pi s / phi,
     beta = 2 pi s / psi, the quaternion (r sin alpha, r cos alpha, R sin beta, R cos beta)
     taken as (w, x, y, z). At most MAX_ORIENTATIONS, refused before any allocation."""
-    n = V.integer(n, "orientations", 1)
+    n = _validate.integer(n, "orientations", 1)
     if n > MAX_ORIENTATIONS:
         raise InputError(
             f"orientations must be at most {MAX_ORIENTATIONS:,}, got {n:,} (their rotation "
@@ -66,7 +75,7 @@ def voxel_centers(robot: Robot, resolution: float) -> np.ndarray:
     """Centres ``(V, 3)`` (m, base frame) of the lattice voxels within the reach ball; the
     cube of ``(2 k + 1)^3`` lattice points around it, k = floor(reach / resolution), holds
     at most MAX_VOXELS (checked before any allocation)."""
-    res = V.real(resolution, "resolution", nonnegative=True)
+    res = _validate.real(resolution, "resolution", nonnegative=True)
     center, radius = reach(robot.chain)
     if not (res > 0 and math.isfinite(radius)):
         raise InputError(
@@ -197,8 +206,8 @@ def reachability_map(
     between chunks leaves the map of the chunks done with it.
     """
     _check_types(robot, resume, checkpoint, client, on_chunk)
-    seed = V.integer(seed, "seed", 0)
-    chunk = V.integer(chunk, "chunk", 1)
+    seed = _validate.integer(seed, "seed", 0)
+    chunk = _validate.integer(chunk, "chunk", 1)
     opts = dict(options or {})
     robot.ik(robot.fk(robot.home), **ik_options(seed, opts))  # a bad option fails here, at once
     rotations = orientations(orientations_per_voxel)

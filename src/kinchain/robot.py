@@ -18,14 +18,15 @@ from typing import TYPE_CHECKING, Any, Literal, cast
 import numpy as np
 from numpy.typing import ArrayLike
 
-from . import _backend as C
-from . import _validate as V
+from . import _backend, _validate
 from .chain import REACH_RULE, Chain, DHRow, Joint, beyond_reach, dh_lengths
 from .errors import InputError
 from .ik import registry, request
 
 if TYPE_CHECKING:
     from .ik.result import IKResult
+
+__all__ = ["Robot"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -64,7 +65,7 @@ class Robot:
                     f"robot {self.name!r}, joint {j.name!r}: need lower <= home <= upper, "
                     f"got lower={j.lower}, home={j.home}, upper={j.upper}"
                 )
-        base, tool = V.transform(self.base, "base"), V.transform(self.tool, "tool")
+        base, tool = _validate.transform(self.base, "base"), _validate.transform(self.tool, "tool")
         _check_reach(self.name, base, self.joints, tool)
         base.setflags(write=False)
         tool.setflags(write=False)
@@ -96,8 +97,8 @@ class Robot:
             raise InputError(f"name must be a str, got {type(name).__name__} {name!r}")
         rows = _check_rows(rows)
         joints = joints_from_dh(rows, convention)
-        B = np.eye(4) if base is None else V.transform(base, "base")
-        T = np.eye(4) if tool is None else V.transform(tool, "tool")
+        B = np.eye(4) if base is None else _validate.transform(base, "base")
+        T = np.eye(4) if tool is None else _validate.transform(tool, "tool")
         return cls(name, tuple(joints), B, T, description, source, convention, tuple(rows))
 
     def with_limits(self, lower: ArrayLike | None = None, upper: ArrayLike | None = None) -> Robot:
@@ -131,7 +132,7 @@ class Robot:
         return self._replace(joints=joints)
 
     def _limits(self, v: ArrayLike, what: str) -> np.ndarray:
-        arr = V.as_float_array(v, what, finite=False)
+        arr = _validate.as_float_array(v, what, finite=False)
         if arr.shape != (self.dof,):
             raise InputError(
                 f"{what} must have shape ({self.dof},), one limit per joint of this "
@@ -143,11 +144,11 @@ class Robot:
 
     def with_tool(self, tool: ArrayLike) -> Robot:
         """A copy with the tool transform (4x4, flange to end effector) replaced."""
-        return self._replace(tool=V.transform(tool, "tool"))
+        return self._replace(tool=_validate.transform(tool, "tool"))
 
     def with_base(self, base: ArrayLike) -> Robot:
         """A copy with the base transform (4x4, world to robot base) replaced."""
-        return self._replace(base=V.transform(base, "base"))
+        return self._replace(base=_validate.transform(base, "base"))
 
     def _replace(self, **kw: Any) -> Robot:
         return dataclasses.replace(self, **kw)
@@ -184,9 +185,7 @@ class Robot:
 
     def within_limits(self, q: ArrayLike, tol: float = 0.0) -> np.ndarray:
         """Boolean ``(...)``: all joints of ``q`` ``(..., dof)`` in [lower - tol, upper + tol]."""
-        q = V.joints(q, self.dof)
-        tol = V.real(tol, "tol", nonnegative=True)
-        return np.all((q >= self.lower - tol) & (q <= self.upper + tol), axis=-1)
+        return _validate.within_limits(q, self.lower, self.upper, tol)
 
     # ------------------------------------------------------------------ kinematics
     def fk(self, q: ArrayLike) -> np.ndarray:
@@ -198,23 +197,23 @@ class Robot:
         """
         # lean path: the kernel takes a C-contiguous float64 array of finite values and
         # returns None for anything else, which _run converts or explains
-        out = C.fk(self._params, q)
-        return self._run(C.fk, q) if out is None else out
+        out = _backend.fk(self._params, q)
+        return self._run(_backend.fk, q) if out is None else out
 
     def _run(self, kernel: Any, q: ArrayLike, *args: Any) -> np.ndarray:
         """Evaluate a C kernel on ``q`` ``(..., dof)`` converted to a C-contiguous float64
         array; a non-finite value (the kernel returns None) raises an InputError naming it."""
-        Q = np.require(V.joints(q, self.dof, finite=False), requirements=("C", "A"))
+        Q = np.require(_validate.joints(q, self.dof, finite=False), requirements=("C", "A"))
         out = kernel(self._params, Q, *args)
         if out is None:
-            V.joints(q, self.dof)  # raises the full message
+            _validate.joints(q, self.dof)  # raises the full message
             raise AssertionError("the kernel refused finite joint values")
         return cast(np.ndarray, out)
 
     def frames(self, q: ArrayLike) -> np.ndarray:
         """Frames ``Ts_base_link`` ``(..., dof + 1, 4, 4)``: 0 is the base, n the end effector."""
-        out = C.frames(self._params, q)  # lean path, as in fk
-        return self._run(C.frames, q) if out is None else out
+        out = _backend.frames(self._params, q)  # lean path, as in fk
+        return self._run(_backend.frames, q) if out is None else out
 
     def jacobian(
         self,
@@ -238,13 +237,13 @@ class Robot:
         """
         n = self.dof
         if link is None and point is None and type(frame) is str and frame == "base":  # lean
-            out = C.jacobian(self._params, q)
-            return self._run(C.jacobian, q) if out is None else out
+            out = _backend.jacobian(self._params, q)
+            return self._run(_backend.jacobian, q) if out is None else out
         integral = isinstance(link, (int, np.integer)) and not isinstance(link, (bool, np.bool_))
         k = n if link is None else int(link) if integral else -1
         if not 0 <= k <= n:
             raise InputError(f"link must be a frame index 0..{n} (an int), got {link!r}")
-        p = np.zeros(3) if point is None else V.as_float_array(point, "point")
+        p = np.zeros(3) if point is None else _validate.as_float_array(point, "point")
         if p.shape != (3,):
             raise InputError(
                 f"point must have shape (3,) (x, y, z in frame {k}), got shape {p.shape}"
@@ -252,7 +251,7 @@ class Robot:
         if not isinstance(frame, str) or frame not in ("base", "local"):
             raise InputError(f"frame must be 'base' or 'local', got {frame!r}")
         local = frame == "local"
-        return self._run(C.jacobian, q, k, np.ascontiguousarray(p), local)
+        return self._run(_backend.jacobian, q, k, np.ascontiguousarray(p), local)
 
     def ik(
         self,
@@ -325,8 +324,9 @@ class Robot:
 
 # ---------------------------------------------------------------------- argument checks
 def _check_joints(robot: str, joints: Sequence[Joint]) -> None:
-    """Every joint well formed: named, of a known kind, rigid transforms (as :func:`V.transform`
-    checks), a finite offset and home, and limits that are not NaN."""
+    """Every joint well formed: named, of a known kind, rigid transforms (as
+    :func:`_validate.transform` checks), a finite offset and home, and limits that are not
+    NaN."""
     for i, j in enumerate(joints):
         if not isinstance(j, Joint):
             raise InputError(f"robot {robot!r}: joint {i} must be a kinchain Joint, got {j!r}")
@@ -338,26 +338,25 @@ def _check_joints(robot: str, joints: Sequence[Joint]) -> None:
             )
         if not (_is_matrix(j.pre) and _is_matrix(j.post)):  # the slow path says what is wrong
             for key in ("pre", "post"):
-                M = V.as_float_array(getattr(j, key), f"{_who(robot, i, j)}: {key}")
+                M = _validate.as_float_array(getattr(j, key), f"{_who(robot, i, j)}: {key}")
                 if M.shape != (4, 4):
                     raise InputError(
                         f"{_who(robot, i, j)}: {key} must be a 4x4 transform, got shape {M.shape}"
                     )
         if not (_finite(j.offset) and _finite(j.home) and _real(j.lower) and _real(j.upper)):
             who = _who(robot, i, j)
-            V.real(j.offset, f"{who}: offset")
-            V.real(j.home, f"{who}: home")
-            V.real(j.lower, f"{who}: lower", finite=False)
-            V.real(j.upper, f"{who}: upper", finite=False)
+            _validate.real(j.offset, f"{who}: offset")
+            _validate.real(j.home, f"{who}: home")
+            _validate.real(j.lower, f"{who}: lower", finite=False)
+            _validate.real(j.upper, f"{who}: upper", finite=False)
     Ms = np.array([(j.pre, j.post) for j in joints], dtype=np.float64).reshape(-1, 4, 4)
-    defects = C.rigid_defects(Ms, V.RIGID_TOL)  # None: all rigid (NaN and inf are not)
+    tol = _validate.RIGID_TOL
+    defects = _backend.rigid_defects(Ms, tol)  # None: all rigid (NaN and inf are not)
     if defects is not None:
-        rigid = (
-            (defects[:, 0] <= V.RIGID_TOL) & (defects[:, 1] > 0) & (defects[:, 2] <= V.RIGID_TOL)
-        )
+        rigid = (defects[:, 0] <= tol) & (defects[:, 1] > 0) & (defects[:, 2] <= tol)
         k = int(np.argmin(rigid))
         what = f"{_who(robot, k // 2, joints[k // 2])}: {('pre', 'post')[k % 2]}"
-        V.transform(Ms[k], what, V.RIGID_TOL)  # raises the full message
+        _validate.transform(Ms[k], what, _validate.RIGID_TOL)  # raises the full message
         raise AssertionError("rigid_defects and transform disagree")
 
 
@@ -371,7 +370,7 @@ def _is_matrix(M: Any) -> bool:
 
 
 def _finite(x: Any) -> bool:
-    """A finite plain float or int (anything else goes through V.real, which explains)."""
+    """A finite plain float or int (anything else goes through _validate.real, which explains)."""
     return type(x) in (float, int) and math.isfinite(x)
 
 
@@ -442,11 +441,11 @@ def _check_rows(rows: Any) -> tuple[DHRow, ...]:
         if not plain:  # the slow path says what is wrong
             who = f"DH row {i} ({r.name!r})"
             for key in ("a", "alpha", "d", "theta"):
-                V.real(getattr(r, key), f"{who}: {key}")
+                _validate.real(getattr(r, key), f"{who}: {key}")
             if moving:
-                V.real(r.home, f"{who}: home")
-                V.real(r.lower, f"{who}: lower", finite=False)
-                V.real(r.upper, f"{who}: upper", finite=False)
+                _validate.real(r.home, f"{who}: home")
+                _validate.real(r.lower, f"{who}: lower", finite=False)
+                _validate.real(r.upper, f"{who}: upper", finite=False)
     lengths = dh_lengths(out)
     k = beyond_reach(length for _, _, length in lengths)
     if k is not None:

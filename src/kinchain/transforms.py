@@ -6,6 +6,16 @@ import math
 
 import numpy as np
 
+__all__ = [
+    "dh_modified",
+    "dh_standard",
+    "from_rotation_translation",
+    "inverse",
+    "rot_x",
+    "rot_z",
+    "trans",
+]
+
 
 def rot_x(angle: float) -> np.ndarray:
     """Rotation about x by ``angle`` (rad) as a 4x4 transform."""

@@ -13,6 +13,7 @@ T_world_base @ T_base_tip``.
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -20,13 +21,14 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from . import _backend as B
-from . import _validate as V
+from . import _backend, _validate
 from ._backend import MAX_JOINT_DIMS
 from .errors import InputError
 from .ik import tree as tree_ik
 from .ik.result import TreeIKResult
 from .robot import Robot
+
+__all__ = ["Tree"]
 
 
 def _readonly(a: ArrayLike, dtype: Any = np.float64) -> np.ndarray:
@@ -76,10 +78,8 @@ class Tree:
             )
         if len(set(tips)) != len(tips):
             raise InputError(f"tree {self.name!r}: duplicate tips in {list(tips)}")
-        if len(tips) > B.TREE_MAX_TIPS:
-            raise InputError(
-                f"tree {self.name!r} has {len(tips)} tips; a tree has at most {B.TREE_MAX_TIPS}"
-            )
+        if len(tips) > (most := _backend.TREE_MAX_TIPS):
+            raise InputError(f"tree {self.name!r} has {len(tips)} tips; a tree has at most {most}")
         joints: dict[str, Any] = {}  # name -> Joint, in order of first appearance
         for tip, robot, frames in zip(tips, robots, names):
             if not isinstance(robot, Robot):
@@ -131,11 +131,19 @@ class Tree:
         """Number of joint variables of the whole tree."""
         return len(self.joint_names)
 
-    def chain(self, tip: str) -> tuple[Robot, np.ndarray]:
+    def robot_and_columns(self, tip: str) -> tuple[Robot, np.ndarray]:
         """The serial robot from the base to ``tip`` and the indices of its joints in ``q``
         (read-only ``(robot.dof,)`` ints): ``robot.fk(q[..., cols])`` is that tip's pose."""
         k = self._tip_index(tip)
         return self.robots[k], self.columns[k]
+
+    def chain(self, tip: str) -> tuple[Robot, np.ndarray]:
+        """Deprecated name of :meth:`robot_and_columns` (it returns a :class:`Robot`, not a
+        :class:`kinchain.chain.Chain`); kept for one release."""
+        warnings.warn(
+            "Tree.chain(tip) is renamed Tree.robot_and_columns(tip)", DeprecationWarning, 2
+        )
+        return self.robot_and_columns(tip)
 
     def select(self, tips: Sequence[str]) -> Tree:
         """The tree of the chains to ``tips`` only, in that order (a non-empty list of
@@ -165,7 +173,7 @@ class Tree:
     # ------------------------------------------------------------------ kinematics
     def _q(self, q: ArrayLike, extra: int) -> np.ndarray:
         """``q`` ``(..., dof)`` checked, leaving room for ``extra`` output dimensions."""
-        arr = V.joints(q, self.dof)
+        arr = _validate.joints(q, self.dof)
         if arr.ndim - 1 + extra > MAX_JOINT_DIMS + 1:
             raise InputError(
                 f"q must have at most {MAX_JOINT_DIMS + 1 - extra} batch dimensions for a tree "
@@ -186,9 +194,9 @@ class Tree:
         (``tree_fk``), as :meth:`Robot.fk` runs one chain."""
         # lean path: the kernel takes a C-contiguous float64 array of finite values and
         # returns None for anything else, which is then checked (and explained)
-        out = B.tree_fk(self._params, q)
+        out = _backend.tree_fk(self._params, q)
         if out is None:
-            out = B.tree_fk(self._params, np.require(self._q(q, 3), requirements=("C", "A")))
+            out = _backend.tree_fk(self._params, np.require(self._q(q, 3), requirements=("C", "A")))
             assert out is not None, "tree_fk refused checked joint values"
         return out if base is None else _in_world(base, out, out.shape[:-3])
 
@@ -222,9 +230,7 @@ class Tree:
 
     def within_limits(self, q: ArrayLike, tol: float = 0.0) -> np.ndarray:
         """Boolean ``(...)``: all joints of ``q`` ``(..., dof)`` in [lower - tol, upper + tol]."""
-        Q = V.joints(q, self.dof)
-        tol = V.real(tol, "tol", nonnegative=True)
-        return np.all((Q >= self.lower - tol) & (Q <= self.upper + tol), axis=-1)
+        return _validate.within_limits(q, self.lower, self.upper, tol)
 
     def ik(
         self,
@@ -268,14 +274,14 @@ def _tip_lanes(columns: Sequence[np.ndarray], robots: Sequence[Robot]) -> np.nda
     the same kinds: a single stance then computes every tip at once."""
     n = robots[0].dof
     kinds = [tuple(j.kind for j in r.joints) for r in robots]
-    if len(robots) > B.LANES or any(k != kinds[0] for k in kinds):
+    if len(robots) > _backend.LANES or any(k != kinds[0] for k in kinds):
         return np.zeros(1)
-    lane = [min(b, len(robots) - 1) if b < len(robots) else 0 for b in range(B.LANES)]
-    fast = 12 + B.NJ * n
+    lane = [min(b, len(robots) - 1) if b < len(robots) else 0 for b in range(_backend.LANES)]
+    fast = 12 + _backend.NJ * n
     P = np.array([robots[k].chain.params for k in lane])  # (LANES, 24 + 38 n)
-    offsets = P[:, 12 + B.NJ * np.arange(n) + 25].T
-    kind = P[0, 12 + B.NJ * np.arange(n) + 24]
-    M = P[:, fast:].reshape(B.LANES, n + 1, 12).transpose(1, 2, 0)
+    offsets = P[:, 12 + _backend.NJ * np.arange(n) + 25].T
+    kind = P[0, 12 + _backend.NJ * np.arange(n) + 24]
+    M = P[:, fast:].reshape(_backend.LANES, n + 1, 12).transpose(1, 2, 0)
     cols = np.array([columns[k] for k in lane], dtype=np.float64).T
     return np.concatenate([[1.0], kind, cols.ravel(), offsets.ravel(), M.ravel()])
 
@@ -289,5 +295,5 @@ def _as_slice(cols: np.ndarray) -> slice | np.ndarray:
 
 def _in_world(base: ArrayLike, Ts: np.ndarray, batch: tuple[int, ...]) -> np.ndarray:
     """``base[..., None, :, :] @ Ts`` for ``Ts`` ``batch + (m, 4, 4)``, ``base`` checked."""
-    B, _ = V.base_pose(base, batch)
+    B, _ = _validate.base_pose(base, batch)
     return np.matmul(B[..., None, :, :], Ts)

@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .. import _validate as V
+from .. import _validate
 from ..errors import InputError, ViewerUnavailableError
 
 if TYPE_CHECKING:
@@ -26,6 +26,8 @@ if TYPE_CHECKING:
     from ..tree import Tree
     from .app import Viewer
     from .tree_app import TreeViewer
+
+__all__ = ["ViewerUnavailableError", "view"]
 
 EXTRA = "pip install 'kinchain[viewer]'"
 HOST = "127.0.0.1"
@@ -62,11 +64,11 @@ def view(
     from .tree_app import TreeViewer
 
     model = _model(robot)
-    q0 = model.home if q is None else V.joints(q, model.dof)
+    q0 = model.home if q is None else _validate.joints(q, model.dof)
     if q0.shape != (model.dof,):
         raise InputError(f"q must have shape ({model.dof},), got shape {q0.shape}")
     if port is not None:
-        port = V.integer(port, "port", 1, 65535)
+        port = _validate.integer(port, "port", 1, 65535)
         _check_free(port)
     with contextlib.redirect_stdout(io.StringIO()):  # viser's banner: the caller says the URL
         server = viser.ViserServer(host=HOST, port=0 if port is None else port, verbose=False)
@@ -95,7 +97,7 @@ def _model(robot: Any) -> Robot | Tree:
         return load_tree(key) if key in builtin_tree_names() else load(key)
     raise InputError(
         "view takes a kinchain.Robot, a kinchain.Tree, or a robot or tree name or path "
-        f"(str or os.PathLike), got {V._describe(robot)}"
+        f"(str or os.PathLike), got {_validate._describe(robot)}"
     )
 
 

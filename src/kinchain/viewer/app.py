@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .. import _validate as V
+from .. import _validate
 from ..errors import KinchainError
 from ..ik import registry
 from .guard import from_page
@@ -90,7 +90,7 @@ class Viewer(Served):
     # ------------------------------------------------------------------ state
     def set_q(self, q: ArrayLike) -> None:
         """Draw the robot at joint values ``q`` ``(dof,)`` (rad and m)."""
-        q = V.joints(q, self.robot.dof)
+        q = _validate.joints(q, self.robot.dof)
         if q.shape != (self.robot.dof,):
             raise KinchainError(
                 f"set_q takes one configuration ({self.robot.dof},), got shape {q.shape}"
@@ -110,7 +110,7 @@ class Viewer(Served):
 
     def show_target(self, T: ArrayLike) -> IKResult | None:
         """Put the target gizmo at pose ``T`` ``(4, 4)`` and let the arm follow it."""
-        T = V.transforms(np.asarray(T, dtype=float), "target pose")
+        T = _validate.transforms(np.asarray(T, dtype=float), "target pose")
         pose(self.target, T)
         return self.follow_target()
 

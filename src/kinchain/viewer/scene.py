@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from .. import _validate as V
+from .. import _validate
 from ..errors import InputError
 from ..rotations import matrix_from_quat, quat_from_matrix
 from .parts import Part
@@ -31,8 +31,8 @@ def pose_of(handle: Any, what: str) -> np.ndarray:
     """The pose (4, 4) of a scene node, the inverse of :func:`pose`; :class:`InputError` naming
     ``what`` when it holds none (the page sent a quaternion or position of the wrong shape,
     not finite, or a zero quaternion)."""
-    wxyz = V.as_float_array(handle.wxyz, f"{what} quaternion")
-    position = V.as_float_array(handle.position, f"{what} position")
+    wxyz = _validate.as_float_array(handle.wxyz, f"{what} quaternion")
+    position = _validate.as_float_array(handle.position, f"{what} position")
     if wxyz.shape != (4,) or position.shape != (3,):
         raise InputError(
             f"{what} must be a quaternion (4,) and a position (3,), got shapes {wxyz.shape} "

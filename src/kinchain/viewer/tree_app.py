@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .. import _validate as V
+from .. import _validate
 from ..errors import KinchainError
 from .app import MISSED, REACHED
 from .guard import from_page
@@ -104,7 +104,7 @@ class TreeViewer(Served):
 
     def set_q(self, q: ArrayLike) -> None:
         """Draw the tree at joint values ``q`` ``(tree.dof,)`` (rad and m), the body kept."""
-        q = V.joints(q, self.tree.dof)
+        q = _validate.joints(q, self.tree.dof)
         if q.shape != (self.tree.dof,):
             raise KinchainError(f"set_q takes one configuration ({self.tree.dof},), got {q.shape}")
         with self._lock, self.server.atomic():
@@ -116,7 +116,7 @@ class TreeViewer(Served):
     def set_body(self, T: ArrayLike, *, solve: bool = True) -> TreeIKResult | None:
         """Put the body at ``T_world_body`` ``(4, 4)`` (and its gizmo); with ``solve`` the legs
         follow by IK to keep the feet where they stand."""
-        T = V.transforms(np.asarray(T, dtype=float), "body pose")
+        T = _validate.transforms(np.asarray(T, dtype=float), "body pose")
         pose(self.target, T)
         if solve:
             return self.follow_body()
