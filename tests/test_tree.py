@@ -223,7 +223,8 @@ def test_ik_unreachable_foot_fails_that_tip_only(quad):
         (lambda t: t.fk(np.zeros(12), base=np.ones((4, 4))), r"base must have an orthonormal"),
         (lambda t: t.fk(np.zeros((3, 12)), base=np.tile(np.eye(4), (2, 1, 1))),
          r"base must be a pose T_world_base \(4, 4\) or a batch .* with the batch shape \(3,\)"),
-        (lambda t: t.robot_and_columns("FR"), r"unknown tip 'FR' of tree 'quadruped'; tips are \['FR_foot'"),
+        (lambda t: t.robot_and_columns("FR"),
+         r"unknown tip 'FR' of tree 'quadruped'; tips are \['FR_foot'"),
         (lambda t: t.ik(np.zeros((3, 3))), r"targets must be poses \(\.\.\., 4, 4, 4\) or "
          r"positions \(\.\.\., 4, 3\), one per tip \['FR_foot', .*got shape \(3, 3\)"),
         (lambda t: t.ik(np.full((4, 3), np.nan)), r"targets must be finite"),
