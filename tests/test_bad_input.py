@@ -1149,12 +1149,12 @@ def test_cli_bad_arguments_print_one_error_line(capsys, cli_files, label, argv, 
 
 
 def test_cli_internal_errors_are_one_line_too(capsys, monkeypatch):
-    from kinchain.cli import app as cli
+    from kinchain.cli.commands import robots
 
     def boom(args):
         raise ZeroDivisionError("a bug")
 
-    monkeypatch.setattr(cli, "cmd_robots", boom)
+    monkeypatch.setattr(robots, "run", boom)
     monkeypatch.delenv("KINCHAIN_TRACEBACK", raising=False)
     cli_error(capsys, "robots", match=r"internal error \(ZeroDivisionError: a bug\); please report "
               r"it \(set KINCHAIN_TRACEBACK=1 for the traceback\)")  # fmt: skip

@@ -15,6 +15,7 @@ import pytest
 
 import kinchain
 from kinchain.cli import app as cli
+from kinchain.cli.commands import bench
 from kinchain.rotations import euler_zyz_from_matrix, quat_from_matrix, rpy_from_matrix
 
 matplotlib.use("Agg")
@@ -482,11 +483,11 @@ def test_import_kinchain_does_not_import_matplotlib():
 
 def test_bench_runs_benchmarks_run_py(capsys, monkeypatch, tmp_path):
     calls = []
-    monkeypatch.setattr(cli.subprocess, "call", lambda argv: calls.append(argv) or 0)
+    monkeypatch.setattr(bench.subprocess, "call", lambda argv: calls.append(argv) or 0)
     script = tmp_path / "benchmarks" / "run.py"
     script.parent.mkdir()
     script.write_text("")
-    monkeypatch.setattr(cli, "BENCH_SCRIPTS", (tmp_path / "elsewhere.py", script))
+    monkeypatch.setattr(bench, "BENCH_SCRIPTS", (tmp_path / "elsewhere.py", script))
     code, out, _ = run(capsys, "bench", "--quick")
     assert code == 0 and calls == [[sys.executable, str(script), "--quick"]]
     assert f"running {sys.executable} {script}" in out
@@ -507,14 +508,15 @@ def test_bench_with_an_unknown_robot_exits_2_with_one_line():
 
 def test_bench_without_the_benchmarks_says_so_and_exits_2(capsys, monkeypatch, tmp_path):
     calls = []
-    monkeypatch.setattr(cli.subprocess, "call", lambda argv: calls.append(argv) or 0)
-    monkeypatch.setattr(cli, "BENCH_SCRIPTS", (tmp_path / "benchmarks" / "run.py",))
+    monkeypatch.setattr(bench.subprocess, "call", lambda argv: calls.append(argv) or 0)
+    monkeypatch.setattr(bench, "BENCH_SCRIPTS", (tmp_path / "benchmarks" / "run.py",))
     line = assert_error(capsys, "bench", "--quick", match="benchmarks/run.py not found")
     assert "source checkout" in line and calls == []
 
 
-def test_bench_finds_the_benchmarks_of_this_checkout():
-    assert any(p.resolve() == SRC.parent / "benchmarks" / "run.py" for p in cli.BENCH_SCRIPTS)
+def test_bench_finds_the_benchmarks_of_this_checkout_from_any_folder():
+    beside = [p for p in bench.BENCH_SCRIPTS if p.is_absolute()]  # not the current folder's
+    assert [p.resolve() for p in beside] == [SRC.parent / "benchmarks" / "run.py"]
 
 
 # ---------------------------------------------------------------------------- small truths

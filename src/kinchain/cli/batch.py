@@ -34,15 +34,6 @@ MAX_LINE = 65_536  # bytes of one .csv line: a row of 16 numbers at full precisi
 FORMATS = {"csv": "one row per line", "npy": "numpy array"}
 
 
-def add_options(p: argparse.ArgumentParser, rows: str, out: str) -> None:
-    """``--input`` / ``--output`` of a command whose input files hold ``rows``."""
-    h = f"batch: {rows}; .npy files are streamed in chunks (any size)"
-    p.add_argument("--input", metavar="FILE", help=h)
-    h = f"batch output: {out}; default stdout (.csv);"
-    h += " an existing file is replaced (and said so), a symbolic link refused"
-    p.add_argument("--output", metavar="FILE", help=h)
-
-
 def read(path_arg: str, what: str, shapes: dict[int, tuple[int, ...]]) -> np.ndarray:
     """The rows of ``path_arg``, ``(N, *shape)``: memory-mapped for ``.npy``; a ``.csv``
     line of ``k`` numbers is a row of shape ``shapes[k]``. Only the dtype, shape and size

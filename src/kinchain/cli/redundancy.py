@@ -1,10 +1,10 @@
-"""``kinchain ik``'s redundancy options for 7-joint arms: ``--arm-angle PSI`` (S-R-S arms)
-and ``--lock-joint K=VALUE``, as the :class:`kinchain.ik.Redundancy` of the closed form
-(``--method analytic``: every branch is printed)."""
+"""``kinchain ik``'s redundancy options for 7-joint arms, read: ``--arm-angle PSI`` (S-R-S
+arms) and ``--lock-joint K=VALUE`` (declared by :mod:`kinchain.cli.commands.ik`), as the
+:class:`kinchain.ik.Redundancy` of the closed form (``--method analytic``: every branch is
+printed)."""
 
 from __future__ import annotations
 
-import argparse
 from typing import Any
 
 import numpy as np
@@ -12,23 +12,7 @@ import numpy as np
 from ..errors import InputError
 from ..ik import Redundancy
 from ..robot import Robot
-from .util import Once, _angles
-
-ARM_ANGLE_HELP = (
-    "7R S-R-S arms (minibot7r, iiwa14): solve in closed form at this arm angle (rad; --deg), "
-    "the elbow's angle about the shoulder-wrist line (see docs/closed-forms.md); prints every "
-    "branch (implies --method analytic)"
-)
-LOCK_HELP = (
-    "7R arms: solve in closed form with joint K (its number, 1 = the first, or its name) held "
-    "at VALUE (rad; --deg); prints every branch (implies --method analytic)"
-)
-
-
-def add_options(p: argparse.ArgumentParser) -> None:
-    g = p.add_mutually_exclusive_group()
-    g.add_argument("--arm-angle", type=float, metavar="PSI", help=ARM_ANGLE_HELP, action=Once)
-    g.add_argument("--lock-joint", metavar="K=VALUE", help=LOCK_HELP, action=Once)
+from .util import _angles
 
 
 def flags(args: Any) -> list[str]:

@@ -14,7 +14,6 @@ batches go through the Python API (``tree.fk(Q)``, ``tree.ik(targets)``).
 
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 from typing import Any
@@ -26,6 +25,7 @@ from ..errors import InputError, KinchainError, RobotFileError
 from ..io.loading import builtin_tree_names, load_tree
 from ..tree import Tree
 from . import redundancy as _cli_redundancy
+from .arguments import Args
 from .files import Output
 from .report import (
     _jac_report,
@@ -46,17 +46,6 @@ from .util import (
     _user,
     _vec,
 )
-
-Args = argparse.Namespace
-TIPS_HELP = (
-    "trees: the tips (link names) of the chains to use, in this order (default: every tip;"
-    " a URDF with --tips is read as a tree)"
-)
-
-
-def add_tips(p: argparse.ArgumentParser) -> None:
-    """``--tips LINK ...``, the chains of a tree."""
-    p.add_argument("--tips", nargs="+", metavar="LINK", help=TIPS_HELP)
 
 
 def load(args: Args, force: bool = False) -> Tree | None:

@@ -205,6 +205,3 @@ def _joint_table(robot: Joints, q: np.ndarray, deg: bool) -> str:
 def _name_width(names: Any, least: int = 16) -> int:
     """The width of a column of ``names``: the longest one, at least ``least``."""
     return max([least, *(len(n) for n in names)])
-
-
-# ---------------------------------------------------------------------------- commands

@@ -5,16 +5,16 @@ appended as they finish to the checkpoint ``OUTPUT.partial`` (read by ``--resume
 
 from __future__ import annotations
 
-import argparse
 import sys
 import time
 from pathlib import Path
 from typing import Any
 
-from ..errors import InputError, KinchainError
-from ..reach import RESTARTS, ReachabilityMap, reachability_map
-from .files import input_file, output_file
-from .util import _warn
+from ...errors import InputError, KinchainError
+from ...reach import RESTARTS, ReachabilityMap, reachability_map
+from ..arguments import Args, Subparsers, add_command, load, picture
+from ..files import input_file, output_file
+from ..util import _warn
 
 HELP = (
     "voxel reachability map: for each voxel within the reach ball, the fraction of evenly"
@@ -22,7 +22,8 @@ HELP = (
 )
 
 
-def add_options(p: argparse.ArgumentParser) -> None:
+def register(subparsers: Subparsers) -> None:
+    p = add_command(subparsers, "reachability", run, HELP, robot=True)
     h = "edge of a voxel [m] (default 0.05)"
     p.add_argument("--resolution", type=float, default=0.05, metavar="M", help=h)
     h = "orientations tried per voxel (default 64)"
@@ -70,14 +71,11 @@ class Progress:
         print(("\r" if self.tty else "") + line, end=end, file=sys.stderr, flush=True)
 
 
-def cmd_reachability(args: argparse.Namespace, robot: Any) -> int:
+def run(args: Args) -> int:
+    robot = load(args)
     out = output_file(args.output, {"npz": "numpy archive"}, default="npz")
     partial = output_file(f"{out.path}.partial", {"partial": "reachability checkpoint"})
-    picture = None
-    if args.plot is not None:
-        from ..plot import _figure
-
-        picture = output_file(args.plot, _figure().canvas.get_supported_filetypes(), "png")
+    drawing = None if args.plot is None else picture(args.plot)
     resume = None
     if args.resume:
         resume = ReachabilityMap.load(_resumed(out.path, partial.path))
@@ -121,11 +119,11 @@ def cmd_reachability(args: argparse.Namespace, robot: Any) -> int:
         f"x {rmap.orientations} orientations; {int(reached.sum()):,} reachable, mean "
         f"reachability {rmap.reachability.mean():.3f}"
     )
-    if picture is not None:
-        from ..plot import plot_reachability
+    if drawing is not None:
+        from ...plot import plot_reachability
 
-        plot_reachability(rmap, picture.path)
-        print(f"{picture.written()}: slices through the base")
+        plot_reachability(rmap, drawing.path)
+        print(f"{drawing.written()}: slices through the base")
     return 0
 
 

@@ -2,25 +2,27 @@
 
 from __future__ import annotations
 
-import argparse
 import time
 import webbrowser
 from typing import TYPE_CHECKING
 
-from .util import _check_limits, _joints_or_home
+from .. import tree as trees
+from ..arguments import DEG_HELP, Args, Subparsers, add_command, load
+from ..util import _check_limits, _joints_or_home
 
 if TYPE_CHECKING:
-    from ..viewer.app import Viewer
-    from ..viewer.tree_app import TreeViewer
+    from ...viewer.app import Viewer
+    from ...viewer.tree_app import TreeViewer
 
-Args = argparse.Namespace
 HELP = (
     "interactive 3-D viewer in the browser: solids (URDF meshes), joint sliders, an IK target"
     " to drag; serves http://127.0.0.1:PORT until Ctrl-C (needs the viewer extra)"
 )
 
 
-def add_arguments(p: argparse.ArgumentParser) -> None:
+def register(subparsers: Subparsers) -> None:
+    common = {"robot": True, "tree": True, "q": True}
+    p = add_command(subparsers, "view", run, HELP, deg=DEG_HELP, **common)
     h = "show a URDF whole, every chain from the base, even where it does not branch (trees"
     h += " always are: built-in trees, tree files, URDFs that branch)"
     p.add_argument("--tree", action="store_true", help=h)
@@ -29,8 +31,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--open", action="store_true", help="also open the page in a web browser")
 
 
-def cmd_view(args: Args) -> int:
-    from ..viewer.tree_app import TreeViewer
+def run(args: Args) -> int:
+    from ...viewer.tree_app import TreeViewer
 
     viewer = None
     try:  # Ctrl-C while it starts stops it as quietly as Ctrl-C later
@@ -53,16 +55,14 @@ def cmd_view(args: Args) -> int:
 
 def _start(args: Args) -> Viewer | TreeViewer:
     """The viewer of the robot or tree the command line names, serving."""
-    from ..viewer import view
-    from .app import _load
-    from .tree import load as load_tree
+    from ...viewer import view
 
-    tree = load_tree(args, force=args.tree)
+    tree = trees.load(args, force=args.tree)
     if tree is not None:
         q = _joints_or_home(tree, args.q, args.deg)
         _check_limits(tree, q, args.deg)
         return view(tree, q, port=args.port)
-    robot = _load(args)
+    robot = load(args)
     q = _joints_or_home(robot, args.q, args.deg)
     _check_limits(robot, q, args.deg)
     return view(robot, q, port=args.port)

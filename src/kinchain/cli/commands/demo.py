@@ -8,27 +8,34 @@ import time
 
 import numpy as np
 
-from .. import rotations as rot
-from ..errors import KinchainError
-from ..io.loading import load
-from .app import Args, _picture
-from .report import _ik_lines, _print_jac
-from .util import _mat, _vec
+from ... import rotations as rot
+from ...errors import KinchainError
+from ...io.loading import load
+from ..arguments import PICTURE_HELP, Args, Subparsers, add_command, picture
+from ..report import _ik_lines, _print_jac
+from ..util import _mat, _vec
 
 DEMO_Q_DEG = [20.0, -30.0, 40.0, 60.0, -20.0, 45.0, 10.0]
 DEFAULT_PICTURE = "demo.png"
 
 
-def cmd_demo(args: Args) -> int:
+def register(subparsers: Subparsers) -> None:
+    h = "minibot7r tour: home pose, Jacobian, IK round trip, picture"
+    p = add_command(subparsers, "demo", run, h)
+    h = PICTURE_HELP + f" (default {DEFAULT_PICTURE}; without matplotlib, the text only)"
+    p.add_argument("-o", "--output", help=h)
+
+
+def run(args: Args) -> int:
     """The tour; its picture needs matplotlib. Without it the text tour still runs in full
     and one line says how to get the picture; the exit code is that of the tour (0 when
     every check of it held), as the picture is optional, unless ``-o`` asked for one."""
-    from .. import plot
+    from ... import plot
 
     draw = plot.have_matplotlib()
     if not draw and args.output is not None:
         raise KinchainError(f"-o {args.output}: {plot.NEEDS_MATPLOTLIB}")
-    out = _picture(args.output or DEFAULT_PICTURE) if draw else None
+    out = picture(args.output or DEFAULT_PICTURE) if draw else None
     robot = load("minibot7r")
     T0, J0 = robot.fk(robot.home), robot.jacobian(robot.home)
     print(f"== {robot.name}: {robot.description}")
@@ -78,7 +85,7 @@ def cmd_demo(args: Args) -> int:
         verdict = "matches" if match else "DOES NOT MATCH"
         print(f"FK(q) vs target: |dp| = {dp:.3g} m, angle(R^T R_t) = {dr:.3g} rad: {verdict}")
     print("\n(the joint answers differ: minibot-7R is redundant, 7 joints for a 6-D pose)")
-    from ..diffkin import move_linear
+    from ...diffkin import move_linear
 
     goal = target[:3, 3] + np.array([0.0, 0.0, 0.1])
     line = move_linear(robot, answer, goal, steps=100)
