@@ -15,6 +15,7 @@ MODULES = (  # the public packages, then the public modules, in the order the pa
     "kinchain.io",
     "kinchain.viewer",
     "kinchain.cli",
+    "kinchain.cli.commands",
     "kinchain.rotations",
     "kinchain.transforms",
     "kinchain.diffkin",

@@ -10,7 +10,8 @@ Every error prints one line ``kinchain: error: ...`` on stderr and exits with co
 ``kinchain ik`` exits with 1 when the solver did not reach the target.
 
 Each command is one module of :mod:`kinchain.cli.commands` with ``register(subparsers)``;
-:data:`COMMANDS` lists them in the order of ``kinchain --help``, and :func:`build_parser`
+:data:`COMMANDS` lists them in the order of ``kinchain --help`` (the ``__all__`` of
+:mod:`kinchain.cli.commands`), and :func:`build_parser`
 registers each in turn.
 """
 
@@ -23,36 +24,11 @@ from types import ModuleType
 from typing import TextIO, cast
 
 from ..errors import KinchainError
-from .commands import (
-    bench,
-    demo,
-    fk,
-    ik,
-    jacobian,
-    plot,
-    reachability,
-    robots,
-    show,
-    view,
-    workspace,
-)
+from . import commands
 from .util import Escaping, _fail, _Parser
 
-# the subcommands, in the order of `kinchain --help`: a new one is a module of
-# kinchain.cli.commands with register(subparsers), and its entry here
-COMMANDS: tuple[ModuleType, ...] = (
-    robots,
-    show,
-    fk,
-    jacobian,
-    ik,
-    demo,
-    plot,
-    workspace,
-    reachability,
-    view,
-    bench,
-)
+# the subcommands, in the order of `kinchain --help` (kinchain.cli.commands lists them)
+COMMANDS: tuple[ModuleType, ...] = tuple(getattr(commands, name) for name in commands.__all__)
 
 
 def _version() -> str:
