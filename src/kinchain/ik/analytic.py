@@ -14,30 +14,30 @@ from typing import Any, NamedTuple, Protocol
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .. import _backend as B
+from .. import _backend
 from ..chain import Chain
 from ..errors import InputError
-from . import options as O
-from . import redundancy as R
-from . import request
+from . import options, redundancy, request
 from .geometry import ClosedForm
 from .numeric import kernel_bounds
+from .redundancy import Redundancy
+from .redundancy import check as check_redundancy
 from .registry import Solver, register
 from .request import IKRequest
 from .result import NO_BRANCH, UNREACHABLE, IKResult, make_result, named, no_iterations
 
 
 @dataclasses.dataclass(frozen=True)
-class AnalyticOptions(O.Tolerances):
+class AnalyticOptions(options.Tolerances):
     method = "analytic"
-    redundancy: R.Redundancy | None = O.option(
-        None, R.check, "a 7R arm's arm angle or locked joint (kinchain.ik.Redundancy)"
+    redundancy: Redundancy | None = options.option(
+        None, check_redundancy, "a 7R arm's arm angle or locked joint (kinchain.ik.Redundancy)"
     )
 
 
 def solve(chain: Chain, req: IKRequest) -> IKResult:
     """Every branch of the chain's closed form; the in-limit one nearest q0 that reaches."""
-    return _solve(chain, R.expand(req))
+    return _solve(chain, redundancy.expand(req))
 
 
 def checked(chain: Chain, req: IKRequest) -> tuple[ClosedForm, tuple[np.ndarray, ...]]:
@@ -49,8 +49,8 @@ def checked(chain: Chain, req: IKRequest) -> tuple[ClosedForm, tuple[np.ndarray,
     says ``NO_BRANCH`` where no branch reaches a target within the chain's reach ball, and
     ``UNREACHABLE`` beyond it only."""
     o = req.options  # analytic's, or another method's tolerances (auto's): no redundancy
-    assert isinstance(o, O.Tolerances)
-    form = R.form(chain, getattr(o, "redundancy", None), req)
+    assert isinstance(o, options.Tolerances)
+    form = redundancy.form(chain, getattr(o, "redundancy", None), req)
     if form.poses and req.position_only:
         raise InputError(
             f"method 'analytic' on robot {chain.name!r} ({form.geometry}) needs full poses "
@@ -63,7 +63,7 @@ def checked(chain: Chain, req: IKRequest) -> tuple[ClosedForm, tuple[np.ndarray,
         raw = np.ascontiguousarray(form.branches(req.poses), dtype=np.float64)  # (N, B, n)
     box, reach = kernel_bounds(chain)
     args = (req.poses, req.weights, req.q0, o.tol_position, o.tol_rotation)
-    out = B.check_branches(chain.params, box, raw, *args)
+    out = _backend.check_branches(chain.params, box, raw, *args)
     if form.search:  # not a complete formulation: "unreachable" only beyond the reach ball
         status = out[4]
         far = np.linalg.norm(req.poses[:, :3, 3] - reach[1:4], axis=-1) > reach[4] + o.tol_position
@@ -79,10 +79,10 @@ def _solve(chain: Chain, req: IKRequest) -> IKResult:
 def _six_r(
     chain: Chain, form: ClosedForm, req: IKRequest, only_hits: bool, batch: tuple[int, ...]
 ) -> tuple[Any, ...]:
-    """The 6R kernel's outputs for a 6R arm's targets (``B.six_r_solve``): every branch in
+    """The 6R kernel's outputs for a 6R arm's targets (``_backend.six_r_solve``): every branch in
     the shape ``batch``, and with ``only_hits`` False the chosen answer too."""
     o, six = req.options, form.six_r
-    return B.six_r_solve(
+    return _backend.six_r_solve(
         six.packed, chain.params, req.poses, req.q0, six.box, req.weights,  # type: ignore[union-attr]
         o.tol_position, o.tol_rotation, only_hits, batch,  # type: ignore[attr-defined]
     )  # fmt: skip
@@ -130,8 +130,8 @@ def solve_all(
     req = request.make(chain, _SOLVER, target, q0, options)
     red = req.options.redundancy  # type: ignore[attr-defined]
     if red is not None:  # its values broadcast against the targets
-        req = R.expand(req)
-    form = R.form(chain, red, req)
+        req = redundancy.expand(req)
+    form = redundancy.form(chain, red, req)
     if form.six_r is not None and not req.position_only:  # one kernel call does it all
         out = _six_r(chain, form, req, True, req.batch)
         return named(IKBranches, (out[0], out[3], out[2], form.geometry, None))
@@ -140,7 +140,9 @@ def solve_all(
     q.setflags(write=False)
     shape = req.batch + sols.shape[1:]
     count, within = hits.sum(axis=-1).reshape(req.batch), (inside & hits).reshape(shape[:-1])
-    return IKBranches(q.reshape(shape), count, within, form.geometry, R.singular(form, req.batch))
+    return IKBranches(
+        q.reshape(shape), count, within, form.geometry, redundancy.singular(form, req.batch)
+    )
 
 
 _SOLVER = register(

@@ -25,8 +25,7 @@ import numpy as np
 
 from ..chain import Chain
 from ..errors import InputError
-from . import analytic, numeric, request, srs, srs_auto
-from . import options as O
+from . import analytic, numeric, options, request, srs, srs_auto
 from .geometry import ClosedForm, closed_form
 from .registry import Solver, register
 from .request import ALL_AXES, IKRequest
@@ -36,10 +35,12 @@ from .result import CONVERGED, NOT_ATTEMPTED, TIMEOUT, IKResult, make_result, no
 @dataclasses.dataclass(frozen=True)
 class AutoOptions(numeric.NumericOptions):
     method = "auto"
-    max_iter: int = O.option(30, O.count("max_iter", 1), "iterations per attempt")
-    restarts: int = O.option(200, O.count("restarts", 0), "random restarts within the limits")
-    closed_form: bool = O.option(
-        True, O.boolean("closed_form"), "use the chain's closed form where it has one"
+    max_iter: int = options.option(30, options.count("max_iter", 1), "iterations per attempt")
+    restarts: int = options.option(
+        200, options.count("restarts", 0), "random restarts within the limits"
+    )
+    closed_form: bool = options.option(
+        True, options.boolean("closed_form"), "use the chain's closed form where it has one"
     )
 
 

@@ -15,8 +15,7 @@ import numbers
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .. import _backend as C
-from .. import _validate as V
+from .. import _backend, _validate
 from ..errors import InputError, UnreachableError
 from ..rotations import euler_zyz_from_matrix
 
@@ -41,8 +40,8 @@ def planar_2r(x: ArrayLike, y: ArrayLike, l1: float, l2: float) -> np.ndarray:
     ``|l1 - l2| <= sqrt(x^2 + y^2) <= l1 + l2``.
     """
     l1, l2 = _positive_length(l1, "l1"), _positive_length(l2, "l2")
-    x = V.as_float_array(x, "x")
-    y = V.as_float_array(y, "y")
+    x = _validate.as_float_array(x, "x")
+    y = _validate.as_float_array(y, "y")
     if x.shape != y.shape:
         try:
             x, y = np.broadcast_arrays(x, y)
@@ -51,7 +50,7 @@ def planar_2r(x: ArrayLike, y: ArrayLike, l1: float, l2: float) -> np.ndarray:
                 f"planar_2r: x and y must have broadcastable shapes, got {x.shape} and {y.shape}"
             ) from None
     flat = [np.ascontiguousarray(v, dtype=np.float64).reshape(-1) for v in (x, y)]
-    sols, ok = C.planar_2r(flat[0], flat[1], l1, l2)  # NaN where out of reach
+    sols, ok = _backend.planar_2r(flat[0], flat[1], l1, l2)  # NaN where out of reach
     sols, ok = sols.reshape(x.shape + (2, 2)), ok.reshape(x.shape)
     if not ok.all():
         i = tuple(int(k) for k in np.argwhere(~ok)[0])
@@ -81,9 +80,9 @@ def quadruped_leg(p: ArrayLike, l1: float, l2: float, l3: float) -> np.ndarray:
     """
     l1 = _positive_length(l1, "l1", zero=True)  # no hip offset: a leg all in one plane
     l2, l3 = _positive_length(l2, "l2"), _positive_length(l3, "l3")
-    p = V.vectors(p, 3, "p")
+    p = _validate.vectors(p, 3, "p")
     flat = np.ascontiguousarray(p).reshape(-1, 3)
-    sols, ok = C.quadruped_leg(flat, l1, l2, l3, 1.0)  # the lecture's hip; NaN out of reach
+    sols, ok = _backend.quadruped_leg(flat, l1, l2, l3, 1.0)  # the lecture's hip; NaN out of reach
     sols, ok = sols.reshape(p.shape[:-1] + (2, 3)), ok.reshape(p.shape[:-1])
     if not ok.all():
         i = tuple(int(k) for k in np.argwhere(~ok)[0])
@@ -109,10 +108,10 @@ def spherical_wrist_zyz(R: ArrayLike) -> np.ndarray:
     at the singularity ``sin theta6 = 0`` only theta5 +- theta7 is defined and kinchain sets
     ``theta7 = 0`` (both branches then coincide).
     """
-    R = V.as_float_array(R, "R")
+    R = _validate.as_float_array(R, "R")
     if R.ndim < 2 or R.shape[-2:] != (3, 3):
         raise InputError(f"spherical_wrist_zyz: R must have shape (..., 3, 3), got {R.shape}")
-    d = C.rotation_defects(np.ascontiguousarray(R).reshape(-1, 3, 3), 1e-6)  # None: all pass
+    d = _backend.rotation_defects(np.ascontiguousarray(R).reshape(-1, 3, 3), 1e-6)  # None: all pass
     if d is not None:
         bad = ((d[:, 0] > 1e-6) | (d[:, 1] <= 0)).reshape(R.shape[:-2])
         i = tuple(int(k) for k in np.argwhere(bad)[0]) if bad.ndim else ()

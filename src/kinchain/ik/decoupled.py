@@ -19,9 +19,7 @@ from .. import transforms as tf
 from ..chain import Chain
 from ..errors import NoSphericalWristError
 from ..rotations import rotvec_from_matrix, wrap_angle
-from . import numeric
-from . import options as O
-from . import subproblems as sp
+from . import numeric, options, subproblems
 from .registry import Solver, get, register
 from .request import POSITION_AXES, IKRequest
 from .result import CONVERGED, STALLED, UNREACHABLE, IKResult, make_result
@@ -97,7 +95,7 @@ def wrist_angles(wrist: Wrist, R_rel: np.ndarray) -> np.ndarray:
     (the wrist singular, or the least-squares case) both branches hold it."""
     w1, w2, w3 = wrist.axes
     G = R_rel @ wrist.R0.T
-    t1, t2, _ = sp.sp2(-w1, w2, G @ w3, w3)
+    t1, t2, _ = subproblems.sp2(-w1, w2, G @ w3, w3)
     t1, t2 = t1[..., ::-1], t2[..., ::-1]  # branch 0: the intermediate axis on the w1 x w2 side
     one = np.isnan(t1[..., 0])
     t1[..., 0] = np.where(one, t1[..., 1], t1[..., 0])
@@ -109,8 +107,8 @@ def wrist_angles(wrist: Wrist, R_rel: np.ndarray) -> np.ndarray:
     if np.linalg.norm(p3) < 0.5:
         p3 = np.cross(w3, [0.0, 1.0, 0.0])
     p3 /= np.linalg.norm(p3)
-    v = sp.rotate(w2, -t2, sp.rotate(w1, -t1, (G @ p3)[..., None, :]))
-    t3, _ = sp.sp1(w3, p3, v)
+    v = subproblems.rotate(w2, -t2, subproblems.rotate(w1, -t1, (G @ p3)[..., None, :]))
+    t3, _ = subproblems.sp1(w3, p3, v)
     return np.stack([t1, t2, t3], axis=-1)
 
 
@@ -125,20 +123,20 @@ def _fit_limits(q: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarr
 
 
 @dataclasses.dataclass(frozen=True)
-class DecoupledOptions(O.Tolerances):
+class DecoupledOptions(options.Tolerances):
     method = "decoupled"
-    position_method: str = O.option(
+    position_method: str = options.option(
         "dls",
-        O.one_of("position_method", ("auto", "dls", "pinv", "transpose")),
+        options.one_of("position_method", ("auto", "dls", "pinv", "transpose")),
         "the report's M for the wrist-center stage",
     )
-    max_iter: int | None = O.option(
+    max_iter: int | None = options.option(
         None,
-        lambda v, dof: None if v is None else O.count("max_iter", 1)(v, dof),
+        lambda v, dof: None if v is None else options.count("max_iter", 1)(v, dof),
         "iterations per wrist-center attempt (default: the position method's)",
     )
-    restarts: int = O.option(50, O.count("restarts", 0), "random arm postures to try")
-    seed: int = O.option(0, O.seed, "seed of the restarts")
+    restarts: int = options.option(50, options.count("restarts", 0), "random arm postures to try")
+    seed: int = options.option(0, options.seed, "seed of the restarts")
 
 
 def solve(chain: Chain, req: IKRequest) -> IKResult:

@@ -35,7 +35,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import _backend as B
+from .. import _backend
 from .. import transforms as tf
 from ..chain import Chain
 from ..errors import InputError, NoSphericalWristError
@@ -88,7 +88,7 @@ class Planar:
         ``q_a = alpha - phi_c - offset_a``, ``q_b = s (beta - phi_b + phi_c) - offset_b``."""
         x = np.ascontiguousarray(p[:, 0])
         y = np.ascontiguousarray(p[:, 1])
-        ab, _ = B.planar_2r(x, y, self.l1, self.l2)
+        ab, _ = _backend.planar_2r(x, y, self.l1, self.l2)
         scale, shift = self._affine
         return ab * scale + shift
 
@@ -266,14 +266,14 @@ def pack_leg(F1inv: np.ndarray, M1: np.ndarray, offset1: float, pair: Planar) ->
             pair.offsets,
         ]
     )  # fmt: skip
-    assert packed.size == B.LEG_NC
+    assert packed.size == _backend.LEG_NC
     packed.setflags(write=False)
     return packed
 
 
 def _leg_kernel(packed: np.ndarray, poses: np.ndarray) -> np.ndarray:
     """(N, 4, 3): the C kernel of :func:`leg_branches` (``_c/leg.c``)."""
-    return B.leg_branches(packed, np.ascontiguousarray(poses[:, :3, 3]))
+    return _backend.leg_branches(packed, np.ascontiguousarray(poses[:, :3, 3]))
 
 
 def leg_branches(
@@ -296,7 +296,9 @@ def leg_branches(
     C = d - nrm[2] * p[:, 2]
     R = np.hypot(A, Bs)
     ratio = np.where(R > 0, C / np.where(R > 0, R, 1.0), np.nan)
-    ratio = np.where(np.abs(ratio) <= 1.0 + B.CLOSED_FORM_SLACK, np.clip(ratio, -1, 1), np.nan)
+    ratio = np.where(
+        np.abs(ratio) <= 1.0 + _backend.CLOSED_FORM_SLACK, np.clip(ratio, -1, 1), np.nan
+    )
     base = np.arctan2(Bs, A)
     out = np.empty((p.shape[0], 4, 3))
     for k, sign in enumerate((1.0, -1.0)):

@@ -17,10 +17,9 @@ from typing import Any
 
 import numpy as np
 
-from .. import _backend as B
+from .. import _backend
 from ..chain import Chain
-from . import options as O
-from . import request
+from . import options, request
 from .registry import Solver, register
 from .request import IKRequest
 from .result import CONVERGED, NOT_ATTEMPTED, TIMEOUT, UNREACHABLE, IKResult, make_result
@@ -33,19 +32,23 @@ ITERATION_S = 1.5e-7  # an over-estimate of one iteration's time per joint, one 
 
 
 @dataclasses.dataclass(frozen=True)
-class NumericOptions(O.Tolerances):
-    max_iter: int = O.option(100, O.count("max_iter", 1), "iterations per attempt")
-    restarts: int = O.option(0, O.count("restarts", 0), "random restarts within the limits")
-    seed: int = O.option(0, O.seed, "seed of the restart stream")
-    posture: np.ndarray | None = O.option(
-        None, O.configuration("posture"), "preferred joints, reached in the null space"
+class NumericOptions(options.Tolerances):
+    max_iter: int = options.option(100, options.count("max_iter", 1), "iterations per attempt")
+    restarts: int = options.option(
+        0, options.count("restarts", 0), "random restarts within the limits"
     )
-    posture_gain: float = O.option(0.5, O.positive("posture_gain"), "null-space step gain")
-    timeout: float | None = O.option(
-        None, O.optional_positive("timeout"), "wall-time budget of the call (s)"
+    seed: int = options.option(0, options.seed, "seed of the restart stream")
+    posture: np.ndarray | None = options.option(
+        None, options.configuration("posture"), "preferred joints, reached in the null space"
+    )
+    posture_gain: float = options.option(
+        0.5, options.positive("posture_gain"), "null-space step gain"
+    )
+    timeout: float | None = options.option(
+        None, options.optional_positive("timeout"), "wall-time budget of the call (s)"
     )
 
-    code = B.IK_DLS
+    code = _backend.IK_DLS
     eta = 1.0
 
     @functools.cached_property
@@ -72,9 +75,11 @@ class DLSOptions(NumericOptions):
 @dataclasses.dataclass(frozen=True)
 class PinvOptions(NumericOptions):
     method = "pinv"
-    code = B.IK_PINV
-    max_iter: int = O.option(200, O.count("max_iter", 1), "iterations per attempt")
-    step: float = O.option(1.0, O.positive("step"), "the lecture's eta: step = eta J^+ e")
+    code = _backend.IK_PINV
+    max_iter: int = options.option(200, options.count("max_iter", 1), "iterations per attempt")
+    step: float = options.option(
+        1.0, options.positive("step"), "the lecture's eta: step = eta J^+ e"
+    )
 
     @property
     def eta(self) -> float:  # type: ignore[override]
@@ -84,8 +89,8 @@ class PinvOptions(NumericOptions):
 @dataclasses.dataclass(frozen=True)
 class TransposeOptions(NumericOptions):
     method = "transpose"
-    code = B.IK_TRANSPOSE
-    max_iter: int = O.option(20000, O.count("max_iter", 1), "iterations per attempt")
+    code = _backend.IK_TRANSPOSE
+    max_iter: int = options.option(20000, options.count("max_iter", 1), "iterations per attempt")
 
 
 # ----------------------------------------------------------------------- chain constants
@@ -194,9 +199,9 @@ def _attempts(
     args = (chain.params, box, rch, *targets, o.kernel_opts, posture, o.seed, first, last)
     worst = len(req.poses) * (last + 1 - first) * o.worst_attempt * chain.dof
     if worst <= INTERRUPTIBLE_S:
-        return B.ik_solve(*args, req.deadline, _NEVER, streams)
+        return _backend.ik_solve(*args, req.deadline, _NEVER, streams)
     cancel = np.zeros(1, dtype=np.int64)
-    job = functools.partial(B.ik_solve, *args, req.deadline, cancel, streams)
+    job = functools.partial(_backend.ik_solve, *args, req.deadline, cancel, streams)
     return _interruptible(job, cancel)
 
 

@@ -14,8 +14,7 @@ from typing import Any, TypeVar
 
 import numpy as np
 
-from .. import _backend as B
-from .. import _validate as V
+from .. import _backend, _validate
 from ..errors import InputError
 
 Check = Callable[[Any, int], Any]
@@ -28,27 +27,27 @@ def option(default: Any, check: Check, doc: str) -> Any:
 
 
 def positive(name: str) -> Check:
-    return lambda v, dof: V.real(v, name, positive=True)
+    return lambda v, dof: _validate.real(v, name, positive=True)
 
 
 def optional_positive(name: str) -> Check:
-    return lambda v, dof: None if v is None else V.real(v, name, positive=True)
+    return lambda v, dof: None if v is None else _validate.real(v, name, positive=True)
 
 
 def count(name: str, lo: int) -> Check:
     """An integer in [lo, the kernel's budget bound]."""
-    return lambda v, dof: V.integer(v, name, lo, B.IK_MAX_BUDGET)
+    return lambda v, dof: _validate.integer(v, name, lo, _backend.IK_MAX_BUDGET)
 
 
 def seed(v: Any, dof: int) -> int:
-    return V.integer(v, "seed", 0)
+    return _validate.integer(v, "seed", 0)
 
 
 def configuration(name: str) -> Check:
     def check(v: Any, dof: int) -> np.ndarray | None:
         if v is None:
             return None
-        q = V.joints(v, dof, name)
+        q = _validate.joints(v, dof, name)
         if q.shape != (dof,):
             raise InputError(f"{name} must be one configuration of shape ({dof},), got {q.shape}")
         q.setflags(write=False)
@@ -67,7 +66,7 @@ def boolean(name: str) -> Check:
 
 
 def one_of(name: str, choices: tuple[str, ...]) -> Check:
-    return lambda v, dof: V.choice(v, name, choices)
+    return lambda v, dof: _validate.choice(v, name, choices)
 
 
 @dataclasses.dataclass(frozen=True)

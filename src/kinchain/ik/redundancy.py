@@ -24,8 +24,7 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .. import _backend as B
-from .. import _validate as V
+from .. import _backend, _validate
 from ..chain import Chain
 from ..errors import InputError
 from . import srs
@@ -61,7 +60,7 @@ class Redundancy:
     def joint(cls, joint: int | str, value: ArrayLike) -> Redundancy:
         """Joint ``joint`` (0-based index, or the joint's name) held at ``value`` (rad)."""
         if not isinstance(joint, str):
-            joint = V.integer(joint, "the locked joint's index", 0, 6)
+            joint = _validate.integer(joint, "the locked joint's index", 0, 6)
         return cls("joint", _values(value, f"the value of locked joint {joint!r}"), joint)
 
     def __repr__(self) -> str:
@@ -72,7 +71,7 @@ class Redundancy:
 
 
 def _values(v: ArrayLike, what: str) -> np.ndarray:
-    arr = np.array(V.as_float_array(v, what), dtype=np.float64)
+    arr = np.array(_validate.as_float_array(v, what), dtype=np.float64)
     arr.setflags(write=False)
     return arr
 
@@ -82,7 +81,7 @@ def check(v: Any, dof: int) -> Redundancy | None:
     if v is None:
         return None
     if not isinstance(v, Redundancy):
-        raise InputError(f"redundancy must be None or {USAGE}, got {V._describe(v)}")
+        raise InputError(f"redundancy must be None or {USAGE}, got {_validate._describe(v)}")
     if dof != 7:
         raise InputError(f"a redundancy parameter is for 7-joint arms; this robot has {dof}")
     return v
@@ -179,7 +178,7 @@ def form(chain: Chain, red: Redundancy | None, req: IKRequest) -> ClosedForm:
         psi = values[:, None]
 
         def at_angle(poses: np.ndarray, arm: srs.SRS = arm) -> tuple[np.ndarray, np.ndarray]:
-            return B.srs_branches(arm.packed, chain.params, poses, psi)
+            return _backend.srs_branches(arm.packed, chain.params, poses, psi)
 
         return RedundantForm(f"{srs.GEOMETRY}, at an arm angle", _Branches(at_angle), poses=True)
     k = _index(chain, red.index)

@@ -13,8 +13,7 @@ from typing import Any, NamedTuple, Protocol
 
 import numpy as np
 
-from .. import _backend as B
-from .. import _validate as V
+from .. import _backend, _validate
 from ..chain import Chain
 from ..errors import InputError
 from .options import Options
@@ -51,7 +50,7 @@ def chain_of(robot: Any, where: str) -> Chain:
     if not isinstance(chain, Chain):
         raise InputError(
             f"{where}: robot must be a kinchain.Robot (kinchain.load(...)), got "
-            f"{V._describe(robot)}"
+            f"{_validate._describe(robot)}"
         )
     return chain
 
@@ -87,7 +86,9 @@ def make(chain: Chain, solver: Method, target: Any, q0: Any, given: dict[str, An
         deadline = 0.0 if timeout is None else time.monotonic() + timeout
     else:  # the defaults (no timeout): a control loop's common call
         weights, options, deadline = None, _defaults(solver), 0.0
-    good = B.ik_targets(target, V.RIGID_TOL, MAX_MAGNITUDE)  # None: not simply good poses
+    good = _backend.ik_targets(
+        target, _validate.RIGID_TOL, MAX_MAGNITUDE
+    )  # None: not simply good poses
     if good is not None:
         (poses, batch), position_only = good, False
     else:
@@ -122,7 +123,7 @@ def subset(req: IKRequest, rows: np.ndarray) -> IKRequest:
 def _targets(target: Any) -> tuple[np.ndarray, tuple[int, ...], bool]:
     """(poses (N, 4, 4), batch shape, position only) of a pose or position target, checked:
     finite, rigid, positions within +-MAX_MAGNITUDE."""
-    arr = V.as_float_array(target, "target")
+    arr = _validate.as_float_array(target, "target")
     if arr.ndim >= 2 and arr.shape[-2:] == (4, 4):
         positions = arr[..., :3, 3]
         batch, position_only = arr.shape[:-2], False
@@ -140,7 +141,11 @@ def _targets(target: Any) -> tuple[np.ndarray, tuple[int, ...], bool]:
             f"must not overflow float64), got {positions[i]:g} at index {i}"
         )
     if not position_only:
-        return V.transforms(arr, "target", V.RIGID_TOL).reshape(-1, 4, 4), batch, False
+        return (
+            _validate.transforms(arr, "target", _validate.RIGID_TOL).reshape(-1, 4, 4),
+            batch,
+            False,
+        )
     poses = np.zeros(batch + (4, 4))
     poses[..., 0, 0] = poses[..., 1, 1] = poses[..., 2, 2] = poses[..., 3, 3] = 1.0
     poses[..., :3, 3] = arr
@@ -167,7 +172,7 @@ def _broadcasts(shape: tuple[int, ...], to: tuple[int, ...]) -> bool:
 
 def _starts(q0: Any, batch: tuple[int, ...], n: int) -> np.ndarray:
     """q0 ``(n,)`` or broadcastable to ``batch + (n,)``, as a C-contiguous array of that shape."""
-    q = V.joints(q0, n, "q0")
+    q = _validate.joints(q0, n, "q0")
     if q.shape != (n,) and not _broadcasts(q.shape, batch + (n,)):
         raise InputError(
             f"q0 must have shape ({n},) or the targets' batch shape + ({n},) = "
@@ -177,7 +182,7 @@ def _starts(q0: Any, batch: tuple[int, ...], n: int) -> np.ndarray:
 
 
 def _weights(v: Any, batch: tuple[int, ...], position_only: bool) -> np.ndarray:
-    w = V.as_float_array(v, "weights")
+    w = _validate.as_float_array(v, "weights")
     rule = (
         "weights must have shape (6,) or the targets' batch shape + (6,) "
         f"= {batch + (6,)}, entries [x, y, z, rx, ry, rz] >= 0 and not all 0"

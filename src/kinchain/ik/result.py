@@ -7,12 +7,21 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .. import _backend as B
+from .. import _backend
 
 # Why a solve stopped, by the status codes of the kernels (the backend's IK_* constants)
-CONVERGED, BUDGET, STALLED, AT_LIMIT = B.IK_CONVERGED, B.IK_BUDGET, B.IK_STALLED, B.IK_AT_LIMIT
-UNREACHABLE, TIMEOUT, NOT_ATTEMPTED = B.IK_UNREACHABLE, B.IK_TIMEOUT, B.IK_NOT_ATTEMPTED
-NO_PROGRESS, NO_BRANCH = B.IK_NO_PROGRESS, B.IK_NO_BRANCH
+CONVERGED, BUDGET, STALLED, AT_LIMIT = (
+    _backend.IK_CONVERGED,
+    _backend.IK_BUDGET,
+    _backend.IK_STALLED,
+    _backend.IK_AT_LIMIT,
+)
+UNREACHABLE, TIMEOUT, NOT_ATTEMPTED = (
+    _backend.IK_UNREACHABLE,
+    _backend.IK_TIMEOUT,
+    _backend.IK_NOT_ATTEMPTED,
+)
+NO_PROGRESS, NO_BRANCH = _backend.IK_NO_PROGRESS, _backend.IK_NO_BRANCH
 _TEXT = {
     CONVERGED: "converged",
     BUDGET: "iteration budget exhausted",
@@ -27,7 +36,7 @@ _TEXT = {
     "lies within its reach, so it may be reachable (method='auto' iterates)",
 }
 named = tuple.__new__  # named(Cls, fields): a NamedTuple of its fields in order, in half the time
-MESSAGES = tuple(_TEXT[code] for code in range(B.IK_N_STATUS))  # index: status code
+MESSAGES = tuple(_TEXT[code] for code in range(_backend.IK_N_STATUS))  # index: status code
 
 
 class IKResult(NamedTuple):

@@ -25,7 +25,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from .. import _backend as B
+from .. import _backend
 from ..chain import Chain
 from ..rotations import wrap_angle
 from . import numeric
@@ -64,7 +64,7 @@ def branches(chain: Chain, poses: np.ndarray) -> np.ndarray:
     q0 = np.ascontiguousarray(np.tile(starts, (N, 1)))
     cancel = np.zeros(1, dtype=np.int64)
     job = functools.partial(
-        B.ik_solve, chain.params, box, reach, targets, weights, q0, opts, posture, 0, 0, 0,
+        _backend.ik_solve, chain.params, box, reach, targets, weights, q0, opts, posture, 0, 0, 0,
         0.0, cancel, None,
     )  # fmt: skip
     worst = N * STARTS * MAX_ITER * numeric.ITERATION_S * n
@@ -72,7 +72,7 @@ def branches(chain: Chain, poses: np.ndarray) -> np.ndarray:
         job() if worst <= numeric.INTERRUPTIBLE_S else numeric._interruptible(job, cancel)
     )
     q = wrap_angle(q)
-    ok = (status == B.IK_CONVERGED).reshape(N, STARTS)
+    ok = (status == _backend.IK_CONVERGED).reshape(N, STARTS)
     q = q.reshape(N, STARTS, n)
     return _clustered_chunks(q, ok)
 

@@ -51,28 +51,32 @@ from typing import Protocol
 
 import numpy as np
 
-from .. import _backend as B
+from .. import _backend
 from ..chain import Chain
 from ..rotations import wrap_angle
 from . import search, six_joint
 
-GRID = B.SEARCH_1D_GRID  # samples of the free joint over [-pi, pi)
-SPLITS = B.SEARCH_1D_SPLITS  # times an interval where a branch ends (or two meet): subdivided
-SUB = B.SEARCH_1D_SUB  # into this many
+GRID = _backend.SEARCH_1D_GRID  # samples of the free joint over [-pi, pi)
+SPLITS = (
+    _backend.SEARCH_1D_SPLITS
+)  # times an interval where a branch ends (or two meet): subdivided
+SUB = _backend.SEARCH_1D_SUB  # into this many
 SLOTS = 4  # partial solutions per sample (subproblems 5 and 6: up to 4)
-MATCH_TOL = B.SEARCH_1D_MATCH_TOL  # rad: a slot continues as the next sample's nearest slot
-REFINE_STEPS = B.SEARCH_1D_REFINE_STEPS  # regula falsi steps per bracket
-PROBE_RATIO = B.SEARCH_1D_PROBE_RATIO  # a minimum's parabola within this x |e| of 0: probed
-PROBE_STEPS = B.SEARCH_1D_PROBE_STEPS  # parabolic steps per probed minimum
-NEWTON_NEAR = B.SEARCH_1D_NEWTON_NEAR  # candidates this close (m / scale, rad): Newton steps
-NEWTON_STEPS = B.SEARCH_1D_NEWTON_STEPS
+MATCH_TOL = _backend.SEARCH_1D_MATCH_TOL  # rad: a slot continues as the next sample's nearest slot
+REFINE_STEPS = _backend.SEARCH_1D_REFINE_STEPS  # regula falsi steps per bracket
+PROBE_RATIO = _backend.SEARCH_1D_PROBE_RATIO  # a minimum's parabola within this x |e| of 0: probed
+PROBE_STEPS = _backend.SEARCH_1D_PROBE_STEPS  # parabolic steps per probed minimum
+NEWTON_NEAR = _backend.SEARCH_1D_NEWTON_NEAR  # candidates this close (m / scale, rad): Newton steps
+NEWTON_STEPS = _backend.SEARCH_1D_NEWTON_STEPS
 CLUSTER_TOL = search.CLUSTER_TOL
 MAX_BRANCHES = search.MAX_BRANCHES
 
-PROBE_SWING = B.SEARCH_1D_PROBE_SWING  # or a minimum's |e| within this x its larger change
-ISLAND_RATIO = B.SEARCH_1D_ISLAND_RATIO  # a minimum of near^2 within this x its change: followed
-ISLAND_STEPS = B.SEARCH_1D_ISLAND_STEPS  # samples per followed minimum of near^2
-ISLAND_REACH = B.SEARCH_1D_ISLAND_REACH  # each this many times as far as an arm meets 0
+PROBE_SWING = _backend.SEARCH_1D_PROBE_SWING  # or a minimum's |e| within this x its larger change
+ISLAND_RATIO = (
+    _backend.SEARCH_1D_ISLAND_RATIO
+)  # a minimum of near^2 within this x its change: followed
+ISLAND_STEPS = _backend.SEARCH_1D_ISLAND_STEPS  # samples per followed minimum of near^2
+ISLAND_REACH = _backend.SEARCH_1D_ISLAND_REACH  # each this many times as far as an arm meets 0
 
 Data = dict[str, np.ndarray]
 Errors = tuple[np.ndarray, np.ndarray, np.ndarray]  # e (..., S), P (..., S, k), near (...)

@@ -44,19 +44,18 @@ import dataclasses
 
 import numpy as np
 
-from .. import _backend as B
+from .. import _backend
 from ..chain import Chain
 from ..errors import NoSphericalWristError
 from ..rotations import rotvec_from_matrix, wrap_angle
-from . import lines
-from . import subproblems as sp
+from . import lines, subproblems
 from .decoupled import Wrist, find_wrist, wrist_angles
 
-EXACT_TOL = B.SIX_R_EXACT_TOL  # a branch's FK within this x (1 m + span) and rad, or NaN
-POLISH_TOL = B.SIX_R_POLISH_TOL  # a branch this close (same units) gets Newton steps
-POLISH_STEPS = B.SIX_R_POLISH_STEPS
-POLISH_DAMPING = B.SIX_R_POLISH_DAMPING
-FREE_TOL = B.SIX_R_FREE_TOL  # |h_2 x R_1^T R h_6| below this: the UR wrist singular
+EXACT_TOL = _backend.SIX_R_EXACT_TOL  # a branch's FK within this x (1 m + span) and rad, or NaN
+POLISH_TOL = _backend.SIX_R_POLISH_TOL  # a branch this close (same units) gets Newton steps
+POLISH_STEPS = _backend.SIX_R_POLISH_STEPS
+POLISH_DAMPING = _backend.SIX_R_POLISH_DAMPING
+FREE_TOL = _backend.SIX_R_FREE_TOL  # |h_2 x R_1^T R h_6| below this: the UR wrist singular
 SPHERICAL = (
     "6R with a spherical wrist (axes 4-6 meet; axes 1, 2 meet or axes 2, 3 parallel; "
     "joint 3 may be prismatic when axes 1, 2 meet)"
@@ -73,7 +72,7 @@ THREE_PARALLEL_GENERAL = (
 @dataclasses.dataclass(frozen=True)
 class SixR:
     """A 6R closed form as detected: ``packed``, the geometry vector of the compiled kernel
-    (layout ``B.SIX_R_LAYOUT``, read-only), ``box`` the chain's [lower, upper, revolute]
+    (layout ``_backend.SIX_R_LAYOUT``, read-only), ``box`` the chain's [lower, upper, revolute]
     (3, 6) of the kernel's limits fit, and ``form``, the numpy reference of the same algebra
     (``form.branches(poses)``: raw branches, before the polish)."""
 
@@ -93,7 +92,7 @@ class SixR:
 
     def branches(self, poses: np.ndarray) -> np.ndarray:
         """Every exact branch ``(N, 8, 6)`` of poses ``(N, 4, 4)``, NaN where none (C)."""
-        return B.six_r_branches(
+        return _backend.six_r_branches(
             self.packed, self.chain.params, np.ascontiguousarray(poses, dtype=np.float64)
         )
 
@@ -103,11 +102,11 @@ class SixR:
 
 
 def _pack(code: int, scale: float, **fields: np.ndarray | float) -> np.ndarray:
-    """The kernel's geometry vector: each field at its offset of ``B.SIX_R_LAYOUT``, the
+    """The kernel's geometry vector: each field at its offset of ``_backend.SIX_R_LAYOUT``, the
     fields a geometry does not use 0."""
-    g = np.zeros(B.SIX_R_SIZE)
+    g = np.zeros(_backend.SIX_R_SIZE)
     for name, value in dict(fields, code=code, scale=scale).items():
-        start, size = B.SIX_R_LAYOUT[name]
+        start, size = _backend.SIX_R_LAYOUT[name]
         g[start : start + size] = np.ravel(value)
     g.setflags(write=False)
     return g
@@ -141,13 +140,13 @@ def find(
         if gap > tol * scale:
             skew = _ThreeParallelGeneral(h, p, T0)
             g = _pack(
-                B.SIX_R_THREE_SKEW, scale, h=h, p=p, R0=skew.R0, p6T=skew.p6T, s3=skew.s3,
+                _backend.SIX_R_THREE_SKEW, scale, h=h, p=p, R0=skew.R0, p6T=skew.p6T, s3=skew.s3,
                 s4=skew.s4, v=skew.v,
             )  # fmt: skip
             return THREE_PARALLEL_GENERAL, SixR(chain, scale, skew, g)
         form = _ThreeParallel(h, p, o56, T0)
         g = _pack(
-            B.SIX_R_THREE, scale, h=h, p=p, o=o56, R0=form.R0, p6T=form.p6T, s3=form.s3,
+            _backend.SIX_R_THREE, scale, h=h, p=p, o=o56, R0=form.R0, p6T=form.p6T, s3=form.s3,
             s4=form.s4, v=form.v,
         )  # fmt: skip
         return THREE_PARALLEL, SixR(chain, scale, form, g)
@@ -162,19 +161,19 @@ def find(
         o12, gap = lines.meet(p[0], h[0], p[1], h[1])
         if gap <= tol * scale:
             meet = _SphericalMeeting(h, p, o12, c, wrist, F3, slide)
-            code = B.SIX_R_SLIDE if slide else B.SIX_R_MEETING
+            code = _backend.SIX_R_SLIDE if slide else _backend.SIX_R_MEETING
             g = _pack(code, scale, h=h, p=p, o=o12, **_wrist_fields(wrist, F3, c))
             return SPHERICAL, SixR(chain, scale, meet, g)
         if lines.parallel(h[1], h[2], tol) and not slide:
             par = _SphericalParallel(h, p, c, wrist, F3)
-            g = _pack(B.SIX_R_PARALLEL, scale, h=h, p=p, **_wrist_fields(wrist, F3, c))
+            g = _pack(_backend.SIX_R_PARALLEL, scale, h=h, p=p, **_wrist_fields(wrist, F3, c))
             return SPHERICAL, SixR(chain, scale, par, g)
     if slide:
         return "it has a spherical wrist after a prismatic joint 3, but axes 1 and 2 do not meet"
     if lines.parallel(h[1], h[2], tol):
         return "it has a spherical wrist, but axes 1, 2 and 3 are parallel"
     general = _SphericalGeneral(h, p, c, wrist, F3)
-    g = _pack(B.SIX_R_SPHERICAL_GENERAL, scale, h=h, p=p, **_wrist_fields(wrist, F3, c))
+    g = _pack(_backend.SIX_R_SPHERICAL_GENERAL, scale, h=h, p=p, **_wrist_fields(wrist, F3, c))
     return SPHERICAL_GENERAL, SixR(chain, scale, general, g)
 
 
@@ -204,7 +203,7 @@ def exact(
         rough = finite & (err > EXACT_TOL / 1000) & (err <= near)
         if step == steps or not rough.any():
             break
-        J = B.jacobian(chain.params, np.ascontiguousarray(flat[rough]))  # (k, 6, 6)
+        J = _backend.jacobian(chain.params, np.ascontiguousarray(flat[rough]))  # (k, 6, 6)
         assert J is not None, "finite C-contiguous float64 joints"
         JJ = J @ np.swapaxes(J, -1, -2) + POLISH_DAMPING * np.eye(6)
         flat[rough] += (np.swapaxes(J, -1, -2) @ np.linalg.solve(JJ, e[rough][..., None]))[..., 0]
@@ -219,8 +218,8 @@ def _with_wrist(
     """Arm branches ``(N, A, 3)`` -> ``(N, 2 A, 6)`` with both wrist solutions of each
     (``slide``: joint 3 is prismatic, it does not turn the wrist)."""
     N, A, _ = arm.shape
-    R3 = sp.rotation(h[0], arm[..., 0]) @ sp.rotation(h[1], arm[..., 1])
-    R3 = (R3 if slide else R3 @ sp.rotation(h[2], arm[..., 2])) @ F3
+    R3 = subproblems.rotation(h[0], arm[..., 0]) @ subproblems.rotation(h[1], arm[..., 1])
+    R3 = (R3 if slide else R3 @ subproblems.rotation(h[2], arm[..., 2])) @ F3
     R_rel = np.swapaxes(R3, -1, -2) @ R_t[:, None]
     w = wrist_angles(wrist, R_rel) - wrist.offsets  # (N, A, 2, 3)
     out = np.concatenate([np.broadcast_to(arm[:, :, None], (N, A, 2, 3)), wrap_angle(w)], axis=-1)
@@ -252,9 +251,9 @@ class _SphericalMeeting:
             q3 = np.stack([-b + root, np.where(disc > 0, -b - root, np.nan)], axis=-1)
             v = u + q3[..., None] * h[2]  # (N, 2, 3)
         else:
-            q3, _ = sp.sp3(h[2], c - p3, o - p3, r)  # (N, 2)
-            v = (p3 - o) + sp.rotate(h[2], q3, c - p3)  # (N, 2, 3)
-        q1, q2, _ = sp.sp2(-h[0], h[1], w[:, None], v)  # R_1^T w = R_2 v: (N, 2, 2)
+            q3, _ = subproblems.sp3(h[2], c - p3, o - p3, r)  # (N, 2)
+            v = (p3 - o) + subproblems.rotate(h[2], q3, c - p3)  # (N, 2, 3)
+        q1, q2, _ = subproblems.sp2(-h[0], h[1], w[:, None], v)  # R_1^T w = R_2 v: (N, 2, 2)
         arm = np.stack([q1, q2, np.broadcast_to(q3[..., None], q1.shape)], axis=-1)
         R_t = poses[:, :3, :3]
         return _with_wrist(self.wrist, self.F3, h, arm.reshape(-1, 4, 3), R_t, self.slide)
@@ -271,11 +270,15 @@ class _SphericalParallel:
     def branches(self, poses: np.ndarray) -> np.ndarray:
         h, p, c = self.h, self.p, self.c
         w = poses[:, :3, 3] + poses[:, :3, :3] @ self.wrist.center_ee - p[0]  # (N, 3)
-        q1, _ = sp.sp4(h[1], -h[0], w, np.full(w.shape[0], h[1] @ (c - p[0])))  # (N, 2)
-        delta = sp.rotate(h[0], -q1, w[:, None]) - (p[1] - p[0])  # R_1^T w - p_12: (N, 2, 3)
-        q3, _ = sp.sp3(h[2], c - p[2], p[1] - p[2], np.linalg.norm(delta, axis=-1))  # (N, 2, 2)
-        u = (p[2] - p[1]) + sp.rotate(h[2], q3, c - p[2])  # (N, 2, 2, 3)
-        q2, _ = sp.sp1(h[1], u, delta[:, :, None])
+        q1, _ = subproblems.sp4(h[1], -h[0], w, np.full(w.shape[0], h[1] @ (c - p[0])))  # (N, 2)
+        delta = subproblems.rotate(h[0], -q1, w[:, None]) - (
+            p[1] - p[0]
+        )  # R_1^T w - p_12: (N, 2, 3)
+        q3, _ = subproblems.sp3(
+            h[2], c - p[2], p[1] - p[2], np.linalg.norm(delta, axis=-1)
+        )  # (N, 2, 2)
+        u = (p[2] - p[1]) + subproblems.rotate(h[2], q3, c - p[2])  # (N, 2, 2, 3)
+        q2, _ = subproblems.sp1(h[1], u, delta[:, :, None])
         arm = np.stack([np.broadcast_to(q1[..., None], q2.shape), q2, q3], axis=-1)
         return _with_wrist(self.wrist, self.F3, h, arm.reshape(-1, 4, 3), poses[:, :3, :3])
 
@@ -290,8 +293,8 @@ def _elbow_23(
     wrapped: (q2, q3, q4), each of ``total``'s shape + (2,) (the elbow's two branches)."""
     p23, p34 = p[2] - p[1], p[3] - p[2]
     delta = xr - (p[1] - p[0]) - w
-    q3, _ = sp.sp3(h[2], p34, -p23, np.linalg.norm(delta, axis=-1))
-    q2, _ = sp.sp1(h[1], p23 + sp.rotate(h[2], q3, p34), delta[..., None, :])
+    q3, _ = subproblems.sp3(h[2], p34, -p23, np.linalg.norm(delta, axis=-1))
+    q2, _ = subproblems.sp1(h[1], p23 + subproblems.rotate(h[2], q3, p34), delta[..., None, :])
     return q2, q3, wrap_angle(s4 * (total[..., None] - q2 - s3 * q3))
 
 
@@ -309,27 +312,29 @@ class _ThreeParallel:
         N = poses.shape[0]
         R = poses[:, :3, :3] @ self.R0.T  # R_1 .. R_6
         x = poses[:, :3, 3] - p[0] - R @ self.p6T  # (N, 3)
-        q1, _ = sp.sp4(h[1], -h[0], x, np.full(N, h[1] @ (o56 - p[0])))  # (N, 2)
-        M = sp.rotation(h[0], -q1) @ R[:, None]  # R_1^T R: (N, 2, 3, 3)
+        q1, _ = subproblems.sp4(h[1], -h[0], x, np.full(N, h[1] @ (o56 - p[0])))  # (N, 2)
+        M = subproblems.rotation(h[0], -q1) @ R[:, None]  # R_1^T R: (N, 2, 3, 3)
         # M = R(h_2, total) R_5 R_6, total = q2 + s3 q3 + s4 q4: R(h_2, -total) M h_6 = R_5 h_6
         y = M @ h[5]
-        minus, q5, _ = sp.sp2(h[1], h[4], y, h[5])  # (N, 2, 2)
+        minus, q5, _ = subproblems.sp2(h[1], h[4], y, h[5])  # (N, 2, 2)
         total = -minus
-        xr = sp.rotate(h[0], -q1, x[:, None])[:, :, None]  # R_1^T x: (N, 2, 1, 3)
+        xr = subproblems.rotate(h[0], -q1, x[:, None])[:, :, None]  # R_1^T x: (N, 2, 1, 3)
         p23, p34, p45 = p[2] - p[1], p[3] - p[2], o56 - p[3]
         # the wrist singular (axis 6 along axis 2): total and q6 turn about one axis, any split
         # holds the rotation; take the total that puts the planar arm of joints 2, 3 mid-reach
-        free = np.linalg.norm(sp.cross(h[1], y), axis=-1) <= FREE_TOL  # (N, 2)
+        free = np.linalg.norm(subproblems.cross(h[1], y), axis=-1) <= FREE_TOL  # (N, 2)
         if free.any():
             A = xr[:, :, 0] - (p[1] - p[0])  # delta = A - R(h_2, total) p45
             mid = 0.5 * (A @ A.T if A.ndim == 1 else np.sum(A * A, axis=-1)) + 0.5 * (
                 p45 @ p45 - p23 @ p23 - p34 @ p34
             )
-            pick, _ = sp.sp4(A, h[1], p45, mid)  # A . R(h_2, t) p45 = mid: (N, 2, 2)
+            pick, _ = subproblems.sp4(A, h[1], p45, mid)  # A . R(h_2, t) p45 = mid: (N, 2, 2)
             total = np.where(free[..., None], pick[..., :1], total)
         Mv = (M @ self.v)[:, :, None]  # (N, 2, 1, 3)
-        q6, _ = sp.sp1(h[5], self.v, sp.rotate(h[4], -q5, sp.rotate(h[1], -total, Mv)))
-        w = sp.rotate(h[1], total, p45)  # (N, 2, 2, 3)
+        q6, _ = subproblems.sp1(
+            h[5], self.v, subproblems.rotate(h[4], -q5, subproblems.rotate(h[1], -total, Mv))
+        )
+        w = subproblems.rotate(h[1], total, p45)  # (N, 2, 2, 3)
         q2, q3, q4 = _elbow_23(h, p, self.s3, self.s4, xr, w, total)  # (N, 2, 2, 2)
         shape = q3.shape
         q = np.stack(
@@ -363,7 +368,7 @@ class _SphericalGeneral:
     def branches(self, poses: np.ndarray) -> np.ndarray:
         h, p = self.h, self.p
         w = poses[:, :3, 3] + poses[:, :3, :3] @ self.wrist.center_ee - p[0]  # (N, 3)
-        q1, q2, q3 = sp.sp5(p[0] - p[1], -h[0], w, h[1], p[2] - p[1], h[2], self.c - p[2])
+        q1, q2, q3 = subproblems.sp5(p[0] - p[1], -h[0], w, h[1], p[2] - p[1], h[2], self.c - p[2])
         arm = np.stack([q1, q2, q3], axis=-1)  # (N, 4, 3)
         return _with_wrist(self.wrist, self.F3, h, arm, poses[:, :3, :3])
 
@@ -393,30 +398,32 @@ class _ThreeParallelGeneral:
         R = poses[:, :3, :3] @ self.R0.T  # R_1 .. R_6
         x = poses[:, :3, 3] - p[0] - R @ self.p6T  # (N, 3)
         Rh6 = R @ h[5]
-        q1, q5 = sp.sp6(
+        q1, q5 = subproblems.sp6(
             (h[1], -h[1], h[1], -h[1]),
             (-h[0], h[4], -h[0], h[4]),
             (x, p[5] - p[4], Rh6, h[5]),
             np.full(N, h[1] @ (p[4] - p[0])),
             np.zeros(N),
         )  # fmt: skip  (N, 4) each
-        M = sp.rotation(h[0], -q1) @ R[:, None]  # R_1^T R: (N, 4, 3, 3)
-        xr = sp.rotate(h[0], -q1, x[:, None])  # R_1^T x: (N, 4, 3)
+        M = subproblems.rotation(h[0], -q1) @ R[:, None]  # R_1^T R: (N, 4, 3, 3)
+        xr = subproblems.rotate(h[0], -q1, x[:, None])  # R_1^T x: (N, 4, 3)
         y = M @ h[5]
-        total, _ = sp.sp1(h[1], sp.rotate(h[4], q5, h[5]), y)
-        e = (p[4] - p[3]) + sp.rotate(h[4], q5, p[5] - p[4])  # (N, 4, 3)
+        total, _ = subproblems.sp1(h[1], subproblems.rotate(h[4], q5, h[5]), y)
+        e = (p[4] - p[3]) + subproblems.rotate(h[4], q5, p[5] - p[4])  # (N, 4, 3)
         p23, p34 = p[2] - p[1], p[3] - p[2]
-        free = np.linalg.norm(sp.cross(h[1], y), axis=-1) <= FREE_TOL
+        free = np.linalg.norm(subproblems.cross(h[1], y), axis=-1) <= FREE_TOL
         if free.any():  # the wrist singular: the planar arm of joints 2, 3 mid-reach
             A = xr - (p[1] - p[0])
             mid = 0.5 * np.sum(A * A, axis=-1) + 0.5 * (
                 np.sum(e * e, axis=-1) - p23 @ p23 - p34 @ p34
             )
-            pick, _ = sp.sp4(A, h[1], e, mid)  # A . R(h_2, t) e = mid
+            pick, _ = subproblems.sp4(A, h[1], e, mid)  # A . R(h_2, t) e = mid
             total = np.where(free, pick[..., 0], total)
         Mv = M @ self.v
-        q6, _ = sp.sp1(h[5], self.v, sp.rotate(h[4], -q5, sp.rotate(h[1], -total, Mv)))
-        w = sp.rotate(h[1], total, e)  # (N, 4, 3)
+        q6, _ = subproblems.sp1(
+            h[5], self.v, subproblems.rotate(h[4], -q5, subproblems.rotate(h[1], -total, Mv))
+        )
+        w = subproblems.rotate(h[1], total, e)  # (N, 4, 3)
         q2, q3, q4 = _elbow_23(h, p, self.s3, self.s4, xr, w, total)  # (N, 4, 2)
         shape = q3.shape
         q = np.stack(

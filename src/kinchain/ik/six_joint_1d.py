@@ -32,10 +32,9 @@ import functools
 
 import numpy as np
 
-from .. import _backend as B
+from .. import _backend
 from ..chain import Chain
-from . import lines, search_1d
-from . import subproblems as sp
+from . import lines, search_1d, subproblems
 
 TWO_INTERSECTING = (
     "6R with axes 5 and 6 meeting (no spherical wrist): every branch by a 1-D search over "
@@ -48,7 +47,7 @@ TWO_PARALLEL = (
 
 def _rot(k: np.ndarray, t: np.ndarray, v: np.ndarray) -> np.ndarray:
     """``R(k, t) v``, ``t`` ``(...)`` and ``v`` ``(..., 3)`` broadcast."""
-    return sp.rotate(k, t, v)
+    return subproblems.rotate(k, t, v)
 
 
 def _apply(R: np.ndarray, v: np.ndarray, transpose: bool = False) -> np.ndarray:
@@ -74,7 +73,7 @@ class TwoIntersecting:
         h, p = self.h, self.p
         p3 = (p[3] - p[2]) + _rot(h[3], t, self.o - p[3])  # (..., 3)
         w = np.broadcast_to(data["w"], p3.shape)
-        q1, q2, q3, near = sp.sp5_near(p[0] - p[1], -h[0], w, h[1], p[2] - p[1], h[2], p3)
+        q1, q2, q3, near = subproblems.sp5_near(p[0] - p[1], -h[0], w, h[1], p[2] - p[1], h[2], p3)
         a = _rot(h[1], q2, _rot(h[2], q3, _rot(h[3], t, h[4])[..., None, :]))
         a = _rot(h[0], q1, a)  # R_04 h_5: (..., 4, 3)
         e = np.einsum("...si,...i->...s", a, data["Rh6"]) - self.cos56
@@ -87,8 +86,8 @@ class TwoIntersecting:
         def back(v: np.ndarray) -> np.ndarray:  # R_04^T v
             return _rot(h[3], -t, _rot(h[2], -q3, _rot(h[1], -q2, _rot(h[0], -q1, v))))
 
-        q5, _ = sp.sp1(h[4], h[5], back(data["Rh6"]))
-        q6, _ = sp.sp1(h[5], self.n6, _rot(h[4], -q5, back(data["Rn6"])))
+        q5, _ = subproblems.sp1(h[4], h[5], back(data["Rh6"]))
+        q6, _ = subproblems.sp1(h[5], self.n6, _rot(h[4], -q5, back(data["Rn6"])))
         return np.stack([q1, q2, q3, t, q5, q6], axis=-1)
 
 
@@ -118,7 +117,7 @@ class TwoParallel:
         a = _apply(R, _rot(h[0], t, h[1]), transpose=True)  # R^T R_1 h_2: (..., 3)
         xr = _rot(h[0], -t, np.broadcast_to(data["x"], t.shape + (3,)))  # R_1^T x
         d1 = (xr - (p[3] - p[0])) @ h[1]
-        q6, q4, near = sp.sp6_near(
+        q6, q4, near = subproblems.sp6_near(
             (a, h[1], a, h[1]),
             (-h[5], h[3], -h[5], h[3]),
             (p[5] - p[4], p[4] - p[3], h[4], -h[4]),
@@ -126,19 +125,19 @@ class TwoParallel:
             np.zeros_like(d1),
         )  # fmt: skip  (..., 4) each
         q1 = t[..., None]
-        th, _ = sp.sp1(h[1], _rot(h[3], q4, h[4]), self._rest(R, q1, q6, h[4]))
+        th, _ = subproblems.sp1(h[1], _rot(h[3], q4, h[4]), self._rest(R, q1, q6, h[4]))
         arm = (p[3] - p[2]) + _rot(h[3], q4, p[4] - p[3])
         v = xr[..., None, :] - (p[1] - p[0]) - _rot(h[1], th, arm)
         v = v - self._rest(R, q1, q6, p[5] - p[4])
         e = np.sqrt(np.sum(v * v, axis=-1)) - self.l23
-        q2, _ = sp.sp1(h[1], p[2] - p[1], v)
+        q2, _ = subproblems.sp1(h[1], p[2] - p[1], v)
         return e, np.stack([q2, th, q4, q6], axis=-1), near
 
     def complete(self, data: search_1d.Data, t: np.ndarray, P: np.ndarray) -> np.ndarray:
         h = self.h
         q2, th, q4, q6 = P[..., 0], P[..., 1], P[..., 2], P[..., 3]
         m = self._rest(data["R"], t[..., None], q6[..., None], self.n5)[..., 0, :]
-        q5, _ = sp.sp1(h[4], self.n5, _rot(h[3], -q4, _rot(h[1], -th, m)))
+        q5, _ = subproblems.sp1(h[4], self.n5, _rot(h[3], -q4, _rot(h[1], -th, m)))
         q3 = self.s3 * (th - q2)
         return np.stack([t, q2, q3, q4, q5, q6], axis=-1)
 
@@ -146,7 +145,7 @@ class TwoParallel:
 @dataclasses.dataclass(frozen=True)
 class Search1D:
     """A 1-D search class as detected: ``problem`` (the numpy reference of its errors) and
-    ``packed``, the geometry vector of the compiled search (layout ``B.SEARCH_1D_LAYOUT``,
+    ``packed``, the geometry vector of the compiled search (layout ``_backend.SEARCH_1D_LAYOUT``,
     read-only)."""
 
     chain: Chain
@@ -158,7 +157,7 @@ class Search1D:
         """Every branch found ``(N, 16, 6)`` of poses ``(N, 4, 4)``, NaN-padded: the compiled
         search (``search_1d.c``), polished, checked and merged in the same call."""
         poses = np.ascontiguousarray(poses, dtype=np.float64)
-        return B.search_1d_branches(self.packed, self.chain.params, poses)
+        return _backend.search_1d_branches(self.packed, self.chain.params, poses)
 
     def reference(self, poses: np.ndarray) -> np.ndarray:
         """The same search in numpy (:func:`kinchain.ik.search_1d.roots`): the kernel's oracle."""
@@ -166,10 +165,11 @@ class Search1D:
 
 
 def _pack(code: int, **fields: np.ndarray | float) -> np.ndarray:
-    """The compiled search's geometry vector: each field at its ``B.SEARCH_1D_LAYOUT`` offset."""
-    g = np.zeros(B.SEARCH_1D_SIZE)
+    """The compiled search's geometry vector: each field at its
+    ``_backend.SEARCH_1D_LAYOUT`` offset."""
+    g = np.zeros(_backend.SEARCH_1D_SIZE)
     for name, value in dict(fields, code=code).items():
-        start, size = B.SEARCH_1D_LAYOUT[name]
+        start, size = _backend.SEARCH_1D_LAYOUT[name]
         g[start : start + size] = np.ravel(value)
     g.setflags(write=False)
     return g
@@ -190,7 +190,7 @@ def find(
         o, gap = lines.meet(p[4], h[4], p[5], h[5])
         if gap <= tol * scale:
             f = TwoIntersecting(h, p, o, T0)
-            g = _pack(B.SEARCH_1D_INTERSECTING, h=h, p=p, o=o, R0=f.R0, pT=f.pT, n=f.n6,
+            g = _pack(_backend.SEARCH_1D_INTERSECTING, h=h, p=p, o=o, R0=f.R0, pT=f.pT, n=f.n6,
                       cos56=f.cos56, scale=scale)  # fmt: skip
             return TWO_INTERSECTING, Search1D(chain, scale, f, g)
     if par(h[1], h[2]):
@@ -198,7 +198,7 @@ def find(
         apart = np.linalg.norm(offset - (offset @ h[1]) * h[1]) > tol * scale
         if apart and not (par(h[0], h[1]) or par(h[2], h[3]) or par(h[4], h[5])):
             f2 = TwoParallel(h, p, T0)
-            g = _pack(B.SEARCH_1D_PARALLEL, h=h, p=p, R0=f2.R0, pT=f2.pT, n=f2.n5, s3=f2.s3,
+            g = _pack(_backend.SEARCH_1D_PARALLEL, h=h, p=p, R0=f2.R0, pT=f2.pT, n=f2.n5, s3=f2.s3,
                       l23=f2.l23, scale=scale)  # fmt: skip
             return TWO_PARALLEL, Search1D(chain, scale, f2, g)
         return "axes 2, 3 are parallel, but so are axes 1, 2, 3, 4 or 5, 6, or 2, 3 coincide"

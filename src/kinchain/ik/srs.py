@@ -34,7 +34,7 @@ one, and joints 3 and 5 turn about one line: q3 = 0 is returned) and ``|h_1 x u|
 AXIS_TOL`` (the wrist centre on axis 1: no reference plane; the branches are NaN, lock a
 joint instead).
 
-At run time the compiled kernel (``src/kinchain/_c/srs.c``, ``B.srs_branches``) computes the
+At run time the compiled kernel (``src/kinchain/_c/srs.c``, ``_backend.srs_branches``) computes the
 arm angle's branches from the geometry vector :attr:`SRS.packed`, with this module's
 tolerances (exported by it); :meth:`SRS.branches` is its numpy reference.
 """
@@ -48,14 +48,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .. import _backend as B
-from .. import _validate as V
+from .. import _backend, _validate
 from .. import transforms as tf
 from ..chain import Chain
 from ..errors import InputError, NoSphericalWristError
 from ..rotations import rotvec_from_matrix, wrap_angle
-from . import lines
-from . import subproblems as sp
+from . import lines, subproblems
 from .decoupled import Wrist, find_wrist, wrist_angles
 from .geometry import GEOMETRY_TOL, _axes
 from .request import chain_of
@@ -63,13 +61,13 @@ from .reverse import reverse
 
 STRUCTURE = "axes 1-3 meet in the shoulder, 3 and 4 in the elbow, 5-7 in the wrist"
 GEOMETRY = f"7R S-R-S ({STRUCTURE})"
-EXACT_TOL = B.SRS_EXACT_TOL  # a branch's FK within this x (1 m + span) and rad, or NaN
-POLISH_TOL = B.SRS_POLISH_TOL  # a branch this close (same units) is polished by Newton steps
-POLISH_STEPS = B.SRS_POLISH_STEPS
-POLISH_DAMPING = B.SRS_POLISH_DAMPING
-AXIS_TOL = B.SRS_AXIS_TOL  # |h_1 x u| below this: the wrist centre on axis 1, no plane
-LINE_TOL = B.SRS_LINE_TOL  # rho / (1 m + span) below this: S, E, W in line (rho ~1e-8 there)
-REACH_TOL = B.SRS_REACH_TOL  # relative: |W - S| this far out of the elbow's range: its rim
+EXACT_TOL = _backend.SRS_EXACT_TOL  # a branch's FK within this x (1 m + span) and rad, or NaN
+POLISH_TOL = _backend.SRS_POLISH_TOL  # a branch this close (same units) is polished by Newton steps
+POLISH_STEPS = _backend.SRS_POLISH_STEPS
+POLISH_DAMPING = _backend.SRS_POLISH_DAMPING
+AXIS_TOL = _backend.SRS_AXIS_TOL  # |h_1 x u| below this: the wrist centre on axis 1, no plane
+LINE_TOL = _backend.SRS_LINE_TOL  # rho / (1 m + span) below this: S, E, W in line (rho ~1e-8 there)
+REACH_TOL = _backend.SRS_REACH_TOL  # relative: |W - S| this far out of the elbow's range: its rim
 
 
 def _off_line(x: np.ndarray, p: np.ndarray, h: np.ndarray) -> float:
@@ -92,7 +90,7 @@ class SRS:
     F4: np.ndarray
     E_link: np.ndarray
     scale: float
-    packed: np.ndarray  # the compiled kernel's geometry vector (layout B.SRS_LAYOUT)
+    packed: np.ndarray  # the compiled kernel's geometry vector (layout _backend.SRS_LAYOUT)
 
     def circle(self, poses: np.ndarray) -> tuple[np.ndarray, ...]:
         """(W, u, x, rho, v, on_axis) of targets (N, 4, 4): the elbow circle's frame; ``rho``
@@ -127,18 +125,18 @@ class SRS:
         branch misses its target (out of reach, or the reference plane undefined)."""
         h, S = self.h, self.S
         W, u, x, rho, v, _ = self.circle(poses)
-        w = sp.cross(u, v)
+        w = subproblems.cross(u, v)
         c, s = np.cos(psi)[:, None], np.sin(psi)[:, None]
         E = S + x[:, None] * u + rho[:, None] * (c * v + s * w)  # (N, 3)
-        q1, q2, _ = sp.sp2(-h[0], h[1], E - S, self.E0 - S)  # (N, 2)
-        R12 = sp.rotation(h[0], q1) @ sp.rotation(h[1], q2)  # (N, 2, 3, 3)
+        q1, q2, _ = subproblems.sp2(-h[0], h[1], E - S, self.E0 - S)  # (N, 2)
+        R12 = subproblems.rotation(h[0], q1) @ subproblems.rotation(h[1], q2)  # (N, 2, 3, 3)
         g = (np.swapaxes(R12, -1, -2) @ (W - E)[:, None, :, None])[..., 0]  # (N, 2, 3)
         f = self.W0 - self.E0
-        q3, q4, _ = sp.sp2(-h[2], h[3], g, f)  # (N, 2, 2)
+        q3, q4, _ = subproblems.sp2(-h[2], h[3], g, f)  # (N, 2, 2)
         # in line, g is along h_3: joint 3 turns with joint 5 about one line; take q3 = 0
         line = (rho == 0.0)[:, None, None]
         q3 = np.where(line, np.array([0.0, np.nan]), q3)
-        q4 = np.where(line, sp.sp1(h[3], f, g[..., None, :])[0], q4)
+        q4 = np.where(line, subproblems.sp1(h[3], f, g[..., None, :])[0], q4)
         return self._finish(poses, None, q1[:, :, None], q2[:, :, None], q3, q4)
 
     def locked(self, poses: np.ndarray, k: int, value: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -149,24 +147,26 @@ class SRS:
         ways). Singular: joint 2 at a value that puts axes 1 and 3 in line (NaN)."""
         h, S, N = self.h, self.S, poses.shape[0]
         d = poses[:, :3, 3] + poses[:, :3, :3] @ self.wrist.center_ee - S
-        q4, _ = sp.sp3(h[3], self.W0 - self.E0, S - self.E0, np.linalg.norm(d, axis=-1))
-        f = (self.E0 - S) + sp.rotate(h[3], q4, self.W0 - self.E0)  # (N, 2, 3)
+        q4, _ = subproblems.sp3(h[3], self.W0 - self.E0, S - self.E0, np.linalg.norm(d, axis=-1))
+        f = (self.E0 - S) + subproblems.rotate(h[3], q4, self.W0 - self.E0)  # (N, 2, 3)
         v = value[:, None]
         lock = np.broadcast_to(v[..., None], (N, 2, 2))
         bad = np.zeros(N, bool)
         if k == 0:  # R_2 R_3 f = R_1^T (W - S)
-            dd = sp.rotate(h[0], -value, d)[:, None]
-            a, b, _ = sp.sp2(-h[1], h[2], np.broadcast_to(dd, f.shape), f)
+            dd = subproblems.rotate(h[0], -value, d)[:, None]
+            a, b, _ = subproblems.sp2(-h[1], h[2], np.broadcast_to(dd, f.shape), f)
             q = (lock, a, b)
         elif k == 1:  # R_1^T (W - S) = R(R_2 h_3, q3) R_2 f
-            k2 = sp.rotate(h[1], value, h[2])  # along h_1: joints 1 and 3 turn as one
-            bad = np.linalg.norm(sp.cross(h[0], k2), axis=-1) <= AXIS_TOL
+            k2 = subproblems.rotate(h[1], value, h[2])  # along h_1: joints 1 and 3 turn as one
+            bad = np.linalg.norm(subproblems.cross(h[0], k2), axis=-1) <= AXIS_TOL
             k2 = np.broadcast_to(np.where(bad[:, None], h[1], k2)[:, None], f.shape)
-            a, b, _ = sp.sp2(-h[0], k2, np.broadcast_to(d[:, None], f.shape), sp.rotate(h[1], v, f))
+            a, b, _ = subproblems.sp2(
+                -h[0], k2, np.broadcast_to(d[:, None], f.shape), subproblems.rotate(h[1], v, f)
+            )
             q = (a, lock, b)
         else:  # R_1 R_2 (R_3 f) = W - S
-            a, b, _ = sp.sp2(
-                -h[0], h[1], np.broadcast_to(d[:, None], f.shape), sp.rotate(h[2], v, f)
+            a, b, _ = subproblems.sp2(
+                -h[0], h[1], np.broadcast_to(d[:, None], f.shape), subproblems.rotate(h[2], v, f)
             )
             q = (a, b, lock)
         q4 = np.where(bad[:, None], np.nan, q4)
@@ -177,8 +177,8 @@ class SRS:
         """The branches (N, 8, 7) of arm joints q1..q4 (each broadcasting to (N, 2, 2)) with
         both wrist solutions of each, checked by :meth:`exact` (joint ``lock`` held)."""
         h, N = self.h, poses.shape[0]
-        R = sp.rotation(h[0], arm[0]) @ sp.rotation(h[1], arm[1])
-        R4 = R @ sp.rotation(h[2], arm[2]) @ sp.rotation(h[3], arm[3]) @ self.F4
+        R = subproblems.rotation(h[0], arm[0]) @ subproblems.rotation(h[1], arm[1])
+        R4 = R @ subproblems.rotation(h[2], arm[2]) @ subproblems.rotation(h[3], arm[3]) @ self.F4
         R_rel = np.swapaxes(R4, -1, -2) @ poses[:, None, None, :3, :3]
         t = wrist_angles(self.wrist, R_rel) - self.wrist.offsets  # (N, 2, 2, 2, 3)
         shape = (N, 2, 2, 2)
@@ -209,7 +209,7 @@ class SRS:
             rough = finite & (err > EXACT_TOL / 1000) & (err <= POLISH_TOL)
             if step == POLISH_STEPS or not rough.any():
                 break
-            J = B.jacobian(self.chain.params, np.ascontiguousarray(flat[rough]))
+            J = _backend.jacobian(self.chain.params, np.ascontiguousarray(flat[rough]))
             assert J is not None, "finite C-contiguous float64 joints"
             if lock is not None:
                 J = np.delete(J, lock, axis=-1)  # (k, 6, 6)
@@ -226,7 +226,7 @@ class SRS:
         e = F[:, 3, :3, :3] @ self.E_link + F[:, 3, :3, 3] - self.S
         _, u, _, rho, v, _ = self.circle(F[:, 7])
         e = e - np.sum(e * u, axis=-1)[:, None] * u  # psi = atan2(u . (v x e), v . e)
-        psi = np.arctan2(np.sum(sp.cross(v, e) * u, axis=-1), np.sum(v * e, axis=-1))
+        psi = np.arctan2(np.sum(subproblems.cross(v, e) * u, axis=-1), np.sum(v * e, axis=-1))
         return np.where(rho > 0.0, psi, np.nan)
 
 
@@ -241,7 +241,7 @@ def arm_angle(robot: Any, q: ArrayLike) -> np.ndarray:
     if isinstance(arm, str):
         raise InputError(f"robot {chain.name!r} has no arm angle: it is not an S-R-S arm "
                          f"({STRUCTURE}): {arm}")  # fmt: skip
-    Q = V.joints(q, chain.dof)
+    Q = _validate.joints(q, chain.dof)
     flat = np.ascontiguousarray(Q.reshape(-1, chain.dof))
     with np.errstate(invalid="ignore"):
         return arm.angle(flat).reshape(Q.shape[:-1])
@@ -310,10 +310,10 @@ def find(chain: Chain) -> SRS | str:
 
 
 def _pack(**fields: np.ndarray | float) -> np.ndarray:
-    """The kernel's geometry vector: each field at its offset of ``B.SRS_LAYOUT``."""
-    g = np.zeros(B.SRS_SIZE)
+    """The kernel's geometry vector: each field at its offset of ``_backend.SRS_LAYOUT``."""
+    g = np.zeros(_backend.SRS_SIZE)
     for name, value in fields.items():
-        start, size = B.SRS_LAYOUT[name]
+        start, size = _backend.SRS_LAYOUT[name]
         g[start : start + size] = np.ravel(value)
     g.setflags(write=False)
     return g

@@ -22,12 +22,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import _backend as B
+from .. import _backend
 from ..rotations import wrap_angle
 
-TANGENT_TOL = B.SP_TANGENT_TOL  # |cos| within 1 +- this of 1: the two roots are one
+TANGENT_TOL = _backend.SP_TANGENT_TOL  # |cos| within 1 +- this of 1: the two roots are one
 EPS = float(np.finfo(np.float64).eps)
-LS_TOL = B.SP_LS_TOL  # relative: an equation off by more than this x its size has no root
+LS_TOL = _backend.SP_LS_TOL  # relative: an equation off by more than this x its size has no root
 
 
 def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -182,10 +182,12 @@ def sp2(
 
 
 # ---------------------------------------------------------------- subproblems 5 and 6
-IMAG_TOL = B.SP_IMAG_TOL  # a quartic root |Im x| <= this x (1 + |x|): real (near-double)
-DUP_TOL = B.SP_DUP_TOL  # rad: two roots closer than this are one (a tangency)
-FLAT_TOL = B.SP_FLAT_TOL  # relative: a trig quartic this flat holds for every angle (or none)
-NEWTON_STEPS = B.SP_NEWTON_STEPS
+IMAG_TOL = _backend.SP_IMAG_TOL  # a quartic root |Im x| <= this x (1 + |x|): real (near-double)
+DUP_TOL = _backend.SP_DUP_TOL  # rad: two roots closer than this are one (a tangency)
+FLAT_TOL = (
+    _backend.SP_FLAT_TOL
+)  # relative: a trig quartic this flat holds for every angle (or none)
+NEWTON_STEPS = _backend.SP_NEWTON_STEPS
 
 
 def _harmonic(k: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:

@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from .. import _validate as V
+from .. import _validate
 from .. import transforms as tf
 from ..errors import InputError
 from . import registry, request, tree_legs
@@ -48,7 +48,7 @@ def solve(
             f"is one stacked damped least squares, method 'auto' or 'dls', not {method!r}"
         )
     n = len(tree.tips)
-    arr = V.as_float_array(targets, "targets")
+    arr = _validate.as_float_array(targets, "targets")
     if arr.ndim >= 3 and arr.shape[-3:] == (n, 4, 4):
         batch, poses = arr.shape[:-3], True
     elif arr.ndim >= 2 and arr.shape[-2:] == (n, 3):
@@ -59,14 +59,14 @@ def solve(
             f"{list(tree.tips)}, got shape {arr.shape}"
         )
     if base is not None:
-        B, batch = V.base_pose(base, batch)
+        B, batch = _validate.base_pose(base, batch)
         Binv = tf.inverse(B)[..., None, :, :]  # T_base_world
         if poses:
             arr = np.matmul(Binv, arr)
         else:
             arr = np.einsum("...ij,...j->...i", Binv[..., :3, :3], arr) + Binv[..., :3, 3]
             arr = np.broadcast_to(arr, batch + (n, 3))
-    Q0 = None if q0 is None else V.joints(q0, tree.dof, "q0")
+    Q0 = None if q0 is None else _validate.joints(q0, tree.dof, "q0")
     if shared is not None:
         q, results = _stacked(tree, arr, poses, batch, Q0, method, options)
     else:
@@ -162,7 +162,7 @@ def _stacked(
     o = StackedOptions.parse(given, tree.dof)
     n = len(tree.tips)
     if poses:
-        T = V.transforms(arr, "targets").reshape(-1, n, 4, 4)
+        T = _validate.transforms(arr, "targets").reshape(-1, n, 4, 4)
         axes = np.ones(6)
     else:
         T = np.tile(np.eye(4), (int(np.prod(batch)), n, 1, 1))

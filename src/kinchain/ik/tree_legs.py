@@ -15,7 +15,7 @@ import functools
 
 import numpy as np
 
-from .. import _backend as B
+from .. import _backend
 from ..errors import InputError
 from .analytic import AnalyticOptions
 from .geometry import closed_form
@@ -53,7 +53,7 @@ def solve(
     the starts ``q0`` ``(1, dof)`` or ``(N, dof)`` (C-contiguous, finite)."""
     K = len(tree.tips)
     T = np.ascontiguousarray(targets, dtype=np.float64).reshape(-1, K, 3)
-    q, sols, status, pe = B.tree_legs(
+    q, sols, status, pe = _backend.tree_legs(
         tree._params, legs, T, q0, tree.lower, tree.upper, o.tol_position
     )
     N = T.shape[0]

@@ -22,17 +22,19 @@ import dataclasses
 import numpy as np
 
 from ..rotations import rotvec_from_matrix
-from . import options as O
+from . import options
 from .result import BUDGET, CONVERGED, IKResult, make_result
 from .tree_model import TreeModel
 
 
 @dataclasses.dataclass(frozen=True)
-class StackedOptions(O.Tolerances):
+class StackedOptions(options.Tolerances):
     method = "stacked"
-    max_iter: int = O.option(100, O.count("max_iter", 1), "iterations per attempt")
-    restarts: int = O.option(20, O.count("restarts", 0), "random restarts of unsolved targets")
-    seed: int = O.option(0, O.seed, "seed of the restart points")
+    max_iter: int = options.option(100, options.count("max_iter", 1), "iterations per attempt")
+    restarts: int = options.option(
+        20, options.count("restarts", 0), "random restarts of unsolved targets"
+    )
+    seed: int = options.option(0, options.seed, "seed of the restart points")
 
 
 STACKED_METHODS = ("auto", "dls")  # the methods a stacked solve stands in for
