@@ -19,6 +19,7 @@ from ..chain import Chain
 from ..errors import InputError
 from . import options, redundancy, request
 from .geometry import ClosedForm
+from .kernel_results import Checked, SixRSolved
 from .numeric import kernel_bounds
 from .redundancy import Redundancy
 from .redundancy import check as check_redundancy
@@ -40,10 +41,9 @@ def solve(chain: Chain, req: IKRequest) -> IKResult:
     return _solve(chain, redundancy.expand(req))
 
 
-def checked(chain: Chain, req: IKRequest) -> tuple[ClosedForm, tuple[np.ndarray, ...]]:
-    """The closed form's branches of every target of ``req``, checked: (form, (branches
-    (N, B, n) fitted into the limits nearest q0, hits (N, B), within the limits (N, B), the
-    chosen q (N, n), status (N,), position and rotation errors of q (N,))); see
+def checked(chain: Chain, req: IKRequest) -> tuple[ClosedForm, Checked]:
+    """The closed form's branches of every target of ``req``, checked: (form,
+    :class:`~kinchain.ik.kernel_results.Checked`); see
     ``src/kinchain/_c/branches.c`` (``six_r.c`` for a 6R form: its kernel checks and
     chooses in the same call). A search (``form.search``: no branch found is no proof)
     says ``NO_BRANCH`` where no branch reaches a target within the chain's reach ball, and
@@ -57,35 +57,35 @@ def checked(chain: Chain, req: IKRequest) -> tuple[ClosedForm, tuple[np.ndarray,
             f"(..., 4, 4) as targets, got positions of shape {req.batch + (3,)}"
         )
     if form.six_r is not None:  # the 6R kernel checks and chooses in the same call (six_r.c)
-        out = _six_r(chain, form, req, False, (len(req.poses),))
-        return form, out[:3] + out[5:]
+        return form, _six_r(chain, form, req, False, (len(req.poses),)).checked()
     with np.errstate(invalid="ignore"):  # NaN marks the branches out of reach
         raw = np.ascontiguousarray(form.branches(req.poses), dtype=np.float64)  # (N, B, n)
     box, reach = kernel_bounds(chain)
     args = (req.poses, req.weights, req.q0, o.tol_position, o.tol_rotation)
-    out = _backend.check_branches(chain.params, box, raw, *args)
+    out = named(Checked, _backend.check_branches(chain.params, box, raw, *args))
     if form.search:  # not a complete formulation: "unreachable" only beyond the reach ball
-        status = out[4]
+        status = out.status
         far = np.linalg.norm(req.poses[:, :3, 3] - reach[1:4], axis=-1) > reach[4] + o.tol_position
         status[(status == UNREACHABLE) & ~far] = NO_BRANCH
     return form, out
 
 
 def _solve(chain: Chain, req: IKRequest) -> IKResult:
-    _, (sols, _, _, q, status, pe, re) = checked(chain, req)
-    return make_result(q, status, no_iterations(len(q)), pe, re, req.batch, sols)
+    _, out = checked(chain, req)
+    q, status, pe, re = out.answer
+    return make_result(q, status, no_iterations(len(q)), pe, re, req.batch, out.branches)
 
 
 def _six_r(
     chain: Chain, form: ClosedForm, req: IKRequest, only_hits: bool, batch: tuple[int, ...]
-) -> tuple[Any, ...]:
+) -> SixRSolved:
     """The 6R kernel's outputs for a 6R arm's targets (``_backend.six_r_solve``): every branch in
     the shape ``batch``, and with ``only_hits`` False the chosen answer too."""
     o, six = req.options, form.six_r
-    return _backend.six_r_solve(
+    return named(SixRSolved, _backend.six_r_solve(
         six.packed, chain.params, req.poses, req.q0, six.box, req.weights,  # type: ignore[union-attr]
         o.tol_position, o.tol_rotation, only_hits, batch,  # type: ignore[attr-defined]
-    )  # fmt: skip
+    ))  # fmt: skip
 
 
 class IKBranches(NamedTuple):
@@ -133,9 +133,10 @@ def solve_all(
         req = redundancy.expand(req)
     form = redundancy.form(chain, red, req)
     if form.six_r is not None and not req.position_only:  # one kernel call does it all
-        out = _six_r(chain, form, req, True, req.batch)
-        return named(IKBranches, (out[0], out[3], out[2], form.geometry, None))
-    form, (sols, hits, inside, *_) = checked(chain, req)
+        six = _six_r(chain, form, req, True, req.batch)
+        return named(IKBranches, (six.branches, six.count, six.inside, form.geometry, None))
+    form, out = checked(chain, req)
+    sols, hits, inside = out.branches, out.hits, out.inside
     q = np.where(hits[..., None], sols, np.nan)
     q.setflags(write=False)
     shape = req.batch + sols.shape[1:]

@@ -81,7 +81,7 @@ def solve(chain: Chain, req: IKRequest) -> IKResult:
     if isinstance(form, srs.SRS):
         exact = srs_auto.solve(form, chain, sub, o.tol_position, o.tol_rotation)
     else:
-        exact = analytic.checked(chain, sub)[1][3:]
+        exact = analytic.checked(chain, sub)[1].answer
     q, status, pe, re = exact
     if every and (status.item(0) if len(status) == 1 else status.max()) == CONVERGED:
         return make_result(q, status, no_iterations(len(q)), pe, re, req.batch)
@@ -105,7 +105,9 @@ def solve(chain: Chain, req: IKRequest) -> IKResult:
         out[3][never] = out[4][never] = np.inf
     elif not solved.all():
         rest = np.flatnonzero(~solved)
-        for a, r in zip(out, numeric.run(chain, request.subset(req, ~solved))[:5]):
+        run = numeric.run(chain, request.subset(req, ~solved))
+        fields = (run.q, run.status, run.iterations, run.position_error, run.rotation_error)
+        for a, r in zip(out, fields):
             a[rest] = r
     q, status, its, pe, re = out
     return make_result(q, status, its, pe, re, req.batch)

@@ -20,9 +20,10 @@ import numpy as np
 from .. import _backend
 from ..chain import Chain
 from . import options, request
+from .kernel_results import Attempts
 from .registry import Solver, register
 from .request import IKRequest
-from .result import CONVERGED, NOT_ATTEMPTED, TIMEOUT, UNREACHABLE, IKResult, make_result
+from .result import CONVERGED, NOT_ATTEMPTED, TIMEOUT, UNREACHABLE, IKResult, make_result, named
 
 PATIENCE = 200  # attempts in a row not lowering the best residual: "no progress" (at most
 # 1 reachable panda target in 4,000 needs more than 100 of them; the default auto has 200)
@@ -164,31 +165,32 @@ def _no_posture(n: int) -> np.ndarray:
     return np.zeros(n)
 
 
-def run(chain: Chain, req: IKRequest) -> tuple[np.ndarray, ...]:
-    """The kernel on every target of ``req``, all its attempts:
-    (q, status, iterations, position error, rotation error, E)."""
+def run(chain: Chain, req: IKRequest) -> Attempts:
+    """The kernel on every target of ``req``, all its attempts (an
+    :class:`~kinchain.ik.kernel_results.Attempts`)."""
     o: Any = req.options
     if req.deadline == 0.0 or o.restarts == 0:
         return _attempts(chain, req, 0, o.restarts)
     # a timeout: attempt 0 of every target first, then the restarts of those unsolved
-    out = [np.array(a) for a in _attempts(chain, req, 0, 0)]
-    todo = np.flatnonzero(~np.isin(out[1], (CONVERGED, NOT_ATTEMPTED, UNREACHABLE)))
+    out = named(Attempts, [np.array(a) for a in _attempts(chain, req, 0, 0)])
+    todo = np.flatnonzero(~np.isin(out.status, (CONVERGED, NOT_ATTEMPTED, UNREACHABLE)))
     if todo.size:  # their restarts seeded by their rows in the whole batch, as without timeout
         sub = request.subset(req, todo)
         later = _attempts(chain, sub, 1, o.restarts, streams=todo.astype(np.int64))
-        take = (later[1] == CONVERGED) | (later[5] < out[5][todo])
-        iterations = out[2][todo] + later[2]
+        take = (later.status == CONVERGED) | (later.residual < out.residual[todo])
+        iterations = out.iterations[todo] + later.iterations
         for a, b in zip(out, later):
             a[todo[take]] = b[take]
-        out[2][todo] = iterations
-        untried = todo[later[1] == NOT_ATTEMPTED]  # restarts never began: out of time
-        out[1][untried] = np.where(out[1][untried] == CONVERGED, CONVERGED, TIMEOUT)
-    return tuple(out)
+        out.iterations[todo] = iterations
+        untried = todo[later.status == NOT_ATTEMPTED]  # restarts never began: out of time
+        status = out.status
+        status[untried] = np.where(status[untried] == CONVERGED, CONVERGED, TIMEOUT)
+    return out
 
 
 def _attempts(
     chain: Chain, req: IKRequest, first: int, last: int, streams: np.ndarray | None = None
-) -> tuple[np.ndarray, ...]:
+) -> Attempts:
     """One kernel call: attempts ``first..last`` of every target of ``req``, the restarts of
     target k seeded by ``streams[k]`` (None: k); where Ctrl-C can stop it when its worst
     case exceeds INTERRUPTIBLE_S."""
@@ -199,10 +201,10 @@ def _attempts(
     args = (chain.params, box, rch, *targets, o.kernel_opts, posture, o.seed, first, last)
     worst = len(req.poses) * (last + 1 - first) * o.worst_attempt * chain.dof
     if worst <= INTERRUPTIBLE_S:
-        return _backend.ik_solve(*args, req.deadline, _NEVER, streams)
+        return named(Attempts, _backend.ik_solve(*args, req.deadline, _NEVER, streams))
     cancel = np.zeros(1, dtype=np.int64)
     job = functools.partial(_backend.ik_solve, *args, req.deadline, cancel, streams)
-    return _interruptible(job, cancel)
+    return named(Attempts, _interruptible(job, cancel))
 
 
 def _interruptible(job: Callable[[], tuple], cancel: np.ndarray) -> tuple:

@@ -21,9 +21,10 @@ import numpy as np
 from .. import _backend
 from ..chain import Chain
 from . import request
+from .kernel_results import Answer, Checked
 from .numeric import kernel_bounds
 from .request import IKRequest
-from .result import CONVERGED
+from .result import CONVERGED, named
 from .srs import SRS
 
 _STEP = np.pi / 8
@@ -36,8 +37,9 @@ HANDOFF = 5e-7  # s per target left: auto's copy of those for the numerical solv
 
 def solve(
     arm: SRS, chain: Chain, req: IKRequest, tol_position: float, tol_rotation: float
-) -> tuple[np.ndarray, ...]:
-    """(q (N, 7), status (N,), position and rotation errors of q (N,)) of the targets of
+) -> Answer:
+    """The :class:`~kinchain.ik.kernel_results.Answer` (q (N, 7), status (N,), position and
+    rotation errors of q (N,)) of the targets of
     ``req`` (full poses): as ``_backend.check_branches`` returns them for the chosen branch; status
     CONVERGED where a branch reaches within the limits, else the start clamped. With a
     deadline, batches go in chunks of ``CHUNK`` targets; a chunk is not begun if it (as long
@@ -47,7 +49,7 @@ def solve(
     N = len(req.poses)
     if not req.deadline or N <= CHUNK:
         return _solve(arm, chain, req, tol)
-    out = (
+    out = Answer(
         req.q0.copy(),
         np.full(N, _backend.IK_NOT_ATTEMPTED),
         np.full(N, np.inf),
@@ -65,15 +67,13 @@ def solve(
     return out
 
 
-def _solve(
-    arm: SRS, chain: Chain, req: IKRequest, tol: tuple[float, float]
-) -> tuple[np.ndarray, ...]:
+def _solve(arm: SRS, chain: Chain, req: IKRequest, tol: tuple[float, float]) -> Answer:
     """:func:`solve` of every target: at psi0, then at the angles around it (module)."""
     psi0 = _backend.srs_arm_angle(arm.packed, chain.params, req.q0)
     defined = psi0 == psi0  # not NaN
     first = (psi0 if defined.all() else np.where(defined, psi0, 0.0))[:, None]
     out = _choose(arm, chain, req, first, tol)
-    status = out[1]
+    status = out.status
     if len(status) and (status.item(0) if len(status) == 1 else status.max()) != CONVERGED:
         rest = np.flatnonzero(status != CONVERGED)
         sub = request.subset(req, rest)
@@ -85,8 +85,9 @@ def _solve(
 
 def _choose(
     arm: SRS, chain: Chain, req: IKRequest, psi: np.ndarray, tol: tuple[float, float]
-) -> tuple[np.ndarray, ...]:
+) -> Answer:
     """The compiled check's choice among the branches of every arm angle psi (N, K)."""
     raw, _ = _backend.srs_branches(arm.packed, chain.params, req.poses, psi)
     box, _ = kernel_bounds(chain)
-    return _backend.check_branches(chain.params, box, raw, req.poses, req.weights, req.q0, *tol)[3:]
+    out = _backend.check_branches(chain.params, box, raw, req.poses, req.weights, req.q0, *tol)
+    return named(Checked, out).answer
