@@ -108,7 +108,7 @@ def make(chain: Chain, solver: Method, target: Any, q0: Any, given: dict[str, An
     if q0 is None:
         Q0 = _home_row(chain) if N == 1 else np.tile(chain.home, (N, 1))
     else:
-        Q0 = _starts(q0, batch, n).reshape(N, n)
+        Q0 = starts(_validate.joints(q0, n, "q0"), batch, n)
     return named(IKRequest, (poses, W, Q0, batch, position_only, options, deadline))
 
 
@@ -170,15 +170,17 @@ def _broadcasts(shape: tuple[int, ...], to: tuple[int, ...]) -> bool:
         return False
 
 
-def _starts(q0: Any, batch: tuple[int, ...], n: int) -> np.ndarray:
-    """q0 ``(n,)`` or broadcastable to ``batch + (n,)``, as a C-contiguous array of that shape."""
-    q = _validate.joints(q0, n, "q0")
+def starts(q: np.ndarray, batch: tuple[int, ...], n: int) -> np.ndarray:
+    """The one broadcast of q0: checked joint values ``q`` (``_validate.joints``), ``(n,)``
+    or broadcastable to the targets' ``batch + (n,)``, as ``(N, n)`` C-contiguous float64
+    (``N = prod(batch)``, 1 for one target); an InputError naming both shapes otherwise.
+    (The serial solvers' :func:`make` and the tree's IK use it.)"""
     if q.shape != (n,) and not _broadcasts(q.shape, batch + (n,)):
         raise InputError(
             f"q0 must have shape ({n},) or the targets' batch shape + ({n},) = "
             f"{batch + (n,)}, got shape {q.shape}"
         )
-    return np.ascontiguousarray(np.broadcast_to(q, batch + (n,)))
+    return np.ascontiguousarray(np.broadcast_to(q, batch + (n,))).reshape(-1, n)
 
 
 def _weights(v: Any, batch: tuple[int, ...], position_only: bool) -> np.ndarray:

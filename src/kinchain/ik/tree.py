@@ -108,14 +108,13 @@ def _legs_at_once(
         return None
     if Q0 is None:
         start = tree.home.reshape(1, tree.dof)
-    elif Q0.shape == (tree.dof,):
-        start = np.ascontiguousarray(Q0, dtype=np.float64).reshape(1, tree.dof)
+    elif Q0.shape == (tree.dof,):  # one row: the kernel shares it among the targets
+        start = Q0.reshape(1, tree.dof)
     else:
         try:
-            start = np.broadcast_to(Q0, batch + (tree.dof,)).reshape(-1, tree.dof)
-        except ValueError:
+            start = request.starts(Q0, batch, tree.dof)
+        except InputError:  # each tip's own solve explains
             return None
-        start = np.ascontiguousarray(start, dtype=np.float64)
     o = AnalyticOptions.parse(dict(options), 3)
     return tree_legs.solve(tree, legs, arr, batch, start, o)
 
@@ -168,17 +167,7 @@ def _stacked(
         T = np.tile(np.eye(4), (int(np.prod(batch)), n, 1, 1))
         T[..., :3, 3] = arr.reshape(-1, n, 3)
         axes = np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
-    N = T.shape[0]
-    if Q0 is None:
-        start = np.tile(tree.home, (N, 1))
-    else:
-        try:
-            start = np.broadcast_to(Q0, batch + (tree.dof,)).reshape(N, tree.dof).copy()
-        except ValueError:
-            raise InputError(
-                f"q0 must have shape ({tree.dof},) or the targets' batch shape + "
-                f"({tree.dof},) = {batch + (tree.dof,)}, got shape {Q0.shape}"
-            ) from None
+    start = request.starts(tree.home if Q0 is None else Q0, batch, tree.dof)
     q, per_tip = stacked.solve(tree, T, axes, start, o)
     results = [_reshaped(r, batch) for r in per_tip]
     return q.reshape(batch + (tree.dof,)), results
