@@ -595,9 +595,6 @@ def test_dh_rows_accept_numpy_and_int_values():
 @pytest.mark.parametrize(
     "args, exc, match",
     [
-        ((5.0, 0.3), kinchain.UnreachableError, r"target \(x, y\) = \(5.0, 0.3\) has r = 5.00899 m,"
-         r" outside the reachable annulus \[0.1, 0.9\] m"),
-        (([0.5, 5.0], [0.3, 0.3]), kinchain.UnreachableError, r"at index \(1,\) has r"),
         ((np.nan, 0.3), InputError, r"x must be finite, got nan"),
         (([0.5, np.nan], 0.3), InputError, r"x must be finite, got nan at index \(1,\)"),
         ((0.5, [0.1, np.inf]), InputError, r"y must be finite, got inf at index \(1,\)"),
@@ -632,10 +629,7 @@ def test_planar_2r_x_and_y_of_different_shapes_is_an_input_error():
     [([0, 0], InputError, r"p must have shape \(\.\.\., 3\), got shape \(2,\)"),
      ([0, 0, np.nan], InputError, r"p must be finite, got nan at index \(2,\)"),
      ("foot", InputError, "p " + NOT_NUMERIC),
-     ([1, 1, 1], kinchain.UnreachableError, r"foot \[1.0, 1.0, 1.0\] is at distance 1.73002 m from"
-      r" the hip, outside the knee's reach \[0, 0.4\] m"),
-     ([[0, -0.0838, -0.3], [1, 1, 1]], kinchain.UnreachableError, r"at index \(1,\) is at dist"),
-     ([0.01, 0.0, 0.0], kinchain.UnreachableError, "closer to the hip axis than the hip offset")],
+     ],
 )  # fmt: skip
 def test_bad_quadruped_leg_targets(p, exc, match):
     raises(exc, match, kik.quadruped_leg, p, 0.0838, 0.2, 0.2)

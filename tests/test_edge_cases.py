@@ -340,8 +340,8 @@ def test_analytic_batch_with_impossible_targets_solves_the_rest():
     ok = assert_no_lies(P2R, res, P, position_only=True)
     assert ok.tolist() == [i not in (2, 7) for i in range(10)]
     assert res.message[2] == res.message[7] == "target unreachable: beyond the reach of the chain"
-    with pytest.raises(kinchain.UnreachableError, match=r"at index \(2,\)"):
-        kinchain.ik.planar_2r(P[:, 0], P[:, 1], 0.5, 0.4)
+    lecture = kinchain.ik.planar_2r(P[:, 0], P[:, 1], 0.5, 0.4)  # NaN where out of reach
+    assert np.isnan(lecture).all(axis=(1, 2)).tolist() == [i in (2, 7) for i in range(10)]
 
 
 def unreachable_targets(n, seed):

@@ -25,13 +25,46 @@ def test_planar_2r_both_elbows_reach_the_point():
     assert np.all(d.max(axis=-1).min(axis=-1) < 1e-9)
 
 
-def test_planar_2r_rejects_points_outside_the_annulus():
-    with pytest.raises(
-        kinchain.UnreachableError, match=r"outside the reachable annulus \[0.1, 0.9\]"
-    ):
-        planar_2r([0.3, 1.0], [0.0, 0.0], 0.5, 0.4)
-    with pytest.raises(kinchain.UnreachableError, match=r"\(0.05, 0.0\) has r = 0.05 m"):
-        planar_2r(0.05, 0.0, 0.5, 0.4)
+def test_planar_2r_gives_nan_branches_outside_the_annulus():
+    sols = planar_2r([0.3, 1.0, 0.05], [0.0, 0.0, 0.0], 0.5, 0.4)  # in, too far, too near
+    assert np.isfinite(sols[0]).all() and np.isnan(sols[1:]).all()
+    assert np.isnan(planar_2r(0.05, 0.0, 0.5, 0.4)).all()
+
+
+def _same_branches(lecture, every):
+    """The lecture's branches and solve_all's: NaN alike, equal modulo 2 pi to 1e-12."""
+    assert np.array_equal(np.isnan(lecture), np.isnan(every))
+    both = ~np.isnan(lecture)
+    d = np.angle(np.exp(1j * (lecture[both] - every[both])))
+    assert np.abs(d).max(initial=0.0) <= 1e-12
+
+
+def test_planar_2r_gives_the_branches_solve_all_gives_reachable_or_not():
+    robot = kinchain.load("planar2r")
+    rng = np.random.default_rng(31)
+    xy = np.concatenate([robot.fk(random_q(robot, 500, seed=32))[:, :2, 3],
+                         rng.uniform(-1.2, 1.2, (2000, 2))])  # fmt: skip
+    every = kinchain.ik.solve_all(robot, np.c_[xy, np.zeros(len(xy))])
+    lecture = planar_2r(xy[:, 0], xy[:, 1], 0.5, 0.4)
+    assert 0 < np.isnan(lecture).all(axis=(1, 2)).sum() < len(xy) - 500  # some out of reach
+    _same_branches(lecture, every.q)
+    one = kinchain.ik.solve_all(robot, [1.0, 0.5, 0.0])  # out of reach: NaN, no exception
+    assert one.count == 0
+    _same_branches(planar_2r(1.0, 0.5, 0.5, 0.4), one.q)
+
+
+@pytest.mark.parametrize("lengths", [(0.0838, 0.2, 0.2), (0.05, 0.3, 0.25)])
+def test_quadruped_leg_gives_solve_alls_lecture_hip_branches_reachable_or_not(lengths):
+    L1, L2, L3 = lengths
+    robot = kinchain.load("quadruped_leg", L1=L1, L2=L2, L3=L3)
+    rng = np.random.default_rng(33)
+    P = np.concatenate([robot.fk(random_q(robot, 500, seed=34))[:, :3, 3],
+                        rng.uniform(-0.6, 0.6, (2000, 3)), [[0.01, 0.0, 0.0]]])  # fmt: skip
+    every = kinchain.ik.solve_all(robot, P)
+    lecture = quadruped_leg(P, L1, L2, L3)
+    assert 0 < np.isnan(lecture).all(axis=(1, 2)).sum() < len(P) - 500  # some out of reach
+    _same_branches(lecture, every.q[:, :2])  # the lecture's hip: solve_all's branches 0, 1
+    assert np.isnan(lecture[-1]).all()  # closer to the hip axis than L1
 
 
 @pytest.mark.parametrize(
@@ -81,11 +114,9 @@ def test_quadruped_leg_respects_overridden_lengths():
     assert np.abs(robot.fk(sols[:, 0])[:, :3, 3] - P).max() < 1e-12
 
 
-def test_quadruped_leg_rejects_out_of_reach_feet():
-    with pytest.raises(kinchain.UnreachableError, match="outside the knee's reach"):
-        quadruped_leg([0.5, 0.5, -0.6], 0.0838, 0.2, 0.2)
-    with pytest.raises(kinchain.UnreachableError, match="closer to the hip axis"):
-        quadruped_leg([0.01, 0.01, -0.3], 0.0838, 0.2, 0.2)
+def test_quadruped_leg_gives_nan_branches_for_out_of_reach_feet():
+    for foot in ([0.5, 0.5, -0.6], [0.01, 0.01, -0.3]):  # beyond the knee, inside L1
+        assert np.isnan(quadruped_leg(foot, 0.0838, 0.2, 0.2)).all()
 
 
 def test_spherical_wrist_recovers_minibot_joints_5_to_7():

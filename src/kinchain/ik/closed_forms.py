@@ -1,11 +1,13 @@
-"""Closed-form inverse kinematics of the lecture and the report, as printed; every branch,
-batched. (``Robot.ik(method="analytic")`` finds closed forms by geometry: :mod:`.geometry`.)
+"""Closed-form inverse kinematics of the lecture and the report, as printed, from link
+lengths; every branch, batched. The one way to every branch of a robot is
+:func:`kinchain.ik.solve_all` (closed forms found by geometry: :mod:`.geometry`); these give
+the same branches as it does for the matching robot (``planar2r``, ``quadruped_leg``: its
+branches 0 and 1, the lecture's hip), equal modulo 2 pi (solve_all moves each angle into
+the robot's limits), NaN where solve_all's are: a target out of reach gets a NaN branch
+(never an exception), as everywhere in kinchain.ik.
 
-The formulas run in C (``src/kinchain/_c/closed_form.c``, unreachable targets give NaN there);
-this module checks the input and names the first target out of reach.
-
-Each solver returns all branches stacked before the joint axis and raises
-:class:`kinchain.UnreachableError` naming the first target that is out of reach.
+The formulas run in C (``src/kinchain/_c/closed_form.c``); this module checks the input.
+Each function returns all branches stacked before the joint axis.
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .. import _backend, _validate
-from ..errors import InputError, UnreachableError
+from ..errors import InputError
 from ..rotations import euler_zyz_from_matrix
 
 
@@ -36,7 +38,7 @@ def planar_2r(x: ArrayLike, y: ArrayLike, l1: float, l2: float) -> np.ndarray:
     ``theta2 = +-acos((x^2 + y^2 - l1^2 - l2^2) / (2 l1 l2))``,
     ``theta1 = atan2(y, x) - atan2(l2 sin theta2, l1 + l2 cos theta2)``.
     Returns ``(..., 2, 2)``: branch 0 has ``theta2 >= 0``, branch 1 ``theta2 <= 0``; the last
-    axis is ``(theta1, theta2)`` in rad. Raises UnreachableError outside
+    axis is ``(theta1, theta2)`` in rad; both branches NaN outside the reachable annulus
     ``|l1 - l2| <= sqrt(x^2 + y^2) <= l1 + l2``.
     """
     l1, l2 = _positive_length(l1, "l1"), _positive_length(l2, "l2")
@@ -50,17 +52,8 @@ def planar_2r(x: ArrayLike, y: ArrayLike, l1: float, l2: float) -> np.ndarray:
                 f"planar_2r: x and y must have broadcastable shapes, got {x.shape} and {y.shape}"
             ) from None
     flat = [np.ascontiguousarray(v, dtype=np.float64).reshape(-1) for v in (x, y)]
-    sols, ok = _backend.planar_2r(flat[0], flat[1], l1, l2)  # NaN where out of reach
-    sols, ok = sols.reshape(x.shape + (2, 2)), ok.reshape(x.shape)
-    if not ok.all():
-        i = tuple(int(k) for k in np.argwhere(~ok)[0])
-        r = float(np.hypot(x[i], y[i]))
-        at = f" at index {i}" if i else ""
-        raise UnreachableError(
-            f"planar_2r: target (x, y) = ({float(x[i])}, {float(y[i])}){at} has "
-            f"r = {r:.6g} m, outside the reachable annulus [{abs(l1 - l2):.6g}, {l1 + l2:.6g}] m"
-        )
-    return sols
+    sols, _ = _backend.planar_2r(flat[0], flat[1], l1, l2)  # NaN where out of reach
+    return sols.reshape(x.shape + (2, 2))
 
 
 def quadruped_leg(p: ArrayLike, l1: float, l2: float, l3: float) -> np.ndarray:
@@ -76,27 +69,17 @@ def quadruped_leg(p: ArrayLike, l1: float, l2: float, l3: float) -> np.ndarray:
         theta1 = -atan2(-y4, x4) - atan2(sqrt(x4^2 + y4^2 - L1^2), -L1)
         theta2 = atan2(z4, sqrt(x4^2 + y4^2 - L1^2)) - atan2(L3 sin theta3, L2 + L3 cos theta3)
 
-    Returns ``(..., 2, 3)``: branch 0 has the knee ``theta3 >= 0``, branch 1 ``theta3 <= 0``.
+    Returns ``(..., 2, 3)``: branch 0 has the knee ``theta3 >= 0``, branch 1 ``theta3 <= 0``;
+    both branches NaN for a foot out of reach (closer to the hip axis than ``L1``, or beyond
+    the knee's reach ``[|L2 - L3|, L2 + L3]`` from the hip).
     """
     l1 = _positive_length(l1, "l1", zero=True)  # no hip offset: a leg all in one plane
     l2, l3 = _positive_length(l2, "l2"), _positive_length(l3, "l3")
     p = _validate.vectors(p, 3, "p")
     flat = np.ascontiguousarray(p).reshape(-1, 3)
-    sols, ok = _backend.quadruped_leg(flat, l1, l2, l3, 1.0)  # the lecture's hip; NaN out of reach
-    sols, ok = sols.reshape(p.shape[:-1] + (2, 3)), ok.reshape(p.shape[:-1])
-    if not ok.all():
-        i = tuple(int(k) for k in np.argwhere(~ok)[0])
-        x, y, z = -p[i]
-        rho2 = x * x + y * y - l1 * l1
-        why = (
-            "closer to the hip axis than the hip offset L1"
-            if rho2 < 0
-            else f"at distance {float(np.sqrt(rho2 + z * z)):.6g} m from the hip, outside "
-            f"the knee's reach [{abs(l2 - l3):.6g}, {l2 + l3:.6g}] m"
-        )
-        at = f" at index {i}" if i else ""
-        raise UnreachableError(f"quadruped_leg: foot {p[i].tolist()}{at} is {why}")
-    return sols
+    sols, ok = _backend.quadruped_leg(flat, l1, l2, l3, 1.0)  # the lecture's hip
+    sols[~ok] = np.nan  # the kernel leaves the hip angle of a foot the knee cannot reach
+    return sols.reshape(p.shape[:-1] + (2, 3))
 
 
 def spherical_wrist_zyz(R: ArrayLike) -> np.ndarray:
