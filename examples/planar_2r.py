@@ -5,9 +5,9 @@ and theta1 = atan2(y, x) - atan2(L2 sin theta2, L1 + L2 cos theta2): two solutio
 elbow. ``kinchain.ik.planar_2r(x, y, L1, L2)`` returns both (branch 0 with theta2 >= 0); the
 built-in ``planar2r`` robot (L1 = 0.5 m, L2 = 0.4 m, lengths overridable with
 ``kinchain.load("planar2r", L1=..., L2=...)``) checks them by FK. A point farther than
-L1 + L2 raises ``kinchain.UnreachableError``, and ``robot.ik(..., method="analytic")`` reports it
-as a failed result instead. Writes planar_2r.png (both elbows, the reachable annulus and the
-unreachable point) into $KINCHAIN_OUT.
+L1 + L2 gets NaN branches (as ``kinchain.ik.solve_all`` gives them), and
+``robot.ik(..., method="analytic")`` reports it as a failed result. Writes planar_2r.png
+(both elbows, the reachable annulus and the unreachable point) into $KINCHAIN_OUT.
 """
 
 from __future__ import annotations
@@ -55,10 +55,8 @@ def main() -> None:
     print(f"  (nearest to home {np.rad2deg(arm.home)} deg; all branches in res.solutions)")
 
     far = (1.0, 0.5)
-    try:
-        kinchain.ik.planar_2r(*far, L1, L2)
-    except kinchain.UnreachableError as exc:
-        print(f"\nkinchain.ik.planar_2r{far}: UnreachableError: {exc}")
+    none = kinchain.ik.planar_2r(*far, L1, L2)
+    print(f"\nkinchain.ik.planar_2r{far}: out of reach, every branch NaN: {np.isnan(none).all()}")
     res = arm.ik([*far, 0.0], method="analytic")
     print(
         f"arm.ik({list(far)} + [0], method='analytic'): success={res.success}, "
@@ -78,7 +76,7 @@ def main() -> None:
         label = f"elbow {side}: ({np.rad2deg(q[0]):.1f}, {np.rad2deg(q[1]):.1f}) deg"
         ax.plot(pts[:, 0], pts[:, 1], "o-", lw=3, ms=7, color=colour, label=label)
     ax.plot(x, y, "k*", ms=14, label=f"target ({x}, {y})")
-    ax.plot(*far, "rx", ms=12, mew=3, label=f"{far}: UnreachableError")
+    ax.plot(*far, "rx", ms=12, mew=3, label=f"{far}: out of reach")
     ax.set_aspect("equal")
     ax.set_xlim(-1.0, 1.2)
     ax.set_ylim(-1.0, 1.0)

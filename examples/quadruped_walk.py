@@ -89,10 +89,8 @@ def main() -> None:
     )
 
     # the out-of-reach check: a foot 0.5 m below the hip (L2 + L3 = 0.4 m)
-    try:
-        kinchain.ik.quadruped_leg([L1, -0.5, 0.0], L1, L2, L3)
-    except kinchain.UnreachableError as exc:
-        print(f"UnreachableError: {exc}")
+    none = kinchain.ik.quadruped_leg([L1, -0.5, 0.0], L1, L2, L3)
+    print(f"a foot out of reach: every branch NaN: {np.isnan(none).all()}")
 
     # ---- picture: side view (z0 forward, y0 up) of the path and the leg at a few phases
     fig = Figure(figsize=(12, 5.5), layout="constrained")
