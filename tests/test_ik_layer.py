@@ -6,7 +6,9 @@ from __future__ import annotations
 
 import _thread
 import ast
+import re
 import signal
+import sys
 import threading
 import time
 from pathlib import Path
@@ -77,6 +79,37 @@ def test_the_registry_lists_every_method_and_the_cli_offers_exactly_those(capsys
     assert "{" + ",".join(registry.methods()) + "}" in out
     for solver in registry.solvers():
         assert " ".join(solver.summary.split()) in out
+
+
+def test_the_listings_follow_the_solvers_rank_not_the_order_of_registration(monkeypatch):
+    listed = registry.solvers()
+    for order in (listed[::-1], listed[2:] + listed[:2]):
+        monkeypatch.setattr(registry, "_SOLVERS", {s.name: s for s in order})
+        assert registry.solvers() == listed
+    late = Solver("aaa", "a method registered last", numeric.DLSOptions, numeric.solve, rank=5)
+    monkeypatch.setattr(registry, "_SOLVERS", {s.name: s for s in listed + (late,)})
+    assert registry.methods() == ("auto", "aaa") + tuple(s.name for s in listed[1:])
+
+
+def test_every_module_of_kinchain_ik_is_imported_so_a_solver_file_registers_itself():
+    names = sorted(p.stem for p in (SRC / "ik").glob("*.py") if p.stem != "__init__")
+    assert [n for n in names if f"kinchain.ik.{n}" not in sys.modules] == []
+    init = ast.parse((SRC / "ik" / "__init__.py").read_text())
+    imported = {a.name for n in ast.walk(init) if isinstance(n, ast.ImportFrom) for a in n.names}
+    assert not imported & {"numeric", "decoupled", "analytic", "auto"}  # none named by hand
+
+
+def test_robot_ik_docstring_lists_every_registered_method_with_its_summary():
+    doc = " ".join(kinchain.Robot.ik.__doc__.split())
+    assert "{methods}" not in doc
+    at = [doc.index(f'``"{s.name}"``: ' + " ".join(s.summary.split())) for s in registry.solvers()]
+    assert at == sorted(at)  # in the registry's order
+
+
+def test_the_docs_method_table_lists_exactly_the_registered_methods_in_order():
+    page = (SRC.parents[1] / "docs" / "ik.md").read_text()
+    rows = re.findall(r'^\| `"([a-z_]+)"`', page, flags=re.M)
+    assert tuple(rows[: len(registry.methods())]) == registry.methods()
 
 
 def test_a_registered_solver_is_reached_by_robot_ik_with_one_checked_request(monkeypatch):

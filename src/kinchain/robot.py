@@ -267,22 +267,13 @@ class Robot:
         ``target``: a pose ``(..., 4, 4)`` or a position ``(..., 3)``; ``weights=(6,)`` or
         ``(..., 6)`` scales the residual [x, y, z, rx, ry, rz] (0 frees an axis). ``q0``
         ``(dof,)`` or ``(..., dof)``: the starting point (default: home). ``method`` names a
-        registered solver (``kinchain.ik.methods()``; ``kinchain ik --help`` lists them):
+        registered solver (``kinchain.ik.methods()``; ``kinchain ik --help`` lists them; the
+        list below is read from the registry, :mod:`kinchain.ik.registry`):
 
-        - ``"auto"`` (default): the chain's closed form where it has one (the branch within
-          the limits nearest ``q0``, exact; ``closed_form=False`` skips it), else and for the
-          targets it leaves unsolved damped least squares with seeded restarts within the
-          limits until the tolerances are met or the budget is spent;
-        - ``"dls"``, ``"pinv"``, ``"transpose"``: the report's clamped iteration (eq. 5) with
-          M the damped, the plain pseudo-inverse (``step`` = the lecture's eta) or the
-          transpose with Buss's step, fully coupled (report IV-B), one start unless
-          ``restarts`` is given;
-        - ``"decoupled"``: report IV-A (wrist center, then the spherical wrist in closed form);
-        - ``"analytic"``: the closed form of the chain's geometry (a planar 2R arm, a 3-joint
-          leg, a spherical wrist, a 6R arm with a spherical wrist or three parallel axes; a
-          7R arm given ``redundancy=kinchain.ik.Redundancy.arm_angle(psi)`` or ``.joint(k,
-          value)``), every branch in ``.solutions`` (all of them: ``kinchain.ik.solve_all``).
+        {methods}
 
+        The closed-form methods put every branch in ``.solutions``; every branch of any
+        robot with a closed form is ``kinchain.ik.solve_all(robot, target)``.
         Options (each method takes its own; an unknown one is an error naming those it
         takes): ``tol_position`` (1e-6 m), ``tol_rotation`` (1e-6 rad, full angle),
         ``max_iter``, ``restarts``, ``seed``, ``timeout`` (s), ``posture`` (preferred joints,
@@ -293,6 +284,9 @@ class Robot:
         """
         solver = registry.get(method)
         return solver.solve(self.chain, request.make(self.chain, solver, target, q0, options))
+
+    if ik.__doc__:  # the registered methods (the docstring is None under python -OO)
+        ik.__doc__ = ik.__doc__.replace("{methods}", registry.listing(" " * 8).lstrip(), 1)
 
     # ------------------------------------------------------------------ dexterity, display
     def manipulability(self, q: ArrayLike) -> np.ndarray:

@@ -1,20 +1,24 @@
-"""Inverse kinematics: closed forms (every branch) and the registered solvers.
+"""Inverse kinematics: every branch of a closed form, and the registered solvers.
 
-Closed forms of the lecture and the report: :func:`planar_2r`, :func:`quadruped_leg`,
-:func:`spherical_wrist_zyz`; every branch of a chain's closed form found by geometry:
-:func:`solve_all` (a 7R arm's, given a :class:`Redundancy`: its arm angle, see
-:func:`arm_angle`, or a locked joint). :meth:`kinchain.Robot.ik` reaches every registered
-method by name (:func:`methods` lists them); it returns an :class:`IKResult`.
+The one way to every branch of a robot's closed form is :func:`solve_all` (an
+:class:`IKBranches`; a 7R arm's given a :class:`Redundancy`: its arm angle, see
+:func:`arm_angle`, or a locked joint). The lecture's and the report's closed forms as
+printed, from link lengths, give the same branches: :func:`planar_2r`,
+:func:`quadruped_leg`, :func:`spherical_wrist_zyz`; the subproblems they are built of are
+:mod:`kinchain.ik.subproblems`. :meth:`kinchain.Robot.ik` reaches every registered method by
+name (:func:`methods` lists them); it returns an :class:`IKResult` (a tree's IK, a
+:class:`TreeIKResult`).
+
+Every module of this package is imported here, so each solver module registers its methods
+(:mod:`kinchain.ik.registry` says what a new method touches); the order of the imports does
+not matter, each solver's ``rank`` orders the listings.
 """
 
 from __future__ import annotations
 
-# each solver module registers its methods on import, in this order
-from . import numeric as numeric  # "dls", "pinv", "transpose"
+import importlib
+import os
 
-from . import decoupled as decoupled  # "decoupled"  # isort: skip
-from . import analytic as analytic  # "analytic"  # isort: skip
-from . import auto as auto  # "auto", the default  # isort: skip
 from . import subproblems as subproblems
 from .analytic import IKBranches as IKBranches
 from .analytic import solve_all as solve_all
@@ -26,3 +30,22 @@ from .registry import methods as methods
 from .result import IKResult as IKResult
 from .result import TreeIKResult as TreeIKResult
 from .srs import arm_angle as arm_angle
+
+for _file in sorted(os.listdir(__path__[0])):  # each solver module registers on import
+    if _file.endswith(".py") and _file != "__init__.py":
+        importlib.import_module(f"{__name__}.{_file[:-3]}")
+del _file
+
+__all__ = [
+    "IKBranches",
+    "IKResult",
+    "Redundancy",
+    "TreeIKResult",
+    "arm_angle",
+    "methods",
+    "planar_2r",
+    "quadruped_leg",
+    "solve_all",
+    "spherical_wrist_zyz",
+    "subproblems",
+]

@@ -155,5 +155,6 @@ _SOLVER = register(
         "branches polished, any other by a many-start search",
         AnalyticOptions,
         solve,
+        rank=50,
     )
 )

@@ -120,5 +120,6 @@ register(
         "with up to 200 seeded restarts within the limits (default)",
         AutoOptions,
         solve,
+        rank=0,
     )
 )

@@ -214,5 +214,6 @@ register(
         solve,
         weights=False,
         positions=False,
+        rank=40,
     )
 )

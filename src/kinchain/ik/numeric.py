@@ -240,12 +240,9 @@ def solve(chain: Chain, req: IKRequest) -> IKResult:
     return make_result(q, status, it, pe, re, req.batch)
 
 
-register(Solver("dls", "damped least squares (Levenberg-Marquardt), one start", DLSOptions, solve))
-register(
-    Solver("pinv", "the lecture's pseudo-inverse step eta J^+ e, one start", PinvOptions, solve)
-)
-register(
-    Solver(
-        "transpose", "Jacobian transpose with Buss's step (slow, robust)", TransposeOptions, solve
-    )
-)
+_DLS = "damped least squares (Levenberg-Marquardt), one start"
+register(Solver("dls", _DLS, DLSOptions, solve, rank=10))
+_PINV = "the lecture's pseudo-inverse step eta J^+ e, one start"
+register(Solver("pinv", _PINV, PinvOptions, solve, rank=20))
+_TRANSPOSE = "Jacobian transpose with Buss's step (slow, robust)"
+register(Solver("transpose", _TRANSPOSE, TransposeOptions, solve, rank=30))
