@@ -1,6 +1,8 @@
 """Plain-numpy reference of the kernels behind :mod:`kinchain._backend`: FK, frames, the
-Jacobian and one damped-least-squares IK step, read from the same packed chain, and the fit
-of closed-form branches into the joint limits (``branches.c``).
+Jacobian and one damped-least-squares IK step, read from the same packed chain, the fit
+of closed-form branches into the joint limits (``branches.c``), a 3-joint leg's branches
+(``leg.c``) and a 6R closed form's (``six_r.c``, by :mod:`kinchain.ik.six_joint`'s numpy
+classes). The 1-D search's is ``reference_search_1d.py``.
 
 It is the tests' oracle and the template of another backend: it reads the layout of
 :func:`kinchain.chain.pack` with its own constants (``NJ``, ``KIND_PRISMATIC``), which a test
@@ -18,6 +20,7 @@ NJ = 26  # numbers per joint in the packed chain: pre (12), post (12), kind, off
 KIND_PRISMATIC = 1.0
 LAMBDA_FLOOR, LAMBDA_MIN = 0.1, 1e-12  # the DLS damping lambda = 0.1 (E + 1e-12) (ik.c)
 CLAMP_REACH = 1e-6  # a branch's value this far beyond a limit is tried on it (limits.h)
+CLOSED_FORM_SLACK = 1e-12  # relative slack on a closed form's reach boundaries (leg.c)
 
 
 def _h(rows12: np.ndarray) -> np.ndarray:
@@ -175,3 +178,47 @@ def fit_checked(
         fitted = np.where(kept[..., None], onto, fitted)
         inside = inside | kept
     return fitted, inside
+
+
+def six_r_branches(six, poses: np.ndarray) -> np.ndarray:
+    """The branches ``(N, 8, 6)`` of a 6R closed form (:class:`kinchain.ik.six_joint.SixR`)
+    by its numpy classes, polished as the kernel polishes them: the oracle of
+    ``six.branches(poses)`` (``_c/six_r.c``)."""
+    from kinchain.ik.six_joint import exact
+
+    return exact(six.chain, six.scale, poses, six.form.branches(poses))
+
+
+def leg_branches(
+    F1inv: np.ndarray, M1: np.ndarray, offset1: float, pair, poses: np.ndarray
+) -> np.ndarray:
+    """(N, 4, 3): hip solutions of subproblem 4 x the knee branches of the planar pair, for
+    the foot targets ``poses[:, :3, 3]``: the numpy transcription of ``_c/leg.c`` (its oracle).
+
+    With ``P = F1^-1 p`` and ``n``, ``m`` joint 2's axis and origin in joint 1's rotated
+    frame, the foot lies in the pitch plane when ``(Rz(t1) n) . P = d``: ``A cos t1 + B sin
+    t1 = C`` (``A = n_x P_x + n_y P_y``, ``B = n_x P_y - n_y P_x``, ``C = d - n_z P_z``), so
+    ``t1 = atan2(B, A) +- acos(C / |(A, B)|)``; then the planar pair solves the foot in
+    joint 2's frame, ``M1^T (Rz(-t1) P - m)``. Branches [hip +, knee +], [hip +, knee -],
+    [hip -, knee +], [hip -, knee -]; NaN out of reach."""
+    p = poses[:, :3, 3] @ F1inv[:3, :3].T + F1inv[:3, 3]  # in joint 1's frame
+    nrm, m = M1[:3, 2], M1[:3, 3]  # joint 2's axis and origin in joint 1's rotated frame
+    d = pair.h + nrm @ m  # (Rz(t1) nrm) . p = d puts the foot in the pitch plane
+    A = nrm[0] * p[:, 0] + nrm[1] * p[:, 1]
+    Bs = nrm[0] * p[:, 1] - nrm[1] * p[:, 0]
+    C = d - nrm[2] * p[:, 2]
+    R = np.hypot(A, Bs)
+    ratio = np.where(R > 0, C / np.where(R > 0, R, 1.0), np.nan)
+    ratio = np.where(np.abs(ratio) <= 1.0 + CLOSED_FORM_SLACK, np.clip(ratio, -1, 1), np.nan)
+    base = np.arctan2(Bs, A)
+    out = np.empty((p.shape[0], 4, 3))
+    for k, sign in enumerate((1.0, -1.0)):
+        t1 = base + sign * np.arccos(ratio)
+        c, s = np.cos(t1), np.sin(t1)
+        # foot in joint 2's frame: M1^-1 Rz(-t1) p
+        pr = np.stack([c * p[:, 0] + s * p[:, 1], -s * p[:, 0] + c * p[:, 1], p[:, 2]], axis=1)
+        p2 = (pr - m) @ M1[:3, :3]
+        knee = pair.solve(p2)  # (N, 2, 2)
+        out[:, 2 * k : 2 * k + 2, 0] = (t1 - offset1)[:, None]
+        out[:, 2 * k : 2 * k + 2, 1:] = knee
+    return out

@@ -137,6 +137,7 @@ def test_a_registered_solver_is_reached_by_robot_ik_with_one_checked_request(mon
 def test_the_constants_shared_by_python_and_c_agree():
     assert ref.NJ == B.NJ == kinchain.chain.NJ
     assert ref.CLAMP_REACH == B.CLAMP_REACH
+    assert ref.CLOSED_FORM_SLACK == B.CLOSED_FORM_SLACK
     assert len(MESSAGES) == B.IK_N_STATUS and len(set(MESSAGES)) == B.IK_N_STATUS
     codes = [getattr(B, k) for k in dir(B) if k.startswith("IK_") and k[3:] not in
              ("DLS", "PINV", "TRANSPOSE", "N_OPTS", "N_STATUS", "MAX_BUDGET")]  # fmt: skip

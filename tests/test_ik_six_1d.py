@@ -14,6 +14,7 @@ import kinchain
 from conftest import benchmark_module, singular_on_joint3
 from kinchain.ik import six_joint_1d, solve_all
 from kinchain.ik.geometry import GEOMETRY_TOL, _axes, closed_form
+from reference_search_1d import search_1d_branches
 
 BENCH = benchmark_module("search_1d_6r")
 SCORE = benchmark_module("branch_count")  # how the benchmark clusters answers
@@ -82,7 +83,7 @@ def test_the_kernel_finds_the_branches_of_its_numpy_reference(name):
     robot = CLASSES[name][0](7)
     form = _search_1d(robot)
     T = robot.fk(np.random.default_rng(27).uniform(-np.pi, np.pi, (40, 6)))
-    c, ref = form.branches(T), form.reference(T)
+    c, ref = form.branches(T), search_1d_branches(form, T)
     assert c.shape == ref.shape == (40, 16, 6)
     for k in range(40):
         a, r = _finite(c[k]), _finite(ref[k])
@@ -202,7 +203,7 @@ def test_the_generating_branch_is_found_where_zeros_lie_close_or_on_an_island(na
     q = np.random.default_rng(0).uniform(-np.pi, np.pi, (400, 6))[index]
     T = robot.fk(q)[None]
     form = _search_1d(robot)
-    for out in (solve_all(robot, T).q, form.reference(T)):  # the kernel and its reference
+    for out in (solve_all(robot, T).q, search_1d_branches(form, T)):  # kernel, reference
         assert _fk_error(robot, out, T).max() <= 1e-10
         assert np.nanmin(_wrapped(out[0] - q).max(axis=-1)) < 1e-8
 

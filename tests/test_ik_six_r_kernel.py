@@ -15,7 +15,7 @@ from kinchain.ik import request, solve_all
 from kinchain.ik.analytic import _SOLVER
 from kinchain.ik.geometry import closed_form
 from kinchain.rotations import rotvec_from_matrix
-from reference import fit_checked
+from reference import fit_checked, six_r_branches
 from test_ik_six_joint import ARMS, SPHERICAL, _wrapped
 
 PI = np.pi
@@ -60,7 +60,7 @@ def test_kernel_branches_equal_the_numpy_reference(name):
     robot = _arm(name)
     T = _poses(robot, 2000, 1)
     form = closed_form(robot.chain).six_r
-    got, want = form.branches(T), form.reference(T)
+    got, want = form.branches(T), six_r_branches(form, T)
     assert got.shape == want.shape == (2000, 8, 6)
     # the same branches in the same slots; to 1e-12 where the arm is not near a singularity
     # (there a rounding error of the target moves a root by 1 / sigma_min of the Jacobian)

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import kinchain
+import reference
 from kinchain import _backend as B
 from kinchain.ik import geometry as G
 from kinchain.ik.result import AT_LIMIT, CONVERGED, NOT_ATTEMPTED, TIMEOUT, UNREACHABLE
@@ -53,7 +54,7 @@ def test_c_leg_branches_equal_the_numpy_reference_as_sets(tree):
         poses = np.tile(np.eye(4), (400, 1, 1))
         poses[:, :3, 3] = feet[:, k]
         got = form.branches(poses)
-        ref = G.leg_branches(*G.leg_parts(robot.chain), poses)
+        ref = reference.leg_branches(*G.leg_parts(robot.chain), poses)
         assert got.shape == ref.shape == (400, 4, 3)
         ok_got, ok_ref = np.isfinite(got).all(-1), np.isfinite(ref).all(-1)
         assert np.array_equal(ok_got.sum(-1), ok_ref.sum(-1))

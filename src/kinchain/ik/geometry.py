@@ -272,45 +272,10 @@ def pack_leg(F1inv: np.ndarray, M1: np.ndarray, offset1: float, pair: Planar) ->
 
 
 def _leg_kernel(packed: np.ndarray, poses: np.ndarray) -> np.ndarray:
-    """(N, 4, 3): the C kernel of :func:`leg_branches` (``_c/leg.c``)."""
-    return _backend.leg_branches(packed, np.ascontiguousarray(poses[:, :3, 3]))
-
-
-def leg_branches(
-    F1inv: np.ndarray, M1: np.ndarray, offset1: float, pair: Planar, poses: np.ndarray
-) -> np.ndarray:
     """(N, 4, 3): hip solutions of subproblem 4 x the knee branches of the planar pair, for
-    the foot targets ``poses[:, :3, 3]``: the numpy reference of the C kernel (tested equal).
-
-    With ``P = F1^-1 p`` and ``n``, ``m`` joint 2's axis and origin in joint 1's rotated
-    frame, the foot lies in the pitch plane when ``(Rz(t1) n) . P = d``: ``A cos t1 + B sin
-    t1 = C`` (``A = n_x P_x + n_y P_y``, ``B = n_x P_y - n_y P_x``, ``C = d - n_z P_z``), so
-    ``t1 = atan2(B, A) +- acos(C / |(A, B)|)``; then the planar pair solves the foot in
-    joint 2's frame, ``M1^T (Rz(-t1) P - m)``. Branches [hip +, knee +], [hip +, knee -],
-    [hip -, knee +], [hip -, knee -]; NaN out of reach."""
-    p = _in_frame(F1inv, poses[:, :3, 3])
-    nrm, m = M1[:3, 2], M1[:3, 3]  # joint 2's axis and origin in joint 1's rotated frame
-    d = pair.h + nrm @ m  # (Rz(t1) nrm) . p = d puts the foot in the pitch plane
-    A = nrm[0] * p[:, 0] + nrm[1] * p[:, 1]
-    Bs = nrm[0] * p[:, 1] - nrm[1] * p[:, 0]
-    C = d - nrm[2] * p[:, 2]
-    R = np.hypot(A, Bs)
-    ratio = np.where(R > 0, C / np.where(R > 0, R, 1.0), np.nan)
-    ratio = np.where(
-        np.abs(ratio) <= 1.0 + _backend.CLOSED_FORM_SLACK, np.clip(ratio, -1, 1), np.nan
-    )
-    base = np.arctan2(Bs, A)
-    out = np.empty((p.shape[0], 4, 3))
-    for k, sign in enumerate((1.0, -1.0)):
-        t1 = base + sign * np.arccos(ratio)
-        c, s = np.cos(t1), np.sin(t1)
-        # foot in joint 2's frame: M1^-1 Rz(-t1) p
-        pr = np.stack([c * p[:, 0] + s * p[:, 1], -s * p[:, 0] + c * p[:, 1], p[:, 2]], axis=1)
-        p2 = (pr - m) @ M1[:3, :3]
-        knee = pair.solve(p2)  # (N, 2, 2)
-        out[:, 2 * k : 2 * k + 2, 0] = (t1 - offset1)[:, None]
-        out[:, 2 * k : 2 * k + 2, 1:] = knee
-    return out
+    the foot targets ``poses[:, :3, 3]``, by the C kernel (``_c/leg.c``; its numpy
+    transcription, the tests' oracle, is ``tests/reference.py``'s ``leg_branches``)."""
+    return _backend.leg_branches(packed, np.ascontiguousarray(poses[:, :3, 3]))
 
 
 def _wrist_branches(chain: Chain, wrist: Wrist, poses: np.ndarray) -> np.ndarray:

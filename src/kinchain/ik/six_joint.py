@@ -34,8 +34,9 @@ by a few Newton steps. Branches whose FK then misses the target by more than ``E
 
 At run time the compiled kernel (``six_r.c``, :func:`kinchain._backend.six_r_solve`) computes
 the branches from the geometry vector :meth:`SixR.packed` holds; the numpy classes here are
-its reference (:meth:`SixR.reference`), the formulas' one written form, and the tests hold
-the kernel to them.
+the formulas' one written form: :mod:`.near_class` seeds its polish with them at run time,
+and the tests hold the kernel to them (``tests/reference.py``'s ``six_r_branches``: these
+branches, polished by :func:`exact`).
 """
 
 from __future__ import annotations
@@ -95,10 +96,6 @@ class SixR:
         return _backend.six_r_branches(
             self.packed, self.chain.params, np.ascontiguousarray(poses, dtype=np.float64)
         )
-
-    def reference(self, poses: np.ndarray) -> np.ndarray:
-        """The same branches by the numpy reference (the kernel's oracle)."""
-        return exact(self.chain, self.scale, poses, self.form.branches(poses))
 
 
 def _pack(code: int, scale: float, **fields: np.ndarray | float) -> np.ndarray:

@@ -4,7 +4,7 @@ The chain in product-of-exponentials form at q = 0, as in :mod:`.six_joint`: joi
 about the line through ``p_i`` along the unit ``h_i`` (base frame), ``R_i = R(h_i, q_i)``,
 ``R = R_t R_T(0)^T = R_1 .. R_6`` and ``p_t = p_1 + R_1 (p_2 - p_1) + .. + R_1 .. R_6 (p_T -
 p_6)``. Neither class has a closed form: fixing one joint leaves a subproblem 5 or 6 and one
-scalar condition, whose zeros :func:`kinchain.ik.search_1d.roots` finds (IK-Geo's
+scalar condition, whose zeros the 1-D search finds (:mod:`.search_1d`; IK-Geo's
 ``IK_2_intersecting`` and ``IK_2_parallel``). Up to 16 branches.
 
 - **axes 5 and 6 meeting** in ``o`` (:class:`TwoIntersecting`; no spherical wrist): the
@@ -144,9 +144,9 @@ class TwoParallel:
 
 @dataclasses.dataclass(frozen=True)
 class Search1D:
-    """A 1-D search class as detected: ``problem`` (the numpy reference of its errors) and
-    ``packed``, the geometry vector of the compiled search (layout ``_backend.SEARCH_1D_LAYOUT``,
-    read-only)."""
+    """A 1-D search class as detected: ``problem`` (its errors in numpy, which the tests'
+    oracle ``tests/reference_search_1d.py`` searches) and ``packed``, the geometry vector of
+    the compiled search (layout ``_backend.SEARCH_1D_LAYOUT``, read-only)."""
 
     chain: Chain
     scale: float
@@ -158,10 +158,6 @@ class Search1D:
         search (``search_1d.c``), polished, checked and merged in the same call."""
         poses = np.ascontiguousarray(poses, dtype=np.float64)
         return _backend.search_1d_branches(self.packed, self.chain.params, poses)
-
-    def reference(self, poses: np.ndarray) -> np.ndarray:
-        """The same search in numpy (:func:`kinchain.ik.search_1d.roots`): the kernel's oracle."""
-        return search_1d.roots(self.problem, self.chain, self.scale, poses)
 
 
 def _pack(code: int, **fields: np.ndarray | float) -> np.ndarray:
