@@ -385,3 +385,30 @@ def test_every_batch_shape_comes_back_the_shape_it_went_in(batch):
         np.testing.assert_array_equal(one.q, b.q[k])
         assert one.count == b.count[k]
         assert robot.ik(T[k]).status == np.asarray(res.status)[k]
+
+
+def test_the_6r_classes_are_read_from_the_registry_families_in_rank_order(monkeypatch):
+    from kinchain.ik import geometry, six_joint
+
+    ur5 = kinchain.load("ur5").chain
+    axes = geometry._axes(ur5)
+    assert six_joint.find(ur5, *axes, 1.0 + ur5.link_length(), 1e-9)[0] == (
+        six_joint.THREE_PARALLEL
+    )
+    claimed = []
+
+    def mine(arm):  # a new family: asked first, it claims the UR5, then passes it on
+        claimed.append(arm.chain)
+        return None if len(claimed) > 1 else "a test family's reason"
+
+    family = six_joint.Family(5, mine, ((0, "a test class"),))
+    monkeypatch.setattr(six_joint, "_FAMILIES", list(six_joint._FAMILIES))
+    six_joint.register(family)
+    assert six_joint._FAMILIES[0] is family
+    assert six_joint.find(ur5, *axes, 1.0, 1e-9) == "a test family's reason"
+    assert six_joint.find(ur5, *axes, 1.0, 1e-9)[0] == six_joint.THREE_PARALLEL  # passed on
+    listed = geometry.geometries()
+    assert listed[3] == "a test class" and listed[4:8] == (
+        six_joint.SPHERICAL, six_joint.THREE_PARALLEL, six_joint.SPHERICAL_GENERAL,
+        six_joint.THREE_PARALLEL_GENERAL,
+    )  # fmt: skip

@@ -44,18 +44,19 @@ from .decoupled import Wrist, find_wrist, wrist_angles  # the decoupled IK's wri
 from .reverse import from_tool, reverse
 
 GEOMETRY_TOL = 1e-9  # |n_a x n_b| of parallel axes; offsets relative to 1 m + the chain's span
-GEOMETRIES = (
-    "planar 2R (2 revolute joints, parallel axes)",
-    "3-joint leg (a revolute hip-abduction joint, then 2 revolute joints with parallel axes)",
-    "spherical wrist (3 revolute joints whose axes meet in one point)",
-    six_joint.SPHERICAL,
-    six_joint.THREE_PARALLEL,
-    six_joint.SPHERICAL_GENERAL,
-    six_joint.THREE_PARALLEL_GENERAL,
-    six_joint_1d.TWO_INTERSECTING,
-    six_joint_1d.TWO_PARALLEL,
-    "any other 6R arm: every branch by a many-start search (kinchain.ik.search)",
-)
+PLANAR = "planar 2R (2 revolute joints, parallel axes)"
+LEG = "3-joint leg (a revolute hip-abduction joint, then 2 revolute joints with parallel axes)"
+WRIST = "spherical wrist (3 revolute joints whose axes meet in one point)"
+
+
+def geometries() -> tuple[str, ...]:
+    """Every geometry with a closed form (or a search), in the order the errors list them:
+    the registered 6R classes read from :func:`kinchain.ik.six_joint.names`."""
+    return (
+        PLANAR, LEG, WRIST, *six_joint.names(), six_joint_1d.TWO_INTERSECTING,
+        six_joint_1d.TWO_PARALLEL,
+        "any other 6R arm: every branch by a many-start search (kinchain.ik.search)",
+    )  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -168,16 +169,16 @@ def closed_form(chain: Chain) -> ClosedForm:
         if not lines.parallel(dirs[0], dirs[1], GEOMETRY_TOL):
             raise _none(chain, "its 2 axes are not parallel")
         pair = _planar(J[0].post @ J[1].pre, ee, (J[0].offset, J[1].offset), scale)
-        return ClosedForm(GEOMETRIES[0], functools.partial(_planar_branches, F1inv, pair))
+        return ClosedForm(PLANAR, functools.partial(_planar_branches, F1inv, pair))
     pitch_pair = lines.parallel(dirs[1], dirs[2], GEOMETRY_TOL)  # a leg's hip and knee
     if pitch_pair and not lines.parallel(dirs[0], dirs[1], GEOMETRY_TOL):
         packed = pack_leg(*leg_parts(chain))
-        return ClosedForm(GEOMETRIES[1], functools.partial(_leg_kernel, packed), leg=packed)
+        return ClosedForm(LEG, functools.partial(_leg_kernel, packed), leg=packed)
     try:
         wrist = find_wrist(chain, GEOMETRY_TOL)
     except NoSphericalWristError as exc:
         raise _none(chain, f"its axes 2 and 3 are not parallel, and {exc}") from None
-    return ClosedForm(GEOMETRIES[2], functools.partial(_wrist_branches, chain, wrist), False)
+    return ClosedForm(WRIST, functools.partial(_wrist_branches, chain, wrist), False)
 
 
 def _six_joint(
@@ -226,7 +227,7 @@ def _six_joint(
 def _none(chain: Chain, why: str) -> InputError:
     return InputError(
         f"robot {chain.name!r} has no closed-form IK: {why}. Closed forms exist for: "
-        + "; ".join(GEOMETRIES)
+        + "; ".join(geometries())
         + ". Use method='auto' (or 'decoupled' for an arm with a spherical wrist)"
     )
 

@@ -37,11 +37,22 @@ the branches from the geometry vector :meth:`SixR.packed` holds; the numpy class
 the formulas' one written form: :mod:`.near_class` seeds its polish with them at run time,
 and the tests hold the kernel to them (``tests/reference.py``'s ``six_r_branches``: these
 branches, polished by :func:`exact`).
+
+The classes are found through a registry: each :class:`Family` (its detector and its
+classes' names) is registered with :func:`register`, :func:`find` asks the families in rank
+order and :func:`kinchain.ik.geometry.geometries` lists their names. A new 6R class is its
+own module ``kinchain/ik/six_r_<name>.py`` (its numpy formulas, its detector, one
+``register`` call; the package imports every module), its case in ``_c/six_r.c`` and a
+test; its kernel code constant (``SIX_R_<NAME>``) is also exported by ``_c/module.c`` and
+named in ``_backend.py``.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import functools
+from collections.abc import Callable
+from typing import Protocol
 
 import numpy as np
 
@@ -70,6 +81,13 @@ THREE_PARALLEL_GENERAL = (
 )
 
 
+class Form(Protocol):
+    """A 6R class's numpy formulas: raw branches ``(N, B, 6)`` of poses ``(N, 4, 4)``, before
+    the polish (NaN where none)."""
+
+    def branches(self, poses: np.ndarray) -> np.ndarray: ...
+
+
 @dataclasses.dataclass(frozen=True)
 class SixR:
     """A 6R closed form as detected: ``packed``, the geometry vector of the compiled kernel
@@ -79,10 +97,7 @@ class SixR:
 
     chain: Chain
     scale: float
-    form: (
-        _SphericalMeeting | _SphericalParallel | _ThreeParallel | _SphericalGeneral
-        | _ThreeParallelGeneral
-    )  # fmt: skip
+    form: Form
     packed: np.ndarray
     box: np.ndarray = dataclasses.field(init=False)
 
@@ -116,42 +131,118 @@ def _wrist_fields(wrist: Wrist, F3: np.ndarray, c: np.ndarray) -> dict[str, np.n
     }  # fmt: skip
 
 
+@dataclasses.dataclass(frozen=True)
+class Arm:
+    """A 6-joint chain as the class detectors read it: ``h``, ``p`` its joint axes at q = 0
+    in the base frame ``(6, 3)``; axes are parallel when ``|h_a x h_b| <= tol``, lines meet
+    within ``tol * scale``."""
+
+    chain: Chain
+    h: np.ndarray
+    p: np.ndarray
+    scale: float
+    tol: float
+
+    @functools.cached_property
+    def T0(self) -> np.ndarray:
+        return self.chain.fk(np.zeros(6))
+
+    @functools.cached_property
+    def slide(self) -> bool:  # RRPRRR: the Stanford arm
+        return not self.chain.revolute[2]
+
+    @functools.cached_property
+    def three(self) -> bool:  # axes 2-4 parallel (joint 3 revolute)
+        h, tol = self.h, self.tol
+        return (
+            not self.slide and lines.parallel(h[1], h[2], tol) and lines.parallel(h[2], h[3], tol)
+        )
+
+
+Detect = Callable[[Arm], "tuple[str, SixR] | str | None"]
+
+
+@dataclasses.dataclass(frozen=True)
+class Family:
+    """A family of 6R classes that share their detection: ``detect(arm)`` gives (geometry,
+    closed form) of an arm in one of its classes, why not (a string) of an arm it claims but
+    cannot solve, or None for an arm it does not claim (the next family is asked).
+    ``classes``: its geometries' names, each with its place in the listings (the error that
+    names every closed form, :func:`kinchain.ik.geometry.geometries`). Families are asked
+    in the order of ``rank``."""
+
+    rank: int
+    detect: Detect
+    classes: tuple[tuple[int, str], ...]
+
+
+_FAMILIES: list[Family] = []
+
+
+def register(family: Family) -> Family:
+    """Add a family of 6R classes; a new class registers in its own file (imported with the
+    package), beside its C kernel code in ``six_r.c``."""
+    _FAMILIES.append(family)
+    _FAMILIES.sort(key=lambda f: f.rank)
+    return family
+
+
+def names() -> tuple[str, ...]:
+    """Every registered 6R class's name, in the order of the listings."""
+    return tuple(name for _, name in sorted(c for f in _FAMILIES for c in f.classes))
+
+
 def find(
     chain: Chain, dirs: np.ndarray, points: np.ndarray, scale: float, tol: float
 ) -> tuple[str, SixR] | str:
-    """(geometry, closed form) of a 6R chain with one of this module's geometries, else why
-    not.
+    """(geometry, closed form) of a 6R chain in a registered class, else why not: the first
+    family (in rank order) that claims the chain answers.
 
     ``dirs``, ``points``: the joint axes at q = 0 in the base frame ``(6, 3)``; axes are
     parallel when ``|h_a x h_b| <= tol``, lines meet within ``tol * scale``."""
-    h, p = dirs, points
-    T0 = chain.fk(np.zeros(6))
-    slide = not chain.revolute[2]  # RRPRRR: the Stanford arm
-    three = not slide and lines.parallel(h[1], h[2], tol) and lines.parallel(h[2], h[3], tol)
-    if three:
-        if lines.parallel(h[0], h[1], tol) or lines.parallel(h[4], h[1], tol):
-            return "axes 2-4 are parallel, but so are axis 1 or axis 5 to them"
-        if lines.parallel(h[4], h[5], tol):
-            return "axes 2-4 are parallel, but axes 5 and 6 are parallel too"
-        o56, gap = lines.meet(p[4], h[4], p[5], h[5])
-        if gap > tol * scale:
-            skew = _ThreeParallelGeneral(h, p, T0)
-            g = _pack(
-                _backend.SIX_R_THREE_SKEW, scale, h=h, p=p, R0=skew.R0, p6T=skew.p6T, s3=skew.s3,
-                s4=skew.s4, v=skew.v,
-            )  # fmt: skip
-            return THREE_PARALLEL_GENERAL, SixR(chain, scale, skew, g)
-        form = _ThreeParallel(h, p, o56, T0)
+    arm = Arm(chain, dirs, points, scale, tol)
+    for family in _FAMILIES:
+        found = family.detect(arm)
+        if found is not None:
+            return found
+    return "it is in no 6R class"
+
+
+def _three_parallel(arm: Arm) -> tuple[str, SixR] | str | None:
+    """Axes 2-4 parallel: axes 5, 6 meeting (the UR family) or skew (subproblem 6)."""
+    if not arm.three:
+        return None
+    h, p, tol, scale, chain, T0 = arm.h, arm.p, arm.tol, arm.scale, arm.chain, arm.T0
+    if lines.parallel(h[0], h[1], tol) or lines.parallel(h[4], h[1], tol):
+        return "axes 2-4 are parallel, but so are axis 1 or axis 5 to them"
+    if lines.parallel(h[4], h[5], tol):
+        return "axes 2-4 are parallel, but axes 5 and 6 are parallel too"
+    o56, gap = lines.meet(p[4], h[4], p[5], h[5])
+    if gap > tol * scale:
+        skew = _ThreeParallelGeneral(h, p, T0)
         g = _pack(
-            _backend.SIX_R_THREE, scale, h=h, p=p, o=o56, R0=form.R0, p6T=form.p6T, s3=form.s3,
-            s4=form.s4, v=form.v,
+            _backend.SIX_R_THREE_SKEW, scale, h=h, p=p, R0=skew.R0, p6T=skew.p6T, s3=skew.s3,
+            s4=skew.s4, v=skew.v,
         )  # fmt: skip
-        return THREE_PARALLEL, SixR(chain, scale, form, g)
+        return THREE_PARALLEL_GENERAL, SixR(chain, scale, skew, g)
+    form = _ThreeParallel(h, p, o56, T0)
+    g = _pack(
+        _backend.SIX_R_THREE, scale, h=h, p=p, o=o56, R0=form.R0, p6T=form.p6T, s3=form.s3,
+        s4=form.s4, v=form.v,
+    )  # fmt: skip
+    return THREE_PARALLEL, SixR(chain, scale, form, g)
+
+
+def _spherical(arm: Arm) -> tuple[str, SixR] | str | None:
+    """A spherical wrist (axes 4-6 meet) after axes 1, 2 meeting, axes 2, 3 parallel, or
+    general axes 1-3 (subproblem 5); it claims every arm the families before it did not."""
+    h, p, tol, scale, chain, slide = arm.h, arm.p, arm.tol, arm.scale, arm.chain, arm.slide
     try:
         wrist = find_wrist(chain, tol)
     except NoSphericalWristError as exc:
         why = str(exc).split(": ", 1)[1]
         return why if slide else f"its axes 2-4 are not parallel, and {why}"
+    T0 = arm.T0
     F3 = chain.frames(np.zeros(6))[3, :3, :3]
     c = T0[:3, :3] @ wrist.center_ee + T0[:3, 3]
     if not lines.parallel(h[0], h[1], tol):
@@ -172,6 +263,10 @@ def find(
     general = _SphericalGeneral(h, p, c, wrist, F3)
     g = _pack(_backend.SIX_R_SPHERICAL_GENERAL, scale, h=h, p=p, **_wrist_fields(wrist, F3, c))
     return SPHERICAL_GENERAL, SixR(chain, scale, general, g)
+
+
+register(Family(10, _three_parallel, ((2, THREE_PARALLEL), (4, THREE_PARALLEL_GENERAL))))
+register(Family(90, _spherical, ((1, SPHERICAL), (3, SPHERICAL_GENERAL))))
 
 
 def exact(
