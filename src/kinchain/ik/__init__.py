@@ -3,10 +3,13 @@
 The one way to every branch of a robot's closed form is :func:`solve_all` (an
 :class:`IKBranches`; a 7R arm's given a :class:`Redundancy`: its arm angle, see
 :func:`arm_angle`, or a locked joint). The lecture's and the report's closed forms as
-printed, from link lengths, give the same branches: :func:`planar_2r`,
-:func:`quadruped_leg`, :func:`spherical_wrist_zyz`; the subproblems they are built of are
-:mod:`kinchain.ik.subproblems`. :meth:`kinchain.Robot.ik` reaches every registered method by
-name (:func:`methods` lists them); it returns an :class:`IKResult` (a tree's IK, a
+printed, from link lengths: :func:`planar_2r`, :func:`quadruped_leg` (the branches
+solve_all gives for ``planar2r`` and ``quadruped_leg``, NaN alike) and
+:func:`spherical_wrist_zyz`; the subproblems they are built of:
+:mod:`kinchain.ik.subproblems`. The modules behind these names (``geometry``,
+``six_joint``, ``search``, their ``.branches``...) are internal: what ``__all__`` does not
+name is not public. :meth:`kinchain.Robot.ik` reaches every registered method by name
+(:func:`methods` lists them); it returns an :class:`IKResult` (a tree's IK, a
 :class:`TreeIKResult`).
 
 Every module of this package is imported here, so each solver module registers its methods
