@@ -465,3 +465,26 @@ def test_the_lectures_leg_formula_takes_a_zero_hip_offset():
     assert err.max() <= 1e-12
     with pytest.raises(kinchain.InputError, match=r"l1 must be a finite length >= 0"):
         kinchain.ik.quadruped_leg(p, -0.1, 0.2, 0.2)
+
+
+def test_kinchain_ik_all_names_its_public_surface():
+    names = kinchain.ik.__all__
+    assert names == sorted(names) and len(set(names)) == len(names)
+    promised = [
+        "solve_all",
+        "IKBranches",
+        "IKResult",
+        "TreeIKResult",
+        "Redundancy",
+        "methods",
+        "arm_angle",
+        "planar_2r",
+        "quadruped_leg",
+        "spherical_wrist_zyz",
+        "subproblems",
+    ]
+    assert sorted(promised) == names
+    star: dict = {}
+    exec("from kinchain.ik import *", star)
+    assert sorted(k for k in star if k != "__builtins__") == names
+    assert kinchain.ik.TreeIKResult is kinchain.TreeIKResult
