@@ -19,7 +19,7 @@ from ..chain import Chain
 from ..errors import InputError
 from . import options, redundancy, request
 from .geometry import ClosedForm
-from .kernel_results import Checked, SixRSolved
+from .kernel_results import Checked
 from .numeric import kernel_bounds
 from .redundancy import Redundancy
 from .redundancy import check as check_redundancy
@@ -57,7 +57,10 @@ def checked(chain: Chain, req: IKRequest) -> tuple[ClosedForm, Checked]:
             f"(..., 4, 4) as targets, got positions of shape {req.batch + (3,)}"
         )
     if form.six_r is not None:  # the 6R kernel checks and chooses in the same call (six_r.c)
-        return form, _six_r(chain, form, req, False, (len(req.poses),)).checked()
+        sols, hits, inside, _, _, q, status, pe, re = _six_r(
+            chain, form, req, False, (len(req.poses),)
+        )
+        return form, named(Checked, (sols, hits, inside, q, status, pe, re))
     with np.errstate(invalid="ignore"):  # NaN marks the branches out of reach
         raw = np.ascontiguousarray(form.branches(req.poses), dtype=np.float64)  # (N, B, n)
     box, reach = kernel_bounds(chain)
@@ -72,20 +75,20 @@ def checked(chain: Chain, req: IKRequest) -> tuple[ClosedForm, Checked]:
 
 def _solve(chain: Chain, req: IKRequest) -> IKResult:
     _, out = checked(chain, req)
-    q, status, pe, re = out.answer
+    q, status, pe, re = out.q, out.status, out.position_error, out.rotation_error
     return make_result(q, status, no_iterations(len(q)), pe, re, req.batch, out.branches)
 
 
 def _six_r(
     chain: Chain, form: ClosedForm, req: IKRequest, only_hits: bool, batch: tuple[int, ...]
-) -> SixRSolved:
+) -> tuple[Any, ...]:
     """The 6R kernel's outputs for a 6R arm's targets (``_backend.six_r_solve``): every branch in
     the shape ``batch``, and with ``only_hits`` False the chosen answer too."""
     o, six = req.options, form.six_r
-    return named(SixRSolved, _backend.six_r_solve(
+    return _backend.six_r_solve(
         six.packed, chain.params, req.poses, req.q0, six.box, req.weights,  # type: ignore[union-attr]
         o.tol_position, o.tol_rotation, only_hits, batch,  # type: ignore[attr-defined]
-    ))  # fmt: skip
+    )  # fmt: skip
 
 
 class IKBranches(NamedTuple):
@@ -133,8 +136,8 @@ def solve_all(
         req = redundancy.expand(req)
     form = redundancy.form(chain, red, req)
     if form.six_r is not None and not req.position_only:  # one kernel call does it all
-        six = _six_r(chain, form, req, True, req.batch)
-        return named(IKBranches, (six.branches, six.count, six.inside, form.geometry, None))
+        sols, _, inside, count, *_ = _six_r(chain, form, req, True, req.batch)
+        return named(IKBranches, (sols, count, inside, form.geometry, None))
     form, out = checked(chain, req)
     sols, hits, inside = out.branches, out.hits, out.inside
     q = np.where(hits[..., None], sols, np.nan)

@@ -79,10 +79,10 @@ def solve(chain: Chain, req: IKRequest) -> IKResult:
         return numeric.solve(chain, req)
     sub = req if every else request.subset(req, np.asarray(take))
     if isinstance(form, srs.SRS):
-        exact = srs_auto.solve(form, chain, sub, o.tol_position, o.tol_rotation)
+        q, status, pe, re = srs_auto.solve(form, chain, sub, o.tol_position, o.tol_rotation)
     else:
-        exact = analytic.checked(chain, sub)[1].answer
-    q, status, pe, re = exact
+        c = analytic.checked(chain, sub)[1]
+        q, status, pe, re = c.q, c.status, c.position_error, c.rotation_error
     if every and (status.item(0) if len(status) == 1 else status.max()) == CONVERGED:
         return make_result(q, status, no_iterations(len(q)), pe, re, req.batch)
     done = status == CONVERGED

@@ -1,7 +1,10 @@
 """The compiled kernels' results, named: one :class:`~typing.NamedTuple` per kernel output.
 
 The kernels (``kinchain._ckernels``, documented in :mod:`kinchain._backend`) return plain
-tuples; the solvers name them once, here, and read fields by name, never by position.
+tuples; the solvers name them once, here, and read fields by name, never by position (on
+the hottest paths, one call's fields are unpacked into names instead: ``six_r_solve``'s
+(branches, hits, inside, count, errors, q, status, position and rotation errors), in
+:mod:`kinchain.ik.analytic`).
 Arrays are as the kernel returns them (``N`` targets, ``B`` branches, ``n`` joints); SI
 units (m, rad).
 """
@@ -11,8 +14,6 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-
-from .result import named
 
 
 class Answer(NamedTuple):
@@ -39,33 +40,6 @@ class Checked(NamedTuple):
     status: np.ndarray
     position_error: np.ndarray
     rotation_error: np.ndarray
-
-    @property
-    def answer(self) -> Answer:
-        return named(Answer, (self.q, self.status, self.position_error, self.rotation_error))
-
-
-class SixRSolved(NamedTuple):
-    """``_backend.six_r_solve`` (``_c/six_r.c``): a 6R arm's branches ``(*batch, 8, 6)``,
-    ``hits`` and ``inside`` ``(*batch, 8)``, ``count`` ``(*batch)`` (hits per target),
-    ``errors`` ``(*batch, 8, 2)`` ([position, rotation] of each branch), then the chosen
-    answer (:class:`Answer`'s fields, ``(N, ...)``). With ``only_hits`` the branches are NaN
-    where not a hit and ``hits``, ``errors`` and the answer are None."""
-
-    branches: np.ndarray
-    hits: np.ndarray | None
-    inside: np.ndarray
-    count: np.ndarray  # type: ignore[assignment]  # the field hides tuple.count
-    errors: np.ndarray | None
-    q: np.ndarray | None
-    status: np.ndarray | None
-    position_error: np.ndarray | None
-    rotation_error: np.ndarray | None
-
-    def checked(self) -> Checked:
-        """The fields :class:`Checked` has (the kernel checks and chooses in one call)."""
-        fields = (self.branches, self.hits, self.inside, self.q, self.status)
-        return named(Checked, fields + (self.position_error, self.rotation_error))
 
 
 class Attempts(NamedTuple):

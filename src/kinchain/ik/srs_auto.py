@@ -21,7 +21,7 @@ import numpy as np
 from .. import _backend
 from ..chain import Chain
 from . import request
-from .kernel_results import Answer, Checked
+from .kernel_results import Answer
 from .numeric import kernel_bounds
 from .request import IKRequest
 from .result import CONVERGED, named
@@ -89,5 +89,7 @@ def _choose(
     """The compiled check's choice among the branches of every arm angle psi (N, K)."""
     raw, _ = _backend.srs_branches(arm.packed, chain.params, req.poses, psi)
     box, _ = kernel_bounds(chain)
-    out = _backend.check_branches(chain.params, box, raw, req.poses, req.weights, req.q0, *tol)
-    return named(Checked, out).answer
+    _, _, _, q, status, pe, re = _backend.check_branches(
+        chain.params, box, raw, req.poses, req.weights, req.q0, *tol
+    )  # branches, hits, inside (kinchain.ik.kernel_results.Checked), then the answer
+    return named(Answer, (q, status, pe, re))
