@@ -25,8 +25,7 @@ import numpy as np
 
 from ..chain import Chain
 from ..errors import InputError
-from . import analytic, numeric, request, srs, srs_auto
-from . import options as O
+from . import analytic, numeric, options, request, srs, srs_auto
 from .geometry import ClosedForm, closed_form
 from .registry import Solver, register
 from .request import ALL_AXES, IKRequest
@@ -36,10 +35,12 @@ from .result import CONVERGED, NOT_ATTEMPTED, TIMEOUT, IKResult, make_result, no
 @dataclasses.dataclass(frozen=True)
 class AutoOptions(numeric.NumericOptions):
     method = "auto"
-    max_iter: int = O.option(30, O.count("max_iter", 1), "iterations per attempt")
-    restarts: int = O.option(200, O.count("restarts", 0), "random restarts within the limits")
-    closed_form: bool = O.option(
-        True, O.boolean("closed_form"), "use the chain's closed form where it has one"
+    max_iter: int = options.option(30, options.count("max_iter", 1), "iterations per attempt")
+    restarts: int = options.option(
+        200, options.count("restarts", 0), "random restarts within the limits"
+    )
+    closed_form: bool = options.option(
+        True, options.boolean("closed_form"), "use the chain's closed form where it has one"
     )
 
 
@@ -78,10 +79,10 @@ def solve(chain: Chain, req: IKRequest) -> IKResult:
         return numeric.solve(chain, req)
     sub = req if every else request.subset(req, np.asarray(take))
     if isinstance(form, srs.SRS):
-        exact = srs_auto.solve(form, chain, sub, o.tol_position, o.tol_rotation)
+        q, status, pe, re = srs_auto.solve(form, chain, sub, o.tol_position, o.tol_rotation)
     else:
-        exact = analytic.checked(chain, sub)[1][3:]
-    q, status, pe, re = exact
+        c = analytic.checked(chain, sub)[1]
+        q, status, pe, re = c.q, c.status, c.position_error, c.rotation_error
     if every and (status.item(0) if len(status) == 1 else status.max()) == CONVERGED:
         return make_result(q, status, no_iterations(len(q)), pe, re, req.batch)
     done = status == CONVERGED
@@ -104,7 +105,9 @@ def solve(chain: Chain, req: IKRequest) -> IKResult:
         out[3][never] = out[4][never] = np.inf
     elif not solved.all():
         rest = np.flatnonzero(~solved)
-        for a, r in zip(out, numeric.run(chain, request.subset(req, ~solved))[:5]):
+        run = numeric.run(chain, request.subset(req, ~solved))
+        fields = (run.q, run.status, run.iterations, run.position_error, run.rotation_error)
+        for a, r in zip(out, fields):
             a[rest] = r
     q, status, its, pe, re = out
     return make_result(q, status, its, pe, re, req.batch)
@@ -117,5 +120,6 @@ register(
         "with up to 200 seeded restarts within the limits (default)",
         AutoOptions,
         solve,
+        rank=0,
     )
 )

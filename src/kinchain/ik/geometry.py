@@ -35,7 +35,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import _backend as B
+from .. import _backend
 from .. import transforms as tf
 from ..chain import Chain
 from ..errors import InputError, NoSphericalWristError
@@ -44,18 +44,19 @@ from .decoupled import Wrist, find_wrist, wrist_angles  # the decoupled IK's wri
 from .reverse import from_tool, reverse
 
 GEOMETRY_TOL = 1e-9  # |n_a x n_b| of parallel axes; offsets relative to 1 m + the chain's span
-GEOMETRIES = (
-    "planar 2R (2 revolute joints, parallel axes)",
-    "3-joint leg (a revolute hip-abduction joint, then 2 revolute joints with parallel axes)",
-    "spherical wrist (3 revolute joints whose axes meet in one point)",
-    six_joint.SPHERICAL,
-    six_joint.THREE_PARALLEL,
-    six_joint.SPHERICAL_GENERAL,
-    six_joint.THREE_PARALLEL_GENERAL,
-    six_joint_1d.TWO_INTERSECTING,
-    six_joint_1d.TWO_PARALLEL,
-    "any other 6R arm: every branch by a many-start search (kinchain.ik.search)",
-)
+PLANAR = "planar 2R (2 revolute joints, parallel axes)"
+LEG = "3-joint leg (a revolute hip-abduction joint, then 2 revolute joints with parallel axes)"
+WRIST = "spherical wrist (3 revolute joints whose axes meet in one point)"
+
+
+def geometries() -> tuple[str, ...]:
+    """Every geometry with a closed form (or a search), in the order the errors list them:
+    the registered 6R classes read from :func:`kinchain.ik.six_joint.names`."""
+    return (
+        PLANAR, LEG, WRIST, *six_joint.names(), six_joint_1d.TWO_INTERSECTING,
+        six_joint_1d.TWO_PARALLEL,
+        "any other 6R arm: every branch by a many-start search (kinchain.ik.search)",
+    )  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -88,7 +89,7 @@ class Planar:
         ``q_a = alpha - phi_c - offset_a``, ``q_b = s (beta - phi_b + phi_c) - offset_b``."""
         x = np.ascontiguousarray(p[:, 0])
         y = np.ascontiguousarray(p[:, 1])
-        ab, _ = B.planar_2r(x, y, self.l1, self.l2)
+        ab, _ = _backend.planar_2r(x, y, self.l1, self.l2)
         scale, shift = self._affine
         return ab * scale + shift
 
@@ -168,16 +169,16 @@ def closed_form(chain: Chain) -> ClosedForm:
         if not lines.parallel(dirs[0], dirs[1], GEOMETRY_TOL):
             raise _none(chain, "its 2 axes are not parallel")
         pair = _planar(J[0].post @ J[1].pre, ee, (J[0].offset, J[1].offset), scale)
-        return ClosedForm(GEOMETRIES[0], functools.partial(_planar_branches, F1inv, pair))
+        return ClosedForm(PLANAR, functools.partial(_planar_branches, F1inv, pair))
     pitch_pair = lines.parallel(dirs[1], dirs[2], GEOMETRY_TOL)  # a leg's hip and knee
     if pitch_pair and not lines.parallel(dirs[0], dirs[1], GEOMETRY_TOL):
         packed = pack_leg(*leg_parts(chain))
-        return ClosedForm(GEOMETRIES[1], functools.partial(_leg_kernel, packed), leg=packed)
+        return ClosedForm(LEG, functools.partial(_leg_kernel, packed), leg=packed)
     try:
         wrist = find_wrist(chain, GEOMETRY_TOL)
     except NoSphericalWristError as exc:
         raise _none(chain, f"its axes 2 and 3 are not parallel, and {exc}") from None
-    return ClosedForm(GEOMETRIES[2], functools.partial(_wrist_branches, chain, wrist), False)
+    return ClosedForm(WRIST, functools.partial(_wrist_branches, chain, wrist), False)
 
 
 def _six_joint(
@@ -226,7 +227,7 @@ def _six_joint(
 def _none(chain: Chain, why: str) -> InputError:
     return InputError(
         f"robot {chain.name!r} has no closed-form IK: {why}. Closed forms exist for: "
-        + "; ".join(GEOMETRIES)
+        + "; ".join(geometries())
         + ". Use method='auto' (or 'decoupled' for an arm with a spherical wrist)"
     )
 
@@ -266,49 +267,16 @@ def pack_leg(F1inv: np.ndarray, M1: np.ndarray, offset1: float, pair: Planar) ->
             pair.offsets,
         ]
     )  # fmt: skip
-    assert packed.size == B.LEG_NC
+    assert packed.size == _backend.LEG_NC
     packed.setflags(write=False)
     return packed
 
 
 def _leg_kernel(packed: np.ndarray, poses: np.ndarray) -> np.ndarray:
-    """(N, 4, 3): the C kernel of :func:`leg_branches` (``_c/leg.c``)."""
-    return B.leg_branches(packed, np.ascontiguousarray(poses[:, :3, 3]))
-
-
-def leg_branches(
-    F1inv: np.ndarray, M1: np.ndarray, offset1: float, pair: Planar, poses: np.ndarray
-) -> np.ndarray:
     """(N, 4, 3): hip solutions of subproblem 4 x the knee branches of the planar pair, for
-    the foot targets ``poses[:, :3, 3]``: the numpy reference of the C kernel (tested equal).
-
-    With ``P = F1^-1 p`` and ``n``, ``m`` joint 2's axis and origin in joint 1's rotated
-    frame, the foot lies in the pitch plane when ``(Rz(t1) n) . P = d``: ``A cos t1 + B sin
-    t1 = C`` (``A = n_x P_x + n_y P_y``, ``B = n_x P_y - n_y P_x``, ``C = d - n_z P_z``), so
-    ``t1 = atan2(B, A) +- acos(C / |(A, B)|)``; then the planar pair solves the foot in
-    joint 2's frame, ``M1^T (Rz(-t1) P - m)``. Branches [hip +, knee +], [hip +, knee -],
-    [hip -, knee +], [hip -, knee -]; NaN out of reach."""
-    p = _in_frame(F1inv, poses[:, :3, 3])
-    nrm, m = M1[:3, 2], M1[:3, 3]  # joint 2's axis and origin in joint 1's rotated frame
-    d = pair.h + nrm @ m  # (Rz(t1) nrm) . p = d puts the foot in the pitch plane
-    A = nrm[0] * p[:, 0] + nrm[1] * p[:, 1]
-    Bs = nrm[0] * p[:, 1] - nrm[1] * p[:, 0]
-    C = d - nrm[2] * p[:, 2]
-    R = np.hypot(A, Bs)
-    ratio = np.where(R > 0, C / np.where(R > 0, R, 1.0), np.nan)
-    ratio = np.where(np.abs(ratio) <= 1.0 + B.CLOSED_FORM_SLACK, np.clip(ratio, -1, 1), np.nan)
-    base = np.arctan2(Bs, A)
-    out = np.empty((p.shape[0], 4, 3))
-    for k, sign in enumerate((1.0, -1.0)):
-        t1 = base + sign * np.arccos(ratio)
-        c, s = np.cos(t1), np.sin(t1)
-        # foot in joint 2's frame: M1^-1 Rz(-t1) p
-        pr = np.stack([c * p[:, 0] + s * p[:, 1], -s * p[:, 0] + c * p[:, 1], p[:, 2]], axis=1)
-        p2 = (pr - m) @ M1[:3, :3]
-        knee = pair.solve(p2)  # (N, 2, 2)
-        out[:, 2 * k : 2 * k + 2, 0] = (t1 - offset1)[:, None]
-        out[:, 2 * k : 2 * k + 2, 1:] = knee
-    return out
+    the foot targets ``poses[:, :3, 3]``, by the C kernel (``_c/leg.c``; its numpy
+    transcription, the tests' oracle, is ``tests/reference.py``'s ``leg_branches``)."""
+    return _backend.leg_branches(packed, np.ascontiguousarray(poses[:, :3, 3]))
 
 
 def _wrist_branches(chain: Chain, wrist: Wrist, poses: np.ndarray) -> np.ndarray:

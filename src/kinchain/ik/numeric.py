@@ -17,13 +17,13 @@ from typing import Any
 
 import numpy as np
 
-from .. import _backend as B
+from .. import _backend
 from ..chain import Chain
-from . import options as O
-from . import request
+from . import options, request
+from .kernel_results import Attempts
 from .registry import Solver, register
 from .request import IKRequest
-from .result import CONVERGED, NOT_ATTEMPTED, TIMEOUT, UNREACHABLE, IKResult, make_result
+from .result import CONVERGED, NOT_ATTEMPTED, TIMEOUT, UNREACHABLE, IKResult, make_result, named
 
 PATIENCE = 200  # attempts in a row not lowering the best residual: "no progress" (at most
 # 1 reachable panda target in 4,000 needs more than 100 of them; the default auto has 200)
@@ -33,19 +33,23 @@ ITERATION_S = 1.5e-7  # an over-estimate of one iteration's time per joint, one 
 
 
 @dataclasses.dataclass(frozen=True)
-class NumericOptions(O.Tolerances):
-    max_iter: int = O.option(100, O.count("max_iter", 1), "iterations per attempt")
-    restarts: int = O.option(0, O.count("restarts", 0), "random restarts within the limits")
-    seed: int = O.option(0, O.seed, "seed of the restart stream")
-    posture: np.ndarray | None = O.option(
-        None, O.configuration("posture"), "preferred joints, reached in the null space"
+class NumericOptions(options.Tolerances):
+    max_iter: int = options.option(100, options.count("max_iter", 1), "iterations per attempt")
+    restarts: int = options.option(
+        0, options.count("restarts", 0), "random restarts within the limits"
     )
-    posture_gain: float = O.option(0.5, O.positive("posture_gain"), "null-space step gain")
-    timeout: float | None = O.option(
-        None, O.optional_positive("timeout"), "wall-time budget of the call (s)"
+    seed: int = options.option(0, options.seed, "seed of the restart stream")
+    posture: np.ndarray | None = options.option(
+        None, options.configuration("posture"), "preferred joints, reached in the null space"
+    )
+    posture_gain: float = options.option(
+        0.5, options.positive("posture_gain"), "null-space step gain"
+    )
+    timeout: float | None = options.option(
+        None, options.optional_positive("timeout"), "wall-time budget of the call (s)"
     )
 
-    code = B.IK_DLS
+    code = _backend.IK_DLS
     eta = 1.0
 
     @functools.cached_property
@@ -72,9 +76,11 @@ class DLSOptions(NumericOptions):
 @dataclasses.dataclass(frozen=True)
 class PinvOptions(NumericOptions):
     method = "pinv"
-    code = B.IK_PINV
-    max_iter: int = O.option(200, O.count("max_iter", 1), "iterations per attempt")
-    step: float = O.option(1.0, O.positive("step"), "the lecture's eta: step = eta J^+ e")
+    code = _backend.IK_PINV
+    max_iter: int = options.option(200, options.count("max_iter", 1), "iterations per attempt")
+    step: float = options.option(
+        1.0, options.positive("step"), "the lecture's eta: step = eta J^+ e"
+    )
 
     @property
     def eta(self) -> float:  # type: ignore[override]
@@ -84,8 +90,8 @@ class PinvOptions(NumericOptions):
 @dataclasses.dataclass(frozen=True)
 class TransposeOptions(NumericOptions):
     method = "transpose"
-    code = B.IK_TRANSPOSE
-    max_iter: int = O.option(20000, O.count("max_iter", 1), "iterations per attempt")
+    code = _backend.IK_TRANSPOSE
+    max_iter: int = options.option(20000, options.count("max_iter", 1), "iterations per attempt")
 
 
 # ----------------------------------------------------------------------- chain constants
@@ -159,31 +165,32 @@ def _no_posture(n: int) -> np.ndarray:
     return np.zeros(n)
 
 
-def run(chain: Chain, req: IKRequest) -> tuple[np.ndarray, ...]:
-    """The kernel on every target of ``req``, all its attempts:
-    (q, status, iterations, position error, rotation error, E)."""
+def run(chain: Chain, req: IKRequest) -> Attempts:
+    """The kernel on every target of ``req``, all its attempts (an
+    :class:`~kinchain.ik.kernel_results.Attempts`)."""
     o: Any = req.options
     if req.deadline == 0.0 or o.restarts == 0:
         return _attempts(chain, req, 0, o.restarts)
     # a timeout: attempt 0 of every target first, then the restarts of those unsolved
-    out = [np.array(a) for a in _attempts(chain, req, 0, 0)]
-    todo = np.flatnonzero(~np.isin(out[1], (CONVERGED, NOT_ATTEMPTED, UNREACHABLE)))
+    out = named(Attempts, [np.array(a) for a in _attempts(chain, req, 0, 0)])
+    todo = np.flatnonzero(~np.isin(out.status, (CONVERGED, NOT_ATTEMPTED, UNREACHABLE)))
     if todo.size:  # their restarts seeded by their rows in the whole batch, as without timeout
         sub = request.subset(req, todo)
         later = _attempts(chain, sub, 1, o.restarts, streams=todo.astype(np.int64))
-        take = (later[1] == CONVERGED) | (later[5] < out[5][todo])
-        iterations = out[2][todo] + later[2]
+        take = (later.status == CONVERGED) | (later.residual < out.residual[todo])
+        iterations = out.iterations[todo] + later.iterations
         for a, b in zip(out, later):
             a[todo[take]] = b[take]
-        out[2][todo] = iterations
-        untried = todo[later[1] == NOT_ATTEMPTED]  # restarts never began: out of time
-        out[1][untried] = np.where(out[1][untried] == CONVERGED, CONVERGED, TIMEOUT)
-    return tuple(out)
+        out.iterations[todo] = iterations
+        untried = todo[later.status == NOT_ATTEMPTED]  # restarts never began: out of time
+        status = out.status
+        status[untried] = np.where(status[untried] == CONVERGED, CONVERGED, TIMEOUT)
+    return out
 
 
 def _attempts(
     chain: Chain, req: IKRequest, first: int, last: int, streams: np.ndarray | None = None
-) -> tuple[np.ndarray, ...]:
+) -> Attempts:
     """One kernel call: attempts ``first..last`` of every target of ``req``, the restarts of
     target k seeded by ``streams[k]`` (None: k); where Ctrl-C can stop it when its worst
     case exceeds INTERRUPTIBLE_S."""
@@ -194,10 +201,10 @@ def _attempts(
     args = (chain.params, box, rch, *targets, o.kernel_opts, posture, o.seed, first, last)
     worst = len(req.poses) * (last + 1 - first) * o.worst_attempt * chain.dof
     if worst <= INTERRUPTIBLE_S:
-        return B.ik_solve(*args, req.deadline, _NEVER, streams)
+        return named(Attempts, _backend.ik_solve(*args, req.deadline, _NEVER, streams))
     cancel = np.zeros(1, dtype=np.int64)
-    job = functools.partial(B.ik_solve, *args, req.deadline, cancel, streams)
-    return _interruptible(job, cancel)
+    job = functools.partial(_backend.ik_solve, *args, req.deadline, cancel, streams)
+    return named(Attempts, _interruptible(job, cancel))
 
 
 def _interruptible(job: Callable[[], tuple], cancel: np.ndarray) -> tuple:
@@ -233,12 +240,9 @@ def solve(chain: Chain, req: IKRequest) -> IKResult:
     return make_result(q, status, it, pe, re, req.batch)
 
 
-register(Solver("dls", "damped least squares (Levenberg-Marquardt), one start", DLSOptions, solve))
-register(
-    Solver("pinv", "the lecture's pseudo-inverse step eta J^+ e, one start", PinvOptions, solve)
-)
-register(
-    Solver(
-        "transpose", "Jacobian transpose with Buss's step (slow, robust)", TransposeOptions, solve
-    )
-)
+_DLS = "damped least squares (Levenberg-Marquardt), one start"
+register(Solver("dls", _DLS, DLSOptions, solve, rank=10))
+_PINV = "the lecture's pseudo-inverse step eta J^+ e, one start"
+register(Solver("pinv", _PINV, PinvOptions, solve, rank=20))
+_TRANSPOSE = "Jacobian transpose with Buss's step (slow, robust)"
+register(Solver("transpose", _TRANSPOSE, TransposeOptions, solve, rank=30))

@@ -34,29 +34,40 @@ by a few Newton steps. Branches whose FK then misses the target by more than ``E
 
 At run time the compiled kernel (``six_r.c``, :func:`kinchain._backend.six_r_solve`) computes
 the branches from the geometry vector :meth:`SixR.packed` holds; the numpy classes here are
-its reference (:meth:`SixR.reference`), the formulas' one written form, and the tests hold
-the kernel to them.
+the formulas' one written form: :mod:`.near_class` seeds its polish with them at run time,
+and the tests hold the kernel to them (``tests/reference.py``'s ``six_r_branches``: these
+branches, polished by :func:`exact`).
+
+The classes are found through a registry: each :class:`Family` (its detector and its
+classes' names) is registered with :func:`register`, :func:`find` asks the families in rank
+order and :func:`kinchain.ik.geometry.geometries` lists their names. A new 6R class is its
+own module ``kinchain/ik/six_r_<name>.py`` (its numpy formulas, its detector, one
+``register`` call; the package imports every module), its case in ``_c/six_r.c`` and a
+test; its kernel code constant (``SIX_R_<NAME>``) is also exported by ``_c/module.c`` and
+named in ``_backend.py``.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import functools
+from collections.abc import Callable
+from typing import Protocol
 
 import numpy as np
 
-from .. import _backend as B
+from .. import _backend
 from ..chain import Chain
 from ..errors import NoSphericalWristError
 from ..rotations import rotvec_from_matrix, wrap_angle
-from . import lines
-from . import subproblems as sp
+from . import lines, subproblems
 from .decoupled import Wrist, find_wrist, wrist_angles
 
-EXACT_TOL = B.SIX_R_EXACT_TOL  # a branch's FK within this x (1 m + span) and rad, or NaN
-POLISH_TOL = B.SIX_R_POLISH_TOL  # a branch this close (same units) gets Newton steps
-POLISH_STEPS = B.SIX_R_POLISH_STEPS
-POLISH_DAMPING = B.SIX_R_POLISH_DAMPING
-FREE_TOL = B.SIX_R_FREE_TOL  # |h_2 x R_1^T R h_6| below this: the UR wrist singular
+EXACT_TOL = _backend.SIX_R_EXACT_TOL  # a branch's FK within this x (1 m + span) and rad, or NaN
+POLISH_TOL = _backend.SIX_R_POLISH_TOL  # a branch this close (same units) gets Newton steps
+POLISH_STEPS = _backend.SIX_R_POLISH_STEPS
+POLISH_DAMPING = _backend.SIX_R_POLISH_DAMPING
+FREE_TOL = _backend.SIX_R_FREE_TOL  # |h_2 x R_1^T R h_6| below this: the UR wrist singular
 SPHERICAL = (
     "6R with a spherical wrist (axes 4-6 meet; axes 1, 2 meet or axes 2, 3 parallel; "
     "joint 3 may be prismatic when axes 1, 2 meet)"
@@ -70,19 +81,23 @@ THREE_PARALLEL_GENERAL = (
 )
 
 
+class Form(Protocol):
+    """A 6R class's numpy formulas: raw branches ``(N, B, 6)`` of poses ``(N, 4, 4)``, before
+    the polish (NaN where none)."""
+
+    def branches(self, poses: np.ndarray) -> np.ndarray: ...
+
+
 @dataclasses.dataclass(frozen=True)
 class SixR:
     """A 6R closed form as detected: ``packed``, the geometry vector of the compiled kernel
-    (layout ``B.SIX_R_LAYOUT``, read-only), ``box`` the chain's [lower, upper, revolute]
+    (layout ``_backend.SIX_R_LAYOUT``, read-only), ``box`` the chain's [lower, upper, revolute]
     (3, 6) of the kernel's limits fit, and ``form``, the numpy reference of the same algebra
     (``form.branches(poses)``: raw branches, before the polish)."""
 
     chain: Chain
     scale: float
-    form: (
-        _SphericalMeeting | _SphericalParallel | _ThreeParallel | _SphericalGeneral
-        | _ThreeParallelGeneral
-    )  # fmt: skip
+    form: Form
     packed: np.ndarray
     box: np.ndarray = dataclasses.field(init=False)
 
@@ -93,21 +108,17 @@ class SixR:
 
     def branches(self, poses: np.ndarray) -> np.ndarray:
         """Every exact branch ``(N, 8, 6)`` of poses ``(N, 4, 4)``, NaN where none (C)."""
-        return B.six_r_branches(
+        return _backend.six_r_branches(
             self.packed, self.chain.params, np.ascontiguousarray(poses, dtype=np.float64)
         )
 
-    def reference(self, poses: np.ndarray) -> np.ndarray:
-        """The same branches by the numpy reference (the kernel's oracle)."""
-        return exact(self.chain, self.scale, poses, self.form.branches(poses))
-
 
 def _pack(code: int, scale: float, **fields: np.ndarray | float) -> np.ndarray:
-    """The kernel's geometry vector: each field at its offset of ``B.SIX_R_LAYOUT``, the
+    """The kernel's geometry vector: each field at its offset of ``_backend.SIX_R_LAYOUT``, the
     fields a geometry does not use 0."""
-    g = np.zeros(B.SIX_R_SIZE)
+    g = np.zeros(_backend.SIX_R_SIZE)
     for name, value in dict(fields, code=code, scale=scale).items():
-        start, size = B.SIX_R_LAYOUT[name]
+        start, size = _backend.SIX_R_LAYOUT[name]
         g[start : start + size] = np.ravel(value)
     g.setflags(write=False)
     return g
@@ -120,62 +131,142 @@ def _wrist_fields(wrist: Wrist, F3: np.ndarray, c: np.ndarray) -> dict[str, np.n
     }  # fmt: skip
 
 
+@dataclasses.dataclass(frozen=True)
+class Arm:
+    """A 6-joint chain as the class detectors read it: ``h``, ``p`` its joint axes at q = 0
+    in the base frame ``(6, 3)``; axes are parallel when ``|h_a x h_b| <= tol``, lines meet
+    within ``tol * scale``."""
+
+    chain: Chain
+    h: np.ndarray
+    p: np.ndarray
+    scale: float
+    tol: float
+
+    @functools.cached_property
+    def T0(self) -> np.ndarray:
+        return self.chain.fk(np.zeros(6))
+
+    @functools.cached_property
+    def slide(self) -> bool:  # RRPRRR: the Stanford arm
+        return not self.chain.revolute[2]
+
+    @functools.cached_property
+    def three(self) -> bool:  # axes 2-4 parallel (joint 3 revolute)
+        h, tol = self.h, self.tol
+        return (
+            not self.slide and lines.parallel(h[1], h[2], tol) and lines.parallel(h[2], h[3], tol)
+        )
+
+
+Detect = Callable[[Arm], "tuple[str, SixR] | str | None"]
+
+
+@dataclasses.dataclass(frozen=True)
+class Family:
+    """A family of 6R classes that share their detection: ``detect(arm)`` gives (geometry,
+    closed form) of an arm in one of its classes, why not (a string) of an arm it claims but
+    cannot solve, or None for an arm it does not claim (the next family is asked).
+    ``classes``: its geometries' names, each with its place in the listings (the error that
+    names every closed form, :func:`kinchain.ik.geometry.geometries`). Families are asked
+    in the order of ``rank``."""
+
+    rank: int
+    detect: Detect
+    classes: tuple[tuple[int, str], ...]
+
+
+_FAMILIES: list[Family] = []
+
+
+def register(family: Family) -> Family:
+    """Add a family of 6R classes; a new class registers in its own file (imported with the
+    package), beside its C kernel code in ``six_r.c``."""
+    _FAMILIES.append(family)
+    _FAMILIES.sort(key=lambda f: f.rank)
+    return family
+
+
+def names() -> tuple[str, ...]:
+    """Every registered 6R class's name, in the order of the listings."""
+    return tuple(name for _, name in sorted(c for f in _FAMILIES for c in f.classes))
+
+
 def find(
     chain: Chain, dirs: np.ndarray, points: np.ndarray, scale: float, tol: float
 ) -> tuple[str, SixR] | str:
-    """(geometry, closed form) of a 6R chain with one of this module's geometries, else why
-    not.
+    """(geometry, closed form) of a 6R chain in a registered class, else why not: the first
+    family (in rank order) that claims the chain answers.
 
     ``dirs``, ``points``: the joint axes at q = 0 in the base frame ``(6, 3)``; axes are
     parallel when ``|h_a x h_b| <= tol``, lines meet within ``tol * scale``."""
-    h, p = dirs, points
-    T0 = chain.fk(np.zeros(6))
-    slide = not chain.revolute[2]  # RRPRRR: the Stanford arm
-    three = not slide and lines.parallel(h[1], h[2], tol) and lines.parallel(h[2], h[3], tol)
-    if three:
-        if lines.parallel(h[0], h[1], tol) or lines.parallel(h[4], h[1], tol):
-            return "axes 2-4 are parallel, but so are axis 1 or axis 5 to them"
-        if lines.parallel(h[4], h[5], tol):
-            return "axes 2-4 are parallel, but axes 5 and 6 are parallel too"
-        o56, gap = lines.meet(p[4], h[4], p[5], h[5])
-        if gap > tol * scale:
-            skew = _ThreeParallelGeneral(h, p, T0)
-            g = _pack(
-                B.SIX_R_THREE_SKEW, scale, h=h, p=p, R0=skew.R0, p6T=skew.p6T, s3=skew.s3,
-                s4=skew.s4, v=skew.v,
-            )  # fmt: skip
-            return THREE_PARALLEL_GENERAL, SixR(chain, scale, skew, g)
-        form = _ThreeParallel(h, p, o56, T0)
+    arm = Arm(chain, dirs, points, scale, tol)
+    for family in _FAMILIES:
+        found = family.detect(arm)
+        if found is not None:
+            return found
+    return "it is in no 6R class"
+
+
+def _three_parallel(arm: Arm) -> tuple[str, SixR] | str | None:
+    """Axes 2-4 parallel: axes 5, 6 meeting (the UR family) or skew (subproblem 6)."""
+    if not arm.three:
+        return None
+    h, p, tol, scale, chain, T0 = arm.h, arm.p, arm.tol, arm.scale, arm.chain, arm.T0
+    if lines.parallel(h[0], h[1], tol) or lines.parallel(h[4], h[1], tol):
+        return "axes 2-4 are parallel, but so are axis 1 or axis 5 to them"
+    if lines.parallel(h[4], h[5], tol):
+        return "axes 2-4 are parallel, but axes 5 and 6 are parallel too"
+    o56, gap = lines.meet(p[4], h[4], p[5], h[5])
+    if gap > tol * scale:
+        skew = _ThreeParallelGeneral(h, p, T0)
         g = _pack(
-            B.SIX_R_THREE, scale, h=h, p=p, o=o56, R0=form.R0, p6T=form.p6T, s3=form.s3,
-            s4=form.s4, v=form.v,
+            _backend.SIX_R_THREE_SKEW, scale, h=h, p=p, R0=skew.R0, p6T=skew.p6T, s3=skew.s3,
+            s4=skew.s4, v=skew.v,
         )  # fmt: skip
-        return THREE_PARALLEL, SixR(chain, scale, form, g)
+        return THREE_PARALLEL_GENERAL, SixR(chain, scale, skew, g)
+    form = _ThreeParallel(h, p, o56, T0)
+    g = _pack(
+        _backend.SIX_R_THREE, scale, h=h, p=p, o=o56, R0=form.R0, p6T=form.p6T, s3=form.s3,
+        s4=form.s4, v=form.v,
+    )  # fmt: skip
+    return THREE_PARALLEL, SixR(chain, scale, form, g)
+
+
+def _spherical(arm: Arm) -> tuple[str, SixR] | str | None:
+    """A spherical wrist (axes 4-6 meet) after axes 1, 2 meeting, axes 2, 3 parallel, or
+    general axes 1-3 (subproblem 5); it claims every arm the families before it did not."""
+    h, p, tol, scale, chain, slide = arm.h, arm.p, arm.tol, arm.scale, arm.chain, arm.slide
     try:
         wrist = find_wrist(chain, tol)
     except NoSphericalWristError as exc:
         why = str(exc).split(": ", 1)[1]
         return why if slide else f"its axes 2-4 are not parallel, and {why}"
+    T0 = arm.T0
     F3 = chain.frames(np.zeros(6))[3, :3, :3]
     c = T0[:3, :3] @ wrist.center_ee + T0[:3, 3]
     if not lines.parallel(h[0], h[1], tol):
         o12, gap = lines.meet(p[0], h[0], p[1], h[1])
         if gap <= tol * scale:
             meet = _SphericalMeeting(h, p, o12, c, wrist, F3, slide)
-            code = B.SIX_R_SLIDE if slide else B.SIX_R_MEETING
+            code = _backend.SIX_R_SLIDE if slide else _backend.SIX_R_MEETING
             g = _pack(code, scale, h=h, p=p, o=o12, **_wrist_fields(wrist, F3, c))
             return SPHERICAL, SixR(chain, scale, meet, g)
         if lines.parallel(h[1], h[2], tol) and not slide:
             par = _SphericalParallel(h, p, c, wrist, F3)
-            g = _pack(B.SIX_R_PARALLEL, scale, h=h, p=p, **_wrist_fields(wrist, F3, c))
+            g = _pack(_backend.SIX_R_PARALLEL, scale, h=h, p=p, **_wrist_fields(wrist, F3, c))
             return SPHERICAL, SixR(chain, scale, par, g)
     if slide:
         return "it has a spherical wrist after a prismatic joint 3, but axes 1 and 2 do not meet"
     if lines.parallel(h[1], h[2], tol):
         return "it has a spherical wrist, but axes 1, 2 and 3 are parallel"
     general = _SphericalGeneral(h, p, c, wrist, F3)
-    g = _pack(B.SIX_R_SPHERICAL_GENERAL, scale, h=h, p=p, **_wrist_fields(wrist, F3, c))
+    g = _pack(_backend.SIX_R_SPHERICAL_GENERAL, scale, h=h, p=p, **_wrist_fields(wrist, F3, c))
     return SPHERICAL_GENERAL, SixR(chain, scale, general, g)
+
+
+register(Family(10, _three_parallel, ((2, THREE_PARALLEL), (4, THREE_PARALLEL_GENERAL))))
+register(Family(90, _spherical, ((1, SPHERICAL), (3, SPHERICAL_GENERAL))))
 
 
 def exact(
@@ -204,7 +295,7 @@ def exact(
         rough = finite & (err > EXACT_TOL / 1000) & (err <= near)
         if step == steps or not rough.any():
             break
-        J = B.jacobian(chain.params, np.ascontiguousarray(flat[rough]))  # (k, 6, 6)
+        J = _backend.jacobian(chain.params, np.ascontiguousarray(flat[rough]))  # (k, 6, 6)
         assert J is not None, "finite C-contiguous float64 joints"
         JJ = J @ np.swapaxes(J, -1, -2) + POLISH_DAMPING * np.eye(6)
         flat[rough] += (np.swapaxes(J, -1, -2) @ np.linalg.solve(JJ, e[rough][..., None]))[..., 0]
@@ -219,8 +310,8 @@ def _with_wrist(
     """Arm branches ``(N, A, 3)`` -> ``(N, 2 A, 6)`` with both wrist solutions of each
     (``slide``: joint 3 is prismatic, it does not turn the wrist)."""
     N, A, _ = arm.shape
-    R3 = sp.rotation(h[0], arm[..., 0]) @ sp.rotation(h[1], arm[..., 1])
-    R3 = (R3 if slide else R3 @ sp.rotation(h[2], arm[..., 2])) @ F3
+    R3 = subproblems.rotation(h[0], arm[..., 0]) @ subproblems.rotation(h[1], arm[..., 1])
+    R3 = (R3 if slide else R3 @ subproblems.rotation(h[2], arm[..., 2])) @ F3
     R_rel = np.swapaxes(R3, -1, -2) @ R_t[:, None]
     w = wrist_angles(wrist, R_rel) - wrist.offsets  # (N, A, 2, 3)
     out = np.concatenate([np.broadcast_to(arm[:, :, None], (N, A, 2, 3)), wrap_angle(w)], axis=-1)
@@ -252,9 +343,9 @@ class _SphericalMeeting:
             q3 = np.stack([-b + root, np.where(disc > 0, -b - root, np.nan)], axis=-1)
             v = u + q3[..., None] * h[2]  # (N, 2, 3)
         else:
-            q3, _ = sp.sp3(h[2], c - p3, o - p3, r)  # (N, 2)
-            v = (p3 - o) + sp.rotate(h[2], q3, c - p3)  # (N, 2, 3)
-        q1, q2, _ = sp.sp2(-h[0], h[1], w[:, None], v)  # R_1^T w = R_2 v: (N, 2, 2)
+            q3, _ = subproblems.sp3(h[2], c - p3, o - p3, r)  # (N, 2)
+            v = (p3 - o) + subproblems.rotate(h[2], q3, c - p3)  # (N, 2, 3)
+        q1, q2, _ = subproblems.sp2(-h[0], h[1], w[:, None], v)  # R_1^T w = R_2 v: (N, 2, 2)
         arm = np.stack([q1, q2, np.broadcast_to(q3[..., None], q1.shape)], axis=-1)
         R_t = poses[:, :3, :3]
         return _with_wrist(self.wrist, self.F3, h, arm.reshape(-1, 4, 3), R_t, self.slide)
@@ -271,11 +362,15 @@ class _SphericalParallel:
     def branches(self, poses: np.ndarray) -> np.ndarray:
         h, p, c = self.h, self.p, self.c
         w = poses[:, :3, 3] + poses[:, :3, :3] @ self.wrist.center_ee - p[0]  # (N, 3)
-        q1, _ = sp.sp4(h[1], -h[0], w, np.full(w.shape[0], h[1] @ (c - p[0])))  # (N, 2)
-        delta = sp.rotate(h[0], -q1, w[:, None]) - (p[1] - p[0])  # R_1^T w - p_12: (N, 2, 3)
-        q3, _ = sp.sp3(h[2], c - p[2], p[1] - p[2], np.linalg.norm(delta, axis=-1))  # (N, 2, 2)
-        u = (p[2] - p[1]) + sp.rotate(h[2], q3, c - p[2])  # (N, 2, 2, 3)
-        q2, _ = sp.sp1(h[1], u, delta[:, :, None])
+        q1, _ = subproblems.sp4(h[1], -h[0], w, np.full(w.shape[0], h[1] @ (c - p[0])))  # (N, 2)
+        delta = subproblems.rotate(h[0], -q1, w[:, None]) - (
+            p[1] - p[0]
+        )  # R_1^T w - p_12: (N, 2, 3)
+        q3, _ = subproblems.sp3(
+            h[2], c - p[2], p[1] - p[2], np.linalg.norm(delta, axis=-1)
+        )  # (N, 2, 2)
+        u = (p[2] - p[1]) + subproblems.rotate(h[2], q3, c - p[2])  # (N, 2, 2, 3)
+        q2, _ = subproblems.sp1(h[1], u, delta[:, :, None])
         arm = np.stack([np.broadcast_to(q1[..., None], q2.shape), q2, q3], axis=-1)
         return _with_wrist(self.wrist, self.F3, h, arm.reshape(-1, 4, 3), poses[:, :3, :3])
 
@@ -290,8 +385,8 @@ def _elbow_23(
     wrapped: (q2, q3, q4), each of ``total``'s shape + (2,) (the elbow's two branches)."""
     p23, p34 = p[2] - p[1], p[3] - p[2]
     delta = xr - (p[1] - p[0]) - w
-    q3, _ = sp.sp3(h[2], p34, -p23, np.linalg.norm(delta, axis=-1))
-    q2, _ = sp.sp1(h[1], p23 + sp.rotate(h[2], q3, p34), delta[..., None, :])
+    q3, _ = subproblems.sp3(h[2], p34, -p23, np.linalg.norm(delta, axis=-1))
+    q2, _ = subproblems.sp1(h[1], p23 + subproblems.rotate(h[2], q3, p34), delta[..., None, :])
     return q2, q3, wrap_angle(s4 * (total[..., None] - q2 - s3 * q3))
 
 
@@ -309,27 +404,29 @@ class _ThreeParallel:
         N = poses.shape[0]
         R = poses[:, :3, :3] @ self.R0.T  # R_1 .. R_6
         x = poses[:, :3, 3] - p[0] - R @ self.p6T  # (N, 3)
-        q1, _ = sp.sp4(h[1], -h[0], x, np.full(N, h[1] @ (o56 - p[0])))  # (N, 2)
-        M = sp.rotation(h[0], -q1) @ R[:, None]  # R_1^T R: (N, 2, 3, 3)
+        q1, _ = subproblems.sp4(h[1], -h[0], x, np.full(N, h[1] @ (o56 - p[0])))  # (N, 2)
+        M = subproblems.rotation(h[0], -q1) @ R[:, None]  # R_1^T R: (N, 2, 3, 3)
         # M = R(h_2, total) R_5 R_6, total = q2 + s3 q3 + s4 q4: R(h_2, -total) M h_6 = R_5 h_6
         y = M @ h[5]
-        minus, q5, _ = sp.sp2(h[1], h[4], y, h[5])  # (N, 2, 2)
+        minus, q5, _ = subproblems.sp2(h[1], h[4], y, h[5])  # (N, 2, 2)
         total = -minus
-        xr = sp.rotate(h[0], -q1, x[:, None])[:, :, None]  # R_1^T x: (N, 2, 1, 3)
+        xr = subproblems.rotate(h[0], -q1, x[:, None])[:, :, None]  # R_1^T x: (N, 2, 1, 3)
         p23, p34, p45 = p[2] - p[1], p[3] - p[2], o56 - p[3]
         # the wrist singular (axis 6 along axis 2): total and q6 turn about one axis, any split
         # holds the rotation; take the total that puts the planar arm of joints 2, 3 mid-reach
-        free = np.linalg.norm(sp.cross(h[1], y), axis=-1) <= FREE_TOL  # (N, 2)
+        free = np.linalg.norm(subproblems.cross(h[1], y), axis=-1) <= FREE_TOL  # (N, 2)
         if free.any():
             A = xr[:, :, 0] - (p[1] - p[0])  # delta = A - R(h_2, total) p45
             mid = 0.5 * (A @ A.T if A.ndim == 1 else np.sum(A * A, axis=-1)) + 0.5 * (
                 p45 @ p45 - p23 @ p23 - p34 @ p34
             )
-            pick, _ = sp.sp4(A, h[1], p45, mid)  # A . R(h_2, t) p45 = mid: (N, 2, 2)
+            pick, _ = subproblems.sp4(A, h[1], p45, mid)  # A . R(h_2, t) p45 = mid: (N, 2, 2)
             total = np.where(free[..., None], pick[..., :1], total)
         Mv = (M @ self.v)[:, :, None]  # (N, 2, 1, 3)
-        q6, _ = sp.sp1(h[5], self.v, sp.rotate(h[4], -q5, sp.rotate(h[1], -total, Mv)))
-        w = sp.rotate(h[1], total, p45)  # (N, 2, 2, 3)
+        q6, _ = subproblems.sp1(
+            h[5], self.v, subproblems.rotate(h[4], -q5, subproblems.rotate(h[1], -total, Mv))
+        )
+        w = subproblems.rotate(h[1], total, p45)  # (N, 2, 2, 3)
         q2, q3, q4 = _elbow_23(h, p, self.s3, self.s4, xr, w, total)  # (N, 2, 2, 2)
         shape = q3.shape
         q = np.stack(
@@ -363,7 +460,7 @@ class _SphericalGeneral:
     def branches(self, poses: np.ndarray) -> np.ndarray:
         h, p = self.h, self.p
         w = poses[:, :3, 3] + poses[:, :3, :3] @ self.wrist.center_ee - p[0]  # (N, 3)
-        q1, q2, q3 = sp.sp5(p[0] - p[1], -h[0], w, h[1], p[2] - p[1], h[2], self.c - p[2])
+        q1, q2, q3 = subproblems.sp5(p[0] - p[1], -h[0], w, h[1], p[2] - p[1], h[2], self.c - p[2])
         arm = np.stack([q1, q2, q3], axis=-1)  # (N, 4, 3)
         return _with_wrist(self.wrist, self.F3, h, arm, poses[:, :3, :3])
 
@@ -393,30 +490,32 @@ class _ThreeParallelGeneral:
         R = poses[:, :3, :3] @ self.R0.T  # R_1 .. R_6
         x = poses[:, :3, 3] - p[0] - R @ self.p6T  # (N, 3)
         Rh6 = R @ h[5]
-        q1, q5 = sp.sp6(
+        q1, q5 = subproblems.sp6(
             (h[1], -h[1], h[1], -h[1]),
             (-h[0], h[4], -h[0], h[4]),
             (x, p[5] - p[4], Rh6, h[5]),
             np.full(N, h[1] @ (p[4] - p[0])),
             np.zeros(N),
         )  # fmt: skip  (N, 4) each
-        M = sp.rotation(h[0], -q1) @ R[:, None]  # R_1^T R: (N, 4, 3, 3)
-        xr = sp.rotate(h[0], -q1, x[:, None])  # R_1^T x: (N, 4, 3)
+        M = subproblems.rotation(h[0], -q1) @ R[:, None]  # R_1^T R: (N, 4, 3, 3)
+        xr = subproblems.rotate(h[0], -q1, x[:, None])  # R_1^T x: (N, 4, 3)
         y = M @ h[5]
-        total, _ = sp.sp1(h[1], sp.rotate(h[4], q5, h[5]), y)
-        e = (p[4] - p[3]) + sp.rotate(h[4], q5, p[5] - p[4])  # (N, 4, 3)
+        total, _ = subproblems.sp1(h[1], subproblems.rotate(h[4], q5, h[5]), y)
+        e = (p[4] - p[3]) + subproblems.rotate(h[4], q5, p[5] - p[4])  # (N, 4, 3)
         p23, p34 = p[2] - p[1], p[3] - p[2]
-        free = np.linalg.norm(sp.cross(h[1], y), axis=-1) <= FREE_TOL
+        free = np.linalg.norm(subproblems.cross(h[1], y), axis=-1) <= FREE_TOL
         if free.any():  # the wrist singular: the planar arm of joints 2, 3 mid-reach
             A = xr - (p[1] - p[0])
             mid = 0.5 * np.sum(A * A, axis=-1) + 0.5 * (
                 np.sum(e * e, axis=-1) - p23 @ p23 - p34 @ p34
             )
-            pick, _ = sp.sp4(A, h[1], e, mid)  # A . R(h_2, t) e = mid
+            pick, _ = subproblems.sp4(A, h[1], e, mid)  # A . R(h_2, t) e = mid
             total = np.where(free, pick[..., 0], total)
         Mv = M @ self.v
-        q6, _ = sp.sp1(h[5], self.v, sp.rotate(h[4], -q5, sp.rotate(h[1], -total, Mv)))
-        w = sp.rotate(h[1], total, e)  # (N, 4, 3)
+        q6, _ = subproblems.sp1(
+            h[5], self.v, subproblems.rotate(h[4], -q5, subproblems.rotate(h[1], -total, Mv))
+        )
+        w = subproblems.rotate(h[1], total, e)  # (N, 4, 3)
         q2, q3, q4 = _elbow_23(h, p, self.s3, self.s4, xr, w, total)  # (N, 4, 2)
         shape = q3.shape
         q = np.stack(
