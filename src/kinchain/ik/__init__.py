@@ -20,7 +20,7 @@ not matter, each solver's ``rank`` orders the listings.
 from __future__ import annotations
 
 import importlib
-import os
+import pkgutil
 
 from . import subproblems as subproblems
 from .analytic import IKBranches as IKBranches
@@ -34,10 +34,9 @@ from .result import IKResult as IKResult
 from .result import TreeIKResult as TreeIKResult
 from .srs import arm_angle as arm_angle
 
-for _file in sorted(os.listdir(__path__[0])):  # each solver module registers on import
-    if _file.endswith(".py") and _file != "__init__.py":
-        importlib.import_module(f"{__name__}.{_file[:-3]}")
-del _file
+for _module in pkgutil.iter_modules(__path__):  # each solver module registers on import
+    importlib.import_module(f"{__name__}.{_module.name}")
+del _module
 
 __all__ = [
     "IKBranches",
