@@ -38,7 +38,9 @@ class RobotFileError(KinchainError, ValueError):
 
 
 class UnreachableError(KinchainError, ValueError):
-    """An analytical IK target outside the workspace of the chain."""
+    """Deprecated: no kinchain function raises it since 0.2 (a target out of reach gives NaN
+    branches, or an IKResult whose success is False); kept one release for code that
+    catches it."""
 
 
 class NoSphericalWristError(KinchainError, ValueError):
