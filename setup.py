@@ -22,8 +22,19 @@ import numpy
 from setuptools import Extension, setup
 from setuptools.command.build_ext import build_ext
 
+# The kernels (plain C, src/kinchain/_c) and their Python bindings (src/kinchain/_c/py, the
+# only sources that include Python.h and numpy), by their paths under src/kinchain/_c.
 SOURCES = (
-    "module",
+    "py/module",
+    "py/convert",
+    "py/bind_kinematics",
+    "py/bind_closed_form",
+    "py/bind_branches",
+    "py/bind_tree",
+    "py/bind_ik",
+    "py/bind_six_r",
+    "py/bind_srs",
+    "py/bind_search_1d",
     "parallel",
     "kinematics",
     "closed_form",
@@ -36,6 +47,8 @@ SOURCES = (
     "search_1d",
 )
 HEADERS = (  # in the sdist through MANIFEST.in
+    "py/bindings",
+    "py/convert",
     "chain",
     "closed_form",
     "kinchain",

@@ -48,7 +48,11 @@ def test_sdist_holds_sources_headers_license_and_data(sdist: Path):
     with tarfile.open(sdist) as tar:
         names = {n.split("/", 1)[1] for n in tar.getnames() if "/" in n}
     c_dir = REPO / "src" / "kinchain" / "_c"
-    wanted = {f"src/kinchain/_c/{p.name}" for p in c_dir.iterdir() if p.suffix in (".c", ".h")}
+    wanted = {
+        f"src/kinchain/_c/{p.relative_to(c_dir).as_posix()}"
+        for p in c_dir.rglob("*")
+        if p.suffix in (".c", ".h")
+    }
     for folder in ("robots", "trees"):
         files = (REPO / "src" / "kinchain" / folder).glob("*.toml")
         wanted |= {f"src/kinchain/{folder}/{p.name}" for p in files}
@@ -57,16 +61,21 @@ def test_sdist_holds_sources_headers_license_and_data(sdist: Path):
 
 
 def test_every_c_source_and_header_is_built_and_a_dependency_of_the_build():
-    """setup.py lists each .c file as a source and each header as a dependency (an edited
-    header then rebuilds the extension), and names none that is missing."""
+    """setup.py lists each .c file (the kernels and, in py/, their bindings) as a source and
+    each header as a dependency (an edited header then rebuilds the extension), and names
+    none that is missing."""
     text = (REPO / "setup.py").read_text()
     listed = {
-        kind: set(re.findall(r'"(\w+)"', re.search(rf"{kind} = \((.*?)\)", text, re.S)[1]))
+        kind: set(re.findall(r'"([\w/]+)"', re.search(rf"{kind} = \((.*?)\)", text, re.S)[1]))
         for kind in ("SOURCES", "HEADERS")
     }
     c_dir = REPO / "src" / "kinchain" / "_c"
-    assert listed["SOURCES"] == {p.stem for p in c_dir.glob("*.c")}
-    assert listed["HEADERS"] == {p.stem for p in c_dir.glob("*.h")}
+
+    def stems(pattern: str) -> set[str]:
+        return {p.relative_to(c_dir).with_suffix("").as_posix() for p in c_dir.rglob(pattern)}
+
+    assert listed["SOURCES"] == stems("*.c")
+    assert listed["HEADERS"] == stems("*.h")
 
 
 def test_sdist_installs_in_a_fresh_venv_and_runs_fk(sdist: Path, tmp_path: Path):

@@ -5,67 +5,21 @@
  * with the branch-free atan2 of chain.h, so that the loops vectorise. The planar elbow comes
  * from a half-angle formula (planar_lanes); the sine and cosine of the leg's knee angle from
  * its cosine, clamped to [-1, 1] within the slack. */
-#include "kinchain.h"
-
 #include "closed_form.h"
 
 #define SINGULAR 1e-13   /* |sin theta| below which ZYZ Euler angles are singular */
 
-/* The numbers args[0..n-1] into out; 0, or -1 with the error of the first that is none. */
-static int doubles(PyObject *const *args, int n, double *out)
-{
-    for (int i = 0; i < n; i++) {
-        out[i] = PyFloat_AsDouble(args[i]);
-        if (out[i] == -1.0 && PyErr_Occurred()) return -1;
-    }
-    return 0;
-}
-
-/* The outputs of a solver: both branches (N, 2, dof) and the reachable flags (N,). */
-static int new_branches(npy_intp N, int dof, PyObject **sols, PyObject **ok)
-{
-    npy_intp dims[3] = {N, 2, dof};
-    *sols = PyArray_SimpleNew(3, dims, NPY_DOUBLE);
-    *ok = PyArray_SimpleNew(1, dims, NPY_BOOL);
-    if (*sols && *ok) return 0;
-    Py_XDECREF(*sols);
-    Py_XDECREF(*ok);
-    return -1;
-}
-
-CLONES static void planar_all(const double *x, const double *y, double l1, double l2,
-                              npy_intp N, double *out, npy_bool *reach)
+CLONES void planar_2r_batch(const double *x, const double *y, double l1, double l2, ptrdiff_t N,
+                            double *out, Flag *reach)
 {
 #define PLANAR(W) planar_lanes(x + k, y + k, l1, l2, W, out + 4 * k, reach + k)
     BY_LANES(N, PLANAR)
 #undef PLANAR
 }
 
-/* planar_2r(x (N,), y (N,), l1, l2) -> (sols (N, 2, 2), ok (N,)) */
-PyObject *py_planar_2r(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
-{
-    (void)self;
-    if (nargs != 4) return PyErr_Format(PyExc_TypeError, "planar_2r takes 4 arguments");
-    const npy_intp any[1] = {-1};
-    const double *x = f64_array(args[0], "planar_2r: x", 1, any);
-    if (!x) return NULL;
-    const npy_intp N = PyArray_DIM((PyArrayObject *)args[0], 0);
-    const double *y = f64_array(args[1], "planar_2r: y (as x)", 1, &N);
-    double l[2];
-    if (!y || doubles(args + 2, 2, l)) return NULL;
-    PyObject *sols, *ok;
-    if (new_branches(N, 2, &sols, &ok)) return NULL;
-    double *out = PyArray_DATA((PyArrayObject *)sols);
-    npy_bool *reach = PyArray_DATA((PyArrayObject *)ok);
-    PyThreadState *gil = gil_release(N);
-    planar_all(x, y, l[0], l[1], N, out, reach);
-    gil_restore(gil);
-    return Py_BuildValue("(NN)", sols, ok);
-}
-
 /* W targets of quadruped_leg into out (W, 2, 3) and reach (W,). */
 INLINE void leg_lanes(const double *restrict p, double l1, double l2, double l3, double hip,
-                      int W, double *restrict out, npy_bool *restrict reach)
+                      int W, double *restrict out, Flag *restrict reach)
 {
     double t1[LANES], t2[2][LANES], t3[2][LANES], ok[LANES], f[3][LANES];
     for (int b = 0; b < W; b++) /* the lecture's (x4, y4, z4) = -p, lane-major */
@@ -95,32 +49,12 @@ INLINE void leg_lanes(const double *restrict p, double l1, double l2, double l3,
     }
 }
 
-CLONES static void leg_all(const double *p, double l1, double l2, double l3, double hip,
-                           npy_intp N, double *out, npy_bool *reach)
+CLONES void quadruped_leg_batch(const double *p, double l1, double l2, double l3, double hip,
+                                ptrdiff_t N, double *out, Flag *reach)
 {
 #define LEG(W) leg_lanes(p + 3 * k, l1, l2, l3, hip, W, out + 6 * k, reach + k)
     BY_LANES(N, LEG)
 #undef LEG
-}
-
-/* quadruped_leg(p (N, 3), l1, l2, l3, hip) -> (sols (N, 2, 3), ok (N,)) */
-PyObject *py_quadruped_leg(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
-{
-    (void)self;
-    if (nargs != 5) return PyErr_Format(PyExc_TypeError, "quadruped_leg takes 5 arguments");
-    const npy_intp shape[2] = {-1, 3};
-    const double *p = f64_array(args[0], "quadruped_leg: p", 2, shape);
-    double l[4]; /* l1, l2, l3, hip */
-    if (!p || doubles(args + 1, 4, l)) return NULL;
-    const npy_intp N = PyArray_DIM((PyArrayObject *)args[0], 0);
-    PyObject *sols, *ok;
-    if (new_branches(N, 3, &sols, &ok)) return NULL;
-    double *out = PyArray_DATA((PyArrayObject *)sols);
-    npy_bool *reach = PyArray_DATA((PyArrayObject *)ok);
-    PyThreadState *gil = gil_release(N);
-    leg_all(p, l[0], l[1], l[2], l[3], N, out, reach);
-    gil_restore(gil);
-    return Py_BuildValue("(NN)", sols, ok);
 }
 
 /* W matrices of euler_zyz into out (W, 2, 3). */
@@ -157,28 +91,11 @@ INLINE void euler_lanes(const double *R, int W, double *out)
     }
 }
 
-CLONES static void euler_all(const double *R, npy_intp N, double *out)
+/* both ZYZ solutions (phi, theta, psi) of each R, see
+ * kinchain.rotations.euler_zyz_from_matrix for the branches and the singular case */
+CLONES void euler_zyz_batch(const double *R, ptrdiff_t N, double *out)
 {
 #define EULER(W) euler_lanes(R + 9 * k, W, out + 6 * k)
     BY_LANES(N, EULER)
 #undef EULER
-}
-
-/* euler_zyz(R (N, 3, 3)) -> (N, 2, 3): both ZYZ solutions (phi, theta, psi), see
- * kinchain.rotations.euler_zyz_from_matrix for the branches and the singular case. */
-PyObject *py_euler_zyz(PyObject *self, PyObject *arg)
-{
-    (void)self;
-    const npy_intp shape[3] = {-1, 3, 3};
-    const double *R = f64_array(arg, "euler_zyz: R", 3, shape);
-    if (!R) return NULL;
-    const npy_intp N = PyArray_DIM((PyArrayObject *)arg, 0);
-    npy_intp dims[3] = {N, 2, 3};
-    PyObject *sols = PyArray_SimpleNew(3, dims, NPY_DOUBLE);
-    if (!sols) return NULL;
-    double *out = PyArray_DATA((PyArrayObject *)sols);
-    PyThreadState *gil = gil_release(N);
-    euler_all(R, N, out);
-    gil_restore(gil);
-    return sols;
 }

@@ -45,7 +45,7 @@ INLINE void planar_angles(const double *restrict x, const double *restrict y, do
 
 /* planar_angles as the branches (theta1, theta2), (theta1', -theta2) per lane: out (W, 2, 2) */
 INLINE void planar_lanes(const double *restrict x, const double *restrict y, double l1,
-                         double l2, int W, double *restrict out, npy_bool *restrict reach)
+                         double l2, int W, double *restrict out, Flag *restrict reach)
 {
     double t2[LANES], t1[2][LANES], ok[LANES];
     planar_angles(x, y, l1, l2, W, t1[0], t1[1], t2, ok);
@@ -60,7 +60,7 @@ INLINE void planar_lanes(const double *restrict x, const double *restrict y, dou
 
 /* Full groups of LANES with a literal width (so that they vectorise), then the rest. */
 #define BY_LANES(N, CALL)                                                                    \
-    for (npy_intp k = 0; k < (N); k += LANES) {                                              \
+    for (ptrdiff_t k = 0; k < (N); k += LANES) {                                              \
         const int W = (N) - k >= LANES ? LANES : (int)((N) - k);                             \
         if (W == LANES) {                                                                    \
             CALL(LANES);                                                                     \

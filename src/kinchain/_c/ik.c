@@ -27,51 +27,28 @@
  * UNREACHABLE), or when `patience` attempts in a row did not lower the best E by 1e-9
  * relatively (NO_PROGRESS; patience 0: never). Past the deadline, targets not yet started
  * are NOT_ATTEMPTED. Batches of at least IK_PARALLEL_MIN targets are shared among all cores
- * (parallel.h, one target per work item: hard targets cluster), without the GIL.
+ * (parallel.h, one target per work item: hard targets cluster).
  */
 #include "kinchain.h"
 
 #include <stdlib.h>
 #include <time.h>
 
-#include "parallel.h"
 #include "pose_error.h"
 
-/* Exported to Python as module constants (ik_constants below), with the Status codes of
+/* Exported to Python as module constants (IK_CONSTANTS below), with the Status codes of
  * kinchain.h: never mirrored by hand. */
 enum Method { DLS, PINV, TRANSPOSE, N_METHODS };
-#define N_OPTS 8
-#define MAX_BUDGET 1e9 /* iterations per attempt and attempts per target */
+#define N_OPTS IK_N_OPTS
+#define MAX_BUDGET IK_MAX_BUDGET
 
 #define LAMBDA_MIN 1e-12
 #define LAMBDA_FLOOR 0.1 /* lowest multiplier of the damping E + LAMBDA_MIN (measured best) */
 #define PINV_MU 1e-12
 #define IK_PARALLEL_MIN 8 /* targets: ~80 us of work; waking the helpers costs 20-100 us */
 
-typedef struct {
-    int method;
-    double eta, tol_p, tol_r;
-    long max_iter;
-    double gain;
-    int use_posture;
-    long patience;
-} Options;
-
-typedef struct { /* the problem, shared by all targets */
-    Chain chain;
-    const double *lower, *upper, *slo, *shi, *posture;
-    double scale;     /* multiplier of the residual's position rows */
-    double reach[4];  /* centre (3) and radius of a ball holding every reachable position */
-    long first, last; /* attempts made by this call */
-    Options opt;
-    uint64_t seed;
-    const int64_t *streams; /* (N,): the stream number of each target's restarts; NULL: k */
-    double deadline; /* seconds on the monotonic clock (Python's time.monotonic); 0: none */
-    const int64_t *cancel; /* non-zero: stop now (read atomically, written by another thread) */
-    const double *targets, *weights, *q0s;   /* (N, 4, 4), (N, 6), (N, n) */
-    double *q_out, *pe_out, *re_out, *E_out;  /* (N, n), (N,), (N,), (N,) */
-    int64_t *st_out, *it_out;                 /* (N,), (N,) */
-} Problem;
+typedef IKOptions Options;
+typedef IKProblem Problem;
 
 typedef struct { /* scratch of one thread */
     double T[16], *J, *J2, *Jw, *A, *y, *dq, *qn, *q, *qbest, *d, *axes;
@@ -445,10 +422,8 @@ static int solve_task(const void *job, ptrdiff_t k, void *scratch)
     return 0;
 }
 
-/* ------------------------------------------------------------------ Python interface */
-/* The options (N_OPTS,) = [method, eta, tol_p, tol_r, max_iter, posture gain, use posture,
- * patience], each checked before it is cast; 0, or -1 with a ValueError naming it. */
-static int parse_options(const double *o, Options *opt)
+/* ------------------------------------------------------------------ the C API */
+const char *ik_options(const double *o, IKOptions *opt)
 {
     const char *bad = NULL;
     if (!(o[0] == 0.0 || o[0] == 1.0 || o[0] == 2.0)) bad = "method (0 dls, 1 pinv, 2 transpose)";
@@ -461,192 +436,64 @@ static int parse_options(const double *o, Options *opt)
     else if (!(o[6] == 0.0 || o[6] == 1.0)) bad = "use posture (0 or 1)";
     else if (!(o[7] >= 0.0 && o[7] <= MAX_BUDGET && o[7] == floor(o[7])))
         bad = "patience (an integer in [0, 1e9])";
-    if (bad) {
-        PyErr_Format(PyExc_ValueError, "ik_solve: opts holds an invalid %s", bad);
-        return -1;
-    }
-    *opt = (Options){(int)o[0], o[1], o[2], o[3], (long)o[4], o[5], o[6] != 0.0, (long)o[7]};
-    return 0;
+    if (!bad)
+        *opt = (Options){(int)o[0], o[1], o[2], o[3], (long)o[4], o[5], o[6] != 0.0, (long)o[7]};
+    return bad;
 }
 
-/* ik_solve(params, box (4, n), reach (5,), targets (N, 4, 4), weights (N, 6), q0s (N, n),
- *          opts (N_OPTS,), posture (n,), seed, first, last, deadline, cancel (1,) int64,
- *          streams (N,) int64 or None)
- * box = [lower, upper, sampling low, sampling high]; reach = [scale, centre (3), radius];
- * attempts first..last (0 <= first <= last <= 1e9) of each target; deadline in seconds of
- * the monotonic clock, 0 for none; cancel[0] != 0, set by another thread while the call
- * runs, stops it as the deadline does; streams[k] numbers target k's restart stream (None:
- * k, its row; a subset of a batch passes its rows' numbers in the whole). Returns (q (N, n),
- * status (N,) int64, iterations (N,) int64, position error (N,), rotation error (N,),
- * E (N,)). */
-PyObject *py_ik_solve(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+int ik_solve_batch(const IKProblem *P)
 {
-    (void)self;
-    Problem P;
-    if (nargs != 14) return PyErr_Format(PyExc_TypeError, "ik_solve takes 14 arguments");
-    if (parse_params(args[0], &P.chain)) return NULL;
-    const int n = P.chain.n;
-    if (!PyArray_Check(args[3]) || PyArray_NDIM((PyArrayObject *)args[3]) != 3)
-        return PyErr_Format(PyExc_TypeError, "ik_solve: targets must be (N, 4, 4)");
-    const npy_intp N = PyArray_DIM((PyArrayObject *)args[3], 0);
-    const npy_intp d_box[2] = {4, n}, d_reach[1] = {5}, d_T[3] = {N, 4, 4}, d_w[2] = {N, 6},
-                   d_q0[2] = {N, n}, d_opt[1] = {N_OPTS}, d_n[1] = {n};
-    const double *box = f64_array(args[1], "box", 2, d_box);
-    const double *reach = box ? f64_array(args[2], "reach", 1, d_reach) : NULL;
-    const double *targets = reach ? f64_array(args[3], "targets", 3, d_T) : NULL;
-    const double *weights = targets ? f64_array(args[4], "weights", 2, d_w) : NULL;
-    const double *q0s = weights ? f64_array(args[5], "q0s", 2, d_q0) : NULL;
-    const double *opts = q0s ? f64_array(args[6], "opts", 1, d_opt) : NULL;
-    P.posture = opts ? f64_array(args[7], "posture", 1, d_n) : NULL;
-    if (!P.posture || parse_options(opts, &P.opt)) return NULL;
-    if (!(isfinite(reach[0]) && reach[0] > 0.0))
-        return PyErr_Format(PyExc_ValueError, "ik_solve: the position scale must be finite, > 0");
-    const unsigned long long seed = PyLong_AsUnsignedLongLong(args[8]);
-    if (seed == (unsigned long long)-1 && PyErr_Occurred()) return NULL;
-    const long long first = PyLong_AsLongLong(args[9]);
-    if (first == -1 && PyErr_Occurred()) return NULL;
-    const long long last = PyLong_AsLongLong(args[10]);
-    if (last == -1 && PyErr_Occurred()) return NULL;
-    if (!(0 <= first && first <= last && last <= (long long)MAX_BUDGET))
-        return PyErr_Format(PyExc_ValueError, "ik_solve: need 0 <= first <= last <= 1e9 attempts");
-    P.deadline = PyFloat_AsDouble(args[11]);
-    if (P.deadline == -1.0 && PyErr_Occurred()) return NULL;
-    PyArrayObject *cancel = (PyArrayObject *)args[12];
-    if (!PyArray_Check(args[12]) || PyArray_TYPE(cancel) != NPY_INT64 ||
-        PyArray_SIZE(cancel) != 1 || !PyArray_ISBEHAVED(cancel))
-        return PyErr_Format(PyExc_TypeError, "ik_solve: cancel must be a writable int64 array "
-                            "of one element");
-    P.cancel = (const int64_t *)PyArray_DATA(cancel);
-    P.streams = NULL;
-    if (args[13] != Py_None) {
-        PyArrayObject *streams = (PyArrayObject *)args[13];
-        if (!PyArray_Check(args[13]) || PyArray_TYPE(streams) != NPY_INT64 ||
-            PyArray_NDIM(streams) != 1 || PyArray_DIM(streams, 0) != N ||
-            !PyArray_IS_C_CONTIGUOUS(streams))
-            return PyErr_Format(PyExc_TypeError, "ik_solve: streams must be None or a "
-                                "C-contiguous int64 array of shape (N,)");
-        P.streams = (const int64_t *)PyArray_DATA(streams);
-    }
-    P.lower = box, P.upper = box + n, P.slo = box + 2 * n, P.shi = box + 3 * n;
-    P.scale = reach[0];
-    memcpy(P.reach, reach + 1, sizeof P.reach);
-    P.seed = seed;
-    P.first = (long)first, P.last = (long)last;
-
-    npy_intp dq[2] = {N, n};
-    PyArrayObject *q = (PyArrayObject *)PyArray_SimpleNew(2, dq, NPY_DOUBLE);
-    PyArrayObject *st = (PyArrayObject *)PyArray_SimpleNew(1, dq, NPY_INT64);
-    PyArrayObject *it = (PyArrayObject *)PyArray_SimpleNew(1, dq, NPY_INT64);
-    PyArrayObject *pe = (PyArrayObject *)PyArray_SimpleNew(1, dq, NPY_DOUBLE);
-    PyArrayObject *re = (PyArrayObject *)PyArray_SimpleNew(1, dq, NPY_DOUBLE);
-    PyArrayObject *E = (PyArrayObject *)PyArray_SimpleNew(1, dq, NPY_DOUBLE);
-    if (!q || !st || !it || !pe || !re || !E) goto fail;
-    P.targets = targets;
-    P.weights = weights;
-    P.q0s = q0s;
-    P.q_out = PyArray_DATA(q);
-    P.pe_out = PyArray_DATA(pe);
-    P.re_out = PyArray_DATA(re);
-    P.E_out = PyArray_DATA(E);
-    P.st_out = PyArray_DATA(st);
-    P.it_out = PyArray_DATA(it);
-    const int threads = N >= IK_PARALLEL_MIN ? kinchain_threads() : 1;
-    int status;
-    Py_BEGIN_ALLOW_THREADS
-    status = parallel_run(&P, N, solve_task, work_bytes(n), work_bind, threads);
-    Py_END_ALLOW_THREADS
-    if (status) {
-        PyErr_NoMemory();
-        goto fail;
-    }
-    return Py_BuildValue("(NNNNNN)", q, st, it, pe, re, E);
-fail:
-    Py_XDECREF(q);
-    Py_XDECREF(st);
-    Py_XDECREF(it);
-    Py_XDECREF(pe);
-    Py_XDECREF(re);
-    Py_XDECREF(E);
-    return NULL;
+    const int threads = P->N >= IK_PARALLEL_MIN ? kinchain_threads() : 1;
+    return parallel_run(P, P->N, solve_task, work_bytes(P->chain.n), work_bind, threads);
 }
 
-/* The IK constants as module attributes: IK_<METHOD>, IK_STATUS_<NAME>, IK_N_STATUS,
- * IK_N_OPTS, IK_MAX_BUDGET. 0, or -1 with a Python error. */
-int ik_constants(PyObject *m)
-{
-    static const IntConst c[] = {{"IK_DLS", DLS},
-             {"IK_PINV", PINV},
-             {"IK_TRANSPOSE", TRANSPOSE},
-             {"IK_CONVERGED", CONVERGED},
-             {"IK_BUDGET", BUDGET},
-             {"IK_STALLED", STALLED},
-             {"IK_AT_LIMIT", AT_LIMIT},
-             {"IK_UNREACHABLE", UNREACHABLE},
-             {"IK_TIMEOUT", TIMEOUT},
-             {"IK_NOT_ATTEMPTED", NOT_ATTEMPTED},
-             {"IK_NO_PROGRESS", NO_PROGRESS},
-             {"IK_NO_BRANCH", NO_BRANCH},
-             {"IK_N_STATUS", N_STATUS},
-             {"IK_N_OPTS", N_OPTS},
-             {"IK_MAX_BUDGET", (int)MAX_BUDGET}};
-    return add_ints(m, c, sizeof c / sizeof c[0]);
-}
+static const IntConst IK_INTS[] = {{"IK_DLS", DLS},
+                                   {"IK_PINV", PINV},
+                                   {"IK_TRANSPOSE", TRANSPOSE},
+                                   {"IK_CONVERGED", CONVERGED},
+                                   {"IK_BUDGET", BUDGET},
+                                   {"IK_STALLED", STALLED},
+                                   {"IK_AT_LIMIT", AT_LIMIT},
+                                   {"IK_UNREACHABLE", UNREACHABLE},
+                                   {"IK_TIMEOUT", TIMEOUT},
+                                   {"IK_NOT_ATTEMPTED", NOT_ATTEMPTED},
+                                   {"IK_NO_PROGRESS", NO_PROGRESS},
+                                   {"IK_NO_BRANCH", NO_BRANCH},
+                                   {"IK_N_STATUS", N_STATUS},
+                                   {"IK_N_OPTS", N_OPTS},
+                                   {"IK_MAX_BUDGET", (int)MAX_BUDGET}};
+/* IK_<METHOD>, IK_<STATUS>, IK_N_STATUS, IK_N_OPTS, IK_MAX_BUDGET */
+const Constants IK_CONSTANTS = {IK_INTS, sizeof IK_INTS / sizeof IK_INTS[0], NULL, 0, NULL,
+                                NULL, 0};
 
-/* ik_targets(T (..., 4, 4), tol, max_abs) -> ((N, 4, 4), batch): a copy of the poses with the
- * last row exactly [0, 0, 0, 1] and T's batch shape (...), if T is a C-contiguous native float64 array of finite values
- * whose rotation blocks are orthonormal with det > 0 and last rows [0, 0, 0, 1] within tol,
- * and whose translations are within +-max_abs; else None (no error: the caller explains). */
-PyObject *py_ik_targets(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+int ik_targets_ok(const double *t, ptrdiff_t N, double tol, double max_abs)
 {
-    (void)self;
-    if (nargs != 3) return PyErr_Format(PyExc_TypeError, "ik_targets takes 3 arguments");
-    const double tol = PyFloat_AsDouble(args[1]);
-    if (tol == -1.0 && PyErr_Occurred()) return NULL;
-    const double max_abs = PyFloat_AsDouble(args[2]);
-    if (max_abs == -1.0 && PyErr_Occurred()) return NULL;
-    PyArrayObject *T = (PyArrayObject *)args[0];
-    const int nd = PyArray_Check(args[0]) ? PyArray_NDIM(T) : 0;
-    if (nd < 2 || PyArray_TYPE(T) != NPY_DOUBLE || PyArray_DIM(T, nd - 1) != 4 ||
-        PyArray_DIM(T, nd - 2) != 4 || !PyArray_IS_C_CONTIGUOUS(T) || !PyArray_ISBEHAVED_RO(T))
-        Py_RETURN_NONE;
-    const npy_intp N = PyArray_SIZE(T) / 16;
-    const double *t = (const double *)PyArray_DATA(T);
-    for (npy_intp k = 0; k < N; k++) {
+    for (ptrdiff_t k = 0; k < N; k++) {
         const double *m = t + 16 * k;
         for (int i = 0; i < 16; i++)
-            if (!isfinite(m[i])) Py_RETURN_NONE;
+            if (!isfinite(m[i])) return 0;
         for (int i = 0; i < 3; i++) {
-            if (!(fabs(m[4 * i + 3]) <= max_abs)) Py_RETURN_NONE;
+            if (!(fabs(m[4 * i + 3]) <= max_abs)) return 0;
             for (int j = 0; j < 3; j++) {
                 const double s = m[i] * m[j] + m[4 + i] * m[4 + j] + m[8 + i] * m[8 + j];
-                if (!(fabs(s - (i == j ? 1.0 : 0.0)) <= tol)) Py_RETURN_NONE;
+                if (!(fabs(s - (i == j ? 1.0 : 0.0)) <= tol)) return 0;
             }
         }
         const double det = m[0] * (m[5] * m[10] - m[6] * m[9]) -
                            m[1] * (m[4] * m[10] - m[6] * m[8]) + m[2] * (m[4] * m[9] - m[5] * m[8]);
         if (!(det > 0.0) || !(fabs(m[12]) <= tol && fabs(m[13]) <= tol && fabs(m[14]) <= tol &&
                               fabs(m[15] - 1.0) <= tol))
-            Py_RETURN_NONE;
+            return 0;
     }
-    const npy_intp dims[3] = {N, 4, 4};
-    PyArrayObject *out = (PyArrayObject *)PyArray_SimpleNew(3, dims, NPY_DOUBLE);
-    if (!out) return NULL;
-    double *o = PyArray_DATA(out);
+    return 1;
+}
+
+void ik_targets_copy(const double *t, ptrdiff_t N, double *o)
+{
     memcpy(o, t, sizeof(double) * 16 * (size_t)N);
-    for (npy_intp k = 0; k < N; k++) {
+    for (ptrdiff_t k = 0; k < N; k++) {
         double *m = o + 16 * k;
         m[12] = m[13] = m[14] = 0.0;
         m[15] = 1.0;
     }
-    PyObject *batch = PyTuple_New(nd - 2);
-    for (int d = 0; batch && d < nd - 2; d++) {
-        PyObject *size = PyLong_FromSsize_t(PyArray_DIM(T, d));
-        if (!size) Py_CLEAR(batch);
-        else PyTuple_SET_ITEM(batch, d, size);
-    }
-    if (!batch) {
-        Py_DECREF(out);
-        return NULL;
-    }
-    return Py_BuildValue("(NN)", out, batch);
 }

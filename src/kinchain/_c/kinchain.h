@@ -1,19 +1,25 @@
-/* Declarations shared by the C sources of the extension module kinchain._ckernels. */
+/* The C API of the kernels of kinchain._ckernels: plain C, no Python.
+ *
+ * A kernel takes pointers to C-contiguous float64 data, sizes and structs, writes into
+ * outputs its caller allocated, and returns a status: 0, KERNEL_NOT_FINITE (a non-finite
+ * input that the kernel does not take) or KERNEL_NO_MEMORY (a thread's scratch could not be
+ * allocated). Shapes and values the caller checks are named at each function. Large batches
+ * run on the pool of parallel.h (the kernel decides from the batch size); the Python bindings
+ * (py/) check and convert the arguments, allocate the outputs, release the GIL and raise.
+ */
 #ifndef KINCHAIN_H
 #define KINCHAIN_H
 
-#define PY_SSIZE_T_CLEAN
-#include <Python.h>
-#define NPY_NO_DEPRECATED_API NPY_1_22_API_VERSION
-#define PY_ARRAY_UNIQUE_SYMBOL kinchain_ARRAY_API
-#ifndef KINCHAIN_MODULE_C
-#define NO_IMPORT_ARRAY
-#endif
-#include <numpy/arrayobject.h>
+#include <stddef.h>
+#include <stdint.h>
 
 #include "chain.h"
+#include "parallel.h"
 
-/* Why an IK solve stopped (ik.c, leg.c, branches.c); exported to Python by ik.c's ik_constants. */
+#define KERNEL_NOT_FINITE (-1)
+#define KERNEL_NO_MEMORY (-2)
+
+/* Why an IK solve stopped (ik.c, leg.c, branches.c, six_r.c); exported as IK_<NAME>. */
 enum Status { CONVERGED, BUDGET, STALLED, AT_LIMIT, UNREACHABLE, TIMEOUT, NOT_ATTEMPTED,
               NO_PROGRESS, NO_BRANCH, N_STATUS };
 
@@ -21,28 +27,11 @@ enum Status { CONVERGED, BUDGET, STALLED, AT_LIMIT, UNREACHABLE, TIMEOUT, NOT_AT
  * kept there where the branch still reaches its target (limits.h); exported as CLAMP_REACH */
 #define CLAMP_REACH 1e-6
 
-/* Joint values q (..., n) have at most this many dimensions: the outputs add up to two,
- * frames (..., n + 1, 4, 4), and numpy arrays have at most NPY_MAXDIMS. */
-#define MAX_JOINT_DIMS (NPY_MAXDIMS - 2)
+/* A flag of a boolean output: one byte, 0 or 1 (numpy's bool). */
+typedef unsigned char Flag;
 
-/* Batches of at least NOGIL_MIN items (configurations, targets, matrices) are computed
- * without the GIL, so that other Python threads run meanwhile; smaller ones take at most
- * tens of microseconds. One rule for every kernel: gil_release(N) ... gil_restore. */
-#define NOGIL_MIN 2048
-static inline PyThreadState *gil_release(Py_ssize_t N)
-{
-    return N >= NOGIL_MIN ? PyEval_SaveThread() : NULL;
-}
-static inline void gil_restore(PyThreadState *saved)
-{
-    if (saved) PyEval_RestoreThread(saved);
-}
-
-/* module.c: the one check of array arguments. obj is a C-contiguous, aligned, native
- * float64 numpy array (no other check, no error). */
-int is_f64(PyObject *obj);
-/* Constants and geometry layouts as module attributes (the kernels' *_constants): 0, or -1
- * with a Python error. A layout is a dict {field: (offset, size)} of a packed vector. */
+/* A kernel family's constants, by the names the Python module shows them: integers, reals
+ * and the layout {field: (offset, size)} of a packed vector (layout NULL: none). */
 typedef struct {
     const char *name;
     int value;
@@ -55,23 +44,47 @@ typedef struct {
     const char *name;
     int offset, size;
 } LayoutField;
-int add_ints(PyObject *m, const IntConst *c, size_t n);
-int add_reals(PyObject *m, const RealConst *c, size_t n);
-int add_layout(PyObject *m, const char *name, const LayoutField *f, size_t n);
-/* obj is_f64 with ndim dimensions of sizes dims (-1: any size). Returns its data, or NULL
- * with a TypeError naming `what` and the expected shape. */
-const double *f64_array(PyObject *obj, const char *what, int ndim, const npy_intp *dims);
+typedef struct {
+    const IntConst *ints;
+    size_t n_ints;
+    const RealConst *reals;
+    size_t n_reals;
+    const char *layout;
+    const LayoutField *fields;
+    size_t n_fields;
+} Constants;
 
-/* params: C-contiguous float64 (24 + 38 n,). Sets ch; 0, or -1 with a Python error. */
-int parse_params(PyObject *obj, Chain *ch);
+/* ------------------------------------------------------------------ kinematics.c */
+/* The batch of N configurations q (N, n) of chain ch into out (N, out_size): FK (4, 4),
+ * FRAMES (n + 1, 4, 4) or JACOBIAN (6, n) with jac (NULL otherwise). 0, KERNEL_NOT_FINITE or
+ * KERNEL_NO_MEMORY. */
+enum ChainKind { CHAIN_FK, CHAIN_FRAMES, CHAIN_JACOBIAN };
+int chain_batch(enum ChainKind kind, const Chain *ch, const JacOptions *jac, const double *q,
+                ptrdiff_t N, double *out, ptrdiff_t out_size);
+/* Per matrix of T (N, m, m), m >= 3, of its top-left 3x3 block R: out (N, 2) [max |R^T R - I|,
+ * det R], rigid (m = 4): out (N, 3), also max |last row - e4|. Returns 1 if tol >= 0 and every
+ * matrix passes (defects <= tol, det R > 0), else 0. */
+int transform_defects(const double *T, ptrdiff_t N, ptrdiff_t m, int rigid, double tol,
+                      double *out);
 
+/* ------------------------------------------------------------------ closed_form.c */
+/* Both branches of planar 2R arms (out (N, 2, 2)), of the lecture's quadruped leg (out
+ * (N, 2, 3)), and both ZYZ Euler solutions of rotations R (N, 3, 3) (out (N, 2, 3)); reach
+ * (N,) flags the reachable targets. */
+void planar_2r_batch(const double *x, const double *y, double l1, double l2, ptrdiff_t N,
+                     double *out, Flag *reach);
+void quadruped_leg_batch(const double *p, double l1, double l2, double l3, double hip,
+                         ptrdiff_t N, double *out, Flag *reach);
+void euler_zyz_batch(const double *R, ptrdiff_t N, double *out);
+
+/* ------------------------------------------------------------------ tree.c */
 /* A tree's chains, from its packed vector `tparams` (kinchain.tree.pack):
  *   [K, dof, then per tip k: n_k, its n_k columns of q, its chain's params (24 + 38 n_k),
  *    then 0, or 1 and the tips as lanes: when K <= LANES and every chain has the same n
  *    joints of the same kinds, kinds (n), then lane-major tables with lane b = tip b (tip 0
  *    repeated on the lanes >= K): columns (n, LANES), offsets (n, LANES), fast section
  *    (n + 1, 12, LANES)]
- * Tip k's joint i is q[cols[k][i]]. parse_tree sets t: 0, or -1 with a Python error. */
+ * Tip k's joint i is q[cols[k][i]]. */
 #define TREE_MAX_TIPS 256
 typedef struct {
     int tips, dof, widest; /* widest: the largest n_k */
@@ -79,48 +92,146 @@ typedef struct {
     const double *cols[TREE_MAX_TIPS];
     const double *lanes; /* the tips as lanes, or NULL */
 } TreeModel;
-int parse_tree(PyObject *obj, TreeModel *t);
+/* t from tparams (len,): 0, or -1 if it is not a packed tree. */
+int tree_unpack(const double *tparams, ptrdiff_t len, TreeModel *t);
+/* Every tip's pose of N stances q (N, dof) into out (N, K, 4, 4). 0, KERNEL_NOT_FINITE or
+ * KERNEL_NO_MEMORY. */
+int tree_fk_batch(const TreeModel *t, const double *q, ptrdiff_t N, double *out);
 
-/* kinematics.c */
-PyObject *py_fk(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
-PyObject *py_frames(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
-PyObject *py_jacobian(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
-PyObject *py_rotation_defects(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
-PyObject *py_rigid_defects(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
-PyObject *py_threads(PyObject *self, PyObject *unused);
-PyObject *py_set_threads(PyObject *self, PyObject *arg);
+/* ------------------------------------------------------------------ leg.c */
+#define LEG_NC 36     /* numbers of a packed 3-joint leg (geometry.pack_leg) */
+#define LEG_BRANCHES 4
+/* The 4 branches (N, 4, 3) of leg (LEG_NC,) for foot targets p (N, 3). */
+void leg_branches_batch(const double *leg, const double *p, ptrdiff_t N, double *out);
+typedef struct {
+    const TreeModel *tree; /* every tip a 3-joint leg */
+    const double *legs;    /* (K, LEG_NC) */
+    const double *targets; /* (N, K, 3), base frame */
+    const double *q0;      /* (N, dof), or one row for all (q0_stride 0) */
+    ptrdiff_t q0_stride;
+    const double *lower, *upper; /* (dof,) */
+    double tol;
+    double *q;       /* (N, dof) */
+    double *sols;    /* (N, K, 4, 3) */
+    int64_t *status; /* (N, K) */
+    double *pe;      /* (N, K) */
+    ptrdiff_t N;
+} LegsJob;
+/* The whole solve of a tree's legs (leg.c). 0, KERNEL_NOT_FINITE (q0) or KERNEL_NO_MEMORY. */
+int tree_legs_batch(const LegsJob *job);
+extern const Constants LEG_CONSTANTS;
 
-/* closed_form.c */
-PyObject *py_planar_2r(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
-PyObject *py_quadruped_leg(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
-PyObject *py_euler_zyz(PyObject *self, PyObject *arg);
+/* ------------------------------------------------------------------ branches.c */
+#define CHECK_MAX_BRANCHES 64
+#define CHECK_MAX_JOINTS 16 /* closed forms have at most 7 */
+typedef struct {
+    Chain chain; /* n <= CHECK_MAX_JOINTS */
+    int B;       /* branches per target, 1..CHECK_MAX_BRANCHES */
+    ptrdiff_t N; /* targets */
+    const double *raw, *poses, *weights, *q0, *lower, *upper; /* (N,B,n) (N,4,4) (N,6) (N,n) */
+    double tol_p, tol_r;
+    double *sols;        /* (N, B, n) */
+    Flag *hits, *inside; /* (N, B) */
+    double *q, *pe, *re; /* (N, n), (N,), (N,) */
+    int64_t *status;     /* (N,) */
+} BranchCheck;
+void check_branches_batch(const BranchCheck *job);
 
-/* branches.c */
-PyObject *py_check_branches(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
-/* tree.c */
-PyObject *py_tree_fk(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
+/* ------------------------------------------------------------------ ik.c */
+#define IK_N_OPTS 8
+#define IK_MAX_BUDGET 1e9 /* iterations per attempt and attempts per target */
+typedef struct {
+    int method;
+    double eta, tol_p, tol_r;
+    long max_iter;
+    double gain;
+    int use_posture;
+    long patience;
+} IKOptions;
+/* The options o (IK_N_OPTS,) = [method, eta, tol_p, tol_r, max_iter, posture gain, use
+ * posture, patience], each checked before it is cast: NULL, or what is invalid in them. */
+const char *ik_options(const double *o, IKOptions *opt);
+typedef struct { /* the problem, shared by all targets */
+    Chain chain;
+    ptrdiff_t N;  /* targets */
+    const double *lower, *upper, *slo, *shi, *posture;
+    double scale;     /* multiplier of the residual's position rows */
+    double reach[4];  /* centre (3) and radius of a ball holding every reachable position */
+    long first, last; /* attempts made by this call, 0 <= first <= last <= IK_MAX_BUDGET */
+    IKOptions opt;
+    uint64_t seed;
+    const int64_t *streams; /* (N,): the stream number of each target's restarts; NULL: k */
+    double deadline; /* seconds on the monotonic clock (Python's time.monotonic); 0: none */
+    const int64_t *cancel; /* non-zero: stop now (read atomically, written by another thread) */
+    const double *targets, *weights, *q0s;  /* (N, 4, 4), (N, 6), (N, n) */
+    double *q_out, *pe_out, *re_out, *E_out; /* (N, n), (N,), (N,), (N,) */
+    int64_t *st_out, *it_out;                /* (N,), (N,) */
+} IKProblem;
+/* Every target of P (ik.c). 0, or KERNEL_NO_MEMORY. */
+int ik_solve_batch(const IKProblem *P);
+/* Whether the N poses T (N, 4, 4) are finite, rigid within tol (orthonormal rotation blocks
+ * with det > 0, last rows [0, 0, 0, 1]) and their translations within +-max_abs. */
+int ik_targets_ok(const double *T, ptrdiff_t N, double tol, double max_abs);
+/* out (N, 4, 4): T with its last rows exactly [0, 0, 0, 1]. */
+void ik_targets_copy(const double *T, ptrdiff_t N, double *out);
+extern const Constants IK_CONSTANTS;
 
-/* leg.c */
-PyObject *py_leg_branches(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
-PyObject *py_tree_legs(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
-int leg_constants(PyObject *m);
+/* ------------------------------------------------------------------ six_r.c */
+#define SIX_R_PARALLEL_MIN 128 /* targets: ~200 us of work; waking the helpers costs 20-100 us */
+extern const ptrdiff_t SIX_R_GEOMETRY; /* numbers of the geometry vector */
+extern const int SIX_R_CODES;          /* geometry codes 0..SIX_R_CODES - 1 */
+#define SIX_R_BRANCHES 8               /* branches per target */
+typedef struct { /* one call, shared by all targets */
+    Chain chain;
+    const double *g, *poses, *q0s, *lower, *upper, *revolute, *weights;
+    ptrdiff_t N, q0_step, w_step; /* rows of q0s and weights: 6 per target, or 0 (shared) */
+    double tol_p, tol_r;
+    int fit, only_hits; /* fit: six_r_solve (q0s, box, weights, tolerances), else branches */
+    double *q;          /* (N, 8, 6) */
+    Flag *hits, *inside; /* (N, 8); hits NULL with only_hits */
+    double *errors;      /* (N, 8, 2), or NULL */
+    int64_t *count;      /* (N,) */
+    double *pick, *pick_pe, *pick_re; /* the chosen answer (N, 6), its errors: or NULL */
+    int64_t *status;                  /* (N,) */
+} SixRJob;
+/* 0 if J's chain has 6 joints and its geometry's code is one of SIX_R_CODES, else -1; *code:
+ * the code. */
+int six_r_check(const SixRJob *J, double *code);
+/* Every target of J. 0, or KERNEL_NO_MEMORY. */
+int six_r_batch(const SixRJob *J);
+extern const Constants SIX_R_CONSTANTS;
 
-/* ik.c */
-PyObject *py_ik_solve(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
-PyObject *py_ik_targets(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
-int ik_constants(PyObject *m);
+/* ------------------------------------------------------------------ srs.c */
+#define SRS_PARALLEL_MIN 128 /* targets: ~0.3 ms of work; waking the helpers costs 20-100 us */
+#define SRS_MAX_ANGLES 8     /* arm angles per target and call */
+#define SRS_BRANCHES 8       /* branches per arm angle */
+extern const ptrdiff_t SRS_GEOMETRY; /* numbers of the geometry vector */
+typedef struct { /* one call, shared by all targets */
+    Chain chain; /* 7 joints */
+    const double *g, *poses, *psi; /* (SRS_GEOMETRY,), (N, 4, 4), (N, K) */
+    ptrdiff_t N;
+    int K;      /* arm angles per target, 1..SRS_MAX_ANGLES */
+    double *q;  /* (N, 8 K, 7) */
+    Flag *bad;  /* (N,) */
+} SrsJob;
+/* Every target's 8 K branches, exact or NaN. 0, or KERNEL_NO_MEMORY. */
+int srs_batch(const SrsJob *J);
+/* The arm angle psi (N,) of each configuration q (N, 7), NaN where undefined. */
+void srs_arm_angle_batch(const Chain *ch, const double *g, const double *q, ptrdiff_t N,
+                         double *psi);
+extern const Constants SRS_CONSTANTS;
 
-/* six_r.c */
-PyObject *py_six_r_branches(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
-PyObject *py_six_r_solve(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
-int six_r_constants(PyObject *m);
-
-/* srs.c */
-PyObject *py_srs_branches(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
-PyObject *py_srs_arm_angle(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
-int srs_constants(PyObject *m);
-/* search_1d.c */
-PyObject *py_search_1d_branches(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
-int search_1d_constants(PyObject *m);
+/* ------------------------------------------------------------------ search_1d.c */
+#define S1D_PARALLEL_MIN 4 /* targets: each ~100 us of work */
+#define S1D_BRANCHES 16    /* a 6R arm has at most 16 answers of a pose */
+extern const ptrdiff_t S1D_GEOMETRY; /* numbers of the geometry vector */
+/* 0 if the chain has 6 joints and the code of g is one of the searched geometries, else -1
+ * with *code the code and lo, hi the codes allowed. */
+int search_1d_check(const Chain *ch, const double *g, double *code, int *lo, int *hi);
+/* Every branch (N, S1D_BRANCHES, 6) found of the poses (N, 4, 4), NaN-padded. 0, or
+ * KERNEL_NO_MEMORY. */
+int search_1d_batch(const double *g, const Chain *ch, const double *poses, ptrdiff_t N,
+                    double *out);
+extern const Constants SEARCH_1D_CONSTANTS;
 
 #endif

@@ -21,18 +21,15 @@
  */
 #include "kinchain.h"
 
-#include <stdlib.h>
-
 #include "closed_form.h"
 #include "limits.h"
-#include "parallel.h"
 
 /* The packed leg: F1^-1 (3x4, row-major), n, m, M1's rotation (3x3, row-major), d, o1, then
  * the planar pair l1, l2, phi_c, phi_b, s, o2, o3. */
 enum { L_F = 0, L_N = 12, L_M = 15, L_R = 18, L_D = 27, L_O1 = 28, L_L1 = 29, L_L2 = 30,
-       L_PHIC = 31, L_PHIB = 32, L_S = 33, L_O2 = 34, L_O3 = 35, LEG_NC = 36 };
+       L_PHIC = 31, L_PHIB = 32, L_S = 33, L_O2 = 34, L_O3 = 35 }; /* LEG_NC: kinchain.h */
 
-#define BRANCHES 4
+#define BRANCHES LEG_BRANCHES
 #define PARALLEL_MIN 2048 /* leg solves: ~0.3 ms on one core; waking the helpers: 20-100 us */
 #define TASK 256          /* stances per work item */
 
@@ -90,10 +87,10 @@ INLINE void leg_lanes(const double *restrict L, const double p[3][LANES], int W,
 }
 
 /* ------------------------------------------------------------------ one leg's branches */
-CLONES static void branches_all(const double *L, const double *p, npy_intp N, double *out)
+CLONES void leg_branches_batch(const double *L, const double *p, ptrdiff_t N, double *out)
 {
     double P[3][LANES], raw[BRANCHES][3][LANES];
-    for (npy_intp s = 0; s < N; s += LANES) {
+    for (ptrdiff_t s = 0; s < N; s += LANES) {
         const int W = N - s >= LANES ? LANES : (int)(N - s);
         for (int b = 0; b < W; b++)
             for (int j = 0; j < 3; j++) P[j][b] = p[3 * (s + b) + j];
@@ -107,25 +104,6 @@ CLONES static void branches_all(const double *L, const double *p, npy_intp N, do
     }
 }
 
-/* leg_branches(leg (LEG_NC,), p (N, 3)) -> (N, 4, 3) */
-PyObject *py_leg_branches(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
-{
-    (void)self;
-    if (nargs != 2) return PyErr_Format(PyExc_TypeError, "leg_branches takes 2 arguments");
-    const npy_intp nc[1] = {LEG_NC}, shape[2] = {-1, 3};
-    const double *L = f64_array(args[0], "leg_branches: leg", 1, nc);
-    const double *p = L ? f64_array(args[1], "leg_branches: p", 2, shape) : NULL;
-    if (!p) return NULL;
-    const npy_intp N = PyArray_DIM((PyArrayObject *)args[1], 0);
-    npy_intp dims[3] = {N, BRANCHES, 3};
-    PyObject *sols = PyArray_SimpleNew(3, dims, NPY_DOUBLE);
-    if (!sols) return NULL;
-    PyThreadState *gil = gil_release(N);
-    branches_all(L, p, N, PyArray_DATA((PyArrayObject *)sols));
-    gil_restore(gil);
-    return sols;
-}
-
 /* ------------------------------------------------------------------ a tree's legs, solved
  * Per leg and target, as kinchain.ik.analytic does for one chain: each branch's revolute
  * angles move by the multiple of 2 pi nearest q0 that lies within the limits (limits.h); a
@@ -134,20 +112,7 @@ PyObject *py_leg_branches(PyObject *self, PyObject *const *args, Py_ssize_t narg
  * branch nearest q0 (rank 0, then reaching but outside the limits, 1, then the rest, 2, each
  * plus |q - q0| / (1 + |q - q0|) / 2), else the start clamped into the limits; status
  * CONVERGED, AT_LIMIT (a branch reaches, none within the limits) or UNREACHABLE. */
-typedef struct {
-    const TreeModel *tree;
-    const double *legs;    /* (K, LEG_NC) */
-    const double *targets; /* (N, K, 3), base frame */
-    const double *q0;      /* (N, dof), or one row for all (q0_stride 0) */
-    ptrdiff_t q0_stride;
-    const double *lower, *upper; /* (dof,) */
-    double tol;
-    double *q;         /* (N, dof) */
-    double *sols;      /* (N, K, 4, 3) */
-    npy_int64 *status; /* (N, K) */
-    double *pe;        /* (N, K) */
-    npy_intp N;
-} LegsJob;
+/* LegsJob: kinchain.h */
 
 
 /* The distance of each lane's FK position (the chain's kernel, fk_position_lanes) to P, for
@@ -165,7 +130,7 @@ INLINE int reach_error(const Chain *ch, const double *q, const double P[3][LANES
 }
 
 /* Leg k of stances [s, s + W); 0, or -1 on a non-finite start. */
-INLINE int legs_lanes(const LegsJob *job, int k, npy_intp s, int W)
+INLINE int legs_lanes(const LegsJob *job, int k, ptrdiff_t s, int W)
 {
     const TreeModel *t = job->tree;
     const int K = t->tips, dof = t->dof;
@@ -269,7 +234,7 @@ INLINE int legs_lanes(const LegsJob *job, int k, npy_intp s, int W)
         for (int b = 0; b < W; b++) err[b] = good[b] != 0.0 ? err[b] : clamped[b];
     }
     for (int b = 0; b < W; b++) {
-        const npy_intp at = K * (s + b) + k;
+        const ptrdiff_t at = K * (s + b) + k;
         for (int j = 0; j < 3; j++) job->q[dof * (s + b) + (int)cols[j]] = pick[j][b];
         for (int r = 0; r < BRANCHES; r++)
             for (int j = 0; j < 3; j++) job->sols[12 * at + 3 * r + j] = sol[r][j][b];
@@ -279,9 +244,9 @@ INLINE int legs_lanes(const LegsJob *job, int k, npy_intp s, int W)
     return 0;
 }
 
-CLONES static int legs_range(const LegsJob *job, npy_intp s0, npy_intp s1)
+CLONES static int legs_range(const LegsJob *job, ptrdiff_t s0, ptrdiff_t s1)
 {
-    for (npy_intp s = s0; s < s1; s += LANES) {
+    for (ptrdiff_t s = s0; s < s1; s += LANES) {
         const int W = s1 - s >= LANES ? LANES : (int)(s1 - s);
         for (int k = 0; k < job->tree->tips; k++) {
             const int bad = W == LANES ? legs_lanes(job, k, s, LANES) : legs_lanes(job, k, s, W);
@@ -295,79 +260,19 @@ static int legs_task(const void *arg, ptrdiff_t task, void *unused)
 {
     (void)unused;
     const LegsJob *job = arg;
-    const npy_intp s1 = (task + 1) * TASK < job->N ? (task + 1) * TASK : job->N;
+    const ptrdiff_t s1 = (task + 1) * TASK < job->N ? (task + 1) * TASK : job->N;
     return legs_range(job, task * TASK, s1);
 }
 
-/* tree_legs(tparams, legs (K, LEG_NC), targets (N, K, 3), q0 (N or 1, dof), lower (dof,),
- * upper (dof,), tol) -> (q (N, dof), branches (N, K, 4, 3), status (N, K) int64,
- * position error (N, K)) */
-PyObject *py_tree_legs(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+int tree_legs_batch(const LegsJob *job)
 {
-    (void)self;
-    if (nargs != 7) return PyErr_Format(PyExc_TypeError, "tree_legs takes 7 arguments");
-    TreeModel tree;
-    if (parse_tree(args[0], &tree)) return NULL;
-    for (int k = 0; k < tree.tips; k++)
-        if (tree.chain[k].n != 3)
-            return PyErr_Format(PyExc_ValueError, "tree_legs: tip %d has %d joints, not 3", k,
-                                tree.chain[k].n);
-    const npy_intp K = tree.tips, dof = tree.dof;
-    const npy_intp lshape[2] = {K, LEG_NC}, tshape[3] = {-1, K, 3}, lim[1] = {dof};
-    LegsJob job = {.tree = &tree};
-    job.legs = f64_array(args[1], "tree_legs: legs", 2, lshape);
-    job.targets = job.legs ? f64_array(args[2], "tree_legs: targets", 3, tshape) : NULL;
-    if (!job.targets) return NULL;
-    job.N = PyArray_DIM((PyArrayObject *)args[2], 0);
-    const npy_intp q0shape[2] = {-1, dof};
-    job.q0 = f64_array(args[3], "tree_legs: q0", 2, q0shape);
-    if (!job.q0) return NULL;
-    const npy_intp rows = PyArray_DIM((PyArrayObject *)args[3], 0);
-    if (rows != job.N && rows != 1)
-        return PyErr_Format(PyExc_TypeError, "tree_legs: q0 must have 1 or N rows");
-    job.q0_stride = rows == 1 ? 0 : dof;
-    job.lower = f64_array(args[4], "tree_legs: lower", 1, lim);
-    job.upper = job.lower ? f64_array(args[5], "tree_legs: upper", 1, lim) : NULL;
-    if (!job.upper) return NULL;
-    job.tol = PyFloat_AsDouble(args[6]);
-    if (job.tol == -1.0 && PyErr_Occurred()) return NULL;
-    npy_intp qd[2] = {job.N, dof}, sd[4] = {job.N, K, BRANCHES, 3};
-    PyObject *q = PyArray_SimpleNew(2, qd, NPY_DOUBLE);
-    PyObject *sols = PyArray_SimpleNew(4, sd, NPY_DOUBLE);
-    PyObject *status = PyArray_SimpleNew(2, sd, NPY_INT64);
-    PyObject *pe = PyArray_SimpleNew(2, sd, NPY_DOUBLE);
-    if (!q || !sols || !status || !pe) {
-        Py_XDECREF(q);
-        Py_XDECREF(sols);
-        Py_XDECREF(status);
-        Py_XDECREF(pe);
-        return NULL;
-    }
-    job.q = PyArray_DATA((PyArrayObject *)q);
-    job.sols = PyArray_DATA((PyArrayObject *)sols);
-    job.status = PyArray_DATA((PyArrayObject *)status);
-    job.pe = PyArray_DATA((PyArrayObject *)pe);
-    const int threads = job.N * K >= PARALLEL_MIN ? kinchain_threads() : 1;
-    PyThreadState *gil = gil_release(job.N * K);
-    const int bad = threads == 1 ? legs_range(&job, 0, job.N)
-                                 : parallel_run(&job, (job.N + TASK - 1) / TASK, legs_task, 0,
-                                                NULL, threads);
-    gil_restore(gil);
-    if (bad) {
-        Py_DECREF(q);
-        Py_DECREF(sols);
-        Py_DECREF(status);
-        Py_DECREF(pe);
-        return bad == -2 ? PyErr_NoMemory()
-                         : PyErr_Format(PyExc_ValueError, "tree_legs: q0 must be finite");
-    }
-    return Py_BuildValue("(NNNN)", q, sols, status, pe);
+    const int threads = job->N * job->tree->tips >= PARALLEL_MIN ? kinchain_threads() : 1;
+    return threads == 1 ? legs_range(job, 0, job->N)
+                        : parallel_run(job, (job->N + TASK - 1) / TASK, legs_task, 0, NULL,
+                                       threads);
 }
 
-/* The module's leg and tree constants, exported: never mirrored by hand. */
-int leg_constants(PyObject *m)
-{
-    return PyModule_AddIntConstant(m, "LEG_NC", LEG_NC) ||
-           PyModule_AddIntConstant(m, "TREE_MAX_TIPS", TREE_MAX_TIPS) ||
-           PyModule_AddObject(m, "CLOSED_FORM_SLACK", PyFloat_FromDouble(SLACK));
-}
+/* The leg and tree constants, exported: never mirrored by hand. */
+static const IntConst LEG_INTS[] = {{"LEG_NC", LEG_NC}, {"TREE_MAX_TIPS", TREE_MAX_TIPS}};
+static const RealConst LEG_REALS[] = {{"CLOSED_FORM_SLACK", SLACK}};
+const Constants LEG_CONSTANTS = {LEG_INTS, 2, LEG_REALS, 1, NULL, NULL, 0};

@@ -23,7 +23,8 @@ typedef void (*ScratchInit)(const void *job, void *scratch);
 
 /* Runs tasks 0..tasks-1 on up to `threads` threads (the caller included), each with its own
  * zero-initialised scratch of `scratch_bytes`. Returns 0, the status of a failed task, or
- * -2 if no scratch could be allocated. Call it without the GIL. */
+ * -2 if no scratch could be allocated. Plain C: the Python bindings release the GIL around
+ * the kernels that call it on large batches. */
 int parallel_run(const void *job, ptrdiff_t tasks, TaskFn fn, size_t scratch_bytes,
                  ScratchInit init, int threads);
 

@@ -14,11 +14,10 @@
  */
 #include "kinchain.h"
 
-#include "parallel.h"
 #include "pose_error.h"
 #include "six_r_quartic.h"
 
-/* exported to Python (search_1d_constants) */
+/* exported to Python (SEARCH_1D_CONSTANTS) */
 #define GRID 128          /* samples of the free joint over [-pi, pi) */
 #define SPLITS 3          /* times an interval where a branch ends is subdivided */
 #define SUB 8             /* into this many */
@@ -31,14 +30,13 @@
 #define ISLAND_STEPS 6    /* samples per followed minimum of near^2 */
 #define ISLAND_REACH 2.0  /* each twice as far as an arm of the minimum meets 0 */
 #define CANDIDATES 64     /* per target, at most */
-#define BRANCHES 16       /* a 6R arm has at most 16 answers of a pose */
+#define BRANCHES S1D_BRANCHES
 #define EXACT 1e-9        /* a branch's FK within this x scale (m) and rad (six_r.c's EXACT) */
 #define NEWTON_NEAR 1e-2  /* candidates this close (same units) get Newton steps */
 #define S1D_NEWTON_STEPS 6
 #define DAMPING 1e-12     /* of the Newton steps (six_r.c's POLISH_DAMPING) */
 #define CLUSTER_TOL 1e-7  /* rad: branches this close on every joint are one */
 #define SAME_TOL 1e-9     /* rad: candidates this close on every joint are one */
-#define S1D_PARALLEL_MIN 4 /* targets: each ~100 us of work */
 #define SLOTS 4
 
 enum { TWO_INTERSECTING, TWO_PARALLEL };
@@ -559,13 +557,13 @@ static void branches_of(Target *T, const Chain *ch, const double *P, double *out
 typedef struct {
     const double *g, *poses;
     Chain chain;
-    npy_intp N;
+    ptrdiff_t N;
     double *out;
 } Job;
 
 /* target i: its data, then the search from [-pi, pi + step] (the minima at -pi have
  * neighbours; the interval past pi repeats the first, and its zeros are merged) */
-static void solve_target(const Job *J, npy_intp i)
+static void solve_target(const Job *J, ptrdiff_t i)
 {
     const double *g = J->g, *P = J->poses + 16 * i, *R0 = g + L_R0, *pT = g + L_PT;
     double cand[6 * CANDIDATES];
@@ -593,66 +591,50 @@ static void solve_target(const Job *J, npy_intp i)
 static int solve_task(const void *job, ptrdiff_t task, void *scratch)
 {
     (void)scratch;
-    solve_target(job, (npy_intp)task);
+    solve_target(job, (ptrdiff_t)task);
     return 0;
 }
 
-/* search_1d_branches(geometry (S1D_SIZE,), params, poses (N, 4, 4)) -> (N, 16, 6) */
-PyObject *py_search_1d_branches(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+const ptrdiff_t S1D_GEOMETRY = S1D_SIZE;
+
+int search_1d_check(const Chain *ch, const double *g, double *code, int *lo, int *hi)
 {
-    (void)self;
-    if (nargs != 3) return PyErr_Format(PyExc_TypeError, "search_1d_branches takes 3 arguments");
-    const npy_intp d_g[1] = {S1D_SIZE}, d_T[3] = {-1, 4, 4};
-    Job J;
-    J.g = f64_array(args[0], "search_1d: geometry", 1, d_g);
-    if (!J.g || parse_params(args[1], &J.chain)) return NULL;
-    const int code = (int)J.g[L_CODE];
-    if (J.chain.n != 6 || (code != TWO_INTERSECTING && code != TWO_PARALLEL))
-        return PyErr_Format(PyExc_ValueError, "search_1d: needs a 6-joint chain and a geometry "
-                            "code %d or %d, got %d joints and code %g", TWO_INTERSECTING,
-                            TWO_PARALLEL, J.chain.n, J.g[L_CODE]);
-    J.poses = f64_array(args[2], "search_1d: poses", 3, d_T);
-    if (!J.poses) return NULL;
-    J.N = PyArray_DIM((PyArrayObject *)args[2], 0);
-    const npy_intp dims[3] = {J.N, BRANCHES, 6};
-    PyObject *out = PyArray_SimpleNew(3, dims, NPY_DOUBLE);
-    if (!out) return NULL;
-    J.out = PyArray_DATA((PyArrayObject *)out);
-    if (J.N < S1D_PARALLEL_MIN) {
-        for (npy_intp i = 0; i < J.N; i++) solve_target(&J, i);
-        return out;
-    }
-    int status;
-    Py_BEGIN_ALLOW_THREADS
-    status = parallel_run(&J, J.N, solve_task, 0, NULL, kinchain_threads());
-    Py_END_ALLOW_THREADS
-    if (status) {
-        Py_DECREF(out);
-        return PyErr_NoMemory();
-    }
-    return out;
+    *code = g[L_CODE];
+    *lo = TWO_INTERSECTING;
+    *hi = TWO_PARALLEL;
+    const int c = (int)g[L_CODE];
+    return ch->n == 6 && (c == TWO_INTERSECTING || c == TWO_PARALLEL) ? 0 : -1;
 }
 
-int search_1d_constants(PyObject *m)
+int search_1d_batch(const double *g, const Chain *ch, const double *poses, ptrdiff_t N,
+                    double *out)
 {
-    static const IntConst ints[] = {
-        {"SEARCH_1D_INTERSECTING", TWO_INTERSECTING}, {"SEARCH_1D_PARALLEL", TWO_PARALLEL},
-        {"SEARCH_1D_SIZE", S1D_SIZE}, {"SEARCH_1D_GRID", GRID}, {"SEARCH_1D_SPLITS", SPLITS},
-        {"SEARCH_1D_SUB", SUB}, {"SEARCH_1D_REFINE_STEPS", REFINE_STEPS},
-        {"SEARCH_1D_PROBE_STEPS", PROBE_STEPS}, {"SEARCH_1D_CANDIDATES", CANDIDATES},
-        {"SEARCH_1D_ISLAND_STEPS", ISLAND_STEPS},
-        {"SEARCH_1D_BRANCHES", BRANCHES}, {"SEARCH_1D_NEWTON_STEPS", S1D_NEWTON_STEPS}};
-    static const RealConst reals[] = {
-        {"SEARCH_1D_MATCH_TOL", MATCH_TOL}, {"SEARCH_1D_PROBE_RATIO", PROBE_RATIO},
-        {"SEARCH_1D_PROBE_SWING", PROBE_SWING}, {"SEARCH_1D_ISLAND_RATIO", ISLAND_RATIO},
-        {"SEARCH_1D_ISLAND_REACH", ISLAND_REACH},
-        {"SEARCH_1D_EXACT_TOL", EXACT}, {"SEARCH_1D_NEWTON_NEAR", NEWTON_NEAR},
-        {"SEARCH_1D_DAMPING", DAMPING}, {"SEARCH_1D_CLUSTER_TOL", CLUSTER_TOL}};
-    static const LayoutField fields[] = {
-        {"code", L_CODE, 1}, {"h", L_H, 18}, {"p", L_P, 18}, {"o", L_O, 3}, {"R0", L_R0, 9},
-        {"pT", L_PT, 3}, {"n", L_N, 3}, {"cos56", L_COS56, 1}, {"s3", L_S3, 1},
-        {"l23", L_L23, 1}, {"scale", L_SCALE, 1}};
-    return add_ints(m, ints, sizeof ints / sizeof ints[0]) ||
-           add_reals(m, reals, sizeof reals / sizeof reals[0]) ||
-           add_layout(m, "SEARCH_1D_LAYOUT", fields, sizeof fields / sizeof fields[0]);
+    const Job J = {.g = g, .poses = poses, .chain = *ch, .N = N, .out = out};
+    if (J.N < S1D_PARALLEL_MIN) {
+        for (ptrdiff_t i = 0; i < J.N; i++) solve_target(&J, i);
+        return 0;
+    }
+    return parallel_run(&J, J.N, solve_task, 0, NULL, kinchain_threads());
 }
+
+static const IntConst S1D_INTS[] = {
+    {"SEARCH_1D_INTERSECTING", TWO_INTERSECTING}, {"SEARCH_1D_PARALLEL", TWO_PARALLEL},
+    {"SEARCH_1D_SIZE", S1D_SIZE}, {"SEARCH_1D_GRID", GRID}, {"SEARCH_1D_SPLITS", SPLITS},
+    {"SEARCH_1D_SUB", SUB}, {"SEARCH_1D_REFINE_STEPS", REFINE_STEPS},
+    {"SEARCH_1D_PROBE_STEPS", PROBE_STEPS}, {"SEARCH_1D_CANDIDATES", CANDIDATES},
+    {"SEARCH_1D_ISLAND_STEPS", ISLAND_STEPS},
+    {"SEARCH_1D_BRANCHES", BRANCHES}, {"SEARCH_1D_NEWTON_STEPS", S1D_NEWTON_STEPS}};
+static const RealConst S1D_REALS[] = {
+    {"SEARCH_1D_MATCH_TOL", MATCH_TOL}, {"SEARCH_1D_PROBE_RATIO", PROBE_RATIO},
+    {"SEARCH_1D_PROBE_SWING", PROBE_SWING}, {"SEARCH_1D_ISLAND_RATIO", ISLAND_RATIO},
+    {"SEARCH_1D_ISLAND_REACH", ISLAND_REACH},
+    {"SEARCH_1D_EXACT_TOL", EXACT}, {"SEARCH_1D_NEWTON_NEAR", NEWTON_NEAR},
+    {"SEARCH_1D_DAMPING", DAMPING}, {"SEARCH_1D_CLUSTER_TOL", CLUSTER_TOL}};
+static const LayoutField S1D_FIELDS[] = {
+    {"code", L_CODE, 1}, {"h", L_H, 18}, {"p", L_P, 18}, {"o", L_O, 3}, {"R0", L_R0, 9},
+    {"pT", L_PT, 3}, {"n", L_N, 3}, {"cos56", L_COS56, 1}, {"s3", L_S3, 1},
+    {"l23", L_L23, 1}, {"scale", L_SCALE, 1}};
+const Constants SEARCH_1D_CONSTANTS = {
+    S1D_INTS, sizeof S1D_INTS / sizeof S1D_INTS[0], S1D_REALS,
+    sizeof S1D_REALS / sizeof S1D_REALS[0], "SEARCH_1D_LAYOUT", S1D_FIELDS,
+    sizeof S1D_FIELDS / sizeof S1D_FIELDS[0]};

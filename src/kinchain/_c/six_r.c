@@ -20,16 +20,14 @@
 #include "kinchain.h"
 
 #include "limits.h"
-#include "parallel.h"
 #include "pose_error.h"
 #include "six_r_algebra.h"
 
-/* The constants here and in six_r_algebra.h are exported to Python (six_r_constants). */
+/* The constants here and in six_r_algebra.h are exported to Python (SIX_R_CONSTANTS). */
 #define EXACT 1e-9       /* a branch's FK within this x scale (m) and rad, else NaN */
 #define POLISH 1e-6      /* a branch this close gets Newton steps */
 #define POLISH_STEPS 3
 #define POLISH_DAMPING 1e-12
-#define SIX_R_PARALLEL_MIN 128 /* targets: ~200 us of work; waking the helpers costs 20-100 us */
 #define SIX_R_CHUNK 32
 #define SQRT8 2.8284271247461903 /* 2 sqrt(2) */
 
@@ -120,18 +118,16 @@ static Err polish(const Chain *ch, double scale, const double *P, double *q, Err
     return err;
 }
 
-static Gaps GAPS; /* of EXACT / 1000, POLISH and EXACT: set once by six_r_constants */
-
-typedef struct { /* one call, shared by all targets */
+typedef struct { /* one call, shared by all targets: SixRJob and its gaps */
     Chain chain;
     const double *g, *poses, *q0s, *lower, *upper, *revolute, *weights;
-    npy_intp N, q0_step, w_step; /* rows of q0s and weights: 6 per target, or 0 (shared) */
+    ptrdiff_t N, q0_step, w_step; /* rows of q0s and weights: 6 per target, or 0 (shared) */
     double tol_p, tol_r;
     Gaps gaps;
     double gap_r; /* rot_gap of tol_r */
     int fit, only_hits;
     double *q;
-    npy_bool *hits, *inside;
+    Flag *hits, *inside;
     double *errors; /* (N, 8, 2), or NULL */
     int64_t *count;
     double *pick, *pick_pe, *pick_re; /* the chosen answer (N, 6), its errors: or NULL */
@@ -240,7 +236,7 @@ INLINE void exact_branches(const Job *J, const double *P, const double *q0, doub
 }
 
 /* target k: its branches (fitted, flagged when J->fit) into the outputs */
-CLONES static void solve_target(const Job *J, npy_intp k, double *axes)
+CLONES static void solve_target(const Job *J, ptrdiff_t k, double *axes)
 {
     const double *P = J->poses + 16 * k;
     double q[8][6], T[8][16], pe[BRANCHES], re[BRANCHES], onto[8][6];
@@ -288,8 +284,8 @@ CLONES static void solve_target(const Job *J, npy_intp k, double *axes)
         }
         const int in = inside[b] && finite && (hit || !J->only_hits);
         count += hit;
-        if (J->hits) J->hits[8 * k + b] = (npy_bool)hit;
-        J->inside[8 * k + b] = (npy_bool)in;
+        if (J->hits) J->hits[8 * k + b] = (Flag)hit;
+        J->inside[8 * k + b] = (Flag)in;
         for (int j = 0; j < 6; j++) out[6 * b + j] = hit || !J->only_hits ? q[b][j] : NAN;
     }
     J->count[k] = count;
@@ -310,9 +306,9 @@ CLONES static void solve_target(const Job *J, npy_intp k, double *axes)
 static int solve_task(const void *job, ptrdiff_t task, void *scratch)
 {
     const Job *J = job;
-    const npy_intp first = (npy_intp)task * SIX_R_CHUNK;
-    const npy_intp last = first + SIX_R_CHUNK < J->N ? first + SIX_R_CHUNK : J->N;
-    for (npy_intp k = first; k < last; k++) solve_target(J, k, scratch);
+    const ptrdiff_t first = (ptrdiff_t)task * SIX_R_CHUNK;
+    const ptrdiff_t last = first + SIX_R_CHUNK < J->N ? first + SIX_R_CHUNK : J->N;
+    for (ptrdiff_t k = first; k < last; k++) solve_target(J, k, scratch);
     return 0;
 }
 
@@ -324,211 +320,57 @@ static int run(const Job *J)
     const ptrdiff_t tasks = (J->N + SIX_R_CHUNK - 1) / SIX_R_CHUNK;
     if (J->N < SIX_R_PARALLEL_MIN) {
         double axes[6 * LANES * 6];
-        for (npy_intp k = 0; k < J->N; k++) solve_target(J, k, axes);
+        for (ptrdiff_t k = 0; k < J->N; k++) solve_target(J, k, axes);
         return 0;
     }
-    int status;
-    Py_BEGIN_ALLOW_THREADS
-    status = parallel_run(J, tasks, solve_task, AXES_BYTES, NULL, kinchain_threads());
-    Py_END_ALLOW_THREADS
-    if (status) PyErr_NoMemory();
-    return status;
+    return parallel_run(J, tasks, solve_task, AXES_BYTES, NULL, kinchain_threads());
 }
 
-/* The geometry g (SIX_R_SIZE,), the chain (6 joints) and the poses (N, 4, 4) into J. */
-static int parse_common(PyObject *const *args, Job *J)
+_Static_assert(BRANCHES == SIX_R_BRANCHES, "six_r_algebra.h and kinchain.h agree");
+const ptrdiff_t SIX_R_GEOMETRY = SIX_R_SIZE;
+const int SIX_R_CODES = N_GEOMETRIES;
+
+int six_r_check(const SixRJob *J, double *code)
 {
-    memset(J, 0, sizeof *J);
-    const npy_intp d_g[1] = {SIX_R_SIZE}, d_T[3] = {-1, 4, 4};
-    J->g = f64_array(args[0], "six_r: geometry", 1, d_g);
-    if (!J->g || parse_params(args[1], &J->chain)) return -1;
-    if (J->chain.n != 6 || !(J->g[G_CODE] >= 0 && J->g[G_CODE] < N_GEOMETRIES)) {
-        PyErr_Format(PyExc_ValueError, "six_r: needs a 6-joint chain and a geometry code in "
-                     "0..%d, got %d joints and code %g", N_GEOMETRIES - 1, J->chain.n,
-                     J->g[G_CODE]);
-        return -1;
-    }
-    J->poses = f64_array(args[2], "six_r: poses", 3, d_T);
-    if (!J->poses) return -1;
-    J->N = PyArray_DIM((PyArrayObject *)args[2], 0);
-    J->gaps = GAPS;
-    return 0;
+    *code = J->g[G_CODE];
+    return J->chain.n == 6 && *code >= 0 && *code < N_GEOMETRIES ? 0 : -1;
 }
 
-static PyObject *new_q(npy_intp N, double **data)
+int six_r_batch(const SixRJob *in)
 {
-    const npy_intp dims[3] = {N, BRANCHES, 6};
-    PyObject *q = PyArray_SimpleNew(3, dims, NPY_DOUBLE);
-    if (q) *data = PyArray_DATA((PyArrayObject *)q);
-    return q;
+    const Job J = {
+        .chain = in->chain, .g = in->g, .poses = in->poses, .q0s = in->q0s,
+        .lower = in->lower, .upper = in->upper, .revolute = in->revolute,
+        .weights = in->weights, .N = in->N, .q0_step = in->q0_step, .w_step = in->w_step,
+        .tol_p = in->tol_p, .tol_r = in->tol_r,
+        .gaps = {gap_of(EXACT / 1000), gap_of(POLISH), gap_of(EXACT)},
+        .gap_r = in->fit ? gap_of(in->tol_r) : 0.0, .fit = in->fit,
+        .only_hits = in->only_hits, .q = in->q, .hits = in->hits, .inside = in->inside,
+        .errors = in->errors, .count = in->count, .pick = in->pick, .pick_pe = in->pick_pe,
+        .pick_re = in->pick_re, .status = in->status};
+    return run(&J);
 }
 
-/* six_r_branches(geometry, params, poses (N, 4, 4)) -> q (N, 8, 6), NaN where none */
-PyObject *py_six_r_branches(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
-{
-    (void)self;
-    if (nargs != 3) return PyErr_Format(PyExc_TypeError, "six_r_branches takes 3 arguments");
-    Job J;
-    if (parse_common(args, &J)) return NULL;
-    PyObject *q = new_q(J.N, &J.q);
-    if (!q) return NULL;
-    if (run(&J)) {
-        Py_DECREF(q);
-        return NULL;
-    }
-    return q;
-}
-
-/* Rows of (N, 6) or (1, 6) shared: their data and step (6 or 0), or NULL with an error. */
-static const double *rows6(PyObject *obj, const char *what, npy_intp N, npy_intp *step)
-{
-    const npy_intp any[2] = {-1, 6};
-    const double *d = f64_array(obj, what, 2, any);
-    if (!d) return NULL;
-    const npy_intp M = PyArray_DIM((PyArrayObject *)obj, 0);
-    if (M != N && M != 1) {
-        PyErr_Format(PyExc_TypeError, "%s must have N = %ld rows or 1, got %ld", what, (long)N,
-                     (long)M);
-        return NULL;
-    }
-    *step = M == 1 ? 0 : 6;
-    return d;
-}
-
-/* The dimensions batch + tail of an output: nd, or -1 with an error unless batch is a tuple
- * of sizes whose product is N. */
-static int out_dims(PyObject *batch, npy_intp N, const npy_intp *tail, int ntail, npy_intp *dims)
-{
-    if (!PyTuple_Check(batch) || PyTuple_GET_SIZE(batch) > NPY_MAXDIMS - 2) {
-        PyErr_SetString(PyExc_TypeError, "six_r_solve: batch must be a tuple of sizes");
-        return -1;
-    }
-    const int nb = (int)PyTuple_GET_SIZE(batch);
-    npy_intp total = 1;
-    for (int i = 0; i < nb; i++) {
-        dims[i] = PyLong_AsSsize_t(PyTuple_GET_ITEM(batch, i));
-        if (dims[i] < 0) {
-            if (!PyErr_Occurred())
-                PyErr_SetString(PyExc_ValueError, "six_r_solve: batch sizes must be >= 0");
-            return -1;
-        }
-        total *= dims[i];
-    }
-    if (total != N) {
-        PyErr_Format(PyExc_ValueError, "six_r_solve: batch holds %ld targets, poses %ld",
-                     (long)total, (long)N);
-        return -1;
-    }
-    for (int i = 0; i < ntail; i++) dims[nb + i] = tail[i];
-    return nb + ntail;
-}
-
-/* six_r_solve(geometry, params, poses (N, 4, 4), q0s (N | 1, 6), box (3, 6), weights
- * (N | 1, 6), tol_position, tol_rotation, only_hits, batch) -> (q (*batch, 8, 6), hits
- * (*batch, 8) or None, inside (*batch, 8), count (*batch), errors (*batch, 8, 2) or None,
- * answer (N, 6), status (N,), its position and rotation errors (N,); the last four None
- * with only_hits); batch: a tuple of sizes whose product is N. errors: [position (m),
- * rotation (rad)] on the weighted axes of each fitted branch, NaN where none. The answer is
- * method="analytic"'s choice (pose_error.h: branch_rank, clamped_start). With only_hits, q
- * is read-only, NaN where not a hit, inside False there, hits and errors None. */
-PyObject *py_six_r_solve(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
-{
-    (void)self;
-    if (nargs != 10) return PyErr_Format(PyExc_TypeError, "six_r_solve takes 10 arguments");
-    Job J;
-    if (parse_common(args, &J)) return NULL;
-    const npy_intp d_box[2] = {3, 6};
-    J.q0s = rows6(args[3], "six_r_solve: q0s", J.N, &J.q0_step);
-    const double *box = J.q0s ? f64_array(args[4], "six_r_solve: box", 2, d_box) : NULL;
-    J.weights = box ? rows6(args[5], "six_r_solve: weights", J.N, &J.w_step) : NULL;
-    if (!J.weights) return NULL;
-    J.tol_p = PyFloat_AsDouble(args[6]);
-    if (J.tol_p == -1.0 && PyErr_Occurred()) return NULL;
-    J.tol_r = PyFloat_AsDouble(args[7]);
-    if (J.tol_r == -1.0 && PyErr_Occurred()) return NULL;
-    const int only_hits = PyObject_IsTrue(args[8]);
-    if (only_hits < 0) return NULL;
-    const npy_intp tail[2] = {BRANCHES, 6};
-    npy_intp dq[NPY_MAXDIMS], d8[NPY_MAXDIMS];
-    const int nq = out_dims(args[9], J.N, tail, 2, dq);
-    if (nq < 0) return NULL;
-    memcpy(d8, dq, sizeof(npy_intp) * (size_t)(nq - 1));
-    J.lower = box, J.upper = box + 6, J.revolute = box + 12;
-    J.gap_r = gap_of(J.tol_r);
-    J.fit = 1, J.only_hits = only_hits;
-    PyObject *q = PyArray_SimpleNew(nq, dq, NPY_DOUBLE);
-    if (only_hits) Py_INCREF(Py_None);
-    PyObject *hits = only_hits ? Py_None : PyArray_SimpleNew(nq - 1, d8, NPY_BOOL);
-    PyObject *inside = PyArray_SimpleNew(nq - 1, d8, NPY_BOOL);
-    PyObject *count = PyArray_SimpleNew(nq - 2, d8, NPY_INT64);
-    d8[nq - 1] = 2;
-    if (only_hits) Py_INCREF(Py_None);
-    PyObject *errors = only_hits ? Py_None : PyArray_SimpleNew(nq, d8, NPY_DOUBLE);
-    const npy_intp d_pick[2] = {J.N, 6}, d_one[1] = {J.N};
-    PyObject *pick = only_hits ? Py_None : PyArray_SimpleNew(2, d_pick, NPY_DOUBLE);
-    PyObject *status = only_hits ? Py_None : PyArray_SimpleNew(1, d_one, NPY_INT64);
-    PyObject *pick_pe = only_hits ? Py_None : PyArray_SimpleNew(1, d_one, NPY_DOUBLE);
-    PyObject *pick_re = only_hits ? Py_None : PyArray_SimpleNew(1, d_one, NPY_DOUBLE);
-    if (only_hits) {
-        Py_INCREF(Py_None);
-        Py_INCREF(Py_None);
-        Py_INCREF(Py_None);
-        Py_INCREF(Py_None);
-    }
-    if (!q || !hits || !inside || !count || !errors || !pick || !status || !pick_pe ||
-        !pick_re)
-        goto fail;
-    if (!only_hits) {
-        J.pick = PyArray_DATA((PyArrayObject *)pick);
-        J.status = PyArray_DATA((PyArrayObject *)status);
-        J.pick_pe = PyArray_DATA((PyArrayObject *)pick_pe);
-        J.pick_re = PyArray_DATA((PyArrayObject *)pick_re);
-    }
-    J.errors = only_hits ? NULL : PyArray_DATA((PyArrayObject *)errors);
-    J.q = PyArray_DATA((PyArrayObject *)q);
-    J.hits = only_hits ? NULL : PyArray_DATA((PyArrayObject *)hits);
-    J.inside = PyArray_DATA((PyArrayObject *)inside);
-    J.count = PyArray_DATA((PyArrayObject *)count);
-    if (run(&J)) goto fail;
-    if (only_hits) PyArray_CLEARFLAGS((PyArrayObject *)q, NPY_ARRAY_WRITEABLE);
-    return Py_BuildValue("(NNNNNNNNN)", q, hits, inside, count, errors, pick, status, pick_pe,
-                         pick_re);
-fail:
-    Py_XDECREF(q);
-    Py_XDECREF(hits);
-    Py_XDECREF(inside);
-    Py_XDECREF(count);
-    Py_XDECREF(errors);
-    Py_XDECREF(pick);
-    Py_XDECREF(status);
-    Py_XDECREF(pick_pe);
-    Py_XDECREF(pick_re);
-    return NULL;
-}
-
-/* The geometry codes, the layout of the geometry vector ({name: (offset, size)}), its size and
- * the tolerances as module attributes. 0, or -1 with an error. */
-int six_r_constants(PyObject *m)
-{
-    GAPS = (Gaps){gap_of(EXACT / 1000), gap_of(POLISH), gap_of(EXACT)};
-    static const IntConst ints[] = {
-        {"SIX_R_MEETING", MEETING}, {"SIX_R_SLIDE", SLIDE}, {"SIX_R_PARALLEL", PARALLEL},
-        {"SIX_R_THREE", THREE}, {"SIX_R_SPHERICAL_GENERAL", SPHERICAL_GENERAL},
-        {"SIX_R_THREE_SKEW", THREE_SKEW}, {"SIX_R_SIZE", SIX_R_SIZE},
-        {"SIX_R_BRANCHES", BRANCHES}, {"SIX_R_POLISH_STEPS", POLISH_STEPS},
-        {"SP_NEWTON_STEPS", NEWTON_STEPS}};
-    static const RealConst reals[] = {
-        {"SIX_R_EXACT_TOL", EXACT}, {"SIX_R_POLISH_TOL", POLISH},
-        {"SIX_R_POLISH_DAMPING", POLISH_DAMPING}, {"SIX_R_FREE_TOL", FREE},
-        {"SP_TANGENT_TOL", TANGENT}, {"SP_LS_TOL", LS}, {"SP_IMAG_TOL", IMAG_TOL},
-        {"SP_DUP_TOL", DUP_TOL}, {"SP_FLAT_TOL", FLAT_TOL}};
-    static const LayoutField fields[] = {
-        {"code", G_CODE, 1}, {"scale", G_SCALE, 1}, {"h", G_H, 18}, {"p", G_P, 18},
-        {"o", G_O, 3}, {"c", G_C, 3}, {"center_ee", G_CEE, 3}, {"wrist_axes", G_WAXES, 9},
-        {"wrist_R0", G_WR0, 9}, {"wrist_offsets", G_WOFF, 3}, {"F3", G_F3, 9},
-        {"wrist_normal", G_WP, 3}, {"R0", G_R0, 9}, {"p6T", G_P6T, 3}, {"s3", G_S3, 1},
-        {"s4", G_S4, 1}, {"v", G_V, 3}};
-    return add_layout(m, "SIX_R_LAYOUT", fields, sizeof fields / sizeof fields[0]) ||
-           add_ints(m, ints, sizeof ints / sizeof ints[0]) ||
-           add_reals(m, reals, sizeof reals / sizeof reals[0]);
-}
+/* The geometry codes, the layout of the geometry vector ({name: (offset, size)}), its size
+ * and the tolerances. */
+static const IntConst SIX_R_INTS[] = {
+    {"SIX_R_MEETING", MEETING}, {"SIX_R_SLIDE", SLIDE}, {"SIX_R_PARALLEL", PARALLEL},
+    {"SIX_R_THREE", THREE}, {"SIX_R_SPHERICAL_GENERAL", SPHERICAL_GENERAL},
+    {"SIX_R_THREE_SKEW", THREE_SKEW}, {"SIX_R_SIZE", SIX_R_SIZE},
+    {"SIX_R_BRANCHES", BRANCHES}, {"SIX_R_POLISH_STEPS", POLISH_STEPS},
+    {"SP_NEWTON_STEPS", NEWTON_STEPS}};
+static const RealConst SIX_R_REALS[] = {
+    {"SIX_R_EXACT_TOL", EXACT}, {"SIX_R_POLISH_TOL", POLISH},
+    {"SIX_R_POLISH_DAMPING", POLISH_DAMPING}, {"SIX_R_FREE_TOL", FREE},
+    {"SP_TANGENT_TOL", TANGENT}, {"SP_LS_TOL", LS}, {"SP_IMAG_TOL", IMAG_TOL},
+    {"SP_DUP_TOL", DUP_TOL}, {"SP_FLAT_TOL", FLAT_TOL}};
+static const LayoutField SIX_R_FIELDS[] = {
+    {"code", G_CODE, 1}, {"scale", G_SCALE, 1}, {"h", G_H, 18}, {"p", G_P, 18},
+    {"o", G_O, 3}, {"c", G_C, 3}, {"center_ee", G_CEE, 3}, {"wrist_axes", G_WAXES, 9},
+    {"wrist_R0", G_WR0, 9}, {"wrist_offsets", G_WOFF, 3}, {"F3", G_F3, 9},
+    {"wrist_normal", G_WP, 3}, {"R0", G_R0, 9}, {"p6T", G_P6T, 3}, {"s3", G_S3, 1},
+    {"s4", G_S4, 1}, {"v", G_V, 3}};
+const Constants SIX_R_CONSTANTS = {
+    SIX_R_INTS, sizeof SIX_R_INTS / sizeof SIX_R_INTS[0],
+    SIX_R_REALS, sizeof SIX_R_REALS / sizeof SIX_R_REALS[0],
+    "SIX_R_LAYOUT", SIX_R_FIELDS, sizeof SIX_R_FIELDS / sizeof SIX_R_FIELDS[0]};

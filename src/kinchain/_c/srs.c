@@ -18,11 +18,10 @@
  */
 #include "kinchain.h"
 
-#include "parallel.h"
 #include "pose_error.h"
 #include "six_r_algebra.h"
 
-/* exported to Python (srs_constants); kinchain.ik.srs reads them there */
+/* exported to Python (SRS_CONSTANTS); kinchain.ik.srs reads them there */
 #define EXACT 1e-9        /* a branch's FK within this x scale (m) and rad, else NaN */
 #define POLISH 1e-6       /* a branch this close gets Newton steps */
 #define POLISH_STEPS 3
@@ -30,8 +29,6 @@
 #define AXIS_TOL 1e-9     /* |h_1 x u| below this: the wrist centre on axis 1 */
 #define LINE_TOL 1e-7     /* rho / scale below this: S, E, W in line */
 #define REACH_TOL 1e-9    /* relative: |W - S| this far out of the elbow's range is on its rim */
-#define SRS_MAX_ANGLES 8  /* arm angles per target and call */
-#define SRS_PARALLEL_MIN 128 /* targets: ~0.3 ms of work; waking the helpers costs 20-100 us */
 #define SRS_CHUNK 32
 
 enum SrsLayout {
@@ -200,33 +197,26 @@ static double polish(const Chain *ch, double scale, const double *P, double *q, 
     return err;
 }
 
-typedef struct { /* one call, shared by all targets */
-    Chain chain;
-    const double *g, *poses, *psi;
-    npy_intp N;
-    int K;           /* arm angles per target */
-    double *q;       /* (N, 8 K, 7) */
-    npy_bool *bad;   /* (N,) */
-} Job;
+typedef SrsJob Job;
 
 /* target k: the 8 K branches, exact or NaN */
-CLONES static void solve_target(const Job *J, npy_intp k, double *axes)
+CLONES static void solve_target(const Job *J, ptrdiff_t k, double *axes)
 {
     const double *g = J->g, *P = J->poses + 16 * k, scale = g[S_SCALE];
     Circle C;
     circle(g, P, &C);
-    J->bad[k] = (npy_bool)(C.on_axis || C.rho == 0.0);
+    J->bad[k] = (Flag)(C.on_axis || C.rho == 0.0);
     for (int a = 0; a < J->K; a++) {
         double q[8][7], T[8][16], e[6];
         int finite[BRANCHES];
-        raw_branches(g, P, &C, J->psi[(npy_intp)J->K * k + a], q);
+        raw_branches(g, P, &C, J->psi[(ptrdiff_t)J->K * k + a], q);
         for (int b = 0; b < BRANCHES; b++) {
             finite[b] = 1;
             for (int j = 0; j < 7; j++) finite[b] &= isfinite(q[b][j]) != 0;
             for (int j = 0; j < 7; j++) q[b][j] = finite[b] ? q[b][j] : 0.0;
         }
         fk_lanes(&J->chain, &q[0][0], &T[0][0], BRANCHES);
-        double *out = J->q + 56 * ((npy_intp)J->K * k + a);
+        double *out = J->q + 56 * ((ptrdiff_t)J->K * k + a);
         for (int b = 0; b < BRANCHES; b++) {
             double err = scaled_error(T[b], P, scale, e);
             if (finite[b]) err = polish(&J->chain, scale, P, q[b], err, e, axes);
@@ -239,100 +229,42 @@ CLONES static void solve_target(const Job *J, npy_intp k, double *axes)
 static int solve_task(const void *job, ptrdiff_t task, void *scratch)
 {
     const Job *J = job;
-    const npy_intp first = (npy_intp)task * SRS_CHUNK;
-    const npy_intp last = first + SRS_CHUNK < J->N ? first + SRS_CHUNK : J->N;
-    for (npy_intp k = first; k < last; k++) solve_target(J, k, scratch);
+    const ptrdiff_t first = (ptrdiff_t)task * SRS_CHUNK;
+    const ptrdiff_t last = first + SRS_CHUNK < J->N ? first + SRS_CHUNK : J->N;
+    for (ptrdiff_t k = first; k < last; k++) solve_target(J, k, scratch);
     return 0;
 }
 
 #define AXES_BYTES (sizeof(double) * 6 * LANES * 7)
 
-/* The geometry (SRS_SIZE,) and the 7-joint chain into J; 0, or -1 with an error. */
-static int parse_geometry(PyObject *const *args, Job *J, const char *who)
-{
-    const npy_intp d_g[1] = {SRS_SIZE};
-    J->g = f64_array(args[0], who, 1, d_g);
-    if (!J->g || parse_params(args[1], &J->chain)) return -1;
-    if (J->chain.n != 7) {
-        PyErr_Format(PyExc_ValueError, "%s needs a 7-joint chain, got %d joints", who,
-                     J->chain.n);
-        return -1;
-    }
-    return 0;
-}
+_Static_assert(BRANCHES == SRS_BRANCHES, "six_r_algebra.h and kinchain.h agree");
+const ptrdiff_t SRS_GEOMETRY = SRS_SIZE;
 
-/* srs_branches(geometry, params, poses (N, 4, 4), psi (N, K)) -> (q (N, 8 K, 7), singular
- * (N,) bool); K in 1..SRS_MAX_ANGLES, branch 8 a + b of angle psi[:, a] */
-PyObject *py_srs_branches(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+int srs_batch(const SrsJob *J)
 {
-    (void)self;
-    if (nargs != 4) return PyErr_Format(PyExc_TypeError, "srs_branches takes 4 arguments");
-    Job J;
-    memset(&J, 0, sizeof J);
-    if (parse_geometry(args, &J, "srs_branches: geometry")) return NULL;
-    const npy_intp d_T[3] = {-1, 4, 4};
-    if (!(J.poses = f64_array(args[2], "srs_branches: poses", 3, d_T))) return NULL;
-    J.N = PyArray_DIM((PyArrayObject *)args[2], 0);
-    const npy_intp d_psi[2] = {J.N, -1};
-    if (!(J.psi = f64_array(args[3], "srs_branches: psi", 2, d_psi))) return NULL;
-    const npy_intp K = PyArray_DIM((PyArrayObject *)args[3], 1);
-    if (K < 1 || K > SRS_MAX_ANGLES)
-        return PyErr_Format(PyExc_ValueError, "srs_branches: 1 to %d arm angles per target, "
-                            "got %ld", SRS_MAX_ANGLES, (long)K);
-    J.K = (int)K;
-    const npy_intp dq[3] = {J.N, BRANCHES * K, 7}, d1[1] = {J.N};
-    PyObject *q = PyArray_SimpleNew(3, dq, NPY_DOUBLE);
-    PyObject *bad = PyArray_SimpleNew(1, d1, NPY_BOOL);
-    if (!q || !bad) goto fail;
-    J.q = PyArray_DATA((PyArrayObject *)q);
-    J.bad = PyArray_DATA((PyArrayObject *)bad);
-    if (J.N < SRS_PARALLEL_MIN) {
+    if (J->N < SRS_PARALLEL_MIN) {
         double axes[6 * LANES * 7];
-        for (npy_intp k = 0; k < J.N; k++) solve_target(&J, k, axes);
-    } else {
-        int status;
-        Py_BEGIN_ALLOW_THREADS
-        status = parallel_run(&J, (J.N + SRS_CHUNK - 1) / SRS_CHUNK, solve_task, AXES_BYTES,
-                              NULL, kinchain_threads());
-        Py_END_ALLOW_THREADS
-        if (status) {
-            PyErr_NoMemory();
-            goto fail;
-        }
+        for (ptrdiff_t k = 0; k < J->N; k++) solve_target(J, k, axes);
+        return 0;
     }
-    return Py_BuildValue("(NN)", q, bad);
-fail:
-    Py_XDECREF(q);
-    Py_XDECREF(bad);
-    return NULL;
+    return parallel_run(J, (J->N + SRS_CHUNK - 1) / SRS_CHUNK, solve_task, AXES_BYTES, NULL,
+                        kinchain_threads());
 }
 
-/* srs_arm_angle(geometry, params, q (N, 7)) -> psi (N,): the arm angle of each
- * configuration (kinchain.ik.srs's SRS.angle), NaN where undefined; q finite */
-PyObject *py_srs_arm_angle(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+/* the arm angle of each configuration (kinchain.ik.srs's SRS.angle) */
+void srs_arm_angle_batch(const Chain *ch, const double *g, const double *q, ptrdiff_t N,
+                         double *psi)
 {
-    (void)self;
-    if (nargs != 3) return PyErr_Format(PyExc_TypeError, "srs_arm_angle takes 3 arguments");
-    Job J;
-    memset(&J, 0, sizeof J);
-    if (parse_geometry(args, &J, "srs_arm_angle: geometry")) return NULL;
-    const npy_intp d_q[2] = {-1, 7};
-    const double *q = f64_array(args[2], "srs_arm_angle: q", 2, d_q);
-    if (!q) return NULL;
-    const npy_intp N = PyArray_DIM((PyArrayObject *)args[2], 0), d1[1] = {N};
-    PyObject *out = PyArray_SimpleNew(1, d1, NPY_DOUBLE);
-    if (!out) return NULL;
-    double *psi = PyArray_DATA((PyArrayObject *)out);
-    const double *S = J.g + S_S, *El = J.g + S_ELINK;
-    for (npy_intp k = 0; k < N; k++) {
+    const double *S = g + S_S, *El = g + S_ELINK;
+    for (ptrdiff_t k = 0; k < N; k++) {
         double F[8 * 16], e[3], ve[3];
-        if (frames_lanes(&J.chain, q + 7 * k, F, 1)) {
+        if (frames_lanes(ch, q + 7 * k, F, 1)) {
             psi[k] = NAN;
             continue;
         }
         const double *F3 = F + 3 * 16;
         Circle C;
-        circle(J.g, F + 7 * 16, &C);
+        circle(g, F + 7 * 16, &C);
         for (int i = 0; i < 3; i++)
             e[i] = (F3[4 * i] * El[0] + F3[4 * i + 1] * El[1] + F3[4 * i + 2] * El[2]) +
                    F3[4 * i + 3] - S[i];
@@ -341,26 +273,22 @@ PyObject *py_srs_arm_angle(PyObject *self, PyObject *const *args, Py_ssize_t nar
         cross3(C.v, e, ve); /* psi = atan2(u . (v x e), v . e) */
         psi[k] = C.rho > 0.0 ? atan2(dot3(ve, C.u), dot3(C.v, e)) : NAN;
     }
-    return out;
 }
 
-/* The layout of the geometry vector ({name: (offset, size)}), its size and the tolerances
- * as module attributes. 0, or -1 with an error. */
-int srs_constants(PyObject *m)
-{
-    static const LayoutField fields[] = {
-        {"scale", S_SCALE, 1}, {"h", S_H, 12}, {"S", S_S, 3}, {"E0", S_E0, 3},
-        {"W0", S_W0, 3}, {"center_ee", S_CEE, 3}, {"wrist_axes", S_WAXES, 9},
-        {"wrist_R0", S_WR0, 9}, {"wrist_offsets", S_WOFF, 3}, {"F4", S_F4, 9},
-        {"wrist_normal", S_WN, 3}, {"E_link", S_ELINK, 3}};
-    static const IntConst ints[] = {
-        {"SRS_SIZE", SRS_SIZE}, {"SRS_MAX_ANGLES", SRS_MAX_ANGLES},
-        {"SRS_POLISH_STEPS", POLISH_STEPS}};
-    static const RealConst reals[] = {
-        {"SRS_EXACT_TOL", EXACT}, {"SRS_POLISH_TOL", POLISH},
-        {"SRS_POLISH_DAMPING", POLISH_DAMPING}, {"SRS_AXIS_TOL", AXIS_TOL},
-        {"SRS_LINE_TOL", LINE_TOL}, {"SRS_REACH_TOL", REACH_TOL}};
-    return add_layout(m, "SRS_LAYOUT", fields, sizeof fields / sizeof fields[0]) ||
-           add_ints(m, ints, sizeof ints / sizeof ints[0]) ||
-           add_reals(m, reals, sizeof reals / sizeof reals[0]);
-}
+/* The layout of the geometry vector ({name: (offset, size)}), its size and the tolerances. */
+static const LayoutField SRS_FIELDS[] = {
+    {"scale", S_SCALE, 1}, {"h", S_H, 12}, {"S", S_S, 3}, {"E0", S_E0, 3},
+    {"W0", S_W0, 3}, {"center_ee", S_CEE, 3}, {"wrist_axes", S_WAXES, 9},
+    {"wrist_R0", S_WR0, 9}, {"wrist_offsets", S_WOFF, 3}, {"F4", S_F4, 9},
+    {"wrist_normal", S_WN, 3}, {"E_link", S_ELINK, 3}};
+static const IntConst SRS_INTS[] = {
+    {"SRS_SIZE", SRS_SIZE}, {"SRS_MAX_ANGLES", SRS_MAX_ANGLES},
+    {"SRS_POLISH_STEPS", POLISH_STEPS}};
+static const RealConst SRS_REALS[] = {
+    {"SRS_EXACT_TOL", EXACT}, {"SRS_POLISH_TOL", POLISH},
+    {"SRS_POLISH_DAMPING", POLISH_DAMPING}, {"SRS_AXIS_TOL", AXIS_TOL},
+    {"SRS_LINE_TOL", LINE_TOL}, {"SRS_REACH_TOL", REACH_TOL}};
+const Constants SRS_CONSTANTS = {
+    SRS_INTS, sizeof SRS_INTS / sizeof SRS_INTS[0], SRS_REALS,
+    sizeof SRS_REALS / sizeof SRS_REALS[0], "SRS_LAYOUT", SRS_FIELDS,
+    sizeof SRS_FIELDS / sizeof SRS_FIELDS[0]};

@@ -4,24 +4,18 @@
  * gathered LANES configurations at a time, and writes its pose into the tip's slot of the
  * output (..., K, 4, 4): a single stance costs one Python call for all the tips, and a batch
  * is bit-for-bit the single calls. Batches of at least PARALLEL_MIN tip poses run on all
- * cores (parallel.h), without the GIL from NOGIL_MIN stances on.
+ * cores (parallel.h). py/bind_tree.c is its Python side.
  */
 #include "kinchain.h"
 
 #include <stdlib.h>
 
-#include "parallel.h"
-
 #define PARALLEL_MIN 2048 /* tip poses: ~60 us on one core; waking the helpers: 20-100 us */
 #define TASK 256          /* stances per work item */
 
-int parse_tree(PyObject *obj, TreeModel *t)
+int tree_unpack(const double *p, ptrdiff_t len, TreeModel *t)
 {
-    const npy_intp any[1] = {-1};
-    const double *p = f64_array(obj, "tparams (Tree._params)", 1, any);
-    if (!p) return -1;
-    const npy_intp len = PyArray_DIM((PyArrayObject *)obj, 0);
-    npy_intp at = 2;
+    ptrdiff_t at = 2;
     int ok = len >= 2 && p[0] >= 1 && p[0] <= TREE_MAX_TIPS && p[1] >= 1 && p[1] <= 1e6 &&
              p[0] == (int)p[0] && p[1] == (int)p[1];
     t->tips = ok ? (int)p[0] : 0;
@@ -30,7 +24,7 @@ int parse_tree(PyObject *obj, TreeModel *t)
     for (int k = 0; ok && k < t->tips; k++) {
         ok = at < len && p[at] >= 1 && p[at] <= 1e6 && p[at] == (int)p[at];
         const int n = ok ? (int)p[at] : 0;
-        ok = ok && len - at - 1 >= n + 24 + 38 * (npy_intp)n;
+        ok = ok && len - at - 1 >= n + 24 + 38 * (ptrdiff_t)n;
         for (int i = 0; ok && i < n; i++) {
             const double c = p[at + 1 + i];
             ok = c >= 0 && c < t->dof && c == (int)c;
@@ -40,22 +34,20 @@ int parse_tree(PyObject *obj, TreeModel *t)
         t->chain[k].p = p + at + 1 + n;
         t->chain[k].n = n;
         t->widest = n > t->widest ? n : t->widest;
-        at += 1 + n + 24 + 38 * (npy_intp)n;
+        at += 1 + n + 24 + 38 * (ptrdiff_t)n;
     }
     t->lanes = NULL;
     if (ok && at < len && p[at] == 1.0) { /* the tips as lanes */
         const int n = t->chain[0].n;
         ok = t->tips <= LANES && t->widest == n &&
-             len - at - 1 == n + LANES * (2 * (npy_intp)n + 12 * (n + 1));
+             len - at - 1 == n + LANES * (2 * (ptrdiff_t)n + 12 * (n + 1));
         for (int k = 1; ok && k < t->tips; k++) ok = t->chain[k].n == n;
         t->lanes = ok ? p + at + 1 : NULL;
         at = ok ? len : at;
     } else if (ok && at < len && p[at] == 0.0) {
         at++;
     }
-    if (ok && at == len) return 0;
-    PyErr_Format(PyExc_ValueError, "tparams of length %zd is not a packed tree", (Py_ssize_t)len);
-    return -1;
+    return ok && at == len ? 0 : -1;
 }
 
 /* One stance, its tips as lanes (t->lanes): every tip's pose into out (K, 4, 4); 0, or -1
@@ -113,15 +105,15 @@ typedef struct {
     const TreeModel *tree;
     const double *q; /* (N, dof) */
     double *out;     /* (N, K, 4, 4) */
-    npy_intp N;
+    ptrdiff_t N;
 } FkJob;
 
 /* Stances [k0, k1), LANES at a time; qk: scratch of LANES * widest. 0, or -1 (non-finite). */
-CLONES static int fk_range(const FkJob *job, npy_intp k0, npy_intp k1, double *qk)
+CLONES static int fk_range(const FkJob *job, ptrdiff_t k0, ptrdiff_t k1, double *qk)
 {
     const TreeModel *t = job->tree;
     const ptrdiff_t stride = 16 * t->tips;
-    for (npy_intp s = k0; s < k1; s += LANES) {
+    for (ptrdiff_t s = k0; s < k1; s += LANES) {
         const int W = k1 - s >= LANES ? LANES : (int)(k1 - s);
         for (int k = 0; k < t->tips; k++) {
             const int n = t->chain[k].n;
@@ -140,64 +132,22 @@ CLONES static int fk_range(const FkJob *job, npy_intp k0, npy_intp k1, double *q
 static int fk_task(const void *arg, ptrdiff_t task, void *qk)
 {
     const FkJob *job = arg;
-    const npy_intp k1 = (task + 1) * TASK < job->N ? (task + 1) * TASK : job->N;
+    const ptrdiff_t k1 = (task + 1) * TASK < job->N ? (task + 1) * TASK : job->N;
     return fk_range(job, task * TASK, k1, qk);
 }
 
-/* tree_fk(tparams, q (..., dof)[, out]) -> (..., K, 4, 4), into out if given (a writeable
- * C-contiguous float64 array of that shape, else a ValueError); None unless q is a finite,
- * C-contiguous, aligned, native float64 array (..., dof) of at most MAX_JOINT_DIMS - 1
- * dimensions. */
-PyObject *py_tree_fk(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+int tree_fk_batch(const TreeModel *tree, const double *q, ptrdiff_t N, double *out)
 {
-    (void)self;
-    if (nargs != 2 && nargs != 3)
-        return PyErr_Format(PyExc_TypeError, "tree_fk(tparams, q[, out]) takes 2 or 3 arguments");
-    TreeModel tree;
-    if (parse_tree(args[0], &tree)) return NULL;
-    if (!is_f64(args[1])) Py_RETURN_NONE;
-    PyArrayObject *Q = (PyArrayObject *)args[1];
-    const int nd = PyArray_NDIM(Q) - 1; /* batch dimensions */
-    if (nd < 0 || nd + 1 > MAX_JOINT_DIMS - 1 || PyArray_DIM(Q, nd) != tree.dof) Py_RETURN_NONE;
-    npy_intp dims[NPY_MAXDIMS];
-    FkJob job = {&tree, PyArray_DATA(Q), NULL, 1};
-    for (int d = 0; d < nd; d++) job.N *= dims[d] = PyArray_DIM(Q, d);
-    dims[nd] = tree.tips;
-    dims[nd + 1] = dims[nd + 2] = 4;
-    PyObject *out;
-    if (nargs == 3) {
-        PyArrayObject *g = (PyArrayObject *)args[2];
-        int ok = is_f64(args[2]) && PyArray_ISWRITEABLE(g) && PyArray_NDIM(g) == nd + 3;
-        for (int d = 0; ok && d < nd + 3; d++) ok = PyArray_DIM(g, d) == dims[d];
-        if (!ok)
-            return PyErr_Format(PyExc_ValueError, "out must be a writeable C-contiguous "
-                                                  "float64 array of the result's shape");
-        Py_INCREF(args[2]);
-        out = args[2];
-    } else {
-        out = PyArray_SimpleNew(nd + 3, dims, NPY_DOUBLE);
-        if (!out) return NULL;
-    }
-    job.out = PyArray_DATA((PyArrayObject *)out);
-    const size_t scratch = sizeof(double) * LANES * (size_t)tree.widest;
-    const int threads = job.N * tree.tips >= PARALLEL_MIN ? kinchain_threads() : 1;
-    int status;
-    PyThreadState *gil = gil_release(job.N);
-    if (tree.lanes && job.N == 1) {
-        status = stance_fk(&tree, job.q, job.out);
-    } else if (threads == 1) {
+    FkJob job = {tree, q, out, N};
+    const size_t scratch = sizeof(double) * LANES * (size_t)tree->widest;
+    const int threads = job.N * tree->tips >= PARALLEL_MIN ? kinchain_threads() : 1;
+    if (tree->lanes && job.N == 1) return stance_fk(tree, job.q, job.out);
+    if (threads == 1) {
         double small[LANES * 16];
         double *qk = scratch <= sizeof small ? small : malloc(scratch);
-        status = qk ? fk_range(&job, 0, job.N, qk) : -2;
+        const int status = qk ? fk_range(&job, 0, job.N, qk) : KERNEL_NO_MEMORY;
         if (qk != small) free(qk);
-    } else {
-        status = parallel_run(&job, (job.N + TASK - 1) / TASK, fk_task, scratch, NULL, threads);
+        return status;
     }
-    gil_restore(gil);
-    if (status) {
-        Py_DECREF(out);
-        if (status == -2) return PyErr_NoMemory();
-        Py_RETURN_NONE; /* a non-finite joint value: the caller names it */
-    }
-    return out;
+    return parallel_run(&job, (job.N + TASK - 1) / TASK, fk_task, scratch, NULL, threads);
 }

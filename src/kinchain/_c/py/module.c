@@ -1,75 +1,7 @@
-/* The extension module kinchain._ckernels: its functions and their Python names. */
+/* The extension module kinchain._ckernels: its functions, their Python names and
+ * docstrings (their contract: kinchain/_ckernels.pyi), and the constants of each family. */
 #define KINCHAIN_MODULE_C
-#include "kinchain.h"
-
-#include <stdio.h>
-
-int is_f64(PyObject *obj)
-{
-    if (!PyArray_Check(obj)) return 0;
-    PyArrayObject *a = (PyArrayObject *)obj;
-    return PyArray_TYPE(a) == NPY_DOUBLE && PyArray_IS_C_CONTIGUOUS(a) &&
-           PyArray_ISBEHAVED_RO(a);
-}
-
-int add_ints(PyObject *m, const IntConst *c, size_t n)
-{
-    for (size_t i = 0; i < n; i++)
-        if (PyModule_AddIntConstant(m, c[i].name, c[i].value)) return -1;
-    return 0;
-}
-
-int add_reals(PyObject *m, const RealConst *c, size_t n)
-{
-    for (size_t i = 0; i < n; i++) {
-        PyObject *v = PyFloat_FromDouble(c[i].value);
-        if (!v || PyModule_AddObject(m, c[i].name, v)) {
-            Py_XDECREF(v);
-            return -1;
-        }
-    }
-    return 0;
-}
-
-int add_layout(PyObject *m, const char *name, const LayoutField *f, size_t n)
-{
-    PyObject *layout = PyDict_New();
-    if (!layout) return -1;
-    for (size_t i = 0; i < n; i++) {
-        PyObject *v = Py_BuildValue("(ii)", f[i].offset, f[i].size);
-        if (!v || PyDict_SetItemString(layout, f[i].name, v)) {
-            Py_XDECREF(v);
-            Py_DECREF(layout);
-            return -1;
-        }
-        Py_DECREF(v);
-    }
-    if (PyModule_AddObject(m, name, layout)) {
-        Py_DECREF(layout);
-        return -1;
-    }
-    return 0;
-}
-
-const double *f64_array(PyObject *obj, const char *what, int ndim, const npy_intp *dims)
-{
-    int ok = is_f64(obj) && PyArray_NDIM((PyArrayObject *)obj) == ndim;
-    for (int d = 0; ok && d < ndim; d++)
-        ok = dims[d] < 0 || PyArray_DIM((PyArrayObject *)obj, d) == dims[d];
-    if (ok) return (const double *)PyArray_DATA((PyArrayObject *)obj);
-    char shape[256] = "(";
-    size_t used = 1;
-    for (int d = 0; d < ndim && used < sizeof shape - 32; d++) {
-        const char *sep = d + 1 < ndim ? ", " : ndim == 1 ? "," : "";
-        used += dims[d] < 0 ? (size_t)snprintf(shape + used, sizeof shape - used, "N%s", sep)
-                            : (size_t)snprintf(shape + used, sizeof shape - used, "%ld%s",
-                                               (long)dims[d], sep);
-    }
-    snprintf(shape + used, sizeof shape - used, ")");
-    PyErr_Format(PyExc_TypeError, "%s must be a C-contiguous float64 array of shape %s", what,
-                 shape);
-    return NULL;
-}
+#include "bindings.h"
 
 static PyMethodDef methods[] = {
     {"fk", (PyCFunction)(void (*)(void))py_fk, METH_FASTCALL,
@@ -144,12 +76,8 @@ PyMODINIT_FUNC PyInit__ckernels(void)
     import_array();
     PyObject *m = PyModule_Create(&module);
     if (!m) return NULL;
-    if (PyModule_AddIntConstant(m, "LANES", LANES) || PyModule_AddIntConstant(m, "NJ", NJ) ||
-        PyModule_AddIntConstant(m, "MAX_JOINT_DIMS", MAX_JOINT_DIMS) ||
-        PyModule_AddObject(m, "CLAMP_REACH", PyFloat_FromDouble(CLAMP_REACH)) ||
-        ik_constants(m) ||
-        leg_constants(m) || six_r_constants(m) || srs_constants(m) ||
-        search_1d_constants(m)) {
+    if (chain_constants(m) || ik_constants(m) || leg_constants(m) || six_r_constants(m) ||
+        srs_constants(m) || search_1d_constants(m)) {
         Py_DECREF(m);
         return NULL;
     }
