@@ -31,7 +31,7 @@ static PyMethodDef methods[] = {
      "tree_fk(tparams, q (..., dof)[, out]) -> (..., K, 4, 4) (into out if given), or None "
      "unless q is finite C-contiguous float64"},
     {"tree_legs", (PyCFunction)(void (*)(void))py_tree_legs, METH_FASTCALL,
-     "tree_legs(tparams, legs, targets, q0, lower, upper, tol, ulps) -> (q, branches, status, "
+     "tree_legs(tparams, legs, targets, q0, lower, upper, tol) -> (q, branches, status, "
      "position_error); see leg.c"},
     {"euler_zyz", py_euler_zyz, METH_O, "euler_zyz(R (N, 3, 3)) -> both solutions (N, 2, 3)"},
     {"check_branches", (PyCFunction)(void (*)(void))py_check_branches, METH_FASTCALL,
@@ -40,7 +40,8 @@ static PyMethodDef methods[] = {
      "rotation_error); see branches.c"},
     {"ik_solve", (PyCFunction)(void (*)(void))py_ik_solve, METH_FASTCALL,
      "ik_solve(params, box, reach, targets, weights, q0s, opts, posture, seed, first, last, "
-     "deadline) -> (q, status, iterations, position_error, rotation_error, E); see ik.c"},
+     "deadline, cancel, streams) -> (q, status, iterations, position_error, rotation_error, "
+     "E); see ik.c"},
     {"ik_targets", (PyCFunction)(void (*)(void))py_ik_targets, METH_FASTCALL,
      "ik_targets(T (..., 4, 4), tol, max_abs) -> (N, 4, 4) copy with an exact last row, or "
      "None unless every pose is finite, rigid within tol and within +-max_abs; see ik.c"},
