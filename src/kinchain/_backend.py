@@ -2,7 +2,7 @@
 
 Every other module reaches the kernels through the names below; none imports
 :mod:`kinchain._ckernels` itself. A second backend (JAX, a GPU) plugs in here, by giving
-these names the same contract; :mod:`kinchain._reference` is the plain-numpy version of FK,
+these names the same contract; tests/reference.py is the plain-numpy version of FK,
 frames, the Jacobian and one IK step, and the tests hold the kernels to it.
 
 The contract, each function's signature and meaning and each constant, is
@@ -11,7 +11,7 @@ The contract, each function's signature and meaning and each constant, is
 
 from __future__ import annotations
 
-from . import _ckernels as _C
+import kinchain._ckernels as _C
 
 LANES: int = _C.LANES
 NJ: int = _C.NJ

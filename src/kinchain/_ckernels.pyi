@@ -93,7 +93,7 @@ def check_branches(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """A closed form's branches raw (N, B, n), B <= 64, n <= 16, checked by FK against the
     targets poses (N, 4, 4) with weights (N, 6), and the chosen one (branches.c; the fit's
-    numpy version is :func:`kinchain._reference.fit_checked`); box (4, n): the lower and
+    numpy version is tests/reference.py's ``fit_checked``); box (4, n): the lower and
     upper limits in its first two rows. Returns (the branches fitted into the limits nearest
     q0 (N, B, n), hits (N, B) bool, within the limits (N, B) bool, q (N, n), status (N,)
     int64 (IK_*), position and rotation errors of q (N,))."""
@@ -181,7 +181,7 @@ def search_1d_branches(
     """Every branch (N, SEARCH_1D_BRANCHES, 6) found by the 1-D search of a 6R arm with only
     axes 5, 6 meeting (code SEARCH_1D_INTERSECTING) or only axes 2, 3 parallel
     (SEARCH_1D_PARALLEL), for poses (N, 4, 4): search_1d.c, the twin of
-    :func:`kinchain.ik.search_1d.roots`. Each candidate is polished by up to
+    tests/reference_search_1d.py's ``roots``. Each candidate is polished by up to
     SEARCH_1D_NEWTON_STEPS damped Newton steps where within SEARCH_1D_NEWTON_NEAR of its
     pose, kept where its FK then lies within SEARCH_1D_EXACT_TOL (x the geometry's scale in
     m, and rad; the 6R kernel's), those within SEARCH_1D_CLUSTER_TOL rad of an earlier one
@@ -215,7 +215,7 @@ def six_r_solve(
     """six_r_branches, fitted, checked and chosen: the same branches, each revolute angle
     moved by the multiple of 2 pi nearest q0 that lies within the limits (a value within
     CLAMP_REACH beyond a limit onto it where the branch then still reaches: the semantics of
-    :func:`kinchain._reference.fit_checked`). q0s (N | 1, 6) and weights (N | 1, 6), a row
+    tests/reference.py's ``fit_checked``). q0s (N | 1, 6) and weights (N | 1, 6), a row
     of one shared by all targets; box (3, 6) = [lower, upper, revolute (1/0)]; batch a tuple
     of sizes whose product is N. Returns (q (*batch, 8, 6), hits (*batch, 8) bool: the FK of
     the fitted branch within tol_position (m) and tol_rotation (rad) on the axes whose

@@ -153,7 +153,7 @@ INLINE int legs_lanes(const LegsJob *job, int k, ptrdiff_t s, int W)
         for (int b = 0; b < W; b++) fin[r][b] = ins[r][b] = tried[b] = 1.0;
         for (int j = 0; j < 3; j++) {
             const double l = lo[j], h = hi[j];
-            for (int b = 0; b < W; b++) { /* _reference.fit_limits: k0 + 0, -1, +1 turns */
+            for (int b = 0; b < W; b++) { /* reference.fit_limits: k0 + 0, -1, +1 turns */
                 const double q = raw[r][j][b], ref = q0[j][b];
                 const double k0 = nearbyint((ref - q) / TWO_PI);
                 double best = NAN, gap = INFINITY, on = NAN, ogap = INFINITY;

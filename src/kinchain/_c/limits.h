@@ -1,5 +1,5 @@
 /* The fit of a closed-form branch into the joint limits, shared by the closed-form kernels
- * (branches.c, six_r.c, leg.c); kinchain._reference.fit_limits is its numpy oracle.
+ * (branches.c, six_r.c, leg.c); tests/reference.py's fit_limits is its numpy oracle.
  *
  * A revolute angle v moves by the multiple of 2 pi nearest the reference (q0's angle) among
  * k0 - 1, k0, k0 + 1 turns (k0 = round((ref - v) / 2 pi)) that lies within [lo, hi]; a
