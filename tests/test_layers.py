@@ -103,3 +103,16 @@ def test_the_model_never_imports_what_is_built_on_it():
     for name, targets in graph.items():
         if name.startswith("kinchain.ik"):
             assert not {t for t in targets if t in ("kinchain.robot", "kinchain.tree")}, name
+
+
+def test_the_c_kernels_know_nothing_of_python():
+    """Only the bindings in _c/py include Python.h or numpy; the kernels are plain C."""
+    kernels = sorted((SRC / "_c").glob("*.[ch]"))
+    assert len(kernels) >= 10
+    for path in kernels:
+        text = path.read_text()
+        for header in ("Python.h", "numpy/", "PyObject"):
+            assert header not in text, f"{path.name} mentions {header}"
+    bindings = sorted((SRC / "_c" / "py").glob("*.c"))
+    assert any("Python.h" in p.read_text() for p in SRC.joinpath("_c", "py").glob("*.h"))
+    assert {p.name for p in bindings} >= {"module.c", "convert.c"}
