@@ -15,7 +15,7 @@ from typing import Protocol
 
 import numpy as np
 
-from .chain import DHRow
+from .chain import DHRow, JointModel
 
 # C0 and C1 control characters but newline and tab, and the Unicode bidirectional overrides
 CONTROL = re.compile("[\x00-\x08\x0b-\x1f\x7f-\x9f\u200e\u200f\u202a-\u202e\u2066-\u2069]")
@@ -23,31 +23,18 @@ Row = tuple[str, ...]
 I4 = np.eye(4)
 
 
-class Shown(Protocol):
-    """What a table reads of a :class:`kinchain.Robot` (which has these members)."""
+class Shown(JointModel, Protocol):
+    """What a table reads of a :class:`kinchain.Robot` (which has these members): its joints
+    and how they were described."""
 
-    @property
-    def name(self) -> str: ...
-    @property
-    def dof(self) -> int: ...
     @property
     def convention(self) -> str | None: ...
     @property
     def dh(self) -> Sequence[DHRow] | None: ...
     @property
-    def joint_names(self) -> tuple[str, ...]: ...
-    @property
-    def joint_kinds(self) -> tuple[str, ...]: ...
-    @property
     def base(self) -> np.ndarray: ...
     @property
     def tool(self) -> np.ndarray: ...
-    @property
-    def lower(self) -> np.ndarray: ...
-    @property
-    def upper(self) -> np.ndarray: ...
-    @property
-    def home(self) -> np.ndarray: ...
 
 
 def escaped(text: str) -> str:

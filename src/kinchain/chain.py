@@ -12,14 +12,14 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Literal, Protocol
 
 import numpy as np
 
 from . import _backend
 from . import transforms as tf
 
-__all__ = ["Chain", "DHRow", "Joint", "joints_from_dh", "pack"]
+__all__ = ["Chain", "DHRow", "Joint", "JointModel", "joints_from_dh", "pack"]
 
 JointKind = Literal["revolute", "prismatic"]
 KIND_CODE = {"revolute": 0.0, "prismatic": 1.0}
@@ -29,6 +29,27 @@ REACH_RULE = (
     f"the lengths of a chain (translations, DH a and d, prismatic travel) must add up to at "
     f"most {MAX_REACH:g} m, so that every pose stays finite"
 )
+
+
+class JointModel(Protocol):
+    """What code that only shows or checks joint values reads of a model (a
+    :class:`kinchain.Robot` or a :class:`kinchain.Tree`): its name and its joints in the
+    order of ``q``, with their kinds ("revolute" or "prismatic"), limits and home."""
+
+    @property
+    def name(self) -> str: ...
+    @property
+    def dof(self) -> int: ...
+    @property
+    def joint_names(self) -> tuple[str, ...]: ...
+    @property
+    def joint_kinds(self) -> tuple[str, ...]: ...
+    @property
+    def lower(self) -> np.ndarray: ...
+    @property
+    def upper(self) -> np.ndarray: ...
+    @property
+    def home(self) -> np.ndarray: ...
 
 
 @dataclass(frozen=True)

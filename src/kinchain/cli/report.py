@@ -10,8 +10,9 @@ import numpy as np
 
 from .. import measures
 from .. import rotations as rot
+from ..chain import JointModel
 from ..robot import Robot
-from .util import Joints, _clean, _joint_table, _mat, _name_width, _scale, _unit, _vec
+from .util import _clean, _joint_table, _mat, _name_width, _scale, _unit, _vec
 
 SINGULAR_TOL = 1e-3  # smallest singular value below which a configuration is "near singular"
 RANK_TOL = 1e-9  # tolerance of numpy's matrix_rank
@@ -34,7 +35,7 @@ def _print_pose(T: np.ndarray, deg: bool, name: str = "T_base_ee") -> None:
     print(f"RPY (roll, pitch, yaw) [{u}], R = Rz(yaw) Ry(pitch) Rx(roll): {_vec(p['rpy'])}")
 
 
-def _limit_rows(joints: Joints, deg: bool) -> list[tuple[Any, ...]]:
+def _limit_rows(joints: JointModel, deg: bool) -> list[tuple[Any, ...]]:
     """The rows ``(number from 1, name, kind, lower, upper, home)`` of a robot's or a tree's
     joints, in the user's units (``--deg``), for :func:`_print_joint_rows`."""
     lims = np.c_[joints.lower, joints.upper, joints.home] / _scale(joints, deg)[:, None]

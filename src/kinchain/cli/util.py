@@ -8,11 +8,12 @@ import argparse
 import json
 import re
 import sys
-from typing import Any, NoReturn, Protocol, TextIO
+from typing import Any, NoReturn, TextIO
 
 import numpy as np
 
 from .._display import escaped
+from ..chain import JointModel
 from ..errors import InputError
 
 NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|nan|infinity)$", re.I)
@@ -64,38 +65,20 @@ def _warn(message: str) -> None:
     print(f"kinchain: warning: {message}", file=sys.stderr)
 
 
-class Joints(Protocol):
-    """What the joint-value helpers read of a :class:`~kinchain.Robot` or a
-    :class:`~kinchain.Tree`: its joints, in the order of ``q``, and their limits."""
-
-    @property
-    def name(self) -> str: ...
-    @property
-    def dof(self) -> int: ...
-    @property
-    def joint_names(self) -> tuple[str, ...]: ...
-    @property
-    def joint_kinds(self) -> tuple[str, ...]: ...
-    @property
-    def lower(self) -> np.ndarray: ...
-    @property
-    def upper(self) -> np.ndarray: ...
-    @property
-    def home(self) -> np.ndarray: ...
-
-
 # ---------------------------------------------------------------------------- helpers
-def _scale(robot: Joints, deg: bool) -> np.ndarray:
+def _scale(robot: JointModel, deg: bool) -> np.ndarray:
     """Per-joint factor from the user's units to SI (pi/180 on revolute joints with --deg)."""
     return np.where((np.array(robot.joint_kinds) == "revolute") & deg, np.pi / 180.0, 1.0)
 
 
-def _user(robot: Joints, q: Any, deg: bool) -> np.ndarray:
+def _user(robot: JointModel, q: Any, deg: bool) -> np.ndarray:
     """SI joint values in the user's units."""
     return np.asarray(q, dtype=float) / _scale(robot, deg)
 
 
-def _joints(robot: Joints, values: list[float] | None, deg: bool, what: str = "Q") -> np.ndarray:
+def _joints(
+    robot: JointModel, values: list[float] | None, deg: bool, what: str = "Q"
+) -> np.ndarray:
     vals = values or []
     if len(vals) != robot.dof:
         names = ", ".join(robot.joint_names)
@@ -110,13 +93,13 @@ def _joints(robot: Joints, values: list[float] | None, deg: bool, what: str = "Q
     return q
 
 
-def _joints_or_home(robot: Joints, values: list[float] | None, deg: bool) -> np.ndarray:
+def _joints_or_home(robot: JointModel, values: list[float] | None, deg: bool) -> np.ndarray:
     """The joint values Q of the command line (:func:`_joints`), the robot's home when none
     are given."""
     return np.array(robot.home) if not values else _joints(robot, values, deg)
 
 
-def _degrees_hint(robot: Joints, q: np.ndarray, what: str) -> None:
+def _degrees_hint(robot: JointModel, q: np.ndarray, what: str) -> None:
     """Revolute values beyond 2 pi rad look like degrees: an error where they are also
     outside the joint limits (the robot cannot be there), else a warning."""
     revolute = np.array(robot.joint_kinds) == "revolute"
@@ -144,7 +127,7 @@ def _angles(values: list[float], deg: bool, what: str) -> np.ndarray:
     return a
 
 
-def _check_limits(robot: Joints, q: np.ndarray, deg: bool) -> bool:
+def _check_limits(robot: JointModel, q: np.ndarray, deg: bool) -> bool:
     lo, hi, v = _user(robot, robot.lower, deg), _user(robot, robot.upper, deg), _user(robot, q, deg)
     bad = np.flatnonzero((q < robot.lower) | (q > robot.upper))
     out = [f"{robot.joint_names[i]}={v[i]:.6g} (limits {lo[i]:.6g}..{hi[i]:.6g})" for i in bad]
@@ -180,7 +163,7 @@ def _jsonable(x: Any) -> Any:
     return x.item() if isinstance(x, np.integer | np.bool_) else x
 
 
-def _print_json(robot: Joints, q: np.ndarray, deg: bool, **fields: Any) -> None:
+def _print_json(robot: JointModel, q: np.ndarray, deg: bool, **fields: Any) -> None:
     d: dict[str, Any] = {"robot": robot.name, "joint_names": robot.joint_names}
     d.update(angle_unit=_unit(deg), q=_user(robot, q, deg), **fields)
     print(json.dumps(_jsonable(d), allow_nan=False))
@@ -190,7 +173,7 @@ def _unit(deg: bool) -> str:
     return "deg" if deg else "rad"
 
 
-def _joint_table(robot: Joints, q: np.ndarray, deg: bool) -> str:
+def _joint_table(robot: JointModel, q: np.ndarray, deg: bool) -> str:
     rows = [f"q ({_unit(deg)} / m):"]
     inside = (q >= robot.lower) & (q <= robot.upper)
     w = _name_width(robot.joint_names)

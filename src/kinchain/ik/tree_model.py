@@ -10,7 +10,7 @@ from typing import Protocol
 
 import numpy as np
 
-from ..chain import Chain
+from ..chain import Chain, JointModel
 
 
 class HasChain(Protocol):
@@ -20,29 +20,17 @@ class HasChain(Protocol):
     def chain(self) -> Chain: ...
 
 
-class TreeModel(Protocol):
+class TreeModel(JointModel, Protocol):
     """A tree of serial chains from one base (:class:`kinchain.Tree`): ``robots[k]`` reaches
     ``tips[k]`` with the joints ``columns[k]`` of ``q``; ``_params`` is the tree packed for
     the kernels and ``_gathers[k]`` the columns as a slice where they are consecutive."""
 
-    @property
-    def name(self) -> str: ...
     @property
     def tips(self) -> tuple[str, ...]: ...
     @property
     def robots(self) -> tuple[HasChain, ...]: ...
     @property
     def columns(self) -> tuple[np.ndarray, ...]: ...
-    @property
-    def joint_names(self) -> tuple[str, ...]: ...
-    @property
-    def dof(self) -> int: ...
-    @property
-    def home(self) -> np.ndarray: ...
-    @property
-    def lower(self) -> np.ndarray: ...
-    @property
-    def upper(self) -> np.ndarray: ...
     @property
     def _params(self) -> np.ndarray: ...
     @property
