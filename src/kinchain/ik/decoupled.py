@@ -66,8 +66,8 @@ def find_wrist(chain: Chain, tol: float = WRIST_TOL) -> Wrist:
                 f"robot {chain.name!r} has no spherical wrist: the axes of its last three "
                 f"joints miss a common point by {miss:.3g} m"
             )
-        centers.append((np.linalg.inv(Ts[m]) @ np.r_[c, 1])[:3])
-        centers.append((np.linalg.inv(Ts[-1]) @ np.r_[c, 1])[:3])
+        centers.append((tf.inverse(Ts[m]) @ np.r_[c, 1])[:3])
+        centers.append((tf.inverse(Ts[-1]) @ np.r_[c, 1])[:3])
     # wrist axes in frame m at zero wrist angles: R(theta) = e^{w1 t1} e^{w2 t2} e^{w3 t3} R0
     R = np.eye(3)
     axes = []

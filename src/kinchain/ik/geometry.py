@@ -164,7 +164,7 @@ def closed_form(chain: Chain) -> ClosedForm:
         return _six_joint(chain, dirs, points, scale, kinds)
     J = chain.joints
     ee = (J[-1].post @ chain.tool)[:3, 3]
-    F1inv = np.linalg.inv(chain.base @ J[0].pre)
+    F1inv = tf.inverse(chain.base @ J[0].pre)
     if n == 2:
         if not lines.parallel(dirs[0], dirs[1], GEOMETRY_TOL):
             raise _none(chain, "its 2 axes are not parallel")
@@ -249,7 +249,7 @@ def leg_parts(chain: Chain) -> tuple[np.ndarray, np.ndarray, float, Planar]:
     ee = (J[-1].post @ chain.tool)[:3, 3]
     scale = 1.0 + chain.link_length()
     pair = _planar(J[1].post @ J[2].pre, ee, (J[1].offset, J[2].offset), scale)
-    F1inv = np.linalg.inv(chain.base @ J[0].pre)
+    F1inv = tf.inverse(chain.base @ J[0].pre)
     return F1inv, J[0].post @ J[1].pre, J[0].offset, pair
 
 

@@ -35,6 +35,7 @@ import numpy as np
 
 from ..io.urdf import _floats, _UJoint, open_urdf
 from ..rotations import matrix_from_rpy
+from ..transforms import inverse
 from .parts import LINK, Part, part
 
 if TYPE_CHECKING:
@@ -208,7 +209,7 @@ def urdf_parts(
     chain_base = chain_base if chain_base in W else next(iter(W))  # read_urdf names it so
     moving = {name: i + 1 for i, name in enumerate(robot.joint_names)}
     Ts0 = robot.frames(np.zeros(robot.dof))
-    to_base = robot.base @ np.linalg.inv(W[chain_base])
+    to_base = robot.base @ inverse(W[chain_base])
     named = {
         m.get("name", ""): _color(ET.fromstring(f"<v>{ET.tostring(m, 'unicode')}</v>"), {})
         for m in root.findall("material")
