@@ -37,6 +37,7 @@ SOURCES = (
     "py/bind_search_1d",
     "parallel",
     "kinematics",
+    "second_order",
     "closed_form",
     "branches",
     "leg",

@@ -12,14 +12,16 @@ Conventions of every function (arguments positional):
   columns of q, its chain's params]`` (at most ``TREE_MAX_TIPS`` tips).
 - Array arguments are C-contiguous, aligned, native float64 arrays of the shapes named (N:
   any size), else a TypeError naming the argument and the shape; ``fk``, ``frames``,
-  ``jacobian`` and ``tree_fk`` instead return None for joint values they do not take (not a
+  ``jacobian``, ``jacobian_dot``, ``hessian``, ``manipulability_gradient`` and ``tree_fk``
+  instead return None for joint values they do not take (not a
   finite, C-contiguous, native float64 array of shape (..., n) with at most
   ``MAX_JOINT_DIMS`` dimensions): the caller converts or explains.
 - Units: m and rad; poses are 4x4 homogeneous transforms in the base frame.
 - Batches of at least 2048 items (configurations, targets, matrices) run without the GIL;
-  large batches use every thread (``threads()``): fk, frames, jacobian, tree_fk, tree_legs
-  from 2048 items, check_branches from 512 targets, ik_solve from 8, six_r_* and
-  srs_branches from 128 (without the GIL from there), search_1d_branches from 4 (likewise).
+  large batches use every thread (``threads()``): fk, frames, jacobian, the second-order
+  kernels, tree_fk, tree_legs from 2048 items, check_branches from 512 targets, ik_solve
+  from 8, six_r_* and srs_branches from 128 (without the GIL from there), search_1d_branches
+  from 4 (likewise).
   ik_solve always runs without the GIL (its cancel flag is set by another thread).
 """
 
@@ -48,6 +50,20 @@ def jacobian(
     """The geometric Jacobian (..., 6, n), rows [v; omega], of the point (3,) (default the
     origin) of frame link (0..n, default n: the end effector), in the base frame or, local,
     in the link's."""
+
+def jacobian_dot(params: np.ndarray, q: object, qd: object, /) -> np.ndarray | None:
+    """The time derivative (..., 6, n) of the end effector's jacobian(params, q) along joint
+    velocities qd (..., n) (of q's shape: else None, like a non-finite qd)."""
+
+def hessian(params: np.ndarray, q: object, /) -> np.ndarray | None:
+    """H (..., n, 6, n), H[..., k, :, :] = d jacobian(params, q) / d q_k (the end effector's,
+    base frame); jacobian_dot(params, q, qd) = sum_k H[k] qd_k."""
+
+def manipulability_gradient(params: np.ndarray, q: object, /) -> np.ndarray | None:
+    """The gradient (..., n) of Yoshikawa's m = sqrt(det(J J^T)) (J^T J for n < 6) of the end
+    effector's Jacobian: m <pinv(J)^T, H[k]>; 0 where an LDL^T pivot of J J^T (J^T J) is at
+    most 1e-14 times its largest diagonal entry (a singularity, where m is 0 and not
+    differentiable)."""
 
 def rotation_defects(T: np.ndarray, tol: float = ..., /) -> np.ndarray | None:
     """Per matrix of T (N, m, m), m >= 3, of its top-left 3x3 block R: (N, 2) [max |R^T R -

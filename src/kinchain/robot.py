@@ -253,6 +253,58 @@ class Robot:
         local = frame == "local"
         return self._run(_backend.jacobian, q, k, np.ascontiguousarray(p), local)
 
+    # ------------------------------------------------------------------ second order
+    def jacobian_dot(self, q: ArrayLike, qd: ArrayLike) -> np.ndarray:
+        """Time derivative ``dJ/dt`` ``(..., 6, dof)`` of :meth:`jacobian` (the end effector's,
+        base frame, rows [v; omega]) at ``q`` ``(..., dof)`` moving with joint velocities
+        ``qd`` ``(..., dof)`` (rad/s or m/s; batch shapes broadcast against each other).
+
+        ``J_dot = sum_k H[k] qd_k`` with ``H = hessian(q)``, computed in O(dof^2) per
+        configuration; ``J_dot @ qd`` is the acceleration bias of the end effector's twist
+        (its acceleration at ``qdd = 0``). See docs/conventions.md, "Second-order kinematics".
+        """
+        out = _backend.jacobian_dot(self._params, q, qd)  # lean path: one shape, float64
+        if out is not None:
+            return cast(np.ndarray, out)
+        Q = _validate.joints(q, self.dof)
+        Qd = _validate.joints(qd, self.dof, "qd")
+        try:
+            shape = np.broadcast_shapes(Q.shape, Qd.shape)
+        except ValueError:
+            raise InputError(
+                f"q and qd must have batch shapes that broadcast, got shapes {Q.shape} and "
+                f"{Qd.shape}"
+            ) from None
+        Q, Qd = (np.ascontiguousarray(np.broadcast_to(a, shape)) for a in (Q, Qd))
+        out = _backend.jacobian_dot(self._params, Q, Qd)
+        if out is None:
+            raise AssertionError("the kernel refused finite joint values")
+        return cast(np.ndarray, out)
+
+    def hessian(self, q: ArrayLike) -> np.ndarray:
+        """Hessian ``H`` ``(..., dof, 6, dof)`` of the end effector's :meth:`jacobian` (base
+        frame, rows [v; omega]) at ``q`` ``(..., dof)``: ``H[..., k, :, :] = dJ/dq_k``
+        (Robotics Toolbox's ``hessian0`` layout). With ``J_i = [v_i; w_i]`` and ``a_k = w_k``
+        (the axis of a revolute joint, 0 for a prismatic one): ``dJ_i/dq_k = [a_k x v_i;
+        a_k x w_i]`` for ``k <= i`` and ``[w_i x v_k; 0]`` for ``k > i``; the linear rows
+        are symmetric in ``i, k``.
+        """
+        out = _backend.hessian(self._params, q)  # lean path, as in fk
+        return self._run(_backend.hessian, q) if out is None else out
+
+    def manipulability_gradient(self, q: ArrayLike) -> np.ndarray:
+        """Gradient ``dm/dq`` ``(..., dof)`` of :meth:`manipulability` ``m = sqrt(det(J J^T))``
+        (``sqrt(det(J^T J))`` for dof < 6) at ``q`` ``(..., dof)``.
+
+        ``dm/dq_k = m tr(A^-1 dA/dq_k) / 2 = m <pinv(J)^T, H[k]>`` (``A`` = J J^T or J^T J,
+        ``H = hessian(q)``). At a singularity m is 0, its minimum, and not differentiable:
+        where ``A``'s LDL^T has a pivot at most 1e-14 times its largest diagonal entry
+        (``sigma_min / sigma_max`` below about 1e-7) the gradient returned is 0 (a member
+        of the generalised gradient there).
+        """
+        out = _backend.manipulability_gradient(self._params, q)  # lean path, as in fk
+        return self._run(_backend.manipulability_gradient, q) if out is None else out
+
     def ik(
         self,
         target: ArrayLike,

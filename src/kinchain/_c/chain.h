@@ -461,33 +461,70 @@ INLINE void body_rotvec(const double *T, const double *Tt, double *v)
     v[2] = k * z;
 }
 
-/* Solve A x = b in place (b <- x) for the leading k x k SPD block of A (leading dimension
- * ld), by the root-free Cholesky factorisation A = L D L^T (no square roots on the critical
- * path); the diagonal keeps 1 / D (a non-positive pivot counts as 1e-300). */
-INLINE void solve_spd(double *restrict A, int ld, double *restrict b, int k)
+/* The root-free Cholesky factorisation A = L D L^T of the leading k x k SPD block of A
+ * (leading dimension ld), in place (no square roots on the critical path): the diagonal
+ * keeps 1 / D (a non-positive pivot counts as 1e-300), the lower triangle L, the upper L D.
+ * Of W <= LANES matrices at once: entry (i, j) of matrix b at A[(i ld + j) S + b]. */
+INLINE void factor_spd_lanes(double *restrict A, int ld, int k, ptrdiff_t S, int W)
 {
+#define AT(i, j) (A + ((ptrdiff_t)(i) * ld + (j)) * S)
     for (int j = 0; j < k; j++) {
-        double d = A[j * ld + j];
-        for (int p = 0; p < j; p++) d -= A[j * ld + p] * A[p * ld + j]; /* L_jp (L_jp D_p) */
-        const double inv = d > 0.0 ? 1.0 / d : 1e300;
-        A[j * ld + j] = inv;
+        double d[LANES], inv[LANES];
+        for (int b = 0; b < W; b++) d[b] = AT(j, j)[b];
+        for (int p = 0; p < j; p++) /* L_jp (L_jp D_p) */
+            for (int b = 0; b < W; b++) d[b] -= AT(j, p)[b] * AT(p, j)[b];
+        for (int b = 0; b < W; b++) {
+            inv[b] = d[b] > 0.0 ? 1.0 / d[b] : 1e300;
+            AT(j, j)[b] = inv[b];
+        }
         for (int i = j + 1; i < k; i++) {
-            double t = A[i * ld + j];
-            for (int p = 0; p < j; p++) t -= A[i * ld + p] * A[p * ld + j];
-            A[j * ld + i] = t;       /* upper triangle: L_ij D_j */
-            A[i * ld + j] = t * inv; /* lower triangle: L_ij */
+            double t[LANES];
+            for (int b = 0; b < W; b++) t[b] = AT(i, j)[b];
+            for (int p = 0; p < j; p++)
+                for (int b = 0; b < W; b++) t[b] -= AT(i, p)[b] * AT(p, j)[b];
+            for (int b = 0; b < W; b++) {
+                AT(j, i)[b] = t[b];          /* upper triangle: L_ij D_j */
+                AT(i, j)[b] = t[b] * inv[b]; /* lower triangle: L_ij */
+            }
         }
     }
+}
+
+/* b <- A^-1 b for W <= LANES matrices A factored by factor_spd_lanes (same layout), entry e
+ * of lane b's right-hand side at x[e S + b]. */
+INLINE void solve_factored_lanes(const double *restrict A, int ld, double *restrict x, int k,
+                                 ptrdiff_t S, int W)
+{
     for (int i = 0; i < k; i++) { /* L y = b */
-        double t = b[i];
-        for (int p = 0; p < i; p++) t -= A[i * ld + p] * b[p];
-        b[i] = t;
+        double t[LANES];
+        for (int b = 0; b < W; b++) t[b] = x[i * S + b];
+        for (int p = 0; p < i; p++)
+            for (int b = 0; b < W; b++) t[b] -= AT(i, p)[b] * x[p * S + b];
+        for (int b = 0; b < W; b++) x[i * S + b] = t[b];
     }
     for (int i = k - 1; i >= 0; i--) { /* L^T x = D^-1 y */
-        double t = b[i] * A[i * ld + i];
-        for (int p = i + 1; p < k; p++) t -= A[p * ld + i] * b[p];
-        b[i] = t;
+        double t[LANES];
+        for (int b = 0; b < W; b++) t[b] = x[i * S + b] * AT(i, i)[b];
+        for (int p = i + 1; p < k; p++)
+            for (int b = 0; b < W; b++) t[b] -= AT(p, i)[b] * x[p * S + b];
+        for (int b = 0; b < W; b++) x[i * S + b] = t[b];
     }
+#undef AT
+}
+
+/* factor_spd_lanes of one matrix; solve_factored_lanes of one. */
+INLINE void factor_spd(double *restrict A, int ld, int k) { factor_spd_lanes(A, ld, k, 1, 1); }
+INLINE void solve_factored(const double *restrict A, int ld, double *restrict b, int k)
+{
+    solve_factored_lanes(A, ld, b, k, 1, 1);
+}
+
+/* Solve A x = b in place (b <- x) for the leading k x k SPD block of A (leading dimension
+ * ld): factor_spd, then solve_factored. */
+INLINE void solve_spd(double *restrict A, int ld, double *restrict b, int k)
+{
+    factor_spd(A, ld, k);
+    solve_factored(A, ld, b, k);
 }
 
 /* dq = J^T (J J^T + lam I)^-1 r: the damped least-squares step of the 6 residuals r for J

@@ -56,11 +56,23 @@ typedef struct {
 
 /* ------------------------------------------------------------------ kinematics.c */
 /* The batch of N configurations q (N, n) of chain ch into out (N, out_size): FK (4, 4),
- * FRAMES (n + 1, 4, 4) or JACOBIAN (6, n) with jac (NULL otherwise). 0, KERNEL_NOT_FINITE or
+ * FRAMES (n + 1, 4, 4) or JACOBIAN (6, n) with jac (NULL otherwise); of the end effector
+ * (second_order.c): JACOBIAN_DOT (6, n) along joint velocities qd (N, n) (NULL otherwise),
+ * HESSIAN (n, 6, n) and MANIPULABILITY_GRADIENT (n,). 0, KERNEL_NOT_FINITE (q or qd) or
  * KERNEL_NO_MEMORY. */
-enum ChainKind { CHAIN_FK, CHAIN_FRAMES, CHAIN_JACOBIAN };
+enum ChainKind { CHAIN_FK, CHAIN_FRAMES, CHAIN_JACOBIAN, CHAIN_JACOBIAN_DOT, CHAIN_HESSIAN,
+                 CHAIN_MANIPULABILITY_GRADIENT };
 int chain_batch(enum ChainKind kind, const Chain *ch, const JacOptions *jac, const double *q,
-                ptrdiff_t N, double *out, ptrdiff_t out_size);
+                const double *qd, ptrdiff_t N, double *out, ptrdiff_t out_size);
+
+/* ------------------------------------------------------------------ second_order.c */
+/* Scratch (doubles) of second_order_lanes for n joints. */
+#define SECOND_ORDER_SCRATCH(n) (LANES * (25 * (n) + 36))
+/* A second-order kind (above) of W <= LANES configurations q (W, n) (and qd (W, n) for
+ * JACOBIAN_DOT) into out (W, out_size). 0, or -1 on a non-finite q or qd. */
+int second_order_lanes(enum ChainKind kind, const Chain *ch, const double *q,
+                       const double *qd, double *out, int W, double *scratch);
+
 /* Per matrix of T (N, m, m), m >= 3, of its top-left 3x3 block R: out (N, 2) [max |R^T R - I|,
  * det R], rigid (m = 4): out (N, 3), also max |last row - e4|. Returns 1 if tol >= 0 and every
  * matrix passes (defects <= tol, det R > 0), else 0. */

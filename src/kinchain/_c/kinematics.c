@@ -1,5 +1,6 @@
-/* Forward kinematics, frames and Jacobians of batches of configurations, and the rigidity
- * checks of transforms (see chain.h for the math; py/bind_kinematics.c for Python).
+/* Forward kinematics, frames, Jacobians and their derivatives (second_order.c) of batches of
+ * configurations, and the rigidity checks of transforms (see chain.h for the math;
+ * py/bind_kinematics.c for Python).
  *
  * Batches of at least PARALLEL_MIN configurations run on all cores (parallel.h).
  */
@@ -14,7 +15,8 @@
 typedef struct {
     enum ChainKind kind;
     Chain chain;
-    const double *q; /* (N, n) */
+    const double *q;  /* (N, n) */
+    const double *qd; /* (N, n), JACOBIAN_DOT's, else NULL */
     double *out;     /* (N, out_size) */
     ptrdiff_t out_size;
     JacOptions jac;
@@ -36,9 +38,12 @@ CLONES static int run_range(const Job *job, ptrdiff_t k0, ptrdiff_t k1, double *
         else if (job->kind == CHAIN_FRAMES)
             bad = W == LANES ? frames_lanes(&job->chain, q, out, LANES)
                              : frames_lanes(&job->chain, q, out, W);
-        else
+        else if (job->kind == CHAIN_JACOBIAN)
             bad = W == LANES ? jacobian_lanes(&job->chain, q, out, LANES, &job->jac, axes, NULL)
                              : jacobian_lanes(&job->chain, q, out, W, &job->jac, axes, NULL);
+        else
+            bad = second_order_lanes(job->kind, &job->chain, q, job->qd ? job->qd + k * n : NULL,
+                                     out, W, axes);
         if (bad) return -1;
     }
     return 0;
@@ -57,11 +62,13 @@ static int batch_task(const void *arg, ptrdiff_t t, void *axes)
 static int run(const Job *job)
 {
     const ptrdiff_t N = job->N;
-    const size_t scratch = sizeof(double) * 6 * LANES * (size_t)job->chain.n;
+    const size_t n = (size_t)job->chain.n;
+    const size_t scratch = sizeof(double) * (job->kind <= CHAIN_JACOBIAN ? 6 * LANES * n
+                                                                         : SECOND_ORDER_SCRATCH(n));
     const int threads = N >= PARALLEL_MIN ? kinchain_threads() : 1;
     int status;
     if (threads == 1) { /* no allocation for the usual small robot: single calls stay lean */
-        double small[6 * LANES * 8];
+        double small[SECOND_ORDER_SCRATCH(8)];
         double *axes = scratch <= sizeof small ? small : malloc(scratch);
         status = axes ? run_range(job, 0, N, axes) : -2;
         if (axes != small) free(axes);
@@ -72,9 +79,10 @@ static int run(const Job *job)
 }
 
 int chain_batch(enum ChainKind kind, const Chain *ch, const JacOptions *jac, const double *q,
-                ptrdiff_t N, double *out, ptrdiff_t out_size)
+                const double *qd, ptrdiff_t N, double *out, ptrdiff_t out_size)
 {
-    Job job = {.kind = kind, .chain = *ch, .q = q, .out = out, .out_size = out_size, .N = N};
+    Job job = {
+        .kind = kind, .chain = *ch, .q = q, .qd = qd, .out = out, .out_size = out_size, .N = N};
     if (jac) job.jac = *jac;
     return run(&job);
 }

@@ -1,8 +1,10 @@
-/* Python's fk, frames, jacobian, rotation_defects, rigid_defects, threads and set_threads
- * (the kernels of kinematics.c and parallel.c).
+/* Python's fk, frames, jacobian, jacobian_dot, hessian, manipulability_gradient,
+ * rotation_defects, rigid_defects, threads and set_threads (the kernels of kinematics.c,
+ * second_order.c and parallel.c).
  *
- * Batches of at least NOGIL_MIN items run without the GIL. fk, frames and jacobian return
- * None for joint values the kernels do not take: not a C-contiguous, aligned, native float64
+ * Batches of at least NOGIL_MIN items run without the GIL. fk, frames, jacobian and the
+ * second-order kernels return None for joint values (and joint velocities) the kernels do
+ * not take: not a C-contiguous, aligned, native float64
  * array of shape (..., n) with at most MAX_JOINT_DIMS dimensions, or not finite. The Python
  * layer (kinchain.robot) then converts the input, or raises an InputError naming what is
  * wrong.
@@ -22,7 +24,8 @@ static PyArrayObject *fast_joints(PyObject *obj, int n)
 /* The kernel's result (..., tail) for joints Q (..., n): a new array, or `given` (when not
  * NULL: a writeable C-contiguous float64 array of exactly that shape, else a ValueError). */
 static PyObject *evaluate(enum ChainKind kind, const Chain *ch, const JacOptions *jac,
-                          PyArrayObject *Q, const npy_intp *tail, int ntail, PyObject *given)
+                          PyArrayObject *Q, const double *qd, const npy_intp *tail, int ntail,
+                          PyObject *given)
 {
     npy_intp dims[NPY_MAXDIMS];
     int nd = PyArray_NDIM(Q) - 1;
@@ -51,7 +54,7 @@ static PyObject *evaluate(enum ChainKind kind, const Chain *ch, const JacOptions
         if (!out) return NULL;
     }
     PyThreadState *gil = gil_release(N);
-    int status = chain_batch(kind, ch, jac, (const double *)PyArray_DATA(Q), N,
+    int status = chain_batch(kind, ch, jac, (const double *)PyArray_DATA(Q), qd, N,
                              (double *)PyArray_DATA((PyArrayObject *)out), out_size);
     gil_restore(gil);
     if (status) {
@@ -72,7 +75,7 @@ PyObject *py_fk(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
     PyArrayObject *Q = fast_joints(args[1], ch.n);
     if (!Q) Py_RETURN_NONE;
     const npy_intp tail[2] = {4, 4};
-    return evaluate(CHAIN_FK, &ch, NULL, Q, tail, 2, nargs == 3 ? args[2] : NULL);
+    return evaluate(CHAIN_FK, &ch, NULL, Q, NULL, tail, 2, nargs == 3 ? args[2] : NULL);
 }
 
 PyObject *py_frames(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
@@ -84,7 +87,7 @@ PyObject *py_frames(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
     PyArrayObject *Q = fast_joints(args[1], ch.n);
     if (!Q) Py_RETURN_NONE;
     const npy_intp tail[3] = {ch.n + 1, 4, 4};
-    return evaluate(CHAIN_FRAMES, &ch, NULL, Q, tail, 3, NULL);
+    return evaluate(CHAIN_FRAMES, &ch, NULL, Q, NULL, tail, 3, NULL);
 }
 
 /* jacobian(params, q[, link, point, local]): defaults n (end effector), origin, base frame */
@@ -114,7 +117,48 @@ PyObject *py_jacobian(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
     PyArrayObject *Q = fast_joints(args[1], ch.n);
     if (!Q) Py_RETURN_NONE;
     const npy_intp tail[2] = {6, ch.n};
-    return evaluate(CHAIN_JACOBIAN, &ch, &jac, Q, tail, 2, NULL);
+    return evaluate(CHAIN_JACOBIAN, &ch, &jac, Q, NULL, tail, 2, NULL);
+}
+
+/* jacobian_dot(params, q, qd): qd of q's shape, else None */
+PyObject *py_jacobian_dot(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    Chain ch;
+    (void)self;
+    if (nargs != 3)
+        return PyErr_Format(PyExc_TypeError, "jacobian_dot(params, q, qd) takes 3 arguments");
+    if (parse_params(args[0], &ch)) return NULL;
+    PyArrayObject *Q = fast_joints(args[1], ch.n), *Qd = fast_joints(args[2], ch.n);
+    if (!Q || !Qd || !PyArray_SAMESHAPE(Q, Qd)) Py_RETURN_NONE;
+    const npy_intp tail[2] = {6, ch.n};
+    return evaluate(CHAIN_JACOBIAN_DOT, &ch, NULL, Q, (const double *)PyArray_DATA(Qd), tail, 2,
+                    NULL);
+}
+
+PyObject *py_hessian(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    Chain ch;
+    (void)self;
+    if (nargs != 2) return PyErr_Format(PyExc_TypeError, "hessian(params, q) takes 2 arguments");
+    if (parse_params(args[0], &ch)) return NULL;
+    PyArrayObject *Q = fast_joints(args[1], ch.n);
+    if (!Q) Py_RETURN_NONE;
+    const npy_intp tail[3] = {ch.n, 6, ch.n};
+    return evaluate(CHAIN_HESSIAN, &ch, NULL, Q, NULL, tail, 3, NULL);
+}
+
+PyObject *py_manipulability_gradient(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    Chain ch;
+    (void)self;
+    if (nargs != 2)
+        return PyErr_Format(PyExc_TypeError,
+                            "manipulability_gradient(params, q) takes 2 arguments");
+    if (parse_params(args[0], &ch)) return NULL;
+    PyArrayObject *Q = fast_joints(args[1], ch.n);
+    if (!Q) Py_RETURN_NONE;
+    const npy_intp tail[1] = {ch.n};
+    return evaluate(CHAIN_MANIPULABILITY_GRADIENT, &ch, NULL, Q, NULL, tail, 1, NULL);
 }
 
 /* rotation_defects(T (N, m, m), m >= 3), rigid_defects(T (N, 4, 4)) [, tol]: the defects of

@@ -9,6 +9,9 @@
 PyObject *py_fk(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
 PyObject *py_frames(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
 PyObject *py_jacobian(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
+PyObject *py_jacobian_dot(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
+PyObject *py_hessian(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
+PyObject *py_manipulability_gradient(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
 PyObject *py_rotation_defects(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
 PyObject *py_rigid_defects(PyObject *self, PyObject *const *args, Py_ssize_t nargs);
 PyObject *py_threads(PyObject *self, PyObject *unused);

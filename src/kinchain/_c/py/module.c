@@ -11,6 +11,15 @@ static PyMethodDef methods[] = {
      "frames(params, q (..., n)) -> (..., n + 1, 4, 4), or None (see fk)"},
     {"jacobian", (PyCFunction)(void (*)(void))py_jacobian, METH_FASTCALL,
      "jacobian(params, q (..., n)[, link, point (3,), local]) -> (..., 6, n), or None"},
+    {"jacobian_dot", (PyCFunction)(void (*)(void))py_jacobian_dot, METH_FASTCALL,
+     "jacobian_dot(params, q (..., n), qd (..., n)) -> the end effector's dJ/dt (..., 6, n), "
+     "or None unless q and qd are finite C-contiguous float64 of one shape"},
+    {"hessian", (PyCFunction)(void (*)(void))py_hessian, METH_FASTCALL,
+     "hessian(params, q (..., n)) -> the end effector's dJ/dq_k (..., n, 6, n), or None"},
+    {"manipulability_gradient", (PyCFunction)(void (*)(void))py_manipulability_gradient,
+     METH_FASTCALL,
+     "manipulability_gradient(params, q (..., n)) -> d sqrt(det(J J^T))/dq (..., n) (J^T J "
+     "for n < 6; 0 at a singularity), or None"},
     {"rotation_defects", (PyCFunction)(void (*)(void))py_rotation_defects, METH_FASTCALL,
      "rotation_defects(T (N, m, m)[, tol]) -> (N, 2): [max |R^T R - I|, det R] of each 3x3 "
      "block; with tol, None if every block passes"},
