@@ -216,6 +216,8 @@ INLINE void manipulability_gradient_lanes(const double *restrict Jl, int n,
         for (int q = 0; q < n; q++) out[b * n + q] = G[q * LANES + b];
 }
 
+/* W lanes of kind: their Jacobian (jacobian_lanes; q checked finite there, qd here), put
+ * lane-major, then the second-order quantity. 0, or -1 on a non-finite q or qd. */
 INLINE int block(enum ChainKind kind, const Chain *ch, const double *q, const double *qd,
                  double *out, int W, double *scratch)
 {
