@@ -38,31 +38,13 @@ static PyObject *evaluate(enum ChainKind kind, const Chain *ch, const JacOptions
         dims[nd + d] = tail[d];
         out_size *= tail[d];
     }
-    PyObject *out;
-    if (given) {
-        PyArrayObject *g = (PyArrayObject *)given;
-        int ok = is_f64(given) && PyArray_ISWRITEABLE(g) && PyArray_NDIM(g) == nd + ntail;
-        for (int d = 0; ok && d < nd + ntail; d++) ok = PyArray_DIM(g, d) == dims[d];
-        if (!ok)
-            return PyErr_Format(PyExc_ValueError,
-                                "out must be a writeable C-contiguous float64 array of the "
-                                "result's shape");
-        Py_INCREF(given);
-        out = given;
-    } else {
-        out = PyArray_SimpleNew(nd + ntail, dims, NPY_DOUBLE);
-        if (!out) return NULL;
-    }
+    PyObject *out = result_array(given, nd + ntail, dims);
+    if (!out) return NULL;
     PyThreadState *gil = gil_release(N);
     int status = chain_batch(kind, ch, jac, (const double *)PyArray_DATA(Q), qd, N,
                              (double *)PyArray_DATA((PyArrayObject *)out), out_size);
     gil_restore(gil);
-    if (status) {
-        Py_DECREF(out);
-        if (status != KERNEL_NOT_FINITE) return kernel_error(status);
-        Py_RETURN_NONE; /* a non-finite joint value: the caller names it */
-    }
-    return out;
+    return batch_result(status, out);
 }
 
 PyObject *py_fk(PyObject *self, PyObject *const *args, Py_ssize_t nargs)

@@ -21,30 +21,13 @@ PyObject *py_tree_fk(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
     for (int d = 0; d < nd; d++) N *= dims[d] = PyArray_DIM(Q, d);
     dims[nd] = tree.tips;
     dims[nd + 1] = dims[nd + 2] = 4;
-    PyObject *out;
-    if (nargs == 3) {
-        PyArrayObject *g = (PyArrayObject *)args[2];
-        int ok = is_f64(args[2]) && PyArray_ISWRITEABLE(g) && PyArray_NDIM(g) == nd + 3;
-        for (int d = 0; ok && d < nd + 3; d++) ok = PyArray_DIM(g, d) == dims[d];
-        if (!ok)
-            return PyErr_Format(PyExc_ValueError, "out must be a writeable C-contiguous "
-                                                  "float64 array of the result's shape");
-        Py_INCREF(args[2]);
-        out = args[2];
-    } else {
-        out = PyArray_SimpleNew(nd + 3, dims, NPY_DOUBLE);
-        if (!out) return NULL;
-    }
+    PyObject *out = result_array(nargs == 3 ? args[2] : NULL, nd + 3, dims);
+    if (!out) return NULL;
     PyThreadState *gil = gil_release(N);
     const int status = tree_fk_batch(&tree, PyArray_DATA(Q), N,
                                      PyArray_DATA((PyArrayObject *)out));
     gil_restore(gil);
-    if (status) {
-        Py_DECREF(out);
-        if (status != KERNEL_NOT_FINITE) return kernel_error(status);
-        Py_RETURN_NONE; /* a non-finite joint value: the caller names it */
-    }
-    return out;
+    return batch_result(status, out);
 }
 
 /* leg_branches(leg (LEG_NC,), p (N, 3)) -> (N, 4, 3) */

@@ -73,6 +73,27 @@ PyObject *kernel_error(int status)
     return NULL;
 }
 
+PyObject *result_array(PyObject *given, int nd, const npy_intp *dims)
+{
+    if (!given) return PyArray_SimpleNew(nd, (npy_intp *)dims, NPY_DOUBLE);
+    PyArrayObject *g = (PyArrayObject *)given;
+    int ok = is_f64(given) && PyArray_ISWRITEABLE(g) && PyArray_NDIM(g) == nd;
+    for (int d = 0; ok && d < nd; d++) ok = PyArray_DIM(g, d) == dims[d];
+    if (!ok)
+        return PyErr_Format(PyExc_ValueError, "out must be a writeable C-contiguous float64 "
+                                              "array of the result's shape");
+    Py_INCREF(given);
+    return given;
+}
+
+PyObject *batch_result(int status, PyObject *out)
+{
+    if (!status) return out;
+    Py_DECREF(out);
+    if (status != KERNEL_NOT_FINITE) return kernel_error(status);
+    Py_RETURN_NONE;
+}
+
 int add_constants(PyObject *m, const Constants *c)
 {
     for (size_t i = 0; i < c->n_ints; i++)

@@ -49,6 +49,16 @@ int parse_tree(PyObject *obj, TreeModel *t);
 /* Python's error of a kernel's status: a MemoryError for KERNEL_NO_MEMORY. Returns NULL. */
 PyObject *kernel_error(int status);
 
+/* The array a batch kernel writes, of shape dims (nd): `given` itself (a new reference) when
+ * not NULL, if it is a writeable C-contiguous float64 array of exactly that shape (else a
+ * ValueError, NULL), or a new float64 array (NULL on no memory). */
+PyObject *result_array(PyObject *given, int nd, const npy_intp *dims);
+
+/* What a batch binding returns after its kernel wrote `out` with `status`: out itself, or
+ * (out released) None for KERNEL_NOT_FINITE (a non-finite joint value: the caller names it)
+ * or the Python error of any other status. */
+PyObject *batch_result(int status, PyObject *out);
+
 /* A kernel family's constants as module attributes (the bindings' *_constants): 0, or -1
  * with a Python error. */
 int add_constants(PyObject *m, const Constants *c);
